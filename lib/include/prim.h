@@ -1,0 +1,199 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * prim.h - the one public header of libprim.
+ *
+ * libprim imports real motion capture, retargets it to the 17-joint contract skeleton
+ * (../shared/DESIGN.md, "Skeleton and conventions"), learns movement primitives from it and
+ * synthesizes walking and reaching. This header exposes opaque objects only; every function
+ * that can fail returns 0 or a negative PRIM_E* code and writes its out-parameters only on
+ * success. Unless a comment says otherwise, functions are safe to call from several threads
+ * on different objects, and on the same object only if every caller only reads it.
+ *
+ * Conventions (contract): glTF coordinates (right-handed, +Y up, +Z forward), metres,
+ * seconds, radians; quaternions are [x, y, z, w] with unit norm, local to the parent joint
+ * in the rest pose; the root position is the hips position in world space.
+ */
+#ifndef PRIM_H
+#define PRIM_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes. Every fallible function returns 0 or one of these. */
+enum prim_status {
+    PRIM_OK = 0,
+    PRIM_ENOMEM = -1,   /* an allocation failed */
+    PRIM_EINVAL = -2,   /* an argument broke the function's contract */
+    PRIM_EIO = -3,      /* a file could not be opened, read or written */
+    PRIM_EFORMAT = -4,  /* input is not in the expected format */
+    PRIM_ENUMERIC = -5, /* a value is not a finite number, or a solve failed */
+    PRIM_ERANGE = -6,   /* a value is a number but outside what makes sense */
+    PRIM_EVERSION = -7, /* a file is of a version this library does not read */
+};
+
+/* A short English description of a status code; never NULL, static storage. */
+const char *prim_strerror(int status);
+
+/*
+ * Where and why input was rejected, filled by loaders and parsers that take one (like
+ * jansson's json_error_t). Callers may pass NULL. `line` and `column` are 1-based and 0 where
+ * they do not apply. `text` is one sentence a user can act on, e.g.
+ * "expected 69 channel values, found 66".
+ */
+struct prim_error {
+    char path[256];
+    long line;
+    long column;
+    char text[256];
+};
+
+/* ---- The contract skeleton ------------------------------------------------------------ */
+
+/* The 17 joints, parent before child (DESIGN.md). */
+enum prim_joint {
+    PRIM_JOINT_HIPS,
+    PRIM_JOINT_SPINE,
+    PRIM_JOINT_CHEST,
+    PRIM_JOINT_NECK,
+    PRIM_JOINT_HEAD,
+    PRIM_JOINT_L_SHOULDER,
+    PRIM_JOINT_L_ELBOW,
+    PRIM_JOINT_L_WRIST,
+    PRIM_JOINT_R_SHOULDER,
+    PRIM_JOINT_R_ELBOW,
+    PRIM_JOINT_R_WRIST,
+    PRIM_JOINT_L_HIP,
+    PRIM_JOINT_L_KNEE,
+    PRIM_JOINT_L_ANKLE,
+    PRIM_JOINT_R_HIP,
+    PRIM_JOINT_R_KNEE,
+    PRIM_JOINT_R_ANKLE,
+    PRIM_JOINT_COUNT
+};
+
+/* The contract name of a joint ("hips", "l_elbow", ...), or NULL if out of range. */
+const char *prim_joint_name(int joint);
+
+/* The parent of a joint, -1 for the hips and for an out-of-range joint. */
+int prim_joint_parent(int joint);
+
+/* ---- Takes: motion capture in its own skeleton ---------------------------------------- */
+
+/*
+ * A take is one imported motion-capture file in its source skeleton: joint names and
+ * hierarchy, rest offsets, and per frame the root position and every joint's local rotation.
+ * Immutable after load.
+ */
+struct prim_take;
+
+/*
+ * Imports a BVH file, or an Acclaim AMC file with its ASF skeleton.
+ *
+ * path:     borrowed; a .bvh file, or an .amc file (any letter case) when asf_path is given.
+ * asf_path: borrowed; the ASF skeleton of an AMC take, NULL for BVH.
+ * out:      on success, a new take owned by the caller (free with prim_take_free()).
+ * err:      optional; on failure, where and why.
+ *
+ * Returns 0, PRIM_EINVAL (NULL path or out, an AMC without ASF), PRIM_EIO (cannot read),
+ * PRIM_EFORMAT (syntax, truncation, wrong channel counts, unknown joints), PRIM_ENUMERIC
+ * (NaN, infinity or text where a number belongs), PRIM_ERANGE (absurd values: huge offsets,
+ * frame rates outside 1..10000 Hz, more than 10^7 frames) or PRIM_ENOMEM.
+ */
+int prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
+                   struct prim_error *err);
+
+/* Frees a take; NULL is a no-op. */
+void prim_take_free(struct prim_take *take);
+
+/* The number of motion frames, after any rest-pose frame 0 was dropped (see below). */
+size_t prim_take_frame_count(const struct prim_take *take);
+
+/* Frames per second, > 0. */
+double prim_take_fps(const struct prim_take *take);
+
+/* The number of joints with rotations (End Sites are not joints). */
+size_t prim_take_joint_count(const struct prim_take *take);
+
+/* A joint's source name (borrowed, lives as long as the take), NULL if out of range. */
+const char *prim_take_joint_name(const struct prim_take *take, size_t joint);
+
+/* A joint's parent index, -1 for the root and for an out-of-range joint. */
+int prim_take_joint_parent(const struct prim_take *take, size_t joint);
+
+/* "bvh" or "amc". */
+const char *prim_take_format(const struct prim_take *take);
+
+/* The length unit of the file as a word ("cm", "m", "asf-unit") and its size in metres. */
+const char *prim_take_units(const struct prim_take *take);
+double prim_take_unit_m(const struct prim_take *take);
+
+/* Whether the file's frame 0 was a rest pose (all rotations zero) and was dropped. */
+bool prim_take_rest_frame_dropped(const struct prim_take *take);
+
+/* ---- Clips: takes retargeted to the contract skeleton --------------------------------- */
+
+/*
+ * A clip is a take retargeted to the 17 contract joints in glTF conventions: per frame the
+ * root position (metres) and 17 local quaternions. Its rest pose is canonical, whatever the
+ * source's: spine, neck and head point up (+Y), arms sideways (left along +X), legs down,
+ * feet forward (+Z); bone lengths are the source actor's. Immutable after creation.
+ */
+struct prim_clip;
+
+/*
+ * Retargets a take. Dropped source joints fold their rotation into their children, so the
+ * world rotations of the kept joints are the source's; their world positions follow the
+ * source as closely as a fixed-offset skeleton allows.
+ *
+ * take: borrowed. out: a new clip owned by the caller. err: optional.
+ * Returns 0, PRIM_EINVAL, PRIM_EFORMAT (a contract joint has no match in the source; the
+ * message names it) or PRIM_ENOMEM.
+ */
+int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
+                        struct prim_error *err);
+
+/*
+ * A copy of a clip at another frame rate (positions interpolated linearly, rotations by
+ * slerp). fps in Hz, 1 to 10000. Returns 0, PRIM_EINVAL or PRIM_ENOMEM.
+ */
+int prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **out);
+
+/* Frees a clip; NULL is a no-op. */
+void prim_clip_free(struct prim_clip *clip);
+
+size_t prim_clip_frame_count(const struct prim_clip *clip);
+double prim_clip_fps(const struct prim_clip *clip);
+
+/* The rest offset of each joint from its parent in metres (the hips' is zero). */
+void prim_clip_offsets(const struct prim_clip *clip, double offsets_m[PRIM_JOINT_COUNT][3]);
+
+/*
+ * One frame of a clip: root position in metres and local quaternions [x, y, z, w].
+ * Returns 0 or PRIM_EINVAL when frame is out of range (outputs untouched).
+ */
+int prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
+                   double rot[PRIM_JOINT_COUNT][4]);
+
+/*
+ * World positions in metres of the 17 joints at one frame (forward kinematics).
+ * Returns 0 or PRIM_EINVAL when frame is out of range.
+ */
+int prim_clip_positions(const struct prim_clip *clip, size_t frame,
+                        double pos_m[PRIM_JOINT_COUNT][3]);
+
+/*
+ * Writes a clip as BVH: the 17 contract joints with End Sites, metres, root OFFSET 0 with
+ * absolute position channels, Z-X-Y Euler channels in degrees, the clip's own frame rate.
+ * Returns 0, PRIM_EINVAL or PRIM_EIO (err says which file and why).
+ */
+int prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* PRIM_H */

@@ -1,0 +1,50 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * private.h - what every libprim source file shares: constants, assertions, allocation and
+ * the helpers that fill a struct prim_error. Nothing here is exported.
+ */
+#ifndef PRIM_PRIVATE_H
+#define PRIM_PRIVATE_H
+
+#include <assert.h>
+#include <stdlib.h>
+
+#include "prim.h"
+
+/* M_PI is not defined under strict C17. */
+#define PRIM_PI 3.14159265358979323846
+#define PRIM_TAU (2.0 * PRIM_PI)
+#define PRIM_DEG (PRIM_PI / 180.0)
+
+#define PRIM_ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
+
+#if defined(__GNUC__)
+#define PRIM_PRINTF(fmt, args) __attribute__((format(printf, fmt, args)))
+#else
+#define PRIM_PRINTF(fmt, args)
+#endif
+
+/*
+ * Allocation goes through these so that a count times a size never overflows silently:
+ * both return NULL on overflow as on exhaustion.
+ */
+void *prim__calloc(size_t count, size_t size);
+void *prim__reallocarray(void *ptr, size_t count, size_t size);
+char *prim__strdup(const char *s);
+
+/*
+ * Fills err (which may be NULL) with path, line and a printf-formatted sentence, and
+ * returns status so callers can write `return prim__error(err, PRIM_EFORMAT, ...)`.
+ */
+int prim__error(struct prim_error *err, int status, const char *path, long line,
+                const char *fmt, ...) PRIM_PRINTF(5, 6);
+
+/*
+ * Reads a whole file into a new NUL-terminated buffer (owned by the caller; the NUL is not
+ * counted in len). Returns 0, PRIM_EIO (err names the file and the system's reason) or
+ * PRIM_ENOMEM / PRIM_ERANGE (beyond PRIM__FILE_MAX bytes).
+ */
+#define PRIM__FILE_MAX ((size_t)1 << 30)
+int prim__file_read(const char *path, char **text, size_t *len, struct prim_error *err);
+
+#endif /* PRIM_PRIVATE_H */

@@ -1,0 +1,60 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * quat.h - unit quaternions [x, y, z, w], Euler angles in any axis order, and the
+ * exponential map the learning works in (the paper's 3 numbers a joint).
+ *
+ * Rotations act on column vectors; prim__quat_mul(r, a, b) is "b first, then a", like the
+ * matrix product A * B. Pure functions, any thread; outputs may alias inputs.
+ */
+#ifndef PRIM_QUAT_H
+#define PRIM_QUAT_H
+
+#include <stdbool.h>
+
+void prim__quat_identity(double q[4]);
+void prim__quat_mul(double r[4], const double a[4], const double b[4]);
+void prim__quat_conj(double r[4], const double q[4]);
+void prim__quat_normalize(double q[4]);
+double prim__quat_dot(const double a[4], const double b[4]);
+
+/* v' = q v q^-1 */
+void prim__quat_rotate(double out[3], const double q[4], const double v[3]);
+
+/* Rotation by angle_rad about a unit axis. */
+void prim__quat_from_axis_angle(double q[4], const double axis[3], double angle_rad);
+
+/*
+ * Euler angles as BVH and Acclaim files store them: order[k] is 'X', 'Y' or 'Z' (any case)
+ * for angle k, and the rotation is R(order[0]) * R(order[1]) * R(order[2]), i.e. the last
+ * axis is applied first. Returns false on a bad order letter (q untouched).
+ */
+bool prim__quat_from_euler(double q[4], const char order[3], const double angles_rad[3]);
+
+/*
+ * The inverse for order "ZXY", the order prim writes: q = Rz(a[0]) Rx(a[1]) Ry(a[2]),
+ * with a[1] in [-pi/2, pi/2].
+ */
+void prim__quat_to_euler_zxy(double angles_rad[3], const double q[4]);
+
+/* The shortest rotation taking direction `from` onto direction `to` (neither need be unit). */
+void prim__quat_from_to(double q[4], const double from[3], const double to[3]);
+
+/* Spherical interpolation along the shorter arc, t in [0, 1]. */
+void prim__quat_slerp(double r[4], const double a[4], const double b[4], double t);
+
+/*
+ * Exponential map: v = axis * angle with angle in [0, pi] (q and -q give the same v).
+ * prim__quat_from_expmap is its inverse for any v, also |v| > pi.
+ */
+void prim__quat_to_expmap(double v[3], const double q[4]);
+void prim__quat_from_expmap(double q[4], const double v[3]);
+
+/*
+ * Makes an exponential-map trajectory continuous: among the vectors that encode the same
+ * rotation as v (axis * (angle + 2 pi k) for integer k, and the flipped axis), writes the one
+ * nearest to prev. Applied frame by frame it removes the jumps of 2 pi at the |v| = pi
+ * boundary that would otherwise tear the learned signals apart.
+ */
+void prim__expmap_unwrap(double v[3], const double prev[3]);
+
+#endif /* PRIM_QUAT_H */

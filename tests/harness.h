@@ -1,0 +1,67 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * harness.h - the small assert harness of prim's tests (after libuv's task.h and GSL's
+ * gsl_test_rel). A failed assertion prints file, line, the expression and both values, and
+ * ends the test with exit code 1. Exit code 77 tells meson a test was skipped.
+ */
+#ifndef PRIM_HARNESS_H
+#define PRIM_HARNESS_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PRIM_TEST_SKIP 77
+
+#define FAIL(...)                                                                          \
+    do {                                                                                   \
+        fprintf(stderr, "%s:%d: ", __FILE__, __LINE__);                                    \
+        fprintf(stderr, __VA_ARGS__);                                                      \
+        fputc('\n', stderr);                                                               \
+        exit(1);                                                                           \
+    } while (0)
+
+#define ASSERT(cond)                                                                       \
+    do {                                                                                   \
+        if (!(cond))                                                                       \
+            FAIL("assertion failed: %s", #cond);                                           \
+    } while (0)
+
+#define ASSERT_EQ(a, b)                                                                    \
+    do {                                                                                   \
+        long long a_ = (long long)(a), b_ = (long long)(b);                                \
+        if (a_ != b_)                                                                      \
+            FAIL("%s == %s: %lld != %lld", #a, #b, a_, b_);                                \
+    } while (0)
+
+#define ASSERT_STR_EQ(a, b)                                                                \
+    do {                                                                                   \
+        const char *a_ = (a), *b_ = (b);                                                   \
+        if (a_ == NULL || b_ == NULL || strcmp(a_, b_) != 0)                               \
+            FAIL("%s == %s: \"%s\" != \"%s\"", #a, #b, a_ ? a_ : "(null)",                 \
+                 b_ ? b_ : "(null)");                                                      \
+    } while (0)
+
+#define ASSERT_NEAR(a, b, tol)                                                             \
+    do {                                                                                   \
+        double a_ = (a), b_ = (b), t_ = (tol);                                             \
+        if (!(fabs(a_ - b_) <= t_))                                                        \
+            FAIL("%s ~ %s: %.17g vs %.17g (|diff| %.3g > %.3g)", #a, #b, a_, b_,           \
+                 fabs(a_ - b_), t_);                                                       \
+    } while (0)
+
+/* Runs one named test function, printing its name so a failure is easy to place. */
+#define RUN(fn)                                                                            \
+    do {                                                                                   \
+        fprintf(stderr, "-- %s\n", #fn);                                                   \
+        fn();                                                                              \
+    } while (0)
+
+/*
+ * The folder of real takes: $PRIM_MOCAP, else ../shared/mocap next to the source tree
+ * (PRIM_SOURCE_ROOT is defined by tests/meson.build). NULL if neither exists.
+ */
+const char *prim_test_mocap_dir(void);
+
+#endif /* PRIM_HARNESS_H */

@@ -1,0 +1,44 @@
+# SPDX-License-Identifier: MIT
+test_env = environment()
+test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
+
+harness = static_library('harness', 'harness.c',
+  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+  dependencies: libprim_dep,
+)
+
+# Unit tests mirror lib/: tests/unit/test-<module>.c.
+unit_tests = [
+  'quat',
+  'lexer',
+]
+
+foreach name : unit_tests
+  exe = executable('test-' + name, 'unit/test-' + name + '.c',
+    link_with: harness,
+    dependencies: libprim_dep,
+    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')],
+  )
+  test(name, exe, suite: 'unit', env: test_env, timeout: 300)
+endforeach
+
+# Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
+# replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
+# with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
+fuzz_targets = {
+}
+
+foreach name, corpus : fuzz_targets
+  replay = executable('fuzz-' + name + '-replay',
+    'fuzz/fuzz-' + name + '.c', 'fuzz/replay.c',
+    dependencies: libprim_dep,
+  )
+  test('fuzz-' + name, replay, args: corpus, suite: 'fuzz', timeout: 300)
+  if get_option('fuzzing')
+    executable('fuzz-' + name, 'fuzz/fuzz-' + name + '.c',
+      dependencies: libprim_dep,
+      c_args: ['-fsanitize=fuzzer'],
+      link_args: ['-fsanitize=fuzzer'],
+    )
+  endif
+endforeach
