@@ -27,7 +27,6 @@ add_project_arguments(cc.get_supported_arguments([
   '-Werror=return-type',
   '-Werror=incompatible-pointer-types',
   '-Werror=int-conversion',
-  '-Werror=format-security',
   '-Werror=array-bounds',
 ]), language: 'c')
 

@@ -1,0 +1,165 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * clip.c - the contract skeleton's names and hierarchy, and clips: motion on that skeleton
+ * (accessors, forward kinematics, resampling). A clip is immutable once made; any thread.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "clip.h"
+#include "private.h"
+#include "quat.h"
+#include "skeleton.h"
+
+static const char *const joint_names[PRIM_JOINT_COUNT] = {
+    "hips",       "spine",   "chest",   "neck",  "head",   "l_shoulder",
+    "l_elbow",    "l_wrist", "r_shoulder", "r_elbow", "r_wrist", "l_hip",
+    "l_knee",     "l_ankle", "r_hip",   "r_knee", "r_ankle",
+};
+
+static const int joint_parents[PRIM_JOINT_COUNT] = {
+    -1,                     /* hips */
+    PRIM_JOINT_HIPS,        /* spine */
+    PRIM_JOINT_SPINE,       /* chest */
+    PRIM_JOINT_CHEST,       /* neck */
+    PRIM_JOINT_NECK,        /* head */
+    PRIM_JOINT_CHEST,       /* l_shoulder */
+    PRIM_JOINT_L_SHOULDER,  /* l_elbow */
+    PRIM_JOINT_L_ELBOW,     /* l_wrist */
+    PRIM_JOINT_CHEST,       /* r_shoulder */
+    PRIM_JOINT_R_SHOULDER,  /* r_elbow */
+    PRIM_JOINT_R_ELBOW,     /* r_wrist */
+    PRIM_JOINT_HIPS,        /* l_hip */
+    PRIM_JOINT_L_HIP,       /* l_knee */
+    PRIM_JOINT_L_KNEE,      /* l_ankle */
+    PRIM_JOINT_HIPS,        /* r_hip */
+    PRIM_JOINT_R_HIP,       /* r_knee */
+    PRIM_JOINT_R_KNEE,      /* r_ankle */
+};
+
+const char *
+prim_joint_name(int joint)
+{
+    return joint >= 0 && joint < PRIM_JOINT_COUNT ? joint_names[joint] : NULL;
+}
+
+int
+prim_joint_parent(int joint)
+{
+    return joint >= 0 && joint < PRIM_JOINT_COUNT ? joint_parents[joint] : -1;
+}
+
+struct prim_clip *
+prim__clip_new(size_t n_frames, double fps)
+{
+    assert(n_frames > 0 && fps > 0.0);
+    struct prim_clip *clip = prim__calloc(1, sizeof(*clip));
+    if (clip == NULL)
+        return NULL;
+    clip->fps = fps;
+    clip->n_frames = n_frames;
+    clip->root = prim__reallocarray(NULL, n_frames, 3 * sizeof(double));
+    clip->rot = prim__reallocarray(NULL, n_frames, PRIM_JOINT_COUNT * 4 * sizeof(double));
+    if (clip->root == NULL || clip->rot == NULL) {
+        prim_clip_free(clip);
+        return NULL;
+    }
+    memset(clip->root, 0, n_frames * 3 * sizeof(double));
+    memset(clip->rot, 0, n_frames * PRIM_JOINT_COUNT * 4 * sizeof(double));
+    return clip;
+}
+
+void
+prim_clip_free(struct prim_clip *clip)
+{
+    if (clip == NULL)
+        return;
+    free(clip->root);
+    free(clip->rot);
+    free(clip);
+}
+
+const char *
+prim_clip_source_name(const struct prim_clip *clip, int joint)
+{
+    return joint >= 0 && joint < PRIM_JOINT_COUNT ? clip->source[joint] : NULL;
+}
+
+size_t
+prim_clip_frame_count(const struct prim_clip *clip)
+{
+    return clip->n_frames;
+}
+
+double
+prim_clip_fps(const struct prim_clip *clip)
+{
+    return clip->fps;
+}
+
+void
+prim_clip_offsets(const struct prim_clip *clip, double offsets_m[PRIM_JOINT_COUNT][3])
+{
+    memcpy(offsets_m, clip->offsets, sizeof(clip->offsets));
+}
+
+int
+prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
+               double rot[PRIM_JOINT_COUNT][4])
+{
+    if (clip == NULL || frame >= clip->n_frames || root_m == NULL || rot == NULL)
+        return PRIM_EINVAL;
+    memcpy(root_m, &clip->root[frame * 3], 3 * sizeof(double));
+    memcpy(rot, &clip->rot[frame * PRIM_JOINT_COUNT * 4], PRIM_JOINT_COUNT * 4 * sizeof(double));
+    return 0;
+}
+
+int
+prim_clip_positions(const struct prim_clip *clip, size_t frame,
+                    double pos_m[PRIM_JOINT_COUNT][3])
+{
+    if (clip == NULL || frame >= clip->n_frames || pos_m == NULL)
+        return PRIM_EINVAL;
+    double trans[PRIM_JOINT_COUNT][3], world_rot[PRIM_JOINT_COUNT][4];
+    memcpy(trans, clip->offsets, sizeof(trans));
+    memcpy(trans[PRIM_JOINT_HIPS], &clip->root[frame * 3], 3 * sizeof(double));
+    prim__fk(PRIM_JOINT_COUNT, joint_parents, &trans[0][0],
+             &clip->rot[frame * PRIM_JOINT_COUNT * 4], &world_rot[0][0], &pos_m[0][0]);
+    return 0;
+}
+
+int
+prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **out)
+{
+    if (clip == NULL || out == NULL || !(fps >= 1.0 && fps <= 10000.0))
+        return PRIM_EINVAL;
+    /* The same time span: the last output frame is at or before the last input frame. */
+    double span_s = (double)(clip->n_frames - 1) / clip->fps;
+    size_t n = (size_t)floor(span_s * fps + 1e-9) + 1;
+    struct prim_clip *r = prim__clip_new(n, fps);
+    if (r == NULL)
+        return PRIM_ENOMEM;
+    memcpy(r->offsets, clip->offsets, sizeof(r->offsets));
+    memcpy(r->ends, clip->ends, sizeof(r->ends));
+    for (size_t i = 0; i < n; i++) {
+        double x = (double)i / fps * clip->fps;
+        size_t a = (size_t)floor(x);
+        if (a >= clip->n_frames - 1)
+            a = clip->n_frames > 1 ? clip->n_frames - 2 : 0;
+        size_t b = clip->n_frames > 1 ? a + 1 : a;
+        double t = x - (double)a;
+        if (t < 0.0)
+            t = 0.0;
+        if (t > 1.0)
+            t = 1.0;
+        for (int k = 0; k < 3; k++)
+            r->root[i * 3 + k] =
+                (1.0 - t) * clip->root[a * 3 + k] + t * clip->root[b * 3 + k];
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+            prim__quat_slerp(&r->rot[(i * PRIM_JOINT_COUNT + j) * 4],
+                             &clip->rot[(a * PRIM_JOINT_COUNT + j) * 4],
+                             &clip->rot[(b * PRIM_JOINT_COUNT + j) * 4], t);
+    }
+    *out = r;
+    return 0;
+}

@@ -18,6 +18,7 @@ struct prim_clip {
     double offsets[PRIM_JOINT_COUNT][3];     /* metres, from the parent; hips' is zero */
     double ends[PRIM_JOINT_COUNT][3];        /* metres: a leaf joint's bone end (head top,
                                               * hand, toe) from the joint; zero elsewhere */
+    char source[PRIM_JOINT_COUNT][64];       /* the source joint each contract joint plays */
     double *root;                            /* owned, n_frames * 3: hips position, metres */
     double *rot;                             /* owned, n_frames * 17 * 4: local [x y z w] */
 };

@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: MIT
 libprim_sources = files(
+  'acclaim.c',
+  'bvh.c',
   'clip.c',
   'error.c',
   'lexer.c',

@@ -135,13 +135,11 @@ prim__quat_to_euler_zxy(double angles_rad[3], const double q[4])
     double r22 = 1.0 - 2.0 * (x * x + y * y);
     double r01 = 2.0 * (x * y - w * z);
     double r11 = 1.0 - 2.0 * (x * x + z * z);
-    if (r21 > 1.0)
-        r21 = 1.0;
-    if (r21 < -1.0)
-        r21 = -1.0;
-    double b = asin(r21);
+    /* atan2 of both sin and cos keeps full precision near b = +-pi/2, where asin does not. */
+    double cb = sqrt(r20 * r20 + r22 * r22);
+    double b = atan2(r21, cb);
     double a, c;
-    if (fabs(r21) < 0.9999999) {
+    if (cb > 1e-12) {
         a = atan2(-r01, r11);
         c = atan2(-r20, r22);
     } else {
@@ -193,6 +191,39 @@ prim__quat_from_to(double q[4], const double from[3], const double to[3])
     q[1] = f[2] * t[0] - f[0] * t[2];
     q[2] = f[0] * t[1] - f[1] * t[0];
     q[3] = 1.0 + d;
+    prim__quat_normalize(q);
+}
+
+void
+prim__quat_from_matrix(double q[4], const double m[3][3])
+{
+    /* Shepperd's method: divide by the largest of the four candidates for stability. */
+    double tr = m[0][0] + m[1][1] + m[2][2];
+    if (tr > 0.0) {
+        double s = 2.0 * sqrt(1.0 + tr);
+        q[3] = 0.25 * s;
+        q[0] = (m[2][1] - m[1][2]) / s;
+        q[1] = (m[0][2] - m[2][0]) / s;
+        q[2] = (m[1][0] - m[0][1]) / s;
+    } else if (m[0][0] > m[1][1] && m[0][0] > m[2][2]) {
+        double s = 2.0 * sqrt(1.0 + m[0][0] - m[1][1] - m[2][2]);
+        q[3] = (m[2][1] - m[1][2]) / s;
+        q[0] = 0.25 * s;
+        q[1] = (m[0][1] + m[1][0]) / s;
+        q[2] = (m[0][2] + m[2][0]) / s;
+    } else if (m[1][1] > m[2][2]) {
+        double s = 2.0 * sqrt(1.0 + m[1][1] - m[0][0] - m[2][2]);
+        q[3] = (m[0][2] - m[2][0]) / s;
+        q[0] = (m[0][1] + m[1][0]) / s;
+        q[1] = 0.25 * s;
+        q[2] = (m[1][2] + m[2][1]) / s;
+    } else {
+        double s = 2.0 * sqrt(1.0 + m[2][2] - m[0][0] - m[1][1]);
+        q[3] = (m[1][0] - m[0][1]) / s;
+        q[0] = (m[0][2] + m[2][0]) / s;
+        q[1] = (m[1][2] + m[2][1]) / s;
+        q[2] = 0.25 * s;
+    }
     prim__quat_normalize(q);
 }
 

@@ -39,6 +39,9 @@ void prim__quat_to_euler_zxy(double angles_rad[3], const double q[4]);
 /* The shortest rotation taking direction `from` onto direction `to` (neither need be unit). */
 void prim__quat_from_to(double q[4], const double from[3], const double to[3]);
 
+/* The rotation of a proper orthogonal 3x3 matrix m (row-major, acting on column vectors). */
+void prim__quat_from_matrix(double q[4], const double m[3][3]);
+
 /* Spherical interpolation along the shorter arc, t in [0, 1]. */
 void prim__quat_slerp(double r[4], const double a[4], const double b[4], double t);
 

@@ -90,11 +90,16 @@ frame_max_angle(const struct prim_take *take, size_t f)
 void
 prim__take_drop_rest_frame(struct prim_take *take)
 {
-    const double rest_rad = 0.5 * PRIM_DEG;
-    if (take->n_frames < 2 || frame_max_angle(take, 0) > rest_rad ||
-        frame_max_angle(take, 1) <= rest_rad)
+    if (take->n_frames < 3)
         return;
     size_t nj = take->n_joints;
+    const double *root0 = &take->rot[0], *root1 = &take->rot[nj * 4], *root2 = &take->rot[nj * 8];
+    double jump = 2.0 * acos(fmin(1.0, fabs(prim__quat_dot(root0, root1))));
+    double next = 2.0 * acos(fmin(1.0, fabs(prim__quat_dot(root1, root2))));
+    bool root_at_rest = rotation_angle(root0) < 0.01 * PRIM_DEG;
+    bool root_jumps = jump > 1.0 * PRIM_DEG && jump > 3.0 * next;
+    if (!root_at_rest || !root_jumps || frame_max_angle(take, 0) > 15.0 * PRIM_DEG)
+        return;
     memmove(take->trans, take->trans + nj * 3, (take->n_frames - 1) * nj * 3 * sizeof(double));
     memmove(take->rot, take->rot + nj * 4, (take->n_frames - 1) * nj * 4 * sizeof(double));
     take->n_frames--;

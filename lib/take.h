@@ -59,8 +59,11 @@ int prim__take_alloc_frames(struct prim_take *take, size_t n_frames);
 #define PRIM__TAKE_MAX_JOINTS 1024
 
 /*
- * Applied by the parsers after reading: drops a frame 0 that is a rest pose (every rotation
- * within half a degree of identity while frame 1 is not; the CMU conversion writes one).
+ * Applied by the parsers after reading: drops a frame 0 that is a converter's rest pose, as
+ * the CMU conversion writes one: the root rotation exactly the identity (to 0.01 degree),
+ * every joint within 15 degrees of it (fingers and thighs keep a few degrees), and a jump of
+ * the root's rotation to frame 1 of more than a degree and more than three times the next
+ * frame's. A captured first frame is never so.
  */
 void prim__take_drop_rest_frame(struct prim_take *take);
 

@@ -2,6 +2,7 @@
 test_env = environment()
 test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 
+harness_inc = include_directories('.')
 harness = static_library('harness', 'harness.c',
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   dependencies: libprim_dep,
@@ -9,13 +10,17 @@ harness = static_library('harness', 'harness.c',
 
 # Unit tests mirror lib/: tests/unit/test-<module>.c.
 unit_tests = [
+  'acclaim',
   'quat',
+  'bvh',
   'lexer',
+  'retarget',
 ]
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/test-' + name + '.c',
     link_with: harness,
+    include_directories: harness_inc,
     dependencies: libprim_dep,
     c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')],
   )
@@ -26,6 +31,10 @@ endforeach
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
 fuzz_targets = {
+  'acclaim': [meson.current_source_dir() / 'data/valid/acclaim', meson.current_source_dir() / 'data/invalid/acclaim',
+    meson.current_source_dir() / 'fuzz/corpus/acclaim'],
+  'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh',
+    meson.current_source_dir() / 'fuzz/corpus/bvh'],
 }
 
 foreach name, corpus : fuzz_targets
@@ -42,3 +51,7 @@ foreach name, corpus : fuzz_targets
     )
   endif
 endforeach
+
+subdir('integration')
+subdir('interop')
+subdir('bench')

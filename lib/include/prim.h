@@ -131,7 +131,7 @@ const char *prim_take_format(const struct prim_take *take);
 const char *prim_take_units(const struct prim_take *take);
 double prim_take_unit_m(const struct prim_take *take);
 
-/* Whether the file's frame 0 was a rest pose (all rotations zero) and was dropped. */
+/* Whether the file's frame 0 was a converter's rest pose, and was dropped. */
 bool prim_take_rest_frame_dropped(const struct prim_take *take);
 
 /* ---- Clips: takes retargeted to the contract skeleton --------------------------------- */
@@ -157,6 +157,16 @@ int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
                         struct prim_error *err);
 
 /*
+ * How closely a clip made from a take follows it: for each contract joint, the largest
+ * distance in metres over all frames between its position relative to the hips in the clip
+ * and that of its source joint in the take (0 for the hips; the root track itself is
+ * exact). take and clip: borrowed; clip must come from prim_clip_from_take(take).
+ * Returns 0, PRIM_EINVAL (frame counts differ) or PRIM_ENOMEM.
+ */
+int prim_clip_fit_error(const struct prim_clip *clip, const struct prim_take *take,
+                        double err_m[PRIM_JOINT_COUNT]);
+
+/*
  * A copy of a clip at another frame rate (positions interpolated linearly, rotations by
  * slerp). fps in Hz, 1 to 10000. Returns 0, PRIM_EINVAL or PRIM_ENOMEM.
  */
@@ -164,6 +174,9 @@ int prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_cli
 
 /* Frees a clip; NULL is a no-op. */
 void prim_clip_free(struct prim_clip *clip);
+
+/* The name of the source joint that plays a contract joint (borrowed), NULL if out of range. */
+const char *prim_clip_source_name(const struct prim_clip *clip, int joint);
 
 size_t prim_clip_frame_count(const struct prim_clip *clip);
 double prim_clip_fps(const struct prim_clip *clip);

@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: MIT
+# Benchmarks print figures; they are built, never run as tests.
+executable('bench-import', 'bench-import.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: libprim_dep,
+)

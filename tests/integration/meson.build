@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: MIT
+test_mocap = executable('test-mocap', 'test-mocap.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: libprim_dep,
+)
+test('mocap', test_mocap, suite: 'integration', env: test_env, timeout: 600)

@@ -1,0 +1,54 @@
+# SPDX-License-Identifier: MIT
+#
+# Interoperability: BVH files prim writes must load in independent readers and show the
+# source take's motion. For each take below, export-expected writes the retargeted BVH and
+# the source's joint positions (the truth) into the build folder, then three.js's
+# BVHLoader (check-three.mjs, under node) and Blender's importer (blender-bvh-check.py)
+# each read the BVH and compare. The tests skip (77) without the motion capture, without
+# node or tests/interop/node_modules (npm ci --prefix tests/interop), or without blender.
+export_expected = executable('export-expected', 'export-expected.c',
+  dependencies: [libprim_dep, jansson_dep],
+)
+
+interop_python = find_program('python3')
+interop_node = find_program('node', 'nodejs', required: false)
+interop_blender = find_program('blender', required: false)
+
+# [take, ASF skeleton or ''] relative to the motion-capture folder: every source family.
+interop_takes = [
+  ['accad-female1/Female1_B19_WalkToPickUpBox.bvh', ''],
+  ['accad-male1/Male1_B3_Walk.bvh', ''],
+  ['cmu-daz/07_01.bvh', ''],
+  ['cmu-daz/13_10.bvh', ''],
+  ['hdm05-cut/HDM_bd_grabHighR_001_120.amc', 'hdm05-cut/HDM_bd.asf'],
+  ['hdm05-cut/HDM_dg_depositFloorR_013_120.amc', 'hdm05-cut/HDM_dg.asf'],
+]
+
+interop_tools = {
+  'three': interop_node,
+  'blender': interop_blender,
+}
+
+foreach tool, program : interop_tools
+  foreach t : interop_takes
+    name = t[0].split('/')[-1].split('.')[0]
+    args = [
+      meson.current_source_dir() / 'run-check.py',
+      '--tool', tool,
+      '--program', program.found() ? program.full_path() : '',
+      '--export', export_expected,
+      '--source-root', meson.project_source_root(),
+      '--out', meson.current_build_dir() / tool,
+      '--take', t[0],
+    ]
+    if t[1] != ''
+      args += ['--asf', t[1]]
+    endif
+    test('@0@-@1@'.format(tool, name), interop_python,
+      args: args,
+      env: test_env,
+      suite: ['integration', 'interop'],
+      timeout: 300,
+    )
+  endforeach
+endforeach

@@ -1,0 +1,213 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * prim - the command-line tool: inspect and convert motion-capture takes (DESIGN.md,
+ * "Command-line tool prim"). Human-readable progress goes to stderr, JSON to stdout.
+ * Exit codes: 0 success, 1 a failure of the machine (memory, writing output), 2 bad input
+ * or bad usage, with a one-line message naming the file, the line and what was expected.
+ */
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "prim.h"
+
+#define EXIT_INPUT 2
+
+static int
+usage(FILE *out)
+{
+    fputs("usage: prim COMMAND [ARGS]\n"
+          "\n"
+          "commands:\n"
+          "  info [--asf SKELETON.asf] FILE       JSON: source joints, frames, fps, units\n"
+          "  convert [--asf SKELETON.asf] IN OUT.bvh\n"
+          "                                       retarget a take to the 17 contract joints\n"
+          "                                       and write it as BVH in metres\n"
+          "  help                                 this text\n",
+          out);
+    return out == stdout ? 0 : EXIT_INPUT;
+}
+
+/* Prints a library error as "prim: FILE:LINE: sentence" and returns the exit code. */
+static int
+report(int status, const struct prim_error *err)
+{
+    if (err->path[0] && err->line > 0)
+        fprintf(stderr, "prim: %s:%ld: %s\n", err->path, err->line, err->text);
+    else if (err->path[0])
+        fprintf(stderr, "prim: %s: %s\n", err->path, err->text[0] ? err->text
+                                                              : prim_strerror(status));
+    else
+        fprintf(stderr, "prim: %s\n", err->text[0] ? err->text : prim_strerror(status));
+    return status == PRIM_ENOMEM ? 1 : EXIT_INPUT;
+}
+
+static double
+seconds_since(const struct timespec *start)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)(now.tv_sec - start->tv_sec) + 1e-9 * (double)(now.tv_nsec - start->tv_nsec);
+}
+
+/* Parses "[--asf FILE] ARG..." into asf and the positional arguments; -1 on bad usage. */
+static int
+parse_take_args(int argc, char **argv, const char **asf, char **pos, int npos)
+{
+    int n = 0;
+    *asf = NULL;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--asf") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "prim: --asf expects a skeleton file\n");
+                return -1;
+            }
+            *asf = argv[++i];
+        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
+            fprintf(stderr, "prim: unknown option %s\n", argv[i]);
+            return -1;
+        } else if (n < npos) {
+            pos[n++] = argv[i];
+        } else {
+            fprintf(stderr, "prim: unexpected argument %s\n", argv[i]);
+            return -1;
+        }
+    }
+    if (n != npos) {
+        fprintf(stderr, "prim: expected %d file argument%s, found %d\n", npos,
+                npos == 1 ? "" : "s", n);
+        return -1;
+    }
+    return 0;
+}
+
+static json_t *
+retarget_summary(const struct prim_take *take)
+{
+    struct prim_error err = {0};
+    struct prim_clip *clip = NULL;
+    int rc = prim_clip_from_take(take, &clip, &err);
+    if (rc != 0)
+        return json_pack("{s:b, s:s}", "ok", 0, "error", err.text);
+    double fit[PRIM_JOINT_COUNT];
+    json_t *out = json_pack("{s:b}", "ok", 1);
+    json_t *map = json_object();
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        json_object_set_new(map, prim_joint_name(j), json_string(prim_clip_source_name(clip, j)));
+    json_object_set_new(out, "source_joints", map);
+    if (prim_clip_fit_error(clip, take, fit) == 0) {
+        json_t *errs = json_object();
+        for (int j = 1; j < PRIM_JOINT_COUNT; j++)
+            json_object_set_new(errs, prim_joint_name(j), json_real(fit[j]));
+        json_object_set_new(out, "fit_error_m", errs);
+    }
+    prim_clip_free(clip);
+    return out;
+}
+
+static int
+cmd_info(int argc, char **argv)
+{
+    const char *asf;
+    char *file;
+    if (parse_take_args(argc, argv, &asf, &file, 1) != 0)
+        return usage(stderr);
+    struct prim_error err = {0};
+    struct prim_take *take = NULL;
+    int rc = prim_take_load(file, asf, &take, &err);
+    if (rc != 0)
+        return report(rc, &err);
+    json_t *joints = json_array();
+    size_t nj = prim_take_joint_count(take);
+    for (size_t j = 0; j < nj; j++) {
+        int parent = prim_take_joint_parent(take, j);
+        json_array_append_new(
+            joints, json_pack("{s:s, s:o}", "name", prim_take_joint_name(take, j), "parent",
+                              parent < 0 ? json_null()
+                                         : json_string(prim_take_joint_name(take, (size_t)parent))));
+    }
+    size_t frames = prim_take_frame_count(take);
+    json_t *info = json_pack(
+        "{s:s, s:s, s:I, s:o, s:I, s:f, s:f, s:s, s:f, s:b, s:o}", "file", file, "format",
+        prim_take_format(take), "joint_count", (json_int_t)nj, "joints", joints, "frames",
+        (json_int_t)frames, "fps", prim_take_fps(take), "duration_s",
+        (double)(frames - 1) / prim_take_fps(take), "units", prim_take_units(take), "unit_m",
+        prim_take_unit_m(take), "rest_frame_dropped", prim_take_rest_frame_dropped(take),
+        "retarget", retarget_summary(take));
+    if (asf != NULL)
+        json_object_set_new(info, "asf", json_string(asf));
+    json_dumpf(info, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(9));
+    fputc('\n', stdout);
+    json_decref(info);
+    prim_take_free(take);
+    return 0;
+}
+
+static int
+cmd_convert(int argc, char **argv)
+{
+    const char *asf;
+    char *files[2];
+    if (parse_take_args(argc, argv, &asf, files, 2) != 0)
+        return usage(stderr);
+    struct timespec start;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    struct prim_error err = {0};
+    struct prim_take *take = NULL;
+    struct prim_clip *clip = NULL;
+    int rc = prim_take_load(files[0], asf, &take, &err);
+    if (rc != 0)
+        return report(rc, &err);
+    fprintf(stderr, "prim: read %s: %zu joints, %zu frames at %g Hz, units %s%s\n", files[0],
+            prim_take_joint_count(take), prim_take_frame_count(take), prim_take_fps(take),
+            prim_take_units(take),
+            prim_take_rest_frame_dropped(take) ? " (rest-pose frame 0 dropped)" : "");
+    rc = prim_clip_from_take(take, &clip, &err);
+    if (rc != 0) {
+        prim_take_free(take);
+        return report(rc, &err);
+    }
+    double fit[PRIM_JOINT_COUNT];
+    if (prim_clip_fit_error(clip, take, fit) == 0) {
+        double legs = 0.0, ends = 0.0;
+        const int leg_joints[] = {PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_KNEE,
+                                  PRIM_JOINT_R_ANKLE};
+        const int end_joints[] = {PRIM_JOINT_HEAD, PRIM_JOINT_L_WRIST, PRIM_JOINT_R_WRIST};
+        for (size_t i = 0; i < sizeof(leg_joints) / sizeof(leg_joints[0]); i++)
+            legs = fit[leg_joints[i]] > legs ? fit[leg_joints[i]] : legs;
+        for (size_t i = 0; i < sizeof(end_joints) / sizeof(end_joints[0]); i++)
+            ends = fit[end_joints[i]] > ends ? fit[end_joints[i]] : ends;
+        fprintf(stderr,
+                "prim: retargeted to 17 joints; largest error relative to the hips: "
+                "knees and ankles %.1f cm, head and wrists %.1f cm\n",
+                100.0 * legs, 100.0 * ends);
+    }
+    rc = prim_clip_save_bvh(clip, files[1], &err);
+    int code = 0;
+    if (rc != 0) {
+        report(rc, &err);
+        code = 1; /* the input was good; writing the output failed */
+    } else
+        fprintf(stderr, "prim: wrote %s (%.2f s)\n", files[1], seconds_since(&start));
+    prim_clip_free(clip);
+    prim_take_free(take);
+    return code;
+}
+
+int
+main(int argc, char **argv)
+{
+    if (argc < 2)
+        return usage(stderr);
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "info") == 0)
+        return cmd_info(argc - 2, argv + 2);
+    if (strcmp(cmd, "convert") == 0)
+        return cmd_convert(argc - 2, argv + 2);
+    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0)
+        return usage(stdout);
+    fprintf(stderr, "prim: unknown command \"%s\"\n", cmd);
+    return usage(stderr);
+}
