@@ -30,8 +30,15 @@ add_project_arguments(cc.get_supported_arguments([
   '-Werror=array-bounds',
 ]), language: 'c')
 
+# With -Dfuzzing=true (clang) the library is instrumented for coverage too; the fuzz targets
+# themselves link with -fsanitize=fuzzer (tests/meson.build).
+if get_option('fuzzing')
+  add_project_arguments('-fsanitize=fuzzer-no-link', language: 'c')
+endif
+
 # The five dependencies the design fixes. libsvm ships no pkg-config file.
 m_dep = cc.find_library('m')
+threads_dep = dependency('threads')
 jansson_dep = dependency('jansson')
 lapacke_dep = dependency('lapacke')
 svm_dep = cc.find_library('svm', has_headers: ['libsvm/svm.h'])

@@ -33,7 +33,10 @@
  *   uses them and readers disagree on their frame. Limits are parsed and ignored.
  * - sections may come in any order except that :hierarchy must follow :bonedata; unknown
  *   sections and unknown keys inside a bone are skipped.
- * Pure: no globals, any thread; the texts are borrowed and need not be NUL-terminated.
+ * - absurd values are PRIM_ERANGE: angles beyond 1e5 degrees, bones over 100 m, root
+ *   positions over 100 km, more than 1023 bones (PRIM__TAKE_MAX_JOINTS with the root).
+ * Every rejection names the file at fault (ASF or AMC) and the line in err. Pure: no
+ * globals, any thread; the texts are borrowed and need not be NUL-terminated.
  */
 #include <ctype.h>
 #include <math.h>
@@ -750,6 +753,7 @@ parse_asf(struct asf *a, const char *text, size_t len, struct prim_error *err)
     struct prim__lexer lx;
     prim__lexer_init(&lx, text, len);
     char q[QUOTE];
+    /* bones[0], the root; add_bone() may move the array, so no pointer into it is kept. */
     struct bone *root = add_bone(a);
     if (root == NULL)
         return PRIM_ENOMEM;
@@ -757,6 +761,7 @@ parse_asf(struct asf *a, const char *text, size_t len, struct prim_error *err)
     root->name.s = root_name;
     root->name.len = 4;
     root->parent = -1;
+    root = NULL;
 
     struct prim__token t = line_first(&lx);
     if (t.len == 0)
@@ -773,7 +778,7 @@ parse_asf(struct asf *a, const char *text, size_t len, struct prim_error *err)
             rc = parse_units(a, &lx, &t, err);
         } else if (prim__token_is_ci(t, ":root")) {
             seen = &a->seen_root;
-            root->line = t.line;
+            a->bones[0].line = t.line;
         } else if (prim__token_is_ci(t, ":bonedata")) {
             seen = &a->seen_bonedata;
         } else if (prim__token_is_ci(t, ":hierarchy")) {
@@ -1071,9 +1076,7 @@ parse_amc(struct amc *m, const char *text, size_t len, struct prim_error *err)
     bool in_frame = false;
     for (;;) {
         if (t.len == 0) {
-            if (!in_frame)
-                return prim__error(err, PRIM_EFORMAT, m->name, t.line,
-                                   "expected AMC frames, found none");
+            assert(in_frame); /* the header loop returned on an empty file */
             return finish_frame(m, number, frame_line, t.line, true, err);
         }
         if (is_frame_number(m, t)) {
@@ -1199,6 +1202,8 @@ prim__acclaim_parse(const char *asf_name, const char *asf_text, size_t asf_len,
     *out = take;
     take = NULL;
 out:
+    if (rc == PRIM_ENOMEM)
+        prim__error(err, rc, amc_name, 0, "out of memory");
     prim_take_free(take);
     free(m.seen);
     free(m.values);
@@ -1223,6 +1228,8 @@ prim__acclaim_load(const char *asf_path, const char *amc_path, struct prim_take 
         goto out;
     rc = prim__acclaim_parse(asf_path, asf, asf_len, amc_path, amc, amc_len, out, err);
 out:
+    if (rc == PRIM_ENOMEM)
+        prim__error(err, rc, amc_path, 0, "out of memory");
     free(amc);
     free(asf);
     return rc;

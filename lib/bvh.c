@@ -6,23 +6,26 @@
  * A BVH file is a HIERARCHY of ROOT/JOINT blocks, each with an OFFSET from its parent, an
  * optional CHANNELS list and End Site blocks, followed by MOTION: "Frames: N", "Frame Time:
  * T" and N lines of channel values in the order the CHANNELS lists appear in the file.
- * Keywords and channel names are read in any letter case; joint names are kept as spelled
- * (a name may contain spaces: it is the rest of its line). Rotation channels may come in any
- * order and any subset, and their rotation is the product in the listed order ("Zrotation
- * Xrotation Yrotation" is R = Rz Rx Ry, the last listed axis applied first), in degrees.
+ * An OFFSET's numbers, a CHANNELS list and a frame's values each sit on one line; elsewhere
+ * line breaks are free. Keywords and channel names are read in any letter case; joint names
+ * are kept as spelled (a name may contain spaces: it is the rest of its line). Rotation
+ * channels may come in any order and any subset, and their rotation is the product in the
+ * listed order ("Zrotation Xrotation Yrotation" is R = Rz Rx Ry, the last listed axis
+ * applied first), in degrees.
  *
  * What the file does not say, and how this parser decides it:
  * - Position channels. The standard adds them to the OFFSET. ACCAD's exporter instead
  *   writes a root position into the root OFFSET and absolute world positions into the
  *   channels, so offset + channels doubles the root (its Female1 files repeat the first
- *   frame's position, within a centimetre; its Male1 files one from elsewhere in the take,
- *   metres away but at the same height). A joint with all three position channels therefore
- *   has them replace its OFFSET when, in the first frame, (a) the OFFSET is zero (then both
- *   readings agree), or (b) they equal the OFFSET within 1e-3 of the skeleton size (the
- *   largest extent of the rest pose), or (c) for the root only, the OFFSET's height |Y| is
- *   at least a tenth of the skeleton size and equals the Y channel within a tenth of it:
- *   adding them would lift the whole body by its own hip height. Otherwise, and for joints
- *   with fewer position channels, translation = OFFSET + channels, as the standard says.
+ *   frame's position to a centimetre or so; its Male1 files hold one from elsewhere in the
+ *   take, metres away but at the same height). A joint with all three position channels
+ *   therefore has them replace its OFFSET when, in the first frame, (a) the OFFSET is zero
+ *   (then both readings agree), or (b) they equal the OFFSET within 1e-3 of the skeleton
+ *   size (the largest extent of the rest pose; writers of six channels on every joint
+ *   repeat the OFFSETs so), or (c) for the root only, the OFFSET's height |Y| is at least
+ *   a tenth of the skeleton size and equals the Y channel within a tenth of it: adding them
+ *   would lift the whole body by its own hip height. Otherwise, and for joints with fewer
+ *   position channels, translation = OFFSET + channels, as the standard says.
  * - Units. Inferred from the rest-pose height H (max minus min of Y over all joints and
  *   End Sites with every rotation zero): H < 3 is metres, 3 <= H < 45 the Acclaim/CMU unit
  *   ("asf-unit", 1/0.45 inch = 0.0254 / 0.45 m, in which a 1.7 m person is 30 tall),
@@ -114,12 +117,12 @@ fail(struct parser *ps, int status, long line, const char *fmt, ...)
     return prim__error(ps->err, status, ps->path, line, "%s", text);
 }
 
-/* A token for a message: quoted, or "end of file". */
+/* A token for a message: quoted, or "end of line" / "end of file" for an empty one. */
 static const char *
-describe(struct prim__token t, char *buf, size_t size)
+describe(const struct parser *ps, struct prim__token t, char *buf, size_t size)
 {
     if (t.len == 0) {
-        snprintf(buf, size, "end of file");
+        snprintf(buf, size, t.s < ps->lx.end ? "end of line" : "end of file");
         return buf;
     }
     char quoted[48];
@@ -281,7 +284,7 @@ begin_joint(struct parser *ps, int parent, struct prim__token keyword)
         if (!prim__token_is(t, "{")) {
             char buf[64];
             return fail(ps, PRIM_EFORMAT, t.line, "expected { after joint \"%s\", found %s",
-                        name, describe(t, buf, sizeof(buf)));
+                        name, describe(ps, t, buf, sizeof(buf)));
         }
     }
     struct prim_take *take = ps->take;
@@ -320,10 +323,10 @@ read_offset(struct parser *ps, struct prim__token keyword, const char *owner, do
         int rc = prim__token_double(t, &v[k]);
         if (rc == PRIM_ENUMERIC)
             return fail(ps, rc, t.line, "%s: OFFSET %s is not a finite number", owner,
-                        describe(t, buf, sizeof(buf)));
+                        describe(ps, t, buf, sizeof(buf)));
         if (rc != 0)
             return fail(ps, rc, t.line, "%s: expected a number after OFFSET, found %s", owner,
-                        describe(t, buf, sizeof(buf)));
+                        describe(ps, t, buf, sizeof(buf)));
         if (fabs(v[k]) > MAX_RAW_OFFSET)
             return fail(ps, PRIM_ERANGE, t.line, "%s: OFFSET %g is not a plausible length",
                         owner, v[k]);
@@ -350,7 +353,7 @@ read_channels(struct parser *ps, size_t j, struct prim__token keyword)
     if (rc != 0 || count != floor(count))
         return fail(ps, PRIM_EFORMAT, keyword.line,
                     "joint \"%s\": expected a channel count after CHANNELS, found %s", name,
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     if (count < 0 || count > CH_COUNT)
         return fail(ps, PRIM_ERANGE, keyword.line,
                     "joint \"%s\": expected 0 to %d channels, found %g", name, CH_COUNT, count);
@@ -366,7 +369,7 @@ read_channels(struct parser *ps, size_t j, struct prim__token keyword)
             return fail(ps, PRIM_EFORMAT, t.line,
                         "joint \"%s\": expected a channel name (Xposition ... Zrotation), "
                         "found %s",
-                        name, describe(t, buf, sizeof(buf)));
+                        name, describe(ps, t, buf, sizeof(buf)));
         if (seen[kind])
             return fail(ps, PRIM_EFORMAT, t.line, "joint \"%s\": channel %s is listed twice",
                         name, channel_names[kind]);
@@ -416,11 +419,11 @@ parse_hierarchy(struct parser *ps)
         return fail(ps, PRIM_EFORMAT, t.line, "empty file: expected HIERARCHY");
     if (!prim__token_is_ci(t, "HIERARCHY"))
         return fail(ps, PRIM_EFORMAT, t.line, "expected HIERARCHY, found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     t = prim__lexer_next(lx);
     if (!prim__token_is_ci(t, "ROOT"))
         return fail(ps, PRIM_EFORMAT, t.line, "expected ROOT after HIERARCHY, found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     int rc = begin_joint(ps, -1, t);
     if (rc != 0)
         return rc;
@@ -473,7 +476,7 @@ parse_hierarchy(struct parser *ps)
             struct prim__token site = prim__lexer_next_on_line(lx);
             if (!prim__token_is_ci(site, "Site"))
                 return fail(ps, PRIM_EFORMAT, t.line, "expected \"End Site\", found \"End\" %s",
-                            describe(site, buf, sizeof(buf)));
+                            describe(ps, site, buf, sizeof(buf)));
             if (in_end)
                 return fail(ps, PRIM_EFORMAT, t.line,
                             "the End Site of joint \"%s\" cannot have an End Site", jt->name);
@@ -483,7 +486,7 @@ parse_hierarchy(struct parser *ps)
             struct prim__token brace = prim__lexer_next(lx);
             if (!prim__token_is(brace, "{"))
                 return fail(ps, PRIM_EFORMAT, brace.line, "expected { after End Site, found %s",
-                            describe(brace, buf, sizeof(buf)));
+                            describe(ps, brace, buf, sizeof(buf)));
             in_end = true;
             end_has_offset = false;
             ji->has_end_block = true;
@@ -507,7 +510,7 @@ parse_hierarchy(struct parser *ps)
             return fail(ps, PRIM_EFORMAT, t.line,
                         "expected OFFSET, CHANNELS, JOINT, End Site or } in joint \"%s\", "
                         "found %s",
-                        jt->name, describe(t, buf, sizeof(buf)));
+                        jt->name, describe(ps, t, buf, sizeof(buf)));
         }
     }
 }
@@ -617,9 +620,9 @@ read_frame_line(struct parser *ps, size_t frame, size_t n_frames)
             const char *ch = channel_names[ps->info[j].kind[c - ps->info[j].col]];
             if (rc == PRIM_ENUMERIC)
                 return fail(ps, rc, line, "joint \"%s\" %s: %s is not a finite number",
-                            joint_name(ps, j), ch, describe(t, buf, sizeof(buf)));
+                            joint_name(ps, j), ch, describe(ps, t, buf, sizeof(buf)));
             return fail(ps, rc, line, "joint \"%s\" %s: expected a number, found %s",
-                        joint_name(ps, j), ch, describe(t, buf, sizeof(buf)));
+                        joint_name(ps, j), ch, describe(ps, t, buf, sizeof(buf)));
         }
     }
     if (prim__lexer_next_on_line(lx).len > 0) {
@@ -680,6 +683,28 @@ store_frame(struct parser *ps, size_t f)
     }
 }
 
+/*
+ * Whether t is the label ("Frames:", "Time:") in any letter case; if so, *value is what
+ * follows: the next token on the line, or the rest of t when the space was left out
+ * ("Frames:120").
+ */
+static bool
+label_value(struct parser *ps, struct prim__token t, const char *label,
+            struct prim__token *value)
+{
+    struct prim__token head = {t.s, strlen(label), t.line};
+    if (t.len < head.len || !prim__token_is_ci(head, label))
+        return false;
+    if (t.len == head.len) {
+        *value = prim__lexer_next_on_line(&ps->lx);
+    } else {
+        value->s = t.s + head.len;
+        value->len = t.len - head.len;
+        value->line = t.line;
+    }
+    return true;
+}
+
 static int
 parse_motion(struct parser *ps)
 {
@@ -689,29 +714,30 @@ parse_motion(struct parser *ps)
     struct prim__token t = prim__lexer_next(lx);
     if (t.len == 0)
         return fail(ps, PRIM_EFORMAT, t.line, "expected MOTION after the hierarchy, found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     if (prim__token_is_ci(t, "ROOT"))
         return fail(ps, PRIM_EFORMAT, t.line,
                     "expected MOTION after the hierarchy, found a second ROOT (not supported)");
     if (!prim__token_is_ci(t, "MOTION"))
         return fail(ps, PRIM_EFORMAT, t.line, "expected MOTION after the hierarchy, found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     if (ps->n_channels == 0)
         return fail(ps, PRIM_EFORMAT, t.line,
                     "the hierarchy declares no channels, so there is no motion to read");
 
     t = prim__lexer_next(lx);
-    if (!prim__token_is_ci(t, "Frames:"))
-        return fail(ps, PRIM_EFORMAT, t.line, "expected \"Frames:\" after MOTION, found %s",
-                    describe(t, buf, sizeof(buf)));
     long frames_line = t.line;
-    t = prim__lexer_next_on_line(lx);
+    struct prim__token value;
+    if (!label_value(ps, t, "Frames:", &value))
+        return fail(ps, PRIM_EFORMAT, t.line, "expected \"Frames:\" after MOTION, found %s",
+                    describe(ps, t, buf, sizeof(buf)));
+    t = value;
     double frames;
     int rc = prim__token_double(t, &frames);
     if (rc != 0 || frames != floor(frames))
         return fail(ps, rc == PRIM_ENUMERIC ? rc : PRIM_EFORMAT, frames_line,
                     "expected a whole number after \"Frames:\", found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     if (frames < 1 || frames > PRIM__TAKE_MAX_FRAMES)
         return fail(ps, PRIM_ERANGE, frames_line,
                     "expected a frame count between 1 and %d, found %g", PRIM__TAKE_MAX_FRAMES,
@@ -723,17 +749,18 @@ parse_motion(struct parser *ps)
     size_t n_frames = (size_t)frames;
 
     t = prim__lexer_next(lx);
-    struct prim__token time = prim__lexer_next_on_line(lx);
-    if (!prim__token_is_ci(t, "Frame") || !prim__token_is_ci(time, "Time:"))
-        return fail(ps, PRIM_EFORMAT, t.line, "expected \"Frame Time:\" after the frame count, "
-                    "found %s", describe(t, buf, sizeof(buf)));
     long time_line = t.line;
-    t = prim__lexer_next_on_line(lx);
+    if (!prim__token_is_ci(t, "Frame") ||
+        !label_value(ps, prim__lexer_next_on_line(lx), "Time:", &value))
+        return fail(ps, PRIM_EFORMAT, t.line,
+                    "expected \"Frame Time:\" after the frame count, found %s",
+                    describe(ps, t, buf, sizeof(buf)));
+    t = value;
     double dt;
     rc = prim__token_double(t, &dt);
     if (rc != 0)
         return fail(ps, rc, time_line, "expected a frame time in seconds, found %s",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     if (!(dt >= MIN_FRAME_TIME_S && dt <= MAX_FRAME_TIME_S))
         return fail(ps, PRIM_ERANGE, time_line,
                     "expected a frame time between %g and %g s, found %g s", MIN_FRAME_TIME_S,
@@ -741,7 +768,7 @@ parse_motion(struct parser *ps)
     t = prim__lexer_next_on_line(lx);
     if (t.len > 0)
         return fail(ps, PRIM_EFORMAT, time_line, "unexpected %s after the frame time",
-                    describe(t, buf, sizeof(buf)));
+                    describe(ps, t, buf, sizeof(buf)));
     take->fps = 1.0 / dt;
     double nearest = round(take->fps);
     if (fabs(take->fps - nearest) <= 1e-4 * take->fps)
@@ -933,36 +960,31 @@ prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_e
                            "expected a clip with frames at 1 to 10000 Hz, found %zu frames at "
                            "%g Hz",
                            clip->n_frames, clip->fps);
+    char tmp[4096];
     size_t n = strlen(path);
-    char *tmp = malloc(n + sizeof(".tmp"));
-    if (tmp == NULL)
-        return prim__error(err, PRIM_ENOMEM, path, 0, "out of memory");
+    if (n + sizeof(".tmp") > sizeof(tmp))
+        return prim__error(err, PRIM_EIO, path, 0, "cannot create a file: %s",
+                           strerror(ENAMETOOLONG));
     memcpy(tmp, path, n);
     memcpy(tmp + n, ".tmp", sizeof(".tmp"));
 
-    int rc = 0;
     FILE *f = fopen(tmp, "wb");
-    if (f == NULL) {
-        rc = prim__error(err, PRIM_EIO, path, 0, "cannot create %s: %s", tmp, strerror(errno));
-        goto out;
-    }
+    if (f == NULL)
+        return prim__error(err, PRIM_EIO, path, 0, "cannot create %s: %s", tmp, strerror(errno));
     errno = 0;
     write_bvh(f, clip);
     int saved = ferror(f) ? (errno ? errno : EIO) : 0;
     if (fclose(f) != 0 && saved == 0)
         saved = errno ? errno : EIO;
+    const char *what = "cannot write";
+    if (saved == 0 && rename(tmp, path) != 0) {
+        saved = errno;
+        what = "cannot rename into place";
+    }
     if (saved != 0) {
-        rc = prim__error(err, PRIM_EIO, path, 0, "cannot write %s: %s", tmp, strerror(saved));
+        int rc = prim__error(err, PRIM_EIO, path, 0, "%s %s: %s", what, tmp, strerror(saved));
         remove(tmp);
-        goto out;
+        return rc;
     }
-    if (rename(tmp, path) != 0) {
-        rc = prim__error(err, PRIM_EIO, path, 0, "cannot rename %s to it: %s", tmp,
-                         strerror(errno));
-        remove(tmp);
-        goto out;
-    }
-out:
-    free(tmp);
-    return rc;
+    return 0;
 }

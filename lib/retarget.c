@@ -225,21 +225,32 @@ axis_of(const double v[3])
 }
 
 /*
- * W from the rest pose: the source's up (hips to head) and left (right hip and shoulder to
- * left ones), each snapped to an axis, must become +Y and +X; forward = left x up -> +Z.
+ * W from the take: the source's up, the mean over its frames of the head's position above
+ * the ankles (a rest pose may lean: ACCAD Male1's spine offsets point along +X), and its
+ * left, from the rest pose's right hip and shoulder to the left ones; each snapped to an
+ * axis, they must become +Y and +X, and forward = left x up becomes +Z.
  */
-static void
-find_facing(const int *source, const double *rest, double w[4])
+static int
+find_facing(const struct prim_take *take, const int *source, const double *rest, double w[4])
 {
-    double up[3], left[3], u[3], l[3], f[3];
-    const double *hips = &rest[source[PRIM_JOINT_HIPS] * 3];
-    const double *head = &rest[source[PRIM_JOINT_HEAD] * 3];
-    for (int k = 0; k < 3; k++) {
-        up[k] = head[k] - hips[k];
+    double up[3] = {0, 0, 0}, left[3], u[3], l[3], f[3];
+    double *scratch = prim__reallocarray(NULL, take->n_joints, 7 * sizeof(double));
+    if (scratch == NULL)
+        return PRIM_ENOMEM;
+    double *wrot = scratch, *wpos = scratch + take->n_joints * 4;
+    size_t step = take->n_frames / 64 + 1;
+    for (size_t fr = 0; fr < take->n_frames; fr += step) {
+        prim__take_fk(take, fr, wrot, wpos, NULL);
+        for (int k = 0; k < 3; k++)
+            up[k] += wpos[source[PRIM_JOINT_HEAD] * 3 + k] -
+                     0.5 * (wpos[source[PRIM_JOINT_L_ANKLE] * 3 + k] +
+                            wpos[source[PRIM_JOINT_R_ANKLE] * 3 + k]);
+    }
+    free(scratch);
+    for (int k = 0; k < 3; k++)
         left[k] = rest[source[PRIM_JOINT_L_HIP] * 3 + k] - rest[source[PRIM_JOINT_R_HIP] * 3 + k] +
                   rest[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
                   rest[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
-    }
     snap_axis(u, up, -1);
     snap_axis(l, left, axis_of(u));
     f[0] = l[1] * u[2] - l[2] * u[1];
@@ -247,6 +258,7 @@ find_facing(const int *source, const double *rest, double w[4])
     f[2] = l[0] * u[1] - l[1] * u[0];
     const double m[3][3] = {{l[0], l[1], l[2]}, {u[0], u[1], u[2]}, {f[0], f[1], f[2]}};
     prim__quat_from_matrix(w, m);
+    return 0;
 }
 
 int
@@ -339,9 +351,9 @@ prim__retarget_map_build(const struct prim_take *take, struct prim__retarget_map
     src[PRIM_JOINT_NECK] = neck;
     src[PRIM_JOINT_HEAD] = head;
     memcpy(map->source, src, sizeof(src));
-    find_facing(src, rest, map->facing);
+    int rc = find_facing(take, src, rest, map->facing);
     free(rest);
-    return 0;
+    return rc;
 }
 
 /* The far end of joint j's bone at rest: its End Site, else its farthest descendant point. */

@@ -33,8 +33,7 @@ endforeach
 fuzz_targets = {
   'acclaim': [meson.current_source_dir() / 'data/valid/acclaim', meson.current_source_dir() / 'data/invalid/acclaim',
     meson.current_source_dir() / 'fuzz/corpus/acclaim'],
-  'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh',
-    meson.current_source_dir() / 'fuzz/corpus/bvh'],
+  'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh'],
 }
 
 foreach name, corpus : fuzz_targets

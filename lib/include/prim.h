@@ -99,9 +99,10 @@ struct prim_take;
  * err:      optional; on failure, where and why.
  *
  * Returns 0, PRIM_EINVAL (NULL path or out, an AMC without ASF), PRIM_EIO (cannot read),
- * PRIM_EFORMAT (syntax, truncation, wrong channel counts, unknown joints), PRIM_ENUMERIC
- * (NaN, infinity or text where a number belongs), PRIM_ERANGE (absurd values: huge offsets,
- * frame rates outside 1..10000 Hz, more than 10^7 frames) or PRIM_ENOMEM.
+ * PRIM_EFORMAT (syntax, truncation, wrong channel counts, text where a number belongs,
+ * unknown joints), PRIM_ENUMERIC (NaN, infinity, numbers that overflow), PRIM_ERANGE (absurd
+ * values: huge offsets or angles, frame rates outside 1..10000 Hz, more than 10^7 frames) or
+ * PRIM_ENOMEM.
  */
 int prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
                    struct prim_error *err);
@@ -204,6 +205,77 @@ int prim_clip_positions(const struct prim_clip *clip, size_t frame,
  * Returns 0, PRIM_EINVAL or PRIM_EIO (err says which file and why).
  */
 int prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err);
+
+/* ---- Models ---------------------------------------------------------------------------- */
+
+/*
+ * A learned model (`prim train`, models/default.json): sources, delays, SVR maps, per-action
+ * weights and LWLR maps, comfort distance. Immutable and reference-counted; any thread may
+ * use one, and ref/unref are atomic.
+ */
+struct prim_model;
+
+/*
+ * Loads a model file. Every field is checked; a bad or truncated file is rejected with a
+ * message naming the field. path: borrowed. out: a new model with one reference, owned by
+ * the caller. Returns 0, PRIM_EINVAL, PRIM_EIO, PRIM_EFORMAT (not JSON, missing or mistyped
+ * fields), PRIM_EVERSION (another format version), PRIM_ENUMERIC, PRIM_ERANGE or PRIM_ENOMEM.
+ */
+int prim_model_load(const char *path, struct prim_model **out, struct prim_error *err);
+
+/* Takes another reference; returns model. */
+struct prim_model *prim_model_ref(struct prim_model *model);
+
+/* Drops a reference, freeing the model with the last one; NULL is a no-op. */
+void prim_model_unref(struct prim_model *model);
+
+/* ---- Training and evaluation ---------------------------------------------------------- */
+
+/* One take to learn from. All strings borrowed. */
+struct prim_train_take {
+    const char *path;    /* .bvh or .amc */
+    const char *asf;     /* the ASF of an AMC take, else NULL */
+    const char *name;    /* how the provenance names it (a path relative to its data folder) */
+    const char *actor;   /* who performed it: cross-validation leaves whole actors out */
+    const char *licence; /* recorded in the provenance */
+};
+
+struct prim_train_options {
+    const struct prim_train_take *takes; /* borrowed, n_takes */
+    size_t n_takes;
+    size_t samples;        /* samples per action instance; 0 = 64 */
+    unsigned long seed;    /* of every random start; 0 = 1 */
+    const char *arguments; /* borrowed: the command line, recorded in the provenance */
+    /* Optional progress, called from the calling thread: a stage ("import", "segment",
+     * "demix", "svr", "lwlr", "cross-validation"), what is being done, and a count. */
+    void (*progress)(void *ctx, const char *stage, const char *detail, size_t done,
+                     size_t total);
+    void *progress_ctx;
+};
+
+/*
+ * The whole pipeline: import, retarget, segment, time-normalize, step-wise anechoic
+ * demixing, SVR, LWLR, cross-validated quality curves. Deterministic: the same options
+ * give the same model. model: a new model with one reference. report_json: if not NULL, a
+ * new string (free()) with the training report (DESIGN.md: q, q_centred, chosen, cv,
+ * seconds). Returns 0, PRIM_EINVAL, a take's import error (err names the file), PRIM_ERANGE
+ * (too little data: the message says what is missing), PRIM_ENUMERIC or PRIM_ENOMEM.
+ */
+int prim_train(const struct prim_train_options *opt, struct prim_model **model,
+               char **report_json, struct prim_error *err);
+
+/* Writes a model file (atomically). Returns 0, PRIM_EINVAL, PRIM_EIO or PRIM_ENOMEM. */
+int prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err);
+
+/*
+ * How well a model reconstructs a take it may never have seen: its actions' signals with
+ * the model's sources and delays, weights re-fitted (q), and with as many of the model's
+ * PCA components (q_pca), both of the Fig. 4 kind. actions: the number of action instances
+ * the take was cut into. Returns 0, an import error, PRIM_ERANGE (nothing to cut) or
+ * PRIM_ENOMEM.
+ */
+int prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
+              double *q_pca, size_t *actions, struct prim_error *err);
 
 #ifdef __cplusplus
 }

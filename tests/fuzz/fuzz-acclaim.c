@@ -28,8 +28,7 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     struct prim_take *take = NULL;
     struct prim_error err;
-    if (prim__acclaim_parse("fuzz.asf", text, asf_len, "fuzz.amc", amc, amc_len, &take, &err) !=
-        0)
+    if (prim__acclaim_parse("fuzz.asf", text, asf_len, "fuzz.amc", amc, amc_len, &take, &err) != 0)
         return 0;
     size_t n = take->n_joints;
     double *rot = malloc(n * 4 * sizeof(double));

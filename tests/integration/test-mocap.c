@@ -103,6 +103,24 @@ check_take(struct family_stats *st, const char *path, const char *asf, const cha
     if (!(reread < 1e-4))
         FAIL("%s: the written BVH, read back, is off by %.3g m", path, reread);
 
+    /*
+     * Upright in glTF axes (+Y up): on average over the take the hips are well above the
+     * ankles and the head higher still, even in the takes that bend down to the floor.
+     */
+    double head_up = 0.0, hips_up = 0.0;
+    for (size_t f = 0; f < prim_clip_frame_count(clip); f++) {
+        double p[PRIM_JOINT_COUNT][3];
+        prim_clip_positions(clip, f, p);
+        double ankles = 0.5 * (p[PRIM_JOINT_L_ANKLE][1] + p[PRIM_JOINT_R_ANKLE][1]);
+        head_up += p[PRIM_JOINT_HEAD][1] - ankles;
+        hips_up += p[PRIM_JOINT_HIPS][1] - ankles;
+    }
+    head_up /= (double)prim_clip_frame_count(clip);
+    hips_up /= (double)prim_clip_frame_count(clip);
+    if (!(hips_up > 0.4 && head_up > hips_up))
+        FAIL("%s: not upright: hips %.2f m and head %.2f m above the ankles", path, hips_up,
+             head_up);
+
     /* Root travel: the clip's root is the source hips, so it must be exact to rounding. */
     double root = 0.0;
     for (size_t f = 0; f < prim_clip_frame_count(clip); f++) {

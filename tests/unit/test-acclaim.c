@@ -102,8 +102,8 @@ status_of(const char *name)
         const char *name;
         int status;
     } table[] = {
-        {"ENOMEM", PRIM_ENOMEM},   {"EINVAL", PRIM_EINVAL},     {"EIO", PRIM_EIO},
-        {"EFORMAT", PRIM_EFORMAT}, {"ENUMERIC", PRIM_ENUMERIC}, {"ERANGE", PRIM_ERANGE},
+        {"ENOMEM", PRIM_ENOMEM},     {"EINVAL", PRIM_EINVAL},     {"EIO", PRIM_EIO},
+        {"EFORMAT", PRIM_EFORMAT},   {"ENUMERIC", PRIM_ENUMERIC}, {"ERANGE", PRIM_ERANGE},
         {"EVERSION", PRIM_EVERSION},
     };
     for (size_t i = 0; i < PRIM_ARRAY_SIZE(table); i++)
@@ -195,8 +195,7 @@ check_facts(const struct prim_take *take, const char *path)
             fk(take, (size_t)f, pos, end);
             int j = joint_or_fail(take, name);
             const double *got = key[0] == 'p' ? &pos[j * 3] : &end[j * 3];
-            fprintf(stderr, "   %s %ld %s: %.9g %.9g %.9g\n", key, f, name, got[0], got[1],
-                    got[2]);
+            fprintf(stderr, "   %s %ld %s: %.9g %.9g %.9g\n", key, f, name, got[0], got[1], got[2]);
             for (int k = 0; k < 3; k++)
                 ASSERT_NEAR(got[k], v[k], 1e-6);
         } else {
@@ -349,11 +348,10 @@ test_api(void)
     ASSERT_EQ(prim__acclaim_parse("t.asf", tiny_asf, strlen(tiny_asf), "t.amc", tiny_amc,
                                   strlen(tiny_amc), NULL, &err),
               PRIM_EINVAL);
-    ASSERT_EQ(prim__acclaim_parse("t.asf", NULL, 5, "t.amc", tiny_amc, strlen(tiny_amc), &take,
-                                  &err),
-              PRIM_EINVAL);
-    ASSERT_EQ(prim__acclaim_parse("t.asf", NULL, 0, "t.amc", NULL, 0, &take, &err),
-              PRIM_EFORMAT);
+    ASSERT_EQ(
+        prim__acclaim_parse("t.asf", NULL, 5, "t.amc", tiny_amc, strlen(tiny_amc), &take, &err),
+        PRIM_EINVAL);
+    ASSERT_EQ(prim__acclaim_parse("t.asf", NULL, 0, "t.amc", NULL, 0, &take, &err), PRIM_EFORMAT);
     ASSERT(strstr(err.text, "empty") != NULL);
     ASSERT_STR_EQ(err.path, "t.asf");
     ASSERT(take == NULL);
@@ -379,8 +377,8 @@ test_api(void)
 
 /*
  * The conventions against hand-computed rotations: thigh has axis 0 0 20 XYZ, so
- * L = Rz(20) Rx(a) Rz(-20); in frame 1 (a = 10 degrees) the shin's start is the hip's end
- * plus L applied to the thigh's 7 units down.
+ * L = Rz(20) Rx(a) Rz(-20); in the first frame (AMC frame 1, a = 10 degrees) the shin's
+ * start is the hip's end plus L applied to the thigh's 7 units down.
  */
 static void
 test_three_bones_analytic(void)
@@ -393,12 +391,74 @@ test_three_bones_analytic(void)
     /* Rz(20) Rx(10) Rz(-20) (0, -7, 0), expanded by hand. */
     double c = cos(20 * PRIM_DEG), s = sin(20 * PRIM_DEG), ca = cos(10 * PRIM_DEG),
            sa = sin(10 * PRIM_DEG);
-    double v[3] = {-7 * s, -7 * c, 0};           /* Rz(-20) (0 -7 0) */
-    double w[3] = {v[0], ca * v[1], sa * v[1]};  /* Rx(10) */
+    double v[3] = {-7 * s, -7 * c, 0};                              /* Rz(-20) (0 -7 0) */
+    double w[3] = {v[0], ca * v[1], sa * v[1]};                     /* Rx(10) */
     double u[3] = {c * w[0] - s * w[1], s * w[0] + c * w[1], w[2]}; /* Rz(20) */
     for (int k = 0; k < 3; k++)
         ASSERT_NEAR(pos[3 * 3 + k], (k == 1 ? 14.0 : 0.0) + u[k], 1e-9);
     prim_take_free(take);
+}
+
+/* An ASF of n_bones bones in one chain, each 1 unit along +x with dof rz, and one frame. */
+static int
+parse_chain(size_t n_bones, struct prim_take **out, struct prim_error *err)
+{
+    size_t cap = 200 + n_bones * 120;
+    char *asf = malloc(cap), *amc = malloc(64 + n_bones * 24);
+    ASSERT(asf != NULL && amc != NULL);
+    size_t o = (size_t)snprintf(asf, cap, ":root\n order TX TY TZ RX RY RZ\n:bonedata\n");
+    for (size_t i = 0; i < n_bones; i++)
+        o += (size_t)snprintf(asf + o, cap - o,
+                              "begin\n name b%zu\n direction 1 0 0\n length 1\n"
+                              " axis 0 0 0 XYZ\n dof rz\nend\n",
+                              i);
+    o += (size_t)snprintf(asf + o, cap - o, ":hierarchy\nbegin\nroot b0\n");
+    for (size_t i = 1; i < n_bones; i++)
+        o += (size_t)snprintf(asf + o, cap - o, "b%zu b%zu\n", i - 1, i);
+    o += (size_t)snprintf(asf + o, cap - o, "end\n");
+    ASSERT(o < cap);
+    size_t a = (size_t)sprintf(amc, "1\nroot 0 0 0 0 0 0\n");
+    for (size_t i = 0; i < n_bones; i++)
+        a += (size_t)sprintf(amc + a, "b%zu %d\n", i, i == 0 ? 90 : 0);
+    int rc = prim__acclaim_parse("chain.asf", asf, o, "chain.amc", amc, a, out, err);
+    free(asf);
+    free(amc);
+    return rc;
+}
+
+static void
+test_limits(void)
+{
+    /* The deepest chain a take holds loads, ordered, with the first bone's 90 degrees. */
+    struct prim_take *take = NULL;
+    struct prim_error err = {0};
+    ASSERT_EQ(parse_chain(PRIM__TAKE_MAX_JOINTS - 1, &take, &err), 0);
+    ASSERT_EQ(take->n_joints, PRIM__TAKE_MAX_JOINTS);
+    for (size_t j = 1; j < take->n_joints; j++)
+        ASSERT_EQ(take->joints[j].parent, (int)j - 1);
+    double *pos = malloc(take->n_joints * 3 * sizeof(double));
+    double *end = malloc(take->n_joints * 3 * sizeof(double));
+    ASSERT(pos != NULL && end != NULL);
+    fk(take, 0, pos, end);
+    ASSERT_NEAR(end[(take->n_joints - 1) * 3 + 1], (double)(take->n_joints - 1), 1e-6);
+    free(pos);
+    free(end);
+    prim_take_free(take);
+
+    take = NULL;
+    ASSERT_EQ(parse_chain(PRIM__TAKE_MAX_JOINTS, &take, &err), PRIM_ERANGE);
+    ASSERT(strstr(err.text, "more than 1023 bones") != NULL);
+    ASSERT(take == NULL);
+
+    /* A NUL byte can hide in a name (the texts are lengths, not C strings). */
+    static const char nul_asf[] = ":root\n:bonedata\nbegin\n name a\0b\n direction 1 0 0\n"
+                                  " length 1\n axis 0 0 0 XYZ\nend\n:hierarchy\nbegin\n"
+                                  "root a\nend\n";
+    ASSERT_EQ(prim__acclaim_parse("nul.asf", nul_asf, sizeof(nul_asf) - 1, "nul.amc", "1\n", 2,
+                                  &take, &err),
+              PRIM_EFORMAT);
+    ASSERT(strstr(err.text, "NUL") != NULL);
+    ASSERT_EQ(err.line, 4);
 }
 
 /* ---- the real HDM05 takes ------------------------------------------------------------- */
@@ -678,6 +738,7 @@ main(void)
     RUN(test_frame_rate_from_name);
     RUN(test_api);
     RUN(test_three_bones_analytic);
+    RUN(test_limits);
     fprintf(stderr, "-- test_hdm05\n");
     return test_hdm05();
 }
