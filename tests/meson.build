@@ -15,6 +15,12 @@ unit_tests = [
   'bvh',
   'lexer',
   'retarget',
+  'demix',
+  'pca',
+  'segment',
+  'svr',
+  'lwlr',
+  'model',
 ]
 
 foreach name : unit_tests
@@ -22,7 +28,8 @@ foreach name : unit_tests
     link_with: harness,
     include_directories: harness_inc,
     dependencies: libprim_dep,
-    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')],
+    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data'),
+      '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   )
   test(name, exe, suite: 'unit', env: test_env, timeout: 300)
 endforeach
@@ -31,6 +38,7 @@ endforeach
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
 fuzz_targets = {
+  'model': [meson.current_source_dir() / 'fuzz/corpus/model'],
   'acclaim': [meson.current_source_dir() / 'data/valid/acclaim', meson.current_source_dir() / 'data/invalid/acclaim',
     meson.current_source_dir() / 'fuzz/corpus/acclaim'],
   'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh'],

@@ -3,7 +3,7 @@
 #
 # The README's two commands. On a fresh Debian 12 machine, as root (or with sudo), each one
 # installs the packages it needs, builds, and then
-#   run   - converts a real take with the prim tool and prints what it did
+#   run   - converts a real take with the prim tool and evaluates the shipped model on it
 #           (the daemon takes this place once it exists)
 #   test  - builds with gcc -Dwerror=true and runs every suite, then builds with clang and
 #           AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit and fuzz suites.
@@ -14,7 +14,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 
 packages=(
-  build-essential pkg-config meson ninja-build
+  build-essential pkg-config meson ninja-build python3
   clang libclang-rt-14-dev
   libjansson-dev libsvm-dev liblapacke-dev liblapack-dev libblas-dev
   libmicrohttpd-dev libwebsockets-dev
@@ -73,7 +73,8 @@ cmd_run() {
   mkdir -p build/run
   ./build/tools/prim info "$take" > build/run/info.json
   ./build/tools/prim convert "$take" build/run/walk-to-pick-up.bvh
-  echo "dev.sh: wrote build/run/info.json and build/run/walk-to-pick-up.bvh" >&2
+  ./build/tools/prim eval --model models/default.json "$take" > build/run/eval.json
+  echo "dev.sh: wrote build/run/info.json, walk-to-pick-up.bvh and eval.json" >&2
 }
 
 cmd_test() {

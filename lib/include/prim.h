@@ -167,6 +167,26 @@ int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
 int prim_clip_fit_error(const struct prim_clip *clip, const struct prim_take *take,
                         double err_m[PRIM_JOINT_COUNT]);
 
+/* One action a clip was cut into (the paper's action types; DESIGN.md, "Data flow"). */
+struct prim_action_info {
+    const char *type;      /* static: "step", "adapt", "reach", "start" or "stop" */
+    size_t first, last;    /* clip frames it spans */
+    int hand;              /* the reaching hand: 0 left, 1 right, -1 none */
+    double length_m;       /* horizontal root travel */
+    double duration_s;
+    double turn_rad;       /* heading change, + = to the left */
+    double reach_height_m; /* adapt, reach: the hand's extreme above the floor; else 0 */
+};
+
+/*
+ * Cuts a clip into actions from its own kinematics (foot contacts, the hands' extremes).
+ * actions: a new array (free()) of *n entries, NULL when *n is 0; note, if not NULL, gets
+ * why nothing was cut or what was left out (256 bytes). Returns 0, PRIM_EINVAL or
+ * PRIM_ENOMEM.
+ */
+int prim_clip_actions(const struct prim_clip *clip, struct prim_action_info **actions, size_t *n,
+                      char note[256]);
+
 /*
  * A copy of a clip at another frame rate (positions interpolated linearly, rotations by
  * slerp). fps in Hz, 1 to 10000. Returns 0, PRIM_EINVAL or PRIM_ENOMEM.

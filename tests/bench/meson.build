@@ -5,3 +5,8 @@ executable('bench-import', 'bench-import.c',
   include_directories: harness_inc,
   dependencies: libprim_dep,
 )
+executable('bench-demix', 'bench-demix.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: libprim_dep,
+)

@@ -1,0 +1,2628 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * demix.c - anechoic demixing of periodic trials (demix.h), the paper's Eq. 1 without the
+ * means and the non-periodic source (section 2.3's step-wise regression removes those first):
+ *
+ *     x_ri(k) = sum_j w_rij s_j(k - tau_ij)      shared delays (the paper's constraint)
+ *     x_ri(k) = sum_j w_rij s_j(k - tau_rij)     free delays (Omlor and Giese 2011)
+ *
+ * (r trial, i signal, j source, k sample of n), minimizing the cost |X - Xhat|_F^2 of Fig. 4's
+ * Q = 1 - |X - Xhat|^2 / |X|^2.
+ *
+ * Spectral coordinates. Everything runs on the orthonormal real DFT of each row: z[0] = X_0 /
+ * sqrt(n), (z[2h - 1], z[2h]) = sqrt(2 / n) (Re X_h, Im X_h) for h = 1 .. (n - 1) / 2 and, for
+ * even n, z[n - 1] = X_{n/2} / sqrt(n), X_h = sum_k x_k exp(-2 pi i h k / n). Dot products are
+ * those of the samples, and a delay by tau is the rotation R(tau): harmonic h times
+ * exp(-2 pi i h tau / n), the real Nyquist coefficient times cos(pi tau) (the band-limited
+ * delay of a real signal, not invertible off the integers).
+ *
+ * Alternating least squares after Chiovetto, d'Avella and Giese (2013), every step an exact
+ * minimization (or at least a decrease) of the cost with the other unknowns fixed. One
+ * iteration (in the order 3, 1, 2 for free delays, after the start's weights):
+ *   1. delays, one coordinate at a time, with the weights that coordinate touches re-fitted
+ *      exactly: for shared delays all weights of signal i (the cost then depends on the data
+ *      only through the Gram C_i = sum_r x_ri x_ri^T, so a step costs J n^2 a signal whatever
+ *      the number of trials), for free delays all weights of the row. The gain of delay tau for
+ *      source j is |C^1/2 (I - P_o) u|^2 / |(I - P_o) u|^2, u = R(tau) s_j, P_o the projector
+ *      on the other delayed sources: a ratio of trigonometric polynomials (cross-spectra and
+ *      the quadratic form u^T C u), evaluated exactly on the n integer lags by FFT (n a power
+ *      of two, else a direct DFT) and refined below one sample by safeguarded Newton steps;
+ *      the best candidate is taken only if it gains. In "global" iterations (the first
+ *      GRID_FIRST and every GRID_EVERY-th) the lag grid is searched and, before the sweep,
+ *      each signal's (row's) delays are re-assigned greedily from scratch (the source and
+ *      delay that explain most, then the one adding most, ...) and kept if they explain
+ *      more; the other iterations only refine around the current delays.
+ *   2. weights, per trial and signal, real least squares on the J delayed sources (shared:
+ *      implicitly, as Y_i = W_i^T X_i = G^-1 A_i C_i and P_i = W_i^T W_i, G = A_i A_i^T).
+ *   3. sources, per harmonic h the complex least squares X_ri(h) = sum_j w_rij
+ *      e^{-2 pi i h tau / n} S_j(h) over all rows by its normal equations, written as a real
+ *      symmetric 2J x 2J system (J x J and real at h = 0 and n / 2, so the sources stay real),
+ *      over-relaxed by OMEGA (a convex quadratic, so any factor in (0, 2) still lowers it);
+ *      then each source is scaled to unit norm, the scale moved into the weights.
+ * Every solve is LAPACK's Cholesky (dpotrf/dpotri); singular or nearly singular normal
+ * equations fall back to the eigen-decomposition's pseudo-inverse (dsyev), which still gives
+ * a minimizer.
+ *
+ * Starts, restart by restart, the lowest final cost kept (with its index and seed):
+ *   0  the principal components of all rows (the eigenvectors of X^T X, prim__pca_fit's
+ *      components), zero delays: the first cost is PCA's with as many components, so the fit
+ *      never does worse than PCA;
+ *   1  shared delays: greedy deflation, one source at a time fitted (single-source, from the
+ *      first principal component) to what the sources before leave; free delays: the
+ *      shared-delay fit (restarts 0 and 1) with its delays copied to every trial;
+ *   2  shared delays: the whitened greedy start, sources found one at a time as the best
+ *      single source of the projectors onto each signal's top J principal directions (where
+ *      every true delayed source explains everything), from WHITE_TRIES starts each;
+ *   3.. (and 2 for free delays) Gaussian spectral coordinates from xoshiro256** seeded by
+ *      splitmix64 from opt->seed and the restart index (never rand()).
+ * Stopping rule: a restart stops after max_iterations, or once an iteration lowers the cost by
+ * no more than tolerance times the cost before it, or when rounding makes an iteration raise
+ * it (the iteration is then undone, so the history never rises). The history holds the cost
+ * of the state after each iteration: for shared delays the new sources with the weights of
+ * step 2 (re-fitted in the next iteration), for free delays after step 2.
+ * The model's cost is recomputed from the final least-squares weights (<= the last entry).
+ *
+ * Single-threaded, any thread, no global state; the same seed gives bit-identical results.
+ */
+#include <float.h>
+#include <lapacke.h>
+#include <math.h>
+#include <string.h>
+
+#include "demix.h"
+#include "private.h"
+
+/* lapacke.h brings <complex.h>, whose I would shadow the signal count; no complex type is
+ * used here (complex systems are solved in their real form). */
+#undef I
+
+#define DEFAULT_MAX_ITERATIONS 300
+#define DEFAULT_TOLERANCE 1e-6
+#define DEFAULT_RESTARTS 4
+
+/* The global moves (the lag grid; for shared delays also the greedy re-assignment of a
+ * signal's delays) in the first GRID_FIRST iterations and every GRID_EVERY-th. */
+#define GRID_FIRST 5
+#define GRID_EVERY 10
+
+/* Newton steps for a delay below one sample. */
+#define REFINE_STEPS 12
+
+/* The sources step's over-relaxation factor, in (0, 2). */
+#define OMEGA 1.6
+
+/* Starts of each single-source fit of the whitened start. */
+#define WHITE_TRIES 4
+
+/* Eigenvalues below this fraction of the largest are dropped from a pseudo-inverse. */
+#define PINV_RCOND 1e-13
+
+/* prim__demix_shift and prim__demix_reconstruct allocate nothing: up to this many samples
+ * their scratch is on the stack (about 10 KiB), beyond it they use the interpolation kernel. */
+#define STACK_N 256
+
+/* prim__demix_fit_weights_delays: at most this many rounds of delays then weights. */
+#define FREE_FIT_ROUNDS 20
+#define FREE_FIT_TOLERANCE 1e-8
+
+/* ---- Random numbers: splitmix64 seeds xoshiro256** -------------------------------------- */
+
+struct rng {
+    uint64_t s[4];
+};
+
+static uint64_t
+splitmix64(uint64_t *state)
+{
+    uint64_t z = (*state += UINT64_C(0x9e3779b97f4a7c15));
+    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
+    return z ^ (z >> 31);
+}
+
+static void
+rng_seed(struct rng *g, uint64_t seed)
+{
+    for (int k = 0; k < 4; k++)
+        g->s[k] = splitmix64(&seed);
+}
+
+static uint64_t
+rotl64(uint64_t x, int k)
+{
+    return (x << k) | (x >> (64 - k));
+}
+
+static uint64_t
+rng_next(struct rng *g)
+{
+    uint64_t *s = g->s;
+    uint64_t result = rotl64(s[1] * 5, 7) * 9;
+    uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl64(s[3], 45);
+    return result;
+}
+
+/* Uniform in [0, 1). */
+static double
+rng_uniform(struct rng *g)
+{
+    return (double)(rng_next(g) >> 11) * 0x1.0p-53;
+}
+
+/* Standard normal (Box-Muller, one of the pair). */
+static double
+rng_normal(struct rng *g)
+{
+    double u = 1.0 - rng_uniform(g);
+    double v = rng_uniform(g);
+    return sqrt(-2.0 * log(u)) * cos(PRIM_TAU * v);
+}
+
+/* The seed restart r starts from. */
+static uint64_t
+restart_seed(uint64_t seed, int restart)
+{
+    uint64_t x = seed + UINT64_C(0xd1b54a32d192ed03) * (uint64_t)restart;
+    return splitmix64(&x);
+}
+
+/* ---- Small vector helpers ----------------------------------------------------------------- */
+
+/* Four partial sums: the dependency chain of one would bound the speed (and the order is
+ * fixed, so results stay bit-identical run to run). */
+static double
+dot(const double *a, const double *b, size_t n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    size_t k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * b[k];
+        s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2];
+        s3 += a[k + 3] * b[k + 3];
+    }
+    for (; k < n; k++)
+        s0 += a[k] * b[k];
+    return (s0 + s1) + (s2 + s3);
+}
+
+static void
+axpy(double a, const double *x, double *y, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        y[k] += a * x[k];
+}
+
+/* tau wrapped into [0, n). */
+static double
+wrap_delay(double tau, size_t n)
+{
+    double nn = (double)n;
+    tau = fmod(tau, nn);
+    if (tau < 0.0)
+        tau += nn;
+    if (tau >= nn)
+        tau -= nn;
+    return tau;
+}
+
+static bool
+all_finite(const double *x, size_t count)
+{
+    for (size_t k = 0; k < count; k++)
+        if (!isfinite(x[k]))
+            return false;
+    return true;
+}
+
+/* a * b without overflow, else false. */
+static bool
+mul_size(size_t a, size_t b, size_t *out)
+{
+    if (a != 0 && b > SIZE_MAX / a)
+        return false;
+    *out = a * b;
+    return true;
+}
+
+/* ---- Spectral coordinates ------------------------------------------------------------------ */
+
+struct dft {
+    size_t n;    /* samples */
+    size_t nh;   /* complex harmonics 1 .. nh, nh = (n - 1) / 2 */
+    bool even;   /* n even: z[n - 1] is the Nyquist harmonic n / 2 */
+    double *cs;  /* 2 n: cos and sin of 2 pi m / n at [2 m], [2 m + 1] */
+    size_t *rev; /* n: bit reversal when n is a power of two (FFT), else NULL (direct DFT) */
+    double *buf; /* 2 n: one complex sequence, for the FFT; NULL with rev NULL */
+};
+
+static void
+dft_table(struct dft *d)
+{
+    for (size_t m = 0; m < d->n; m++) {
+        double a = PRIM_TAU * (double)m / (double)d->n;
+        d->cs[2 * m] = cos(a);
+        d->cs[2 * m + 1] = sin(a);
+    }
+}
+
+/* In place, a[2 m] + i a[2 m + 1] <- sum_k a_k exp(-2 pi i m k / n); n a power of two. */
+static void
+fft(const struct dft *d, double *a)
+{
+    size_t n = d->n;
+    for (size_t k = 0; k < n; k++) {
+        size_t r = d->rev[k];
+        if (r > k) {
+            double t0 = a[2 * k], t1 = a[2 * k + 1];
+            a[2 * k] = a[2 * r];
+            a[2 * k + 1] = a[2 * r + 1];
+            a[2 * r] = t0;
+            a[2 * r + 1] = t1;
+        }
+    }
+    for (size_t len = 2; len <= n; len <<= 1) {
+        size_t half = len / 2, step = n / len;
+        for (size_t s = 0; s < n; s += len) {
+            for (size_t k = 0; k < half; k++) {
+                double wr = d->cs[2 * k * step], wi = -d->cs[2 * k * step + 1];
+                double *p = a + 2 * (s + k), *q = a + 2 * (s + k + half);
+                double tr = q[0] * wr - q[1] * wi, ti = q[0] * wi + q[1] * wr;
+                q[0] = p[0] - tr;
+                q[1] = p[1] - ti;
+                p[0] += tr;
+                p[1] += ti;
+            }
+        }
+    }
+}
+
+static bool
+is_pow2(size_t n)
+{
+    return n >= 2 && (n & (n - 1)) == 0;
+}
+
+/* Spectral coordinates z of the n samples x (x and z must not overlap). */
+static void
+spec_forward(const struct dft *d, const double *x, double *z)
+{
+    size_t n = d->n, top = n / 2;
+    double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
+    if (d->rev) {
+        double *buf = d->buf;
+        for (size_t k = 0; k < n; k++) {
+            buf[2 * k] = x[k];
+            buf[2 * k + 1] = 0.0;
+        }
+        fft(d, buf);
+        z[0] = a * buf[0];
+        for (size_t h = 1; h <= d->nh; h++) {
+            z[2 * h - 1] = b * buf[2 * h];
+            z[2 * h] = b * buf[2 * h + 1];
+        }
+        if (d->even)
+            z[n - 1] = a * buf[2 * top];
+        return;
+    }
+    double s0 = 0.0;
+    for (size_t k = 0; k < n; k++)
+        s0 += x[k];
+    z[0] = a * s0;
+    for (size_t h = 1; h <= top; h++) {
+        double re = 0.0, im = 0.0;
+        size_t idx = 0;
+        for (size_t k = 0; k < n; k++) {
+            re += x[k] * d->cs[2 * idx];
+            im -= x[k] * d->cs[2 * idx + 1];
+            idx += h;
+            if (idx >= n)
+                idx -= n;
+        }
+        if (h <= d->nh) {
+            z[2 * h - 1] = b * re;
+            z[2 * h] = b * im;
+        } else {
+            z[n - 1] = a * re;
+        }
+    }
+}
+
+/* The n samples x of spectral coordinates z (x and z must not overlap). */
+static void
+spec_inverse(const struct dft *d, const double *z, double *x)
+{
+    size_t n = d->n;
+    double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
+    for (size_t k = 0; k < n; k++) {
+        double sum = 0.0;
+        size_t idx = 0;
+        for (size_t h = 1; h <= d->nh; h++) {
+            idx += k;
+            if (idx >= n)
+                idx -= n;
+            sum += z[2 * h - 1] * d->cs[2 * idx] - z[2 * h] * d->cs[2 * idx + 1];
+        }
+        double v = a * z[0] + b * sum;
+        if (d->even)
+            v += a * z[n - 1] * ((k & 1) ? -1.0 : 1.0);
+        x[k] = v;
+    }
+}
+
+/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
+static void
+rotate(const struct dft *d, const double *z, double tau, double *out)
+{
+    size_t n = d->n;
+    double th = PRIM_TAU * tau / (double)n;
+    double c1 = cos(th), s1 = -sin(th);
+    double c = c1, s = s1;
+    out[0] = z[0];
+    for (size_t h = 1; h <= d->nh; h++) {
+        double re = z[2 * h - 1], im = z[2 * h];
+        out[2 * h - 1] = re * c - im * s;
+        out[2 * h] = re * s + im * c;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    if (d->even)
+        out[n - 1] = z[n - 1] * cos(PRIM_PI * tau);
+}
+
+/*
+ * The cross-spectrum of v with s: c_h = conj(v_h) s_h for h = 0 .. n / 2 (real at 0 and at
+ * the Nyquist harmonic), so that <v, R(tau) s> = Re sum_h c_h exp(-2 pi i h tau / n).
+ */
+static void
+cross_spectrum(const struct dft *d, const double *v, const double *s, double *cr, double *ci)
+{
+    size_t n = d->n;
+    cr[0] = v[0] * s[0];
+    ci[0] = 0.0;
+    for (size_t h = 1; h <= d->nh; h++) {
+        double va = v[2 * h - 1], vb = v[2 * h], sa = s[2 * h - 1], sb = s[2 * h];
+        cr[h] = va * sa + vb * sb;
+        ci[h] = va * sb - vb * sa;
+    }
+    if (d->even) {
+        cr[n / 2] = v[n - 1] * s[n - 1];
+        ci[n / 2] = 0.0;
+    }
+}
+
+/*
+ * g[m] = Re sum_{d < count} c_d exp(-2 pi i d m / n) at the n integer lags m, count <= n + 1
+ * (frequency n equals frequency 0 there).
+ */
+static void
+lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, double *g)
+{
+    size_t n = d->n;
+    double extra = count > n ? cr[n] : 0.0;
+    if (count > n)
+        count = n;
+    if (d->rev) {
+        double *buf = d->buf;
+        for (size_t h = 0; h < n; h++) {
+            buf[2 * h] = h < count ? cr[h] : 0.0;
+            buf[2 * h + 1] = h < count ? ci[h] : 0.0;
+        }
+        buf[0] += extra;
+        fft(d, buf);
+        for (size_t m = 0; m < n; m++)
+            g[m] = buf[2 * m];
+        return;
+    }
+    for (size_t m = 0; m < n; m++) {
+        double sum = cr[0] + extra;
+        size_t idx = 0;
+        for (size_t h = 1; h < count; h++) {
+            idx += m;
+            if (idx >= n)
+                idx -= n;
+            sum += cr[h] * d->cs[2 * idx] + ci[h] * d->cs[2 * idx + 1];
+        }
+        g[m] = sum;
+    }
+}
+
+/* tc[h] + i ts[h] = exp(i h a), h < count, by recurrence from (c1, s1) = (cos a, sin a). */
+static void
+trig_table(double c1, double s1, size_t count, double *tc, double *ts)
+{
+    double c = 1.0, s = 0.0;
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+}
+
+/*
+ * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives,
+ * given the table of exp(2 pi i d tau / n).
+ */
+static void
+trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, const double *tc,
+         const double *ts, double g[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
+    for (size_t h = 0; h < count; h++) {
+        double re = cr[h] * tc[h] + ci[h] * ts[h];
+        double im = ci[h] * tc[h] - cr[h] * ts[h];
+        double w = (double)h;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+    }
+    g[0] = g0;
+    g[1] = th * g1;
+    g[2] = -th * th * g2;
+}
+
+/* The same without a table. */
+static void
+trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
+             double s1, double g[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
+    for (size_t h = 0; h < count; h++) {
+        double re = cr[h] * c + ci[h] * s;
+        double im = ci[h] * c - cr[h] * s;
+        double w = (double)h;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    g[0] = g0;
+    g[1] = th * g1;
+    g[2] = -th * th * g2;
+}
+
+/* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */
+static void
+trig_add(double *kr, double *ki, long d, double cr, double ci)
+{
+    if (d < 0) {
+        kr[-d] += cr;
+        ki[-d] -= ci;
+    } else {
+        kr[d] += cr;
+        ki[d] += ci;
+    }
+}
+
+/*
+ * kappa(tau) = u^T C u with u = R(tau) s, C symmetric n x n in spectral coordinates, as
+ * Re sum_{d <= n} k_d exp(-2 pi i d tau / n). A 2 x 2 block B between harmonics h and h' is
+ * p^T B q = Re(a conj(z_p) z_q + b z_p z_q) with a = (B11 + B22 + i (B21 - B12)) / 2 and
+ * b = (B11 - B22 - i (B12 + B21)) / 2, so it contributes at frequencies h' - h and h + h';
+ * the Nyquist coordinate, s_N cos(pi tau), shifts frequencies by n / 2.
+ */
+static void
+quad_spectrum(const struct dft *d, const double *C, const double *s, double *kr, double *ki)
+{
+    size_t n = d->n, nh = d->nh;
+    memset(kr, 0, (n + 1) * sizeof(*kr));
+    memset(ki, 0, (n + 1) * sizeof(*ki));
+    double s0 = s[0];
+    kr[0] += C[0] * s0 * s0;
+    for (size_t h = 1; h <= nh; h++) {
+        double sa = s[2 * h - 1], sb = s[2 * h];
+        double c1 = C[2 * h - 1], c2 = C[2 * h];
+        trig_add(kr, ki, (long)h, 2.0 * s0 * (c1 * sa + c2 * sb), 2.0 * s0 * (c1 * sb - c2 * sa));
+        const double *r1 = C + (2 * h - 1) * n, *r2 = C + 2 * h * n;
+        for (size_t h2 = h; h2 <= nh; h2++) {
+            double ta = s[2 * h2 - 1], tb = s[2 * h2];
+            double b11 = r1[2 * h2 - 1], b12 = r1[2 * h2], b21 = r2[2 * h2 - 1], b22 = r2[2 * h2];
+            double mult = h2 == h ? 0.5 : 1.0;
+            double ar = mult * (b11 + b22), ai = mult * (b21 - b12);
+            double br = mult * (b11 - b22), bi = -mult * (b12 + b21);
+            double pr = sa * ta + sb * tb, pi = sa * tb - sb * ta;
+            double qr = sa * ta - sb * tb, qi = sa * tb + sb * ta;
+            trig_add(kr, ki, (long)(h2 - h), ar * pr - ai * pi, ar * pi + ai * pr);
+            trig_add(kr, ki, (long)(h + h2), br * qr - bi * qi, br * qi + bi * qr);
+        }
+    }
+    if (d->even) {
+        size_t N = n - 1;
+        long half = (long)(n / 2);
+        double sn = s[N];
+        kr[n / 2] += 2.0 * C[N] * s0 * sn;
+        for (size_t h = 1; h <= nh; h++) {
+            double sa = s[2 * h - 1], sb = s[2 * h];
+            double c1 = C[(2 * h - 1) * n + N], c2 = C[2 * h * n + N];
+            double wr = sn * (c1 * sa + c2 * sb), wi = sn * (c1 * sb - c2 * sa);
+            trig_add(kr, ki, (long)h + half, wr, wi);
+            trig_add(kr, ki, (long)h - half, wr, wi);
+        }
+        kr[0] += 0.5 * C[N * n + N] * sn * sn;
+        kr[n] += 0.5 * C[N * n + N] * sn * sn;
+    }
+}
+
+/* ---- One delay as a 1-D problem ------------------------------------------------------------ */
+
+/*
+ * The cost of one delay as F(tau) = -num(tau) / den(tau), the energy the delayed source adds
+ * with the weights re-fitted to it:
+ *   free delays (all weights of the row re-fitted, the other m = J - 1 delayed sources a_k
+ *     fixed): num = g^2 with g = <r, R(tau) s>, r the row minus its projection P_o on the
+ *     others, and den = D - alpha^T H alpha = |(I - P_o) u|^2, D = |R(tau) s|^2 = |s|^2 -
+ *     s_N^2 sin^2(pi tau);
+ *   shared delays (all weights of the signal re-fitted, the other m = J - 1 delayed sources
+ *     a_k fixed): with u = R(tau) s, alpha_k = <a_k, u>, gamma_k = <C a_k, u>, kappa = u^T C u,
+ *     H = (A_o A_o^T)^-1 and M = H (A_o C A_o^T) H, the projection's gain
+ *     num = kappa - 2 alpha^T H gamma + alpha^T M alpha = |C^1/2 (I - P_o) u|^2,
+ *     den = D - alpha^T H alpha = |(I - P_o) u|^2.
+ * Every ingredient is a trigonometric polynomial in tau: exact values on the lag grid by FFT,
+ * and first and second derivatives anywhere for Newton's method.
+ */
+struct delay_cost {
+    const struct dft *d;
+    bool shared;
+    size_t m;                        /* other sources */
+    const double *vr, *vi;           /* free: the cross-spectrum of r with s */
+    const double *kr, *ki;           /* shared: kappa, n + 1 frequencies */
+    const double *ar, *ai, *gr, *gi; /* alpha_k (and, shared, gamma_k), m x (n / 2 + 1) */
+    const double *H, *M;             /* m x m; M only for shared delays */
+    double *work;                    /* 6 m + 2 (n + 1) */
+    double ss;                       /* |s|^2 */
+    double sn2;                      /* s_N^2, 0 for odd n */
+};
+
+static void
+delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double den[3])
+{
+    size_t nb = o->d->n / 2 + 1;
+    double a = PRIM_TAU * tau / (double)o->d->n, c1 = cos(a), s1 = sin(a);
+    den[0] = o->ss;
+    den[1] = den[2] = 0.0;
+    if (o->sn2 > 0.0) {
+        double sp = sin(PRIM_PI * tau);
+        den[0] -= o->sn2 * sp * sp;
+        den[1] = -o->sn2 * PRIM_PI * sin(PRIM_TAU * tau);
+        den[2] = -2.0 * PRIM_PI * PRIM_PI * o->sn2 * cos(PRIM_TAU * tau);
+    }
+    if (!o->shared) {
+        double g[3];
+        size_t m = o->m;
+        double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
+        if (m == 0) {
+            trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
+        } else {
+            trig_table(c1, s1, nb, tc, ts);
+            trig_sum(o->d, o->vr, o->vi, nb, tc, ts, g);
+        }
+        num[0] = g[0] * g[0];
+        num[1] = 2.0 * g[0] * g[1];
+        num[2] = 2.0 * (g[1] * g[1] + g[0] * g[2]);
+        /* den = D - alpha^T H alpha */
+        for (size_t q = 0; q < m; q++)
+            trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
+        for (size_t q = 0; q < m; q++) {
+            double ha[3] = {0};
+            for (size_t r = 0; r < m; r++)
+                for (int k = 0; k < 3; k++)
+                    ha[k] += o->H[q * m + r] * al[3 * r + k];
+            const double *aq = al + 3 * q;
+            den[0] -= aq[0] * ha[0];
+            den[1] -= 2.0 * aq[1] * ha[0];
+            den[2] -= 2.0 * (aq[2] * ha[0] + aq[1] * ha[1]);
+        }
+        return;
+    }
+    size_t m = o->m;
+    if (m == 0) {
+        trig_eval_at(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, num);
+        return;
+    }
+    /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
+     * alpha_q, gamma_q and their derivatives. */
+    double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
+    trig_table(c1, s1, o->d->n + 1, tc, ts);
+    trig_sum(o->d, o->kr, o->ki, o->d->n + 1, tc, ts, num);
+    for (size_t q = 0; q < m; q++) {
+        trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
+        trig_sum(o->d, o->gr + q * nb, o->gi + q * nb, nb, tc, ts, ga + 3 * q);
+    }
+    for (size_t q = 0; q < m; q++) {
+        /* (H gamma)_q, (M alpha)_q, (H alpha)_q for derivative orders 0, 1, 2. */
+        double hg[3] = {0}, ma[3] = {0}, ha[3] = {0};
+        for (size_t r = 0; r < m; r++) {
+            double h = o->H[q * m + r], mm = o->M[q * m + r];
+            for (int k = 0; k < 3; k++) {
+                hg[k] += h * ga[3 * r + k];
+                ma[k] += mm * al[3 * r + k];
+                ha[k] += h * al[3 * r + k];
+            }
+        }
+        const double *aq = al + 3 * q;
+        num[0] += -2.0 * aq[0] * hg[0] + aq[0] * ma[0];
+        num[1] += -2.0 * (aq[1] * hg[0] + aq[0] * hg[1]) + 2.0 * aq[1] * ma[0];
+        num[2] += -2.0 * (aq[2] * hg[0] + 2.0 * aq[1] * hg[1] + aq[0] * hg[2]) +
+                  2.0 * (aq[2] * ma[0] + aq[1] * ma[1]);
+        den[0] -= aq[0] * ha[0];
+        den[1] -= 2.0 * aq[1] * ha[0];
+        den[2] -= 2.0 * (aq[2] * ha[0] + aq[1] * ha[1]);
+    }
+}
+
+/* F = -num / den and its derivatives; 0 where den vanishes (nothing new to explain). */
+static void
+delay_cost_eval(const struct delay_cost *o, double tau, double f[3])
+{
+    double u[3], dd[3];
+    delay_cost_parts(o, tau, u, dd);
+    if (!(dd[0] > 1e-12 * o->ss)) {
+        f[0] = f[1] = f[2] = 0.0;
+        return;
+    }
+    double q = u[1] * dd[0] - u[0] * dd[1];
+    double d2 = dd[0] * dd[0];
+    f[0] = -u[0] / dd[0];
+    f[1] = -q / d2;
+    f[2] = -((u[2] * dd[0] - u[0] * dd[2]) / d2 - 2.0 * dd[1] * q / (d2 * dd[0]));
+}
+
+static double
+delay_cost_value(const struct delay_cost *o, double tau)
+{
+    double f[3];
+    delay_cost_eval(o, tau, f);
+    return f[0];
+}
+
+/* A stationary point of F in (lo, hi) from x: Newton steps, bisection when they leave the
+ * bracket or the curvature is not positive. */
+static double
+refine(const struct delay_cost *o, double x, double lo, double hi)
+{
+    for (int it = 0; it < REFINE_STEPS; it++) {
+        double f[3];
+        delay_cost_eval(o, x, f);
+        if (f[1] > 0.0)
+            hi = x;
+        else
+            lo = x;
+        double xn = 0.5 * (lo + hi);
+        if (f[2] > 0.0) {
+            double t = x - f[1] / f[2];
+            if (t > lo && t < hi)
+                xn = t;
+        }
+        double step = fabs(xn - x);
+        x = xn;
+        if (step < 1e-9 || hi - lo < 1e-9)
+            break;
+    }
+    return x;
+}
+
+/*
+ * The best delay for one 1-D problem: the best lag of grid (F on the n integer lags) when it
+ * is given and not within a sample of the current delay, refined below one sample when polish
+ * is set (from the current delay when the grid's best is near it); the current delay itself
+ * stays a candidate. Returns it with its F in *f_best.
+ */
+static double
+best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool polish,
+           double *f_best)
+{
+    size_t n = o->d->n;
+    double best = tau_cur, fb = delay_cost_value(o, tau_cur), x0 = tau_cur;
+    if (grid) {
+        size_t mb = 0;
+        for (size_t m = 1; m < n; m++)
+            if (grid[m] < grid[mb])
+                mb = m;
+        double m = (double)mb, half = 0.5 * (double)n;
+        if (fabs(wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
+            x0 = m;
+            double fm = delay_cost_value(o, m);
+            if (fm < fb) {
+                best = m;
+                fb = fm;
+            }
+        }
+    }
+    if (!polish) {
+        *f_best = fb;
+        return best;
+    }
+    double x = refine(o, x0, x0 - 1.0, x0 + 1.0);
+    double fx = delay_cost_value(o, x);
+    if (fx < fb) {
+        best = x;
+        fb = fx;
+    }
+    *f_best = fb;
+    return best;
+}
+
+/* ---- Symmetric positive semi-definite inverse ---------------------------------------------- */
+
+/* Scratch doubles psd_inverse needs for an m x m matrix. */
+static size_t
+psd_work_size(size_t m)
+{
+    return m * m + 4 * m + 1;
+}
+
+/*
+ * a (m x m, symmetric) <- its inverse by Cholesky, or when it is singular or nearly so its
+ * eigen-decomposition's pseudo-inverse, which keeps least squares solutions exact minimizers.
+ * Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+psd_inverse(size_t m, double *a, double *work)
+{
+    lapack_int mi = (lapack_int)m;
+    double *f = work;
+    memcpy(f, a, m * m * sizeof(*f));
+    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', mi, f, mi);
+    assert(info >= 0);
+    if (info == 0) {
+        double dmin = HUGE_VAL, dmax = 0.0;
+        for (size_t k = 0; k < m; k++) {
+            double v = f[k * m + k];
+            dmin = fmin(dmin, v);
+            dmax = fmax(dmax, v);
+        }
+        /* cond(a) = (dmax / dmin)^2 roughly; beyond 1 / PINV_RCOND use the pseudo-inverse. */
+        if (dmin * dmin > PINV_RCOND * dmax * dmax) {
+            info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', mi, f, mi);
+            assert(info >= 0);
+            if (info == 0) {
+                for (size_t c = 0; c < m; c++)
+                    for (size_t r = 0; r <= c; r++)
+                        a[c * m + r] = a[r * m + c] = f[c * m + r];
+                return 0;
+            }
+        }
+    }
+    memcpy(f, a, m * m * sizeof(*f));
+    double *lambda = work + m * m, *ev_work = lambda + m;
+    info = LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'V', 'U', mi, f, mi, lambda, ev_work,
+                              (lapack_int)(3 * m + 1));
+    assert(info >= 0);
+    if (info > 0)
+        return PRIM_ENUMERIC;
+    double lmax = m > 0 ? lambda[m - 1] : 0.0;
+    memset(a, 0, m * m * sizeof(*a));
+    for (size_t k = 0; k < m; k++) {
+        if (!(lambda[k] > PINV_RCOND * lmax) || !(lambda[k] > 0.0))
+            continue;
+        const double *v = f + k * m;
+        double inv = 1.0 / lambda[k];
+        for (size_t c = 0; c < m; c++)
+            for (size_t r = 0; r < m; r++)
+                a[c * m + r] += inv * v[r] * v[c];
+    }
+    return 0;
+}
+
+/* y = a x, a m x m symmetric. */
+static void
+sym_mul(size_t m, const double *a, const double *x, double *y)
+{
+    for (size_t r = 0; r < m; r++)
+        y[r] = dot(a + r * m, x, m);
+}
+
+/* ---- The fit's workspace ------------------------------------------------------------------- */
+
+struct fit {
+    size_t R, I, n, J;
+    bool shared;
+    struct dft d;
+    double *xs;    /* R I n: rows in spectral coordinates */
+    double *xx;    /* R I: |x_ri|^2 */
+    double *C;     /* shared: I n n, the signals' Grams sum_r x_ri x_ri^T */
+    double *Ci;    /* shared: I, their traces */
+    double total;  /* |X|^2 */
+    double *start; /* J n: the principal components, restart 0's sources */
+    /* The state of a restart. */
+    double *S;   /* J n: sources, spectral */
+    double *tau; /* shared I J, free R I J */
+    double *w;   /* free: R I J weights */
+    double *Y;   /* shared: I J n, W_i^T X_i */
+    double *P;   /* shared: I J J, W_i^T W_i */
+    /* Saved for undoing an iteration, and the best restart. */
+    double *S_prev, *tau_prev, *w_prev;
+    double *S_best, *tau_best, *w_best;
+    double *hist, *hist_best;
+    /* Scratch. */
+    double *A;                 /* J n: the delayed sources of one signal or row */
+    double *B;                 /* J n */
+    double *G;                 /* (2J)^2 */
+    double *T;                 /* J J */
+    double *Z;                 /* J J */
+    double *rhs;               /* 2J */
+    double *sol;               /* 2J */
+    double *psd;               /* psd_work_size(2J) */
+    double *cr, *ci;           /* n / 2 + 1 */
+    double *pr, *pi, *qr, *qi; /* J (n / 2 + 1): cross-spectra of the other sources */
+    double *kr, *ki;           /* J (n + 1): u^T C u of each source for the signal at hand */
+    double *kgrid;             /* J n: their lag grids */
+    double *grid;              /* n */
+    double *grids;             /* (2 J + 1) n */
+    double *work;              /* 6 J + 2 (n + 1) */
+    double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
+    double *tau2;              /* J */
+    size_t *idx;               /* 2 J */
+    bool *used;                /* J */
+    double *V, *E;             /* n */
+    double *ep;                /* 2 max(I J, R I J for free): exp(i theta tau) */
+    double *cur;               /* 2 (I J or J) */
+    double *Nh;                /* free: 2 (nh + 2) J J normal matrices */
+    double *bh;                /* free: 2 (nh + 2) J right-hand sides */
+    double *block;             /* everything above */
+    size_t *rev;
+    double *fftbuf;
+};
+
+static size_t
+tau_count(const struct fit *f)
+{
+    return f->shared ? f->I * f->J : f->R * f->I * f->J;
+}
+
+static void
+fit_fini(struct fit *f)
+{
+    free(f->idx);
+    free(f->used);
+    free(f->block);
+    free(f->rev);
+    free(f->fftbuf);
+    memset(f, 0, sizeof(*f));
+}
+
+/* The arena: each array's size in doubles, in order. */
+static int
+fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, size_t max_hist)
+{
+    memset(f, 0, sizeof(*f));
+    f->R = R;
+    f->I = I;
+    f->n = n;
+    f->J = J;
+    f->shared = shared;
+    size_t rows, rn, taus, ijn, nn, inn = 0, ep;
+    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &rn) || !mul_size(I * J, n, &ijn) ||
+        !mul_size(n, n, &nn) || !mul_size(rows, J, &taus))
+        return PRIM_ENOMEM;
+    if (shared && !mul_size(I, nn, &inn))
+        return PRIM_ENOMEM;
+    if (shared)
+        taus = I * J;
+    ep = shared ? I * J : J;
+    size_t nh = (n - 1) / 2, jj = J * J, m2 = 4 * jj;
+    size_t sizes[] = {
+        rn,                             /* xs */
+        rows,                           /* xx */
+        inn,                            /* C */
+        shared ? I : 0,                 /* Ci */
+        J * n,                          /* start */
+        J * n,                          /* S */
+        taus,                           /* tau */
+        shared ? 0 : taus,              /* w */
+        shared ? ijn : 0,               /* Y */
+        shared ? I * jj : 0,            /* P */
+        J * n,                          /* S_prev */
+        taus,                           /* tau_prev */
+        shared ? 0 : taus,              /* w_prev */
+        J * n,                          /* S_best */
+        taus,                           /* tau_best */
+        shared ? 0 : taus,              /* w_best */
+        max_hist,                       /* hist */
+        max_hist,                       /* hist_best */
+        J * n,                          /* A */
+        J * n,                          /* B */
+        m2,                             /* G */
+        jj,                             /* T */
+        jj,                             /* Z */
+        2 * J,                          /* rhs */
+        2 * J,                          /* sol */
+        psd_work_size(2 * J),           /* psd */
+        n / 2 + 1,                      /* cr */
+        n / 2 + 1,                      /* ci */
+        J * (n / 2 + 1),                /* pr */
+        J * (n / 2 + 1),                /* pi */
+        J * (n / 2 + 1),                /* qr */
+        J * (n / 2 + 1),                /* qi */
+        J * (n + 1),                    /* kr */
+        J * (n + 1),                    /* ki */
+        J * n,                          /* kgrid */
+        n,                              /* grid */
+        (2 * J + 1) * n,                /* grids */
+        6 * J + 2 * (n + 1),            /* work */
+        J * n,                          /* A2 */
+        J * n,                          /* CA2 */
+        J,                              /* tau2 */
+        n,                              /* V */
+        n,                              /* E */
+        2 * ep,                         /* ep */
+        2 * ep,                         /* cur */
+        shared ? 0 : 2 * (nh + 2) * jj, /* Nh */
+        shared ? 0 : 2 * (nh + 2) * J,  /* bh */
+        2 * n,                          /* cs */
+    };
+    size_t total = 0;
+    for (size_t k = 0; k < PRIM_ARRAY_SIZE(sizes); k++) {
+        if (sizes[k] > SIZE_MAX / sizeof(double) - total)
+            return PRIM_ENOMEM;
+        total += sizes[k];
+    }
+    double *p = prim__calloc(total, sizeof(double));
+    if (!p)
+        return PRIM_ENOMEM;
+    f->block = p;
+    double **dest[] = {
+        &f->xs,       &f->xx,     &f->C,    &f->Ci,        &f->start,    &f->S,      &f->tau,
+        &f->w,        &f->Y,      &f->P,    &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
+        &f->tau_best, &f->w_best, &f->hist, &f->hist_best, &f->A,        &f->B,      &f->G,
+        &f->T,        &f->Z,      &f->rhs,  &f->sol,       &f->psd,      &f->cr,     &f->ci,
+        &f->pr,       &f->pi,     &f->qr,   &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
+        &f->grid,     &f->grids,  &f->work, &f->A2,        &f->CA2,      &f->tau2,   &f->V,
+        &f->E,        &f->ep,     &f->cur,  &f->Nh,        &f->bh,       &f->d.cs,
+    };
+    static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
+    for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
+        *dest[k] = p;
+        p += sizes[k];
+    }
+    f->idx = prim__calloc(2 * J, sizeof(*f->idx));
+    f->used = prim__calloc(J, sizeof(*f->used));
+    if (!f->idx || !f->used)
+        return PRIM_ENOMEM;
+    f->d.n = n;
+    f->d.nh = nh;
+    f->d.even = n % 2 == 0;
+    dft_table(&f->d);
+    if (is_pow2(n)) {
+        f->rev = prim__calloc(n, sizeof(*f->rev));
+        f->fftbuf = prim__calloc(2 * n, sizeof(*f->fftbuf));
+        if (!f->rev || !f->fftbuf)
+            return PRIM_ENOMEM;
+        size_t bits = 0;
+        while (((size_t)1 << bits) < n)
+            bits++;
+        for (size_t k = 0; k < n; k++) {
+            size_t r = 0;
+            for (size_t b = 0; b < bits; b++)
+                if (k & ((size_t)1 << b))
+                    r |= (size_t)1 << (bits - 1 - b);
+            f->rev[k] = r;
+        }
+        f->d.rev = f->rev;
+        f->d.buf = f->fftbuf;
+    }
+    return 0;
+}
+
+/* Rows to spectral coordinates, their energies, and (shared) the Grams. */
+static void
+fit_load(struct fit *f, const double *x)
+{
+    size_t n = f->n, rows = f->R * f->I;
+    f->total = 0.0;
+    for (size_t row = 0; row < rows; row++) {
+        double *z = f->xs + row * n;
+        spec_forward(&f->d, x + row * n, z);
+        f->xx[row] = dot(z, z, n);
+        f->total += f->xx[row];
+    }
+    if (!f->shared)
+        return;
+    for (size_t i = 0; i < f->I; i++) {
+        double *C = f->C + i * n * n;
+        for (size_t r = 0; r < f->R; r++) {
+            const double *z = f->xs + (r * f->I + i) * n;
+            for (size_t a = 0; a < n; a++)
+                axpy(z[a], z + a, C + a * n + a, n - a);
+        }
+        for (size_t a = 0; a < n; a++)
+            for (size_t b = a + 1; b < n; b++)
+                C[b * n + a] = C[a * n + b];
+        double tr = 0.0;
+        for (size_t a = 0; a < n; a++)
+            tr += C[a * n + a];
+        f->Ci[i] = tr;
+    }
+}
+
+/*
+ * The start of restart 0: the top J eigenvectors of X^T X over all rows, the right singular
+ * vectors prim__pca_fit returns. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
+ */
+static int
+fit_pca_start(struct fit *f)
+{
+    size_t n = f->n;
+    int status = 0;
+    double *gram = prim__calloc(n * n, sizeof(*gram));
+    double *lambda = prim__calloc(n, sizeof(*lambda));
+    if (!gram || !lambda) {
+        status = PRIM_ENOMEM;
+        goto out;
+    }
+    if (f->shared) {
+        for (size_t i = 0; i < f->I; i++)
+            axpy(1.0, f->C + i * n * n, gram, n * n);
+    } else {
+        for (size_t row = 0; row < f->R * f->I; row++) {
+            const double *z = f->xs + row * n;
+            for (size_t a = 0; a < n; a++)
+                axpy(z[a], z + a, gram + a * n + a, n - a);
+        }
+    }
+    lapack_int info =
+        LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', (lapack_int)n, gram, (lapack_int)n, lambda);
+    if (info == LAPACK_WORK_MEMORY_ERROR) {
+        status = PRIM_ENOMEM;
+        goto out;
+    }
+    assert(info >= 0);
+    if (info > 0) {
+        status = PRIM_ENUMERIC;
+        goto out;
+    }
+    for (size_t j = 0; j < f->J; j++)
+        memcpy(f->start + j * n, gram + (n - 1 - j) * n, n * sizeof(double));
+out:
+    free(lambda);
+    free(gram);
+    return status;
+}
+
+/* ---- Shared delays ------------------------------------------------------------------------- */
+
+/* A (J x n) <- the sources delayed as for signal i. */
+static void
+shared_delayed(struct fit *f, size_t i, double *A)
+{
+    for (size_t j = 0; j < f->J; j++)
+        rotate(&f->d, f->S + j * f->n, f->tau[i * f->J + j], A + j * f->n);
+}
+
+/*
+ * The weights step of signal i, implicitly: Y_i = G^-1 B and P_i = G^-1 (B A^T) G^-1 from
+ * the delayed sources A and B = C_i A (rows C_i a_j), and the signal's cost C_i's trace minus
+ * <Y_i, A>. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+signal_weights(struct fit *f, size_t i, const double *A, const double *B, double *cost)
+{
+    size_t n = f->n, J = f->J;
+    double *G = f->G, *T = f->T, *Z = f->Z;
+    double *Y = f->Y + i * J * n, *P = f->P + i * J * J;
+    for (size_t j = 0; j < J; j++) {
+        for (size_t k = 0; k <= j; k++) {
+            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+            T[j * J + k] = T[k * J + j] = dot(B + j * n, A + k * n, n);
+        }
+    }
+    int status = psd_inverse(J, G, f->psd);
+    if (status)
+        return status;
+    /* Y = G^-1 B, Z = G^-1 T, P = Z G^-1. */
+    for (size_t j = 0; j < J; j++) {
+        double *y = Y + j * n;
+        memset(y, 0, n * sizeof(*y));
+        for (size_t k = 0; k < J; k++)
+            axpy(G[j * J + k], B + k * n, y, n);
+        for (size_t k = 0; k < J; k++) {
+            double v = 0.0;
+            for (size_t l = 0; l < J; l++)
+                v += G[j * J + l] * T[l * J + k];
+            Z[j * J + k] = v;
+        }
+    }
+    for (size_t j = 0; j < J; j++) {
+        for (size_t k = 0; k <= j; k++) {
+            double v = 0.0;
+            for (size_t l = 0; l < J; l++)
+                v += Z[j * J + l] * G[l * J + k];
+            P[j * J + k] = P[k * J + j] = v;
+        }
+    }
+    double fit = 0.0;
+    for (size_t j = 0; j < J; j++)
+        fit += dot(Y + j * n, A + j * n, n);
+    *cost = f->Ci[i] - fit;
+    return 0;
+}
+
+/* C a for the n x n symmetric C. */
+static void
+sym_apply(const double *C, const double *a, size_t n, double *out)
+{
+    for (size_t u = 0; u < n; u++)
+        out[u] = dot(C + u * n, a, n);
+}
+
+/* The weights step, implicitly: Y, P and the cost. Returns 0 or PRIM_ENUMERIC. */
+static int
+shared_weights(struct fit *f, double *cost)
+{
+    size_t n = f->n, J = f->J;
+    double total = 0.0;
+    for (size_t i = 0; i < f->I; i++) {
+        const double *C = f->C + i * n * n;
+        shared_delayed(f, i, f->A);
+        for (size_t j = 0; j < J; j++)
+            sym_apply(C, f->A + j * n, n, f->B + j * n);
+        double c;
+        int status = signal_weights(f, i, f->A, f->B, &c);
+        if (status)
+            return status;
+        total += c;
+    }
+    *cost = total > 0.0 ? total : 0.0;
+    return 0;
+}
+
+/*
+ * The cost with the weights that Y and P stand for, fixed: sum_i C_i's trace - 2 <Y_i, A_i>
+ * + <P_i, A_i A_i^T>, where the sources step left it (clamped at 0).
+ */
+static double
+shared_cost_fixed(struct fit *f)
+{
+    size_t n = f->n, J = f->J;
+    double total = 0.0;
+    for (size_t i = 0; i < f->I; i++) {
+        const double *P = f->P + i * J * J, *Y = f->Y + i * J * n;
+        shared_delayed(f, i, f->A);
+        double c = f->Ci[i];
+        for (size_t j = 0; j < J; j++) {
+            const double *a = f->A + j * n;
+            c -= 2.0 * dot(Y + j * n, a, n);
+            c += P[j * J + j] * dot(a, a, n);
+            for (size_t k = 0; k < j; k++)
+                c += 2.0 * P[j * J + k] * dot(a, f->A + k * n, n);
+        }
+        total += c;
+    }
+    return total > 0.0 ? total : 0.0;
+}
+
+/* Solves the real symmetric m x m system in f->G with right-hand side f->rhs into f->sol. */
+static int
+solve_normal(struct fit *f, size_t m)
+{
+    int status = psd_inverse(m, f->G, f->psd);
+    if (status)
+        return status;
+    sym_mul(m, f->G, f->rhs, f->sol);
+    return 0;
+}
+
+/* The sources step from Y and P. Returns 0 or PRIM_ENUMERIC. */
+static int
+shared_sources(struct fit *f)
+{
+    size_t n = f->n, J = f->J, I = f->I, J2 = 2 * J;
+    double *G = f->G, *rhs = f->rhs, *sol = f->sol;
+    int status;
+
+    /* h = 0: sum_i P_i s = sum_i Y_i(0). */
+    memset(G, 0, J * J * sizeof(*G));
+    memset(rhs, 0, J * sizeof(*rhs));
+    for (size_t i = 0; i < I; i++) {
+        axpy(1.0, f->P + i * J * J, G, J * J);
+        for (size_t j = 0; j < J; j++)
+            rhs[j] += f->Y[(i * J + j) * n];
+    }
+    if ((status = solve_normal(f, J)))
+        return status;
+    for (size_t j = 0; j < J; j++)
+        f->S[j * n] = sol[j];
+
+    /* exp(+i theta_1 tau_ij), advanced harmonic by harmonic in cur. */
+    for (size_t ij = 0; ij < I * J; ij++) {
+        double a = PRIM_TAU * f->tau[ij] / (double)n;
+        f->ep[2 * ij] = f->cur[2 * ij] = cos(a);
+        f->ep[2 * ij + 1] = f->cur[2 * ij + 1] = sin(a);
+    }
+    for (size_t h = 1; h <= f->d.nh; h++) {
+        /* N[j,k] = sum_i P_i[j,k] conj(e_ij) e_ik, b_j = sum_i conj(e_ij) y_ij(h), with
+         * conj(e_ij) = cur_ij; as [Nr -Ni; Ni Nr] [x; y] = [br; bi]. */
+        memset(G, 0, J2 * J2 * sizeof(*G));
+        memset(rhs, 0, J2 * sizeof(*rhs));
+        for (size_t i = 0; i < I; i++) {
+            const double *P = f->P + i * J * J, *q = f->cur + 2 * i * J;
+            for (size_t j = 0; j < J; j++) {
+                const double *y = f->Y + (i * J + j) * n + 2 * h - 1;
+                double qr = q[2 * j], qi = q[2 * j + 1];
+                rhs[j] += qr * y[0] - qi * y[1];
+                rhs[J + j] += qr * y[1] + qi * y[0];
+                for (size_t k = 0; k < J; k++) {
+                    double p = P[j * J + k], kr = q[2 * k], ki = q[2 * k + 1];
+                    double nr = p * (qr * kr + qi * ki), ni = p * (qi * kr - qr * ki);
+                    G[j * J2 + k] += nr;
+                    G[(J + j) * J2 + J + k] += nr;
+                    G[(J + j) * J2 + k] += ni;
+                    G[j * J2 + J + k] -= ni;
+                }
+            }
+        }
+        if ((status = solve_normal(f, J2)))
+            return status;
+        for (size_t j = 0; j < J; j++) {
+            f->S[j * n + 2 * h - 1] = sol[j];
+            f->S[j * n + 2 * h] = sol[J + j];
+        }
+        for (size_t ij = 0; ij < I * J; ij++) {
+            double cr = f->cur[2 * ij], ci = f->cur[2 * ij + 1];
+            double er = f->ep[2 * ij], ei = f->ep[2 * ij + 1];
+            f->cur[2 * ij] = cr * er - ci * ei;
+            f->cur[2 * ij + 1] = cr * ei + ci * er;
+        }
+    }
+
+    if (f->d.even) {
+        /* The Nyquist harmonic: e_ij = cos(pi tau_ij), real. */
+        memset(G, 0, J * J * sizeof(*G));
+        memset(rhs, 0, J * sizeof(*rhs));
+        for (size_t i = 0; i < I; i++) {
+            const double *P = f->P + i * J * J;
+            for (size_t j = 0; j < J; j++) {
+                double cj = cos(PRIM_PI * f->tau[i * J + j]);
+                rhs[j] += cj * f->Y[(i * J + j) * n + n - 1];
+                for (size_t k = 0; k < J; k++)
+                    G[j * J + k] += P[j * J + k] * cj * cos(PRIM_PI * f->tau[i * J + k]);
+            }
+        }
+        if ((status = solve_normal(f, J)))
+            return status;
+        for (size_t j = 0; j < J; j++)
+            f->S[j * n + n - 1] = sol[j];
+    }
+    return 0;
+}
+
+/*
+ * Unit norm for every source, the scale into the weights (here Y and P). A source the step
+ * set to zero (none of its weights is non-zero) gets its previous coordinates back.
+ */
+static void
+shared_normalize(struct fit *f)
+{
+    size_t n = f->n, J = f->J;
+    for (size_t j = 0; j < J; j++) {
+        double *s = f->S + j * n;
+        double nu = sqrt(dot(s, s, n));
+        if (!(nu > DBL_MIN) || !isfinite(nu)) {
+            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
+            continue;
+        }
+        for (size_t k = 0; k < n; k++)
+            s[k] /= nu;
+        for (size_t i = 0; i < f->I; i++) {
+            double *y = f->Y + (i * J + j) * n, *P = f->P + i * J * J;
+            for (size_t k = 0; k < n; k++)
+                y[k] *= nu;
+            for (size_t k = 0; k < J; k++) {
+                P[j * J + k] *= nu;
+                P[k * J + j] *= nu;
+            }
+        }
+    }
+}
+
+/*
+ * The best delay of source j in the signal whose kappa polynomials and lag grids
+ * shared_delays prepared, given m other delayed sources, rows others[] of A (and of CA =
+ * C A): the lag grid when grid is set, refined when polish is set (best_delay). Returns 0 or
+ * PRIM_ENUMERIC, with the best delay and its F (minus the energy it adds) and F at tau_cur.
+ */
+static int
+delay_search(struct fit *f, const double *A, const double *CA, size_t j, const size_t *others,
+             size_t m, double tau_cur, bool grid, bool polish, double *tau_best, double *f_best,
+             double *f_cur)
+{
+    size_t n = f->n, nb = n / 2 + 1;
+    double *H = f->T, *K = f->Z, *M = f->G;
+    const double *s = f->S + j * n;
+    double ss = dot(s, s, n);
+    *tau_best = tau_cur;
+    *f_best = *f_cur = 0.0;
+    if (!(ss > DBL_MIN))
+        return 0;
+    for (size_t q = 0; q < m; q++) {
+        size_t k = others[q];
+        for (size_t r = 0; r <= q; r++) {
+            size_t l = others[r];
+            H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
+            K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
+        }
+        cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
+        cross_spectrum(&f->d, CA + k * n, s, f->qr + q * nb, f->qi + q * nb);
+    }
+    if (m > 0) {
+        int status = psd_inverse(m, H, f->psd);
+        if (status)
+            return status;
+        /* M = H K H, through KH in the (now free) inverse's scratch. */
+        double *KH = f->psd;
+        for (size_t q = 0; q < m; q++) {
+            for (size_t r = 0; r < m; r++) {
+                double v = 0.0;
+                for (size_t t = 0; t < m; t++)
+                    v += K[q * m + t] * H[t * m + r];
+                KH[q * m + r] = v;
+            }
+        }
+        for (size_t q = 0; q < m; q++) {
+            for (size_t r = 0; r < m; r++) {
+                double v = 0.0;
+                for (size_t t = 0; t < m; t++)
+                    v += H[q * m + t] * KH[t * m + r];
+                M[q * m + r] = v;
+            }
+        }
+    }
+    const double *kr = f->kr + j * (n + 1), *ki = f->ki + j * (n + 1);
+    struct delay_cost o = {
+        .d = &f->d,
+        .shared = true,
+        .m = m,
+        .kr = kr,
+        .ki = ki,
+        .ar = f->pr,
+        .ai = f->pi,
+        .gr = f->qr,
+        .gi = f->qi,
+        .H = H,
+        .M = M,
+        .work = f->work,
+        .ss = ss,
+        .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
+    };
+    double *F = NULL;
+    if (grid) {
+        /* Integer lags: D = |s|^2. */
+        const double *kg = f->kgrid + j * n;
+        double *ag = f->grids, *gg = ag + m * n;
+        F = gg + m * n;
+        for (size_t q = 0; q < m; q++) {
+            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
+            lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, gg + q * n);
+        }
+        for (size_t lag = 0; lag < n; lag++) {
+            double num = kg[lag], den = ss;
+            for (size_t q = 0; q < m; q++) {
+                double hg = 0.0, ma = 0.0, ha = 0.0;
+                for (size_t r = 0; r < m; r++) {
+                    hg += H[q * m + r] * gg[r * n + lag];
+                    ma += M[q * m + r] * ag[r * n + lag];
+                    ha += H[q * m + r] * ag[r * n + lag];
+                }
+                double a = ag[q * n + lag];
+                num += a * (ma - 2.0 * hg);
+                den -= a * ha;
+            }
+            F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
+        }
+    }
+    *f_cur = delay_cost_value(&o, tau_cur);
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, polish, f_best), n);
+    return 0;
+}
+
+/* The energy of signal i the delayed sources A explain: tr((A A^T)^-1 A C A^T). */
+static int
+explained(struct fit *f, const double *A, const double *CA, double *e)
+{
+    size_t n = f->n, J = f->J;
+    double *G = f->G, *T = f->Z;
+    for (size_t j = 0; j < J; j++) {
+        for (size_t k = 0; k <= j; k++) {
+            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+            T[j * J + k] = T[k * J + j] = dot(A + j * n, CA + k * n, n);
+        }
+    }
+    int status = psd_inverse(J, G, f->psd);
+    if (status)
+        return status;
+    double v = 0.0;
+    for (size_t j = 0; j < J * J; j++)
+        v += G[j] * T[j];
+    *e = v;
+    return 0;
+}
+
+/*
+ * Signal i's delays chosen afresh, greedily: the (source, delay) that explains the most,
+ * then the one that adds the most to it, and so on; taken if together they explain more than
+ * the current delays. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+shared_reassign(struct fit *f, size_t i, double *A, double *CA)
+{
+    size_t n = f->n, J = f->J;
+    const double *C = f->C + i * n * n;
+    double *A2 = f->A2, *CA2 = f->CA2, *tau2 = f->tau2, e_cur;
+    size_t *chosen = f->idx;
+    bool *used = f->used;
+    int status = explained(f, A, CA, &e_cur);
+    if (status)
+        return status;
+    double total = 0.0;
+    memset(used, 0, J * sizeof(*used));
+    for (size_t step = 0; step < J; step++) {
+        size_t bj = J;
+        double bf = HUGE_VAL, bt = 0.0;
+        for (size_t j = 0; j < J; j++) {
+            if (used[j])
+                continue;
+            double t, fb, fc;
+            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, &t,
+                                  &fb, &fc);
+            if (status)
+                return status;
+            if (bj == J || fb < bf) {
+                bj = j;
+                bf = fb;
+                bt = t;
+            }
+        }
+        /* Only the chosen one is refined below a sample. */
+        double fc;
+        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, &bt, &bf, &fc);
+        if (status)
+            return status;
+        used[bj] = true;
+        chosen[step] = bj;
+        tau2[bj] = bt;
+        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
+        sym_apply(C, A2 + bj * n, n, CA2 + bj * n);
+        total -= bf;
+    }
+    /* The sum of the gains is what the chosen delays explain together. */
+    if (!(total > e_cur))
+        return 0;
+    for (size_t j = 0; j < J; j++)
+        f->tau[i * J + j] = tau2[j];
+    memcpy(A, A2, J * n * sizeof(*A));
+    memcpy(CA, CA2, J * n * sizeof(*CA));
+    return 0;
+}
+
+/*
+ * The delays step, one (signal, source) at a time: the delay that explains the most of the
+ * signal with all of its weights re-fitted (the cost with the weights eliminated, exactly),
+ * on the lag grid when grid is set and by refinement; when reassign is set, first the
+ * greedy re-assignment of each signal's delays. Needs only the Grams, the sources and the
+ * delays; ends with each signal's weights step (Y, P) and the cost. Returns 0 or
+ * PRIM_ENUMERIC.
+ */
+static int
+shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
+{
+    size_t n = f->n, J = f->J;
+    double total = 0.0;
+    double *A = f->A, *CA = f->B;
+    size_t *others = f->idx + J;
+    for (size_t i = 0; i < f->I; i++) {
+        const double *C = f->C + i * n * n;
+        shared_delayed(f, i, A);
+        for (size_t k = 0; k < J; k++) {
+            sym_apply(C, A + k * n, n, CA + k * n);
+            /* kappa = u^T C u of each source, and its lag grid, for every search below. */
+            double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
+            quad_spectrum(&f->d, C, f->S + k * n, kr, ki);
+            if (grid || reassign)
+                lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
+        }
+        int status;
+        if (reassign && J > 1 && (status = shared_reassign(f, i, A, CA)))
+            return status;
+        for (size_t j = 0; j < J; j++) {
+            for (size_t q = 0; q + 1 < J; q++)
+                others[q] = q < j ? q : q + 1;
+            double *tau = f->tau + i * J + j, t, fb, fc;
+            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, &t, &fb, &fc);
+            if (status)
+                return status;
+            if (!(fb < fc))
+                continue;
+            *tau = t;
+            rotate(&f->d, f->S + j * n, t, A + j * n);
+            sym_apply(C, A + j * n, n, CA + j * n);
+        }
+        double c;
+        if ((status = signal_weights(f, i, A, CA, &c)))
+            return status;
+        total += c;
+    }
+    *cost = total > 0.0 ? total : 0.0;
+    return 0;
+}
+
+/* ---- Free delays --------------------------------------------------------------------------- */
+
+/* A (J x n) <- the sources delayed as for row (trial, signal). */
+static void
+free_delayed(struct fit *f, size_t row, double *A)
+{
+    for (size_t j = 0; j < f->J; j++)
+        rotate(&f->d, f->S + j * f->n, f->tau[row * f->J + j], A + j * f->n);
+}
+
+/* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
+static int
+free_weights(struct fit *f, double *cost)
+{
+    size_t n = f->n, J = f->J;
+    double total = 0.0;
+    for (size_t row = 0; row < f->R * f->I; row++) {
+        double *A = f->A, *G = f->G, *b = f->rhs, *w = f->w + row * J;
+        const double *x = f->xs + row * n;
+        free_delayed(f, row, A);
+        for (size_t j = 0; j < J; j++) {
+            b[j] = dot(A + j * n, x, n);
+            for (size_t k = 0; k <= j; k++)
+                G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+        }
+        int status = psd_inverse(J, G, f->psd);
+        if (status)
+            return status;
+        sym_mul(J, G, b, w);
+        total += f->xx[row] - dot(w, b, J);
+    }
+    *cost = total > 0.0 ? total : 0.0;
+    return 0;
+}
+
+/* The sources step over all rows, each with its own delays. Returns 0 or PRIM_ENUMERIC. */
+static int
+free_sources(struct fit *f)
+{
+    size_t n = f->n, J = f->J, J2 = 2 * J, nh = f->d.nh, jj = J * J;
+    /* Nh[h] holds the complex J x J normal matrix of harmonic h as (re, im) pairs, h = 0 ..
+     * nh, and the Nyquist one at nh + 1; bh the right-hand sides. */
+    double *Nh = f->Nh, *bh = f->bh, *q = f->cur, *e1 = f->ep;
+    int status;
+    memset(Nh, 0, 2 * (nh + 2) * jj * sizeof(*Nh));
+    memset(bh, 0, 2 * (nh + 2) * J * sizeof(*bh));
+    for (size_t row = 0; row < f->R * f->I; row++) {
+        const double *w = f->w + row * J, *tau = f->tau + row * J, *x = f->xs + row * n;
+        for (size_t j = 0; j < J; j++) {
+            for (size_t k = 0; k < J; k++)
+                Nh[2 * (j * J + k)] += w[j] * w[k];
+            bh[2 * j] += w[j] * x[0];
+            double a = PRIM_TAU * tau[j] / (double)n;
+            e1[2 * j] = cos(a);
+            e1[2 * j + 1] = sin(a);
+            q[2 * j] = w[j] * e1[2 * j];
+            q[2 * j + 1] = w[j] * e1[2 * j + 1];
+        }
+        /* q_j = w_j conj(e_j(h)) = w_j exp(+i theta_h tau_j): N[j,k] += q_j conj(q_k),
+         * b_j += q_j x(h). */
+        for (size_t h = 1; h <= nh; h++) {
+            double *N = Nh + 2 * h * jj, *b = bh + 2 * h * J;
+            double xr = x[2 * h - 1], xi = x[2 * h];
+            for (size_t j = 0; j < J; j++) {
+                double qr = q[2 * j], qi = q[2 * j + 1];
+                b[2 * j] += qr * xr - qi * xi;
+                b[2 * j + 1] += qr * xi + qi * xr;
+                for (size_t k = j; k < J; k++) {
+                    double kr = q[2 * k], ki = q[2 * k + 1];
+                    N[2 * (j * J + k)] += qr * kr + qi * ki;
+                    N[2 * (j * J + k) + 1] += qi * kr - qr * ki;
+                }
+            }
+            for (size_t j = 0; j < J; j++) {
+                double qr = q[2 * j], qi = q[2 * j + 1];
+                q[2 * j] = qr * e1[2 * j] - qi * e1[2 * j + 1];
+                q[2 * j + 1] = qr * e1[2 * j + 1] + qi * e1[2 * j];
+            }
+        }
+        if (f->d.even) {
+            double *N = Nh + 2 * (nh + 1) * jj, *b = bh + 2 * (nh + 1) * J;
+            for (size_t j = 0; j < J; j++) {
+                double cj = w[j] * cos(PRIM_PI * tau[j]);
+                b[2 * j] += cj * x[n - 1];
+                for (size_t k = 0; k < J; k++)
+                    N[2 * (j * J + k)] += cj * w[k] * cos(PRIM_PI * tau[k]);
+            }
+        }
+    }
+    for (size_t h = 0; h <= nh + 1; h++) {
+        const double *N = Nh + 2 * h * jj, *b = bh + 2 * h * J;
+        bool real = h == 0 || h == nh + 1;
+        if (h == nh + 1 && !f->d.even)
+            break;
+        double *G = f->G;
+        if (real) {
+            for (size_t j = 0; j < J; j++) {
+                f->rhs[j] = b[2 * j];
+                for (size_t k = 0; k < J; k++)
+                    G[j * J + k] = N[2 * (j * J + k)];
+            }
+            if ((status = solve_normal(f, J)))
+                return status;
+            for (size_t j = 0; j < J; j++)
+                f->S[j * n + (h == 0 ? 0 : n - 1)] = f->sol[j];
+            continue;
+        }
+        for (size_t j = 0; j < J; j++) {
+            f->rhs[j] = b[2 * j];
+            f->rhs[J + j] = b[2 * j + 1];
+            for (size_t k = j; k < J; k++) {
+                double nr = N[2 * (j * J + k)], ni = N[2 * (j * J + k) + 1];
+                /* Hermitian: N[k,j] = conj(N[j,k]). */
+                G[j * J2 + k] = G[(J + j) * J2 + J + k] = nr;
+                G[k * J2 + j] = G[(J + k) * J2 + J + j] = nr;
+                G[(J + j) * J2 + k] = ni;
+                G[j * J2 + J + k] = -ni;
+                G[(J + k) * J2 + j] = -ni;
+                G[k * J2 + J + j] = ni;
+            }
+        }
+        if ((status = solve_normal(f, J2)))
+            return status;
+        for (size_t j = 0; j < J; j++) {
+            f->S[j * n + 2 * h - 1] = f->sol[j];
+            f->S[j * n + 2 * h] = f->sol[J + j];
+        }
+    }
+    return 0;
+}
+
+static void
+free_normalize(struct fit *f)
+{
+    size_t n = f->n, J = f->J;
+    for (size_t j = 0; j < J; j++) {
+        double *s = f->S + j * n;
+        double nu = sqrt(dot(s, s, n));
+        if (!(nu > DBL_MIN) || !isfinite(nu)) {
+            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
+            continue;
+        }
+        for (size_t k = 0; k < n; k++)
+            s[k] /= nu;
+        for (size_t row = 0; row < f->R * f->I; row++)
+            f->w[row * J + j] *= nu;
+    }
+}
+
+/*
+ * The best delay of source j in a row x (free delays) given m other delayed sources, rows
+ * others[] of A: the lag grid when grid is set, and the refinement. Returns 0 or PRIM_ENUMERIC,
+ * with the best delay, its F and F at tau_cur.
+ */
+static int
+row_search(struct fit *f, const double *x, const double *A, size_t j, const size_t *others,
+           size_t m, double tau_cur, bool grid, double *tau_best, double *f_best, double *f_cur)
+{
+    size_t n = f->n, nb = n / 2 + 1;
+    double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
+    const double *s = f->S + j * n;
+    double ss = dot(s, s, n);
+    *tau_best = tau_cur;
+    *f_best = *f_cur = 0.0;
+    if (!(ss > DBL_MIN))
+        return 0;
+    /* The others' Gram inverse H, r = x - A_o^T H A_o x, and their spectra. */
+    for (size_t q = 0; q < m; q++) {
+        size_t k = others[q];
+        for (size_t t = 0; t <= q; t++)
+            H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
+        beta[q] = dot(A + k * n, x, n);
+        cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
+    }
+    memcpy(r, x, n * sizeof(*r));
+    if (m > 0) {
+        int status = psd_inverse(m, H, f->psd);
+        if (status)
+            return status;
+        sym_mul(m, H, beta, b);
+        for (size_t q = 0; q < m; q++)
+            axpy(-b[q], A + others[q] * n, r, n);
+    }
+    cross_spectrum(&f->d, r, s, f->cr, f->ci);
+    double *F = NULL;
+    if (grid) {
+        /* Integer lags, D = |s|^2: F = -g^2 / (D - alpha^T H alpha). */
+        double *ag = f->grids;
+        F = ag + m * n;
+        lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
+        for (size_t q = 0; q < m; q++)
+            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
+        for (size_t lag = 0; lag < n; lag++) {
+            double den = ss;
+            for (size_t q = 0; q < m; q++) {
+                double ha = 0.0;
+                for (size_t t = 0; t < m; t++)
+                    ha += H[q * m + t] * ag[t * n + lag];
+                den -= ag[q * n + lag] * ha;
+            }
+            F[lag] = den > 1e-12 * ss ? -f->grid[lag] * f->grid[lag] / den : 0.0;
+        }
+    }
+    struct delay_cost o = {
+        .d = &f->d,
+        .m = m,
+        .vr = f->cr,
+        .vi = f->ci,
+        .ar = f->pr,
+        .ai = f->pi,
+        .H = H,
+        .work = f->work,
+        .ss = ss,
+        .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
+    };
+    *f_cur = delay_cost_value(&o, tau_cur);
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, true, f_best), n);
+    return 0;
+}
+
+/*
+ * A row's delays chosen afresh, greedily (as shared_reassign does for a signal), starting
+ * with source first if it is below J; taken if together they explain more of the row than
+ * its current ones (which are then updated in f->tau and A). Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+free_reassign(struct fit *f, size_t row, double *A, size_t first)
+{
+    size_t n = f->n, J = f->J;
+    const double *x = f->xs + row * n;
+    double *A2 = f->A2, *tau2 = f->tau2, *G = f->G, *b = f->E;
+    size_t *chosen = f->idx;
+    bool *used = f->used;
+    /* What the current delays explain: b^T G^-1 b, b = A x. */
+    for (size_t j = 0; j < J; j++) {
+        b[j] = dot(A + j * n, x, n);
+        for (size_t k = 0; k <= j; k++)
+            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+    }
+    int status = psd_inverse(J, G, f->psd);
+    if (status)
+        return status;
+    double e_cur = 0.0;
+    for (size_t j = 0; j < J; j++)
+        e_cur += b[j] * dot(G + j * J, b, J);
+    double total = 0.0;
+    memset(used, 0, J * sizeof(*used));
+    for (size_t step = 0; step < J; step++) {
+        size_t bj = J;
+        double bf = HUGE_VAL, bt = 0.0;
+        for (size_t j = 0; j < J; j++) {
+            if (used[j] || (step == 0 && first < J && j != first))
+                continue;
+            double t, fb, fc;
+            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, &t, &fb, &fc);
+            if (status)
+                return status;
+            if (bj == J || fb < bf) {
+                bj = j;
+                bf = fb;
+                bt = t;
+            }
+        }
+        used[bj] = true;
+        chosen[step] = bj;
+        tau2[bj] = bt;
+        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
+        total -= bf;
+    }
+    if (!(total > e_cur))
+        return 0;
+    memcpy(f->tau + row * J, tau2, J * sizeof(*tau2));
+    memcpy(A, A2, J * n * sizeof(*A));
+    return 0;
+}
+
+/*
+ * The delays step of free delays, one (trial, signal, source) at a time: the delay that
+ * explains the most of the row with all its weights re-fitted, from the lag grid (and each
+ * row's greedy re-assignment first, J + 1 of them, each source once first, when thorough is
+ * set) when global is set, else by refinement. The weights are
+ * stale afterwards. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+free_delays(struct fit *f, bool global, bool thorough)
+{
+    size_t n = f->n, J = f->J;
+    double *A = f->A;
+    size_t *others = f->idx + J;
+    for (size_t row = 0; row < f->R * f->I; row++) {
+        const double *x = f->xs + row * n;
+        double *tau = f->tau + row * J;
+        free_delayed(f, row, A);
+        int status;
+        if (global && J > 1) {
+            /* Thorough: once with each source first, then the free choice. */
+            for (size_t first = thorough ? 0 : J; first <= J; first++)
+                if ((status = free_reassign(f, row, A, first)))
+                    return status;
+        }
+        for (size_t j = 0; j < J; j++) {
+            for (size_t q = 0; q + 1 < J; q++)
+                others[q] = q < j ? q : q + 1;
+            double t, fb, fc;
+            status = row_search(f, x, A, j, others, J - 1, tau[j], global, &t, &fb, &fc);
+            if (status)
+                return status;
+            if (!(fb < fc))
+                continue;
+            tau[j] = t;
+            rotate(&f->d, f->S + j * n, t, A + j * n);
+        }
+    }
+    return 0;
+}
+
+/* ---- Restarts ------------------------------------------------------------------------------ */
+
+static int
+fit_weights_step(struct fit *f, double *cost)
+{
+    return f->shared ? shared_weights(f, cost) : free_weights(f, cost);
+}
+
+static void
+fit_save(struct fit *f, double *S, double *tau, double *w)
+{
+    memcpy(S, f->S, f->J * f->n * sizeof(*S));
+    memcpy(tau, f->tau, tau_count(f) * sizeof(*tau));
+    if (!f->shared)
+        memcpy(w, f->w, tau_count(f) * sizeof(*w));
+}
+
+static void
+fit_restore(struct fit *f, const double *S, const double *tau, const double *w)
+{
+    memcpy(f->S, S, f->J * f->n * sizeof(*S));
+    memcpy(f->tau, tau, tau_count(f) * sizeof(*tau));
+    if (!f->shared)
+        memcpy(f->w, w, tau_count(f) * sizeof(*w));
+}
+
+/*
+ * The sources step over-relaxed: S_prev + OMEGA (S_LS - S_prev). With the weights and delays
+ * fixed the cost is a convex quadratic in the sources, so any factor in (0, 2) still lowers
+ * it (by 1 - (1 - OMEGA)^2 of the exact step's decrease); beyond 1 it moves faster along the
+ * narrow valleys where alternating least squares crawls.
+ */
+static void
+over_relax(struct fit *f)
+{
+    /* One source converges in a few plain steps; relaxing it would only make it ring. */
+    if (f->J == 1)
+        return;
+    for (size_t k = 0; k < f->J * f->n; k++)
+        f->S[k] = f->S_prev[k] + OMEGA * (f->S[k] - f->S_prev[k]);
+}
+
+/* Runs one restart from f->S and zero delays (or f->tau); its history into f->hist. */
+static int
+fit_restart(struct fit *f, const struct prim__demix_options *opt, int restart, int max_it,
+            double tol, bool keep_tau, double *cost_out, size_t *n_hist)
+{
+    double cost;
+    size_t nh = 0;
+    if (!keep_tau)
+        memset(f->tau, 0, tau_count(f) * sizeof(*f->tau));
+    int status = fit_weights_step(f, &cost);
+    if (status)
+        return status;
+    for (int it = 1; it <= max_it; it++) {
+        fit_save(f, f->S_prev, f->tau_prev, f->w_prev);
+        double c;
+        if (f->shared) {
+            /* Delays first (they need only the Grams) with the weights the sources step
+             * needs; the cost is that of the new sources with those weights. */
+            double c0;
+            bool global = it <= GRID_FIRST || it % GRID_EVERY == 0;
+            if ((status = shared_delays(f, global, global, &c0)) || (status = shared_sources(f)))
+                return status;
+            over_relax(f);
+            shared_normalize(f);
+            c = shared_cost_fixed(f);
+        } else {
+            if ((status = free_sources(f)))
+                return status;
+            over_relax(f);
+            free_normalize(f);
+            if ((status = free_delays(f, it <= GRID_FIRST || it % GRID_EVERY == 0, false)) ||
+                (status = free_weights(f, &c)))
+                return status;
+        }
+        if (!(c <= cost)) {
+            /* Rounding (or a non-finite value): undo the iteration and stop. */
+            fit_restore(f, f->S_prev, f->tau_prev, f->w_prev);
+            break;
+        }
+        f->hist[nh++] = c;
+        if (opt->progress)
+            opt->progress(opt->progress_ctx, restart, it, c);
+        bool done = cost - c <= tol * cost;
+        cost = c;
+        if (done)
+            break;
+    }
+    *cost_out = cost;
+    *n_hist = nh;
+    return 0;
+}
+
+/*
+ * The greedy start of restart 1: one source at a time, each the single-source fit (from
+ * the first principal component) of what the sources before it leave, the residual then
+ * reduced by that source's least-squares contribution. Writes f->S and f->tau.
+ */
+static int
+deflation_start(struct fit *f, int max_it, double tol)
+{
+    size_t n = f->n, J = f->J, I = f->I, R = f->R, rows = R * I;
+    struct fit g;
+    struct prim__demix_options quiet = {0};
+    int status = fit_init(&g, R, I, n, 1, f->shared, (size_t)max_it);
+    if (status)
+        goto out;
+    if (f->shared) {
+        memcpy(g.C, f->C, I * n * n * sizeof(double));
+        memcpy(g.Ci, f->Ci, I * sizeof(double));
+    } else {
+        memcpy(g.xs, f->xs, rows * n * sizeof(double));
+        memcpy(g.xx, f->xx, rows * sizeof(double));
+    }
+    for (size_t j = 0; j < J; j++) {
+        if ((status = fit_pca_start(&g)))
+            goto out;
+        memcpy(g.S, g.start, n * sizeof(double));
+        double cost;
+        size_t nh;
+        if ((status = fit_restart(&g, &quiet, 0, max_it, tol, false, &cost, &nh)))
+            goto out;
+        memcpy(f->S + j * n, g.S, n * sizeof(double));
+        size_t count = f->shared ? I : rows;
+        for (size_t k = 0; k < count; k++)
+            f->tau[k * J + j] = g.tau[k];
+        if (j + 1 == J)
+            break;
+        /* The weights of the state kept (Y and P, or w), then the residual. */
+        if ((status = fit_weights_step(&g, &cost)))
+            goto out;
+        if (f->shared) {
+            /* C' = (X - w a)^T (X - w a) = C - y^T a - a^T y + p a^T a, y = w^T X. */
+            for (size_t i = 0; i < I; i++) {
+                double *C = g.C + i * n * n, *a = g.A;
+                const double *y = g.Y + i * n;
+                double p = g.P[i];
+                rotate(&g.d, g.S, g.tau[i], a);
+                for (size_t u = 0; u < n; u++)
+                    for (size_t v = 0; v < n; v++)
+                        C[u * n + v] += p * a[u] * a[v] - y[u] * a[v] - a[u] * y[v];
+                double tr = 0.0;
+                for (size_t u = 0; u < n; u++)
+                    tr += C[u * n + u];
+                g.Ci[i] = tr;
+            }
+        } else {
+            for (size_t row = 0; row < rows; row++) {
+                double *x = g.xs + row * n;
+                rotate(&g.d, g.S, g.tau[row], g.A);
+                axpy(-g.w[row], g.A, x, n);
+                g.xx[row] = dot(x, x, n);
+            }
+        }
+    }
+out:
+    fit_fini(&g);
+    return status;
+}
+
+/* Random unit sources for restart r. */
+static void
+random_start(struct fit *f, uint64_t seed)
+{
+    struct rng g;
+    rng_seed(&g, seed);
+    size_t n = f->n;
+    for (size_t j = 0; j < f->J; j++) {
+        double *s = f->S + j * n;
+        for (size_t k = 0; k < n; k++)
+            s[k] = rng_normal(&g);
+        double nu = sqrt(dot(s, s, n));
+        for (size_t k = 0; k < n; k++)
+            s[k] /= nu;
+    }
+}
+
+/*
+ * The start of a free-delay fit's restart 1: the shared-delay fit of the same data (its
+ * PCA and deflation restarts), its delays copied to every trial. Writes f->S and f->tau.
+ */
+static int
+shared_start(struct fit *f, const struct prim__demix_data *data,
+             const struct prim__demix_options *opt)
+{
+    struct prim__demix_options o = *opt;
+    o.shared_delays = true;
+    o.restarts = 2;
+    o.progress = NULL;
+    struct prim__demix_model m;
+    int status = prim__demix_fit(data, &o, &m);
+    if (status)
+        return status;
+    size_t n = f->n, IJ = f->I * f->J;
+    for (size_t j = 0; j < f->J; j++)
+        spec_forward(&f->d, m.sources + j * n, f->S + j * n);
+    for (size_t r = 0; r < f->R; r++)
+        memcpy(f->tau + r * IJ, m.delays, IJ * sizeof(double));
+    prim__demix_model_fini(&m);
+    return 0;
+}
+
+/*
+ * The whitened greedy start (shared delays): each signal's Gram replaced by the projector
+ * onto its top J principal directions, so that every true delayed source lies in every
+ * signal's subspace and each is a best single source; the sources found one at a time, each
+ * single-source fit followed by removing its delayed source from every subspace. Writes
+ * f->S and f->tau. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
+ */
+static int
+whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
+{
+    size_t n = f->n, J = f->J, I = f->I, R = f->R;
+    struct fit g;
+    struct prim__demix_options quiet = {0};
+    double *V = prim__calloc(n * n, sizeof(double)), *lambda = prim__calloc(n, sizeof(double));
+    int status = fit_init(&g, R, I, n, 1, true, (size_t)max_it);
+    if (!status && (!V || !lambda))
+        status = PRIM_ENOMEM;
+    if (status)
+        goto out;
+    for (size_t i = 0; i < I; i++) {
+        memcpy(V, f->C + i * n * n, n * n * sizeof(double));
+        lapack_int info =
+            LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'U', (lapack_int)n, V, (lapack_int)n, lambda);
+        if (info == LAPACK_WORK_MEMORY_ERROR) {
+            status = PRIM_ENOMEM;
+            goto out;
+        }
+        assert(info >= 0);
+        if (info > 0) {
+            status = PRIM_ENUMERIC;
+            goto out;
+        }
+        double *P = g.C + i * n * n;
+        for (size_t k = 0; k < J; k++) {
+            const double *v = V + (n - 1 - k) * n;
+            for (size_t u = 0; u < n; u++)
+                axpy(v[u], v, P + u * n, n);
+        }
+        g.Ci[i] = (double)J;
+    }
+    for (size_t j = 0; j < J; j++) {
+        /* Several starts, the best kept: the single-source problem has local maxima. */
+        double best = HUGE_VAL;
+        for (int t = 0; t < WHITE_TRIES; t++) {
+            if (t == 0) {
+                if ((status = fit_pca_start(&g)))
+                    goto out;
+                memcpy(g.S, g.start, n * sizeof(double));
+            } else {
+                random_start(&g, restart_seed(seed, (int)(j * WHITE_TRIES) + t));
+            }
+            double cost;
+            size_t nh;
+            if ((status = fit_restart(&g, &quiet, 0, max_it, tol, false, &cost, &nh)))
+                goto out;
+            if (cost < best) {
+                best = cost;
+                memcpy(f->S + j * n, g.S, n * sizeof(double));
+                for (size_t i = 0; i < I; i++)
+                    f->tau[i * J + j] = g.tau[i];
+            }
+        }
+        if (j + 1 == J)
+            break;
+        memcpy(g.S, f->S + j * n, n * sizeof(double));
+        for (size_t i = 0; i < I; i++)
+            g.tau[i] = f->tau[i * J + j];
+        /* P' = P - q q^T, q the unit projection of the delayed source on P's subspace. */
+        for (size_t i = 0; i < I; i++) {
+            double *P = g.C + i * n * n, *a = g.A, *q = g.E;
+            rotate(&g.d, g.S, g.tau[i], a);
+            sym_apply(P, a, n, q);
+            double nq = sqrt(dot(q, q, n));
+            if (!(nq > 1e-12))
+                continue;
+            for (size_t u = 0; u < n; u++)
+                q[u] /= nq;
+            for (size_t u = 0; u < n; u++)
+                axpy(-q[u], q, P + u * n, n);
+            double tr = 0.0;
+            for (size_t u = 0; u < n; u++)
+                tr += P[u * n + u];
+            g.Ci[i] = tr;
+        }
+    }
+out:
+    fit_fini(&g);
+    free(lambda);
+    free(V);
+    return status;
+}
+
+/* The kept restart's weights for shared delays, by least squares per signal. */
+static int
+shared_final_weights(struct fit *f, double *weights)
+{
+    size_t n = f->n, J = f->J;
+    for (size_t i = 0; i < f->I; i++) {
+        double *A = f->A, *G = f->G, *b = f->rhs;
+        shared_delayed(f, i, A);
+        for (size_t j = 0; j < J; j++)
+            for (size_t k = 0; k <= j; k++)
+                G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+        int status = psd_inverse(J, G, f->psd);
+        if (status)
+            return status;
+        for (size_t r = 0; r < f->R; r++) {
+            const double *x = f->xs + (r * f->I + i) * n;
+            for (size_t j = 0; j < J; j++)
+                b[j] = dot(A + j * n, x, n);
+            sym_mul(J, G, b, weights + (r * f->I + i) * J);
+        }
+    }
+    return 0;
+}
+
+/* |X - Xhat|^2 of the state with the given weights, explicitly, row by row. */
+static double
+fit_cost(struct fit *f, const double *weights)
+{
+    size_t n = f->n, J = f->J;
+    double total = 0.0;
+    for (size_t i = 0; i < f->I; i++) {
+        if (f->shared)
+            shared_delayed(f, i, f->A);
+        for (size_t r = 0; r < f->R; r++) {
+            size_t row = r * f->I + i;
+            if (!f->shared)
+                free_delayed(f, row, f->A);
+            double *e = f->E;
+            memcpy(e, f->xs + row * n, n * sizeof(*e));
+            for (size_t j = 0; j < J; j++)
+                axpy(-weights[row * J + j], f->A + j * n, e, n);
+            total += dot(e, e, n);
+        }
+    }
+    return total;
+}
+
+int
+prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_options *opt,
+                struct prim__demix_model *out)
+{
+    if (!data || !opt || !out || !data->x)
+        return PRIM_EINVAL;
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = opt->n_sources;
+    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
+        return PRIM_EINVAL;
+    if (opt->max_iterations < 0 || opt->restarts < 0 || !(opt->tolerance >= 0.0) ||
+        !isfinite(opt->tolerance))
+        return PRIM_EINVAL;
+    size_t rows, count, nw;
+    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
+        return PRIM_ENOMEM;
+    if (!all_finite(data->x, count))
+        return PRIM_ENUMERIC;
+    int max_it = opt->max_iterations ? opt->max_iterations : DEFAULT_MAX_ITERATIONS;
+    int restarts = opt->restarts ? opt->restarts : DEFAULT_RESTARTS;
+    double tol = opt->tolerance > 0.0 ? opt->tolerance : DEFAULT_TOLERANCE;
+
+    struct fit f;
+    struct prim__demix_model m = {0};
+    int status = fit_init(&f, R, I, n, J, opt->shared_delays, (size_t)max_it);
+    if (status)
+        goto fail;
+    fit_load(&f, data->x);
+    if ((status = fit_pca_start(&f)))
+        goto fail;
+
+    double best = HUGE_VAL;
+    size_t best_hist = 0;
+    for (int r = 0; r < restarts; r++) {
+        uint64_t seed = restart_seed(opt->seed, r);
+        bool keep_tau = false;
+        if (r == 0) {
+            memcpy(f.S, f.start, J * n * sizeof(*f.S));
+        } else if (r == 2 && J > 1 && f.shared) {
+            if ((status = whitened_start(&f, max_it, tol, seed)))
+                goto fail;
+            keep_tau = true;
+        } else if (r == 1 && !f.shared) {
+            if ((status = shared_start(&f, data, opt)))
+                goto fail;
+            keep_tau = true;
+        } else if (r == 1 && J > 1) {
+            if ((status = deflation_start(&f, max_it, tol)))
+                goto fail;
+            keep_tau = true;
+        } else {
+            random_start(&f, seed);
+        }
+        double cost;
+        size_t nh;
+        if ((status = fit_restart(&f, opt, r, max_it, tol, keep_tau, &cost, &nh)))
+            goto fail;
+        if (cost < best || r == 0) {
+            best = cost;
+            fit_save(&f, f.S_best, f.tau_best, f.w_best);
+            memcpy(f.hist_best, f.hist, nh * sizeof(*f.hist));
+            best_hist = nh;
+            m.restart = r;
+            m.seed = seed;
+        }
+    }
+    fit_restore(&f, f.S_best, f.tau_best, f.w_best);
+
+    size_t ntau = tau_count(&f);
+    m.n_sources = J;
+    m.n_signals = I;
+    m.n_samples = n;
+    m.n_trials = R;
+    m.shared_delays = opt->shared_delays;
+    m.sources = prim__calloc(J * n, sizeof(double));
+    m.delays = prim__calloc(ntau, sizeof(double));
+    m.weights = prim__calloc(nw, sizeof(double));
+    m.history = prim__calloc(best_hist, sizeof(double));
+    if (!m.sources || !m.delays || !m.weights || !m.history) {
+        status = PRIM_ENOMEM;
+        goto fail;
+    }
+    for (size_t j = 0; j < J; j++)
+        spec_inverse(&f.d, f.S + j * n, m.sources + j * n);
+    for (size_t k = 0; k < ntau; k++)
+        m.delays[k] = wrap_delay(f.tau[k], n);
+    if (f.shared) {
+        if ((status = shared_final_weights(&f, m.weights)))
+            goto fail;
+    } else {
+        memcpy(m.weights, f.w, nw * sizeof(double));
+    }
+    m.cost = fit_cost(&f, m.weights);
+    m.q = f.total > 0.0 ? 1.0 - m.cost / f.total : 1.0;
+    memcpy(m.history, f.hist_best, best_hist * sizeof(double));
+    m.n_history = best_hist;
+    m.iterations = (int)best_hist;
+    if (!all_finite(m.sources, J * n) || !all_finite(m.weights, nw) || !isfinite(m.cost)) {
+        status = PRIM_ENUMERIC;
+        goto fail;
+    }
+    fit_fini(&f);
+    *out = m;
+    return 0;
+fail:
+    prim__demix_model_fini(&m);
+    fit_fini(&f);
+    return status;
+}
+
+void
+prim__demix_model_fini(struct prim__demix_model *model)
+{
+    if (!model)
+        return;
+    free(model->sources);
+    free(model->delays);
+    free(model->weights);
+    free(model->history);
+    memset(model, 0, sizeof(*model));
+}
+
+/* ---- Weights (and delays) of new trials ---------------------------------------------------- */
+
+/* The sources' spectral coordinates into f->S, checked finite. */
+static int
+load_sources(struct fit *f, const double *sources)
+{
+    if (!all_finite(sources, f->J * f->n))
+        return PRIM_ENUMERIC;
+    for (size_t j = 0; j < f->J; j++)
+        spec_forward(&f->d, sources + j * f->n, f->S + j * f->n);
+    return 0;
+}
+
+int
+prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
+                        const double *sources, const double *delays, double *weights)
+{
+    if (!data || !data->x || !sources || !delays || !weights)
+        return PRIM_EINVAL;
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources;
+    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
+        return PRIM_EINVAL;
+    size_t rows, count, nw;
+    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
+        return PRIM_ENOMEM;
+    if (!all_finite(data->x, count) || !all_finite(delays, I * J))
+        return PRIM_ENUMERIC;
+    struct fit f;
+    double *w = NULL;
+    int status = fit_init(&f, R, I, n, J, true, 0);
+    if (status)
+        goto out;
+    if ((status = load_sources(&f, sources)))
+        goto out;
+    for (size_t k = 0; k < I * J; k++)
+        f.tau[k] = delays[k];
+    /* The rows' spectral coordinates (the Grams are not needed). */
+    for (size_t row = 0; row < R * I; row++)
+        spec_forward(&f.d, data->x + row * n, f.xs + row * n);
+    w = prim__calloc(nw, sizeof(*w));
+    if (!w) {
+        status = PRIM_ENOMEM;
+        goto out;
+    }
+    if ((status = shared_final_weights(&f, w)))
+        goto out;
+    if (!all_finite(w, nw)) {
+        status = PRIM_ENUMERIC;
+        goto out;
+    }
+    memcpy(weights, w, nw * sizeof(*w));
+out:
+    free(w);
+    fit_fini(&f);
+    return status;
+}
+
+int
+prim__demix_fit_weights_delays(const struct prim__demix_data *data, size_t n_sources,
+                               const double *sources, double *delays, double *weights)
+{
+    if (!data || !data->x || !sources || !delays || !weights)
+        return PRIM_EINVAL;
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources;
+    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
+        return PRIM_EINVAL;
+    size_t rows, count, nw;
+    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
+        return PRIM_ENOMEM;
+    if (!all_finite(data->x, count))
+        return PRIM_ENUMERIC;
+    struct fit f;
+    int status = fit_init(&f, R, I, n, J, false, 0);
+    if (status)
+        goto out;
+    if ((status = load_sources(&f, sources)))
+        goto out;
+    fit_load(&f, data->x);
+    /* From zero weights the first delays step is a matching pursuit over the lag grid; then
+     * weights and delays alternate, each round lowering the cost. */
+    double cost = f.total;
+    for (int round = 0; round < FREE_FIT_ROUNDS; round++) {
+        fit_save(&f, f.S_prev, f.tau_prev, f.w_prev);
+        double c;
+        bool global = round == 0 || round % GRID_EVERY == 0;
+        if ((status = free_delays(&f, global, round == 0)) || (status = free_weights(&f, &c)))
+            goto out;
+        if (!(c <= cost)) {
+            fit_restore(&f, f.S_prev, f.tau_prev, f.w_prev);
+            break;
+        }
+        bool done = cost - c <= FREE_FIT_TOLERANCE * cost;
+        cost = c;
+        if (done)
+            break;
+    }
+    if (!all_finite(f.w, nw)) {
+        status = PRIM_ENUMERIC;
+        goto out;
+    }
+    for (size_t k = 0; k < nw; k++)
+        delays[k] = wrap_delay(f.tau[k], n);
+    memcpy(weights, f.w, nw * sizeof(*weights));
+out:
+    fit_fini(&f);
+    return status;
+}
+
+/* ---- Shifts and reconstruction -------------------------------------------------------------- */
+
+/*
+ * out += w s(k - tau) by the band-limited interpolation kernel, O(n^2), for n beyond
+ * STACK_N: K(t) = sin(pi t) / (n tan(pi t / n)) for even n (half the Nyquist harmonic each
+ * side), sin(pi t) / (n sin(pi t / n)) for odd n; t = k - m - tau, tau not an integer.
+ */
+static void
+shift_kernel_add(const double *s, size_t n, double tau, double w, double *out)
+{
+    double nn = (double)n, sp = sin(PRIM_PI * tau);
+    bool even = n % 2 == 0;
+    for (size_t k = 0; k < n; k++) {
+        double sum = 0.0;
+        for (size_t m = 0; m < n; m++) {
+            long d = (long)k - (long)m;
+            /* sin(pi (d - tau)) = -(-1)^d sin(pi tau) */
+            double num = (d & 1) ? sp : -sp;
+            double a = PRIM_PI * ((double)d - tau) / nn;
+            sum += s[m] * num / (nn * (even ? tan(a) : sin(a)));
+        }
+        out[k] += w * sum;
+    }
+}
+
+/* out = s delayed by tau, n <= STACK_N, through the spectrum (direct DFT, stack scratch). */
+static void
+shift_spectral(const double *s, size_t n, double tau, double *out)
+{
+    double cs[2 * STACK_N], z[STACK_N];
+    struct dft d = {.n = n, .nh = (n - 1) / 2, .even = n % 2 == 0, .cs = cs};
+    dft_table(&d);
+    spec_forward(&d, s, z);
+    rotate(&d, z, tau, z);
+    spec_inverse(&d, z, out);
+}
+
+/* out (+)= w s delayed by the integer t: a rotation. */
+static void
+rotate_samples(const double *s, size_t n, long t, double w, bool add, double *out)
+{
+    long nl = (long)n;
+    t %= nl;
+    for (long k = 0; k < nl; k++) {
+        long src = (k - t) % nl;
+        if (src < 0)
+            src += nl;
+        double v = w * s[src];
+        out[k] = add ? out[k] + v : v;
+    }
+}
+
+/* An integer delay as a long (0 for a non-finite one, which leaves nothing to shift by), or
+ * false when tau is not an integer. */
+static bool
+integer_delay(double tau, size_t n, long *t)
+{
+    if (!isfinite(tau)) {
+        *t = 0;
+        return true;
+    }
+    double r = nearbyint(tau);
+    if (r != tau)
+        return false;
+    *t = (long)fmod(r, (double)n);
+    return true;
+}
+
+void
+prim__demix_shift(const double *s, size_t n, double tau, double *out)
+{
+    assert(s && out && n >= 1);
+    long t;
+    if (integer_delay(tau, n, &t)) {
+        /* Exactly a rotation: the Nyquist harmonic's cos(pi tau) is +-1. */
+        rotate_samples(s, n, t, 1.0, false, out);
+        return;
+    }
+    if (n <= STACK_N) {
+        shift_spectral(s, n, tau, out);
+        return;
+    }
+    memset(out, 0, n * sizeof(*out));
+    shift_kernel_add(s, n, tau, 1.0, out);
+}
+
+/* out += w s delayed by tau. */
+static void
+shift_add(const double *s, size_t n, double tau, double w, double *out)
+{
+    long t;
+    if (integer_delay(tau, n, &t)) {
+        rotate_samples(s, n, t, w, true, out);
+    } else if (n <= STACK_N) {
+        double tmp[STACK_N];
+        shift_spectral(s, n, tau, tmp);
+        axpy(w, tmp, out, n);
+    } else {
+        shift_kernel_add(s, n, tau, w, out);
+    }
+}
+
+void
+prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples, size_t n_sources,
+                        const double *sources, const double *delays, bool shared_delays,
+                        const double *weights, double *xhat)
+{
+    size_t R = n_trials, I = n_signals, n = n_samples, J = n_sources;
+    assert(sources && delays && weights && xhat && n >= 1);
+    memset(xhat, 0, R * I * n * sizeof(*xhat));
+    double tmp[STACK_N];
+    for (size_t i = 0; i < I; i++) {
+        for (size_t j = 0; j < J; j++) {
+            const double *s = sources + j * n;
+            if (shared_delays && n <= STACK_N) {
+                /* One shift serves every trial. */
+                prim__demix_shift(s, n, delays[i * J + j], tmp);
+                for (size_t r = 0; r < R; r++)
+                    axpy(weights[(r * I + i) * J + j], tmp, xhat + (r * I + i) * n, n);
+                continue;
+            }
+            for (size_t r = 0; r < R; r++) {
+                size_t row = r * I + i;
+                double tau = shared_delays ? delays[i * J + j] : delays[row * J + j];
+                shift_add(s, n, tau, weights[row * J + j], xhat + row * n);
+            }
+        }
+    }
+}
+
+/* ---- The step-wise regression's first step, and Q ------------------------------------------- */
+
+void
+prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *means, double *w0,
+                               double *residual)
+{
+    assert(data && data->x && means && w0);
+    size_t n = data->n_samples, rows = data->n_trials * data->n_signals;
+    assert(n >= 2);
+    /* Least squares on {1, s0} by Gram-Schmidt: s0 minus its mean is orthogonal to 1. */
+    double mean_s0 = 0.0;
+    for (size_t k = 0; k < n; k++)
+        mean_s0 += cos(PRIM_PI * (double)k / (double)n);
+    mean_s0 /= (double)n;
+    double ss = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        double c = cos(PRIM_PI * (double)k / (double)n) - mean_s0;
+        ss += c * c;
+    }
+    for (size_t row = 0; row < rows; row++) {
+        const double *x = data->x + row * n;
+        double mx = 0.0, xc = 0.0;
+        for (size_t k = 0; k < n; k++)
+            mx += x[k];
+        mx /= (double)n;
+        for (size_t k = 0; k < n; k++)
+            xc += (x[k] - mx) * (cos(PRIM_PI * (double)k / (double)n) - mean_s0);
+        double b = xc / ss;
+        double m = mx - b * mean_s0;
+        means[row] = m;
+        w0[row] = b;
+        if (residual)
+            for (size_t k = 0; k < n; k++)
+                residual[row * n + k] = x[k] - m - b * cos(PRIM_PI * (double)k / (double)n);
+    }
+}
+
+double
+prim__quality(const double *x, const double *xhat, size_t n)
+{
+    double e = 0.0, xx = 0.0;
+    for (size_t k = 0; k < n; k++) {
+        double d = x[k] - xhat[k];
+        e += d * d;
+        xx += x[k] * x[k];
+    }
+    if (xx == 0.0)
+        return e == 0.0 ? 1.0 : -HUGE_VAL;
+    return 1.0 - e / xx;
+}

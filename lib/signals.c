@@ -1,0 +1,77 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * signals.c - poses to exponential-map signals and back (see signals.h).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "clip.h"
+#include "private.h"
+#include "quat.h"
+#include "signals.h"
+
+static const double up[3] = {0.0, 1.0, 0.0};
+
+double
+prim__heading(const double hips[4])
+{
+    const double forward[3] = {0.0, 0.0, 1.0};
+    double f[3];
+    prim__quat_rotate(f, hips, forward);
+    return atan2(f[0], f[2]);
+}
+
+void
+prim__pose_to_signals(const double rot[PRIM_JOINT_COUNT * 4], double psi_rad, const double *prev,
+                      double out[PRIM__SIGNALS])
+{
+    double unturn[4], hips[4];
+    prim__quat_from_axis_angle(unturn, up, -psi_rad);
+    prim__quat_mul(hips, unturn, &rot[PRIM_JOINT_HIPS * 4]);
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+        double *v = &out[3 * j];
+        prim__quat_to_expmap(v, j == PRIM_JOINT_HIPS ? hips : &rot[j * 4]);
+        if (prev != NULL)
+            prim__expmap_unwrap(v, &prev[3 * j]);
+    }
+}
+
+void
+prim__signals_to_pose(const double sig[PRIM__SIGNALS], double psi_rad,
+                      double rot[PRIM_JOINT_COUNT * 4])
+{
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        prim__quat_from_expmap(&rot[j * 4], &sig[3 * j]);
+    double turn[4];
+    prim__quat_from_axis_angle(turn, up, psi_rad);
+    prim__quat_mul(&rot[PRIM_JOINT_HIPS * 4], turn, &rot[PRIM_JOINT_HIPS * 4]);
+}
+
+int
+prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t last, size_t n,
+                          double *out)
+{
+    if (clip == NULL || out == NULL || last <= first || last >= clip->n_frames || n < 4)
+        return PRIM_EINVAL;
+    const double *q0 = &clip->rot[first * PRIM_JOINT_COUNT * 4];
+    const double *q1 = &clip->rot[last * PRIM_JOINT_COUNT * 4];
+    double psi0 = prim__heading(q0), psi1 = prim__heading(q1);
+    /* The turn over the action is the shorter way round. */
+    double turn = remainder(psi1 - psi0, PRIM_TAU);
+    double prev[PRIM__SIGNALS], cur[PRIM__SIGNALS];
+    for (size_t k = 0; k < n; k++) {
+        double u = (double)k / (double)n;
+        double x = (double)first + u * (double)(last - first);
+        size_t a = (size_t)floor(x);
+        double t = x - (double)a;
+        double pose[PRIM_JOINT_COUNT * 4];
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+            prim__quat_slerp(&pose[j * 4], &clip->rot[(a * PRIM_JOINT_COUNT + j) * 4],
+                             &clip->rot[((a + 1) * PRIM_JOINT_COUNT + j) * 4], t);
+        prim__pose_to_signals(pose, psi0 + u * turn, k > 0 ? prev : NULL, cur);
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            out[i * n + k] = cur[i];
+        memcpy(prev, cur, sizeof(cur));
+    }
+    return 0;
+}

@@ -1,0 +1,1089 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * train.c - the learning pipeline of `prim train` (DESIGN.md, "Data flow"; the paper's
+ * sections 2.2, 2.3 and 2.5), composed from the numeric modules below it:
+ *
+ *   takes -> clips (retarget.c) -> actions (segment.c) -> trials: 51 signals x N samples
+ *   (signals.c) -> per trial, means m and s0 weights by least squares (demix.c) -> the
+ *   step-wise regression: 3 periodic sources with shared delays from the normal steps,
+ *   2 more from the residual of the adaptive steps, weights re-fitted for every other
+ *   action (demix.c) -> SVR maps from oscillator state to each source (svr.c) -> LWLR maps
+ *   from step parameters to each action type's means and weights (lwlr.c) -> the model.
+ *
+ * Quality is measured on data the fit has not seen: every actor is left out in turn (Fig. 4
+ * curves for PCA, unconstrained and constrained anechoic demixing at 1..8 sources, and the
+ * chosen model). Everything runs on the calling thread in a fixed order with seeds derived
+ * from the options' seed, so the same options give the same model, bit for bit.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "clip.h"
+#include "demix.h"
+#include "lwlr.h"
+#include "model.h"
+#include "pca.h"
+#include "private.h"
+#include "segment.h"
+#include "signals.h"
+#include "svr.h"
+#include "train.h"
+
+#define DEFAULT_SAMPLES 64
+#define STEP_SOURCES 3  /* the paper's action 1 */
+#define ADAPT_SOURCES 2 /* learned from action 2's residual */
+/*
+ * Demixing budgets. The model: 4 starts (the principal components and 3 random) of up to
+ * 300 iterations. Cross-validation refits hundreds of times (every actor out, 1 to 8
+ * sources, two models, two sets), so each fit starts once, from the principal components,
+ * and stops after 60 iterations: the curves then bound what more work would give from below,
+ * and the anechoic models still never fall below PCA (their start).
+ */
+#define MODEL_RESTARTS 4
+#define MODEL_ITERATIONS 300
+#define CV_RESTARTS 1
+#define CV_ITERATIONS 40
+#define SVR_UPSAMPLE 4  /* training phases per source sample */
+
+/* One time-normalized action instance. */
+struct trial {
+    enum prim__action_type type;
+    size_t take, actor;
+    double length_m, duration_s, height_m;
+    double comfort_m; /* REACH: hips at the start to the hand's extreme, horizontal; or (double)NAN */
+    double *x;        /* owned, PRIM__SIGNALS * n_samples */
+};
+
+struct trainer {
+    const struct prim_train_options *opt;
+    struct prim_error *err;
+    size_t n;                 /* samples per trial */
+    struct trial *trials;     /* owned */
+    size_t n_trials;
+    size_t n_actors;
+    const char **actors;      /* borrowed names, n_actors */
+    double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3]; /* summed, then mean */
+    size_t n_clips;
+    struct prim__train_report *report;
+};
+
+static void
+progress(struct trainer *tr, const char *stage, const char *detail, size_t done, size_t total)
+{
+    if (tr->opt->progress)
+        tr->opt->progress(tr->opt->progress_ctx, stage, detail, done, total);
+}
+
+/* ---- Import: takes to trials ---------------------------------------------------------- */
+
+static size_t
+actor_index(struct trainer *tr, const char *actor)
+{
+    const char *name = actor ? actor : "unknown";
+    for (size_t a = 0; a < tr->n_actors; a++)
+        if (strcmp(tr->actors[a], name) == 0)
+            return a;
+    tr->actors[tr->n_actors] = name;
+    return tr->n_actors++;
+}
+
+/* The horizontal distance from the hips at a reach's start to the hand at its extreme. */
+static double
+reach_comfort(const struct prim_clip *clip, const struct prim__action *a)
+{
+    double pos[PRIM_JOINT_COUNT][3];
+    prim_clip_positions(clip, a->extreme, pos);
+    const double *hand = pos[a->hand == 0 ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST];
+    const double *root = &clip->root[a->first * 3];
+    return hypot(hand[0] - root[0], hand[2] - root[2]);
+}
+
+static int
+add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
+           const struct prim__segmentation *seg)
+{
+    struct trial *grown =
+        prim__reallocarray(tr->trials, tr->n_trials + seg->n_actions, sizeof(*grown));
+    if (grown == NULL)
+        return PRIM_ENOMEM;
+    tr->trials = grown;
+    size_t actor = actor_index(tr, tr->opt->takes[take].actor);
+    for (size_t i = 0; i < seg->n_actions; i++) {
+        const struct prim__action *a = &seg->actions[i];
+        struct trial *t = &tr->trials[tr->n_trials];
+        memset(t, 0, sizeof(*t));
+        t->x = prim__reallocarray(NULL, PRIM__SIGNALS * tr->n, sizeof(double));
+        if (t->x == NULL)
+            return PRIM_ENOMEM;
+        tr->n_trials++;
+        int rc = prim__clip_sample_signals(clip, a->first, a->last, tr->n, t->x);
+        if (rc != 0)
+            return rc;
+        t->type = a->type;
+        t->take = take;
+        t->actor = actor;
+        t->length_m = a->length_m;
+        t->duration_s = a->duration_s;
+        t->height_m = a->reach_height_m;
+        t->comfort_m = a->type == PRIM__ACTION_REACH ? reach_comfort(clip, a) : (double)NAN;
+        tr->report->takes[take].counts[a->type]++;
+    }
+    return 0;
+}
+
+static int
+import_takes(struct trainer *tr)
+{
+    const struct prim_train_options *opt = tr->opt;
+    for (size_t i = 0; i < opt->n_takes; i++) {
+        const struct prim_train_take *tk = &opt->takes[i];
+        struct prim__take_summary *sum = &tr->report->takes[i];
+        sum->name = tk->name ? tk->name : tk->path;
+        sum->actor = tk->actor ? tk->actor : "unknown";
+        progress(tr, "import", sum->name, i, opt->n_takes);
+        struct prim_take *take = NULL;
+        struct prim_clip *clip = NULL;
+        struct prim__segmentation seg = {0};
+        int rc = prim_take_load(tk->path, tk->asf, &take, tr->err);
+        if (rc == 0)
+            rc = prim_clip_from_take(take, &clip, tr->err);
+        if (rc == 0)
+            rc = prim__segment_clip(clip, &seg);
+        if (rc == 0 && seg.n_actions == 0)
+            snprintf(sum->note, sizeof(sum->note), "%s", seg.note);
+        if (rc == 0 && seg.n_actions > 0) {
+            rc = add_trials(tr, i, clip, &seg);
+            for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+                for (int k = 0; k < 3; k++) {
+                    tr->offsets[j][k] += clip->offsets[j][k];
+                    tr->ends[j][k] += clip->ends[j][k];
+                }
+            tr->n_clips++;
+        }
+        prim__segmentation_fini(&seg);
+        prim_clip_free(clip);
+        prim_take_free(take);
+        if (rc != 0)
+            return rc;
+    }
+    progress(tr, "import", "done", opt->n_takes, opt->n_takes);
+    return 0;
+}
+
+/* ---- Trial sets and their residuals --------------------------------------------------- */
+
+/* Indices of the trials that pass a filter: type (0 = any) and actor (SIZE_MAX = any) kept
+ * or excluded. */
+struct selection {
+    size_t n;
+    size_t *idx; /* owned */
+};
+
+static int
+select_trials(const struct trainer *tr, enum prim__action_type type, size_t actor,
+              bool exclude_actor, struct selection *out)
+{
+    out->n = 0;
+    out->idx = prim__calloc(tr->n_trials, sizeof(size_t));
+    if (out->idx == NULL)
+        return PRIM_ENOMEM;
+    for (size_t i = 0; i < tr->n_trials; i++) {
+        const struct trial *t = &tr->trials[i];
+        if (type != 0 && t->type != type)
+            continue;
+        if (actor != SIZE_MAX && ((t->actor == actor) == exclude_actor))
+            continue;
+        out->idx[out->n++] = i;
+    }
+    return 0;
+}
+
+/*
+ * The step-wise regression's first step for a selection: residual r (n x 51 x N) after the
+ * per-trial means and s0; centred energy |x - m|^2 and residual energy |r|^2 added to *ec
+ * and *er when not NULL. means and w0 (n x 51) may be NULL.
+ */
+struct residual {
+    size_t n;
+    double *r, *means, *w0; /* owned */
+    double energy, energy_centred;
+};
+
+static int
+residual_of(const struct trainer *tr, const struct selection *sel, struct residual *out)
+{
+    size_t n = sel->n, len = PRIM__SIGNALS * tr->n;
+    memset(out, 0, sizeof(*out));
+    out->n = n;
+    double *x = prim__reallocarray(NULL, n ? n : 1, len * sizeof(double));
+    out->r = prim__reallocarray(NULL, n ? n : 1, len * sizeof(double));
+    out->means = prim__reallocarray(NULL, n ? n : 1, PRIM__SIGNALS * sizeof(double));
+    out->w0 = prim__reallocarray(NULL, n ? n : 1, PRIM__SIGNALS * sizeof(double));
+    if (x == NULL || out->r == NULL || out->means == NULL || out->w0 == NULL) {
+        free(x);
+        return PRIM_ENOMEM;
+    }
+    for (size_t i = 0; i < n; i++)
+        memcpy(&x[i * len], tr->trials[sel->idx[i]].x, len * sizeof(double));
+    struct prim__demix_data d = {n, PRIM__SIGNALS, tr->n, x};
+    if (n > 0)
+        prim__demix_remove_nonperiodic(&d, out->means, out->w0, out->r);
+    for (size_t i = 0; i < n; i++)
+        for (size_t s = 0; s < PRIM__SIGNALS; s++)
+            for (size_t k = 0; k < tr->n; k++) {
+                size_t at = (i * PRIM__SIGNALS + s) * tr->n + k;
+                double c = x[at] - out->means[i * PRIM__SIGNALS + s];
+                out->energy_centred += c * c;
+                out->energy += out->r[at] * out->r[at];
+            }
+    free(x);
+    return 0;
+}
+
+static void
+residual_fini(struct residual *r)
+{
+    free(r->r);
+    free(r->means);
+    free(r->w0);
+}
+
+static double
+sq_error(const double *a, const double *b, size_t n)
+{
+    double e = 0.0;
+    for (size_t i = 0; i < n; i++)
+        e += (a[i] - b[i]) * (a[i] - b[i]);
+    return e;
+}
+
+/* ---- The step-wise model -------------------------------------------------------------- */
+
+struct stepwise {
+    size_t n_sources;                  /* 3, or 5 when there were adaptive steps */
+    double *sources;                   /* owned, n_sources x N */
+    double delays[PRIM__SIGNALS * 5];  /* [i * n_sources + j] */
+    double q_train_step;               /* Q of the steps' fit itself */
+};
+
+static uint64_t
+seed_for(const struct trainer *tr, uint64_t stage)
+{
+    uint64_t s = (uint64_t)(tr->opt->seed ? tr->opt->seed : 1);
+    return s * 0x9e3779b97f4a7c15ULL + stage;
+}
+
+/* The first k of the model's delays, as a dense [i * k + j] table. */
+static void
+delays_first(const struct stepwise *m, size_t k, double *out)
+{
+    for (size_t i = 0; i < PRIM__SIGNALS; i++)
+        for (size_t j = 0; j < k; j++)
+            out[i * k + j] = m->delays[i * m->n_sources + j];
+}
+
+/*
+ * Reconstruction error of residual rows with the model's first k sources (weights
+ * re-fitted); the weights are written to w (n x 51 x k) when not NULL.
+ */
+static int
+refit_error(const struct stepwise *m, size_t k, const struct residual *res, size_t n_samples,
+            double *w, double *err_out)
+{
+    size_t n = res->n, len = PRIM__SIGNALS * n_samples;
+    if (n == 0) {
+        *err_out = 0.0;
+        return 0;
+    }
+    double *weights = w ? w : prim__reallocarray(NULL, n * PRIM__SIGNALS, k * sizeof(double));
+    double *xhat = prim__reallocarray(NULL, n, len * sizeof(double));
+    double delays[PRIM__SIGNALS * 5];
+    int rc = weights && xhat ? 0 : PRIM_ENOMEM;
+    if (rc == 0) {
+        delays_first(m, k, delays);
+        struct prim__demix_data d = {n, PRIM__SIGNALS, n_samples, res->r};
+        rc = prim__demix_fit_weights(&d, k, m->sources, delays, weights);
+    }
+    if (rc == 0) {
+        prim__demix_reconstruct(n, PRIM__SIGNALS, n_samples, k, m->sources, delays, true,
+                                weights, xhat);
+        *err_out = sq_error(res->r, xhat, n * len);
+    }
+    if (w == NULL)
+        free(weights);
+    free(xhat);
+    return rc;
+}
+
+/* A demixing budget: how many starts, how many iterations each. */
+struct budget {
+    int restarts, iterations;
+};
+
+static const struct budget model_budget = {MODEL_RESTARTS, MODEL_ITERATIONS};
+static const struct budget cv_budget = {CV_RESTARTS, CV_ITERATIONS};
+
+static int
+demix(const struct trainer *tr, const double *x, size_t n, size_t k, bool shared,
+      struct budget b, uint64_t seed, struct prim__demix_model *out)
+{
+    struct prim__demix_data d = {n, PRIM__SIGNALS, tr->n, x};
+    struct prim__demix_options o = {.n_sources = k,
+                                    .shared_delays = shared,
+                                    .restarts = b.restarts,
+                                    .max_iterations = b.iterations,
+                                    .seed = seed};
+    return prim__demix_fit(&d, &o, out);
+}
+
+/*
+ * Fits the step-wise model on the trials of every actor but `skip` (SIZE_MAX: all).
+ */
+static int
+stepwise_fit(const struct trainer *tr, size_t skip, struct budget budget, struct stepwise *out)
+{
+    struct selection steps = {0}, adapts = {0};
+    struct residual rs = {0}, ra = {0};
+    struct prim__demix_model m1 = {0}, m2 = {0};
+    double *wa = NULL, *r2 = NULL;
+    memset(out, 0, sizeof(*out));
+    int rc = select_trials(tr, PRIM__ACTION_STEP, skip, true, &steps);
+    if (rc == 0)
+        rc = select_trials(tr, PRIM__ACTION_ADAPT, skip, true, &adapts);
+    if (rc == 0)
+        rc = residual_of(tr, &steps, &rs);
+    if (rc == 0)
+        rc = residual_of(tr, &adapts, &ra);
+    if (rc == 0 && steps.n < 2)
+        rc = prim__error(tr->err, PRIM_ERANGE, NULL, 0,
+                         "expected normal steps from at least two gait cycles, found %zu",
+                         steps.n);
+    if (rc == 0)
+        rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, budget, seed_for(tr, 1 + skip), &m1);
+    if (rc != 0)
+        goto out;
+    size_t total = adapts.n >= 1 ? STEP_SOURCES + ADAPT_SOURCES : STEP_SOURCES;
+    out->n_sources = total;
+    out->q_train_step = m1.q;
+    out->sources = prim__calloc(total * tr->n, sizeof(double));
+    if (out->sources == NULL) {
+        rc = PRIM_ENOMEM;
+        goto out;
+    }
+    memcpy(out->sources, m1.sources, STEP_SOURCES * tr->n * sizeof(double));
+    for (size_t i = 0; i < PRIM__SIGNALS; i++)
+        for (size_t j = 0; j < STEP_SOURCES; j++)
+            out->delays[i * total + j] = m1.delays[i * STEP_SOURCES + j];
+    if (total > STEP_SOURCES) {
+        /* Action 2: the first three sources' weights re-fitted, two more from what is left. */
+        size_t len = PRIM__SIGNALS * tr->n;
+        struct stepwise first = {STEP_SOURCES, out->sources, {0}, 0};
+        memcpy(first.delays, m1.delays, sizeof(double) * PRIM__SIGNALS * STEP_SOURCES);
+        wa = prim__reallocarray(NULL, ra.n * PRIM__SIGNALS, STEP_SOURCES * sizeof(double));
+        r2 = prim__reallocarray(NULL, ra.n, len * sizeof(double));
+        double e;
+        rc = wa && r2 ? refit_error(&first, STEP_SOURCES, &ra, tr->n, wa, &e) : PRIM_ENOMEM;
+        if (rc != 0)
+            goto out;
+        prim__demix_reconstruct(ra.n, PRIM__SIGNALS, tr->n, STEP_SOURCES, out->sources,
+                                first.delays, true, wa, r2);
+        for (size_t i = 0; i < ra.n * len; i++)
+            r2[i] = ra.r[i] - r2[i];
+        rc = demix(tr, r2, ra.n, ADAPT_SOURCES, true, budget, seed_for(tr, 1000 + skip), &m2);
+        if (rc != 0)
+            goto out;
+        memcpy(&out->sources[STEP_SOURCES * tr->n], m2.sources,
+               ADAPT_SOURCES * tr->n * sizeof(double));
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            for (size_t j = 0; j < ADAPT_SOURCES; j++)
+                out->delays[i * total + STEP_SOURCES + j] = m2.delays[i * ADAPT_SOURCES + j];
+    }
+out:
+    prim__demix_model_fini(&m1);
+    prim__demix_model_fini(&m2);
+    free(wa);
+    free(r2);
+    residual_fini(&rs);
+    residual_fini(&ra);
+    free(steps.idx);
+    free(adapts.idx);
+    if (rc != 0) {
+        free(out->sources);
+        out->sources = NULL;
+    }
+    return rc;
+}
+
+/* How many of the model's sources an action type mixes: 3 for steps, all for the rest. */
+static size_t
+sources_for(const struct stepwise *m, enum prim__action_type type)
+{
+    return type == PRIM__ACTION_STEP ? STEP_SOURCES : m->n_sources;
+}
+
+/* Accumulated errors and energies, for Q = 1 - err / energy. */
+struct tally {
+    double err, energy, energy_centred;
+};
+
+static double
+q_of(const struct tally *t, bool centred)
+{
+    double e = centred ? t->energy_centred : t->energy;
+    return e > 0.0 ? 1.0 - t->err / e : 1.0;
+}
+
+/* Errors of the model on one actor's trials of one type (0 = every type). */
+static int
+stepwise_eval(const struct trainer *tr, const struct stepwise *m, size_t actor,
+              enum prim__action_type type, struct tally *t)
+{
+    struct selection sel = {0};
+    struct residual res = {0};
+    int rc = select_trials(tr, type, actor, false, &sel);
+    for (int ty = 1; rc == 0 && ty < PRIM__ACTION_TYPES; ty++) {
+        if (type != 0 && ty != (int)type)
+            continue;
+        struct selection one = {0, NULL};
+        one.idx = prim__calloc(sel.n ? sel.n : 1, sizeof(size_t));
+        if (one.idx == NULL) {
+            rc = PRIM_ENOMEM;
+            break;
+        }
+        for (size_t i = 0; i < sel.n; i++)
+            if (tr->trials[sel.idx[i]].type == (enum prim__action_type)ty)
+                one.idx[one.n++] = sel.idx[i];
+        double e = 0.0;
+        rc = residual_of(tr, &one, &res);
+        if (rc == 0)
+            rc = refit_error(m, sources_for(m, (enum prim__action_type)ty), &res, tr->n, NULL, &e);
+        t->err += e;
+        t->energy += res.energy;
+        t->energy_centred += res.energy_centred;
+        residual_fini(&res);
+        free(one.idx);
+    }
+    free(sel.idx);
+    return rc;
+}
+
+/* ---- Fig. 4: quality against the number of sources, actors held out ------------------ */
+
+/*
+ * The curves refit 1 to 8 sources for three models and two trial sets in every fold, and
+ * the unconstrained model's delays per trial are slow to fit, so they use CURVE_FOLDS folds
+ * of whole actors (actor a in fold a mod CURVE_FOLDS; the chosen model below is checked
+ * leaving out each actor alone), the unconstrained model learns from at most
+ * CURVE_FREE_TRAIN of the training trials, and every method is scored on the same at most
+ * CURVE_TEST trials of the held-out actors, evenly spaced through them.
+ */
+#define CURVE_FOLDS 3
+#define CURVE_TEST 16
+#define CURVE_FREE_TRAIN 32 /* trials the unconstrained model learns from, evenly spaced */
+
+static const struct budget free_budget = {1, 10};
+
+static int
+curve_fold(const struct trainer *tr, enum prim__action_type type, size_t fold,
+           struct tally tally[PRIM__METHODS][PRIM__CURVE_K])
+{
+    struct selection train = {0}, all_test = {0}, test = {0};
+    struct residual rtr = {0}, rte = {0};
+    double *comp = NULL, *xhat = NULL, *w = NULL, *dl = NULL, *free_x = NULL;
+    int rc = select_trials(tr, type, SIZE_MAX, false, &train);
+    if (rc == 0)
+        rc = select_trials(tr, type, SIZE_MAX, false, &all_test);
+    if (rc == 0)
+        rc = select_trials(tr, type, SIZE_MAX, false, &test);
+    if (rc != 0)
+        goto out;
+    /* Split by fold: training keeps the other folds' actors. */
+    size_t n_train = 0, n_all = 0;
+    for (size_t i = 0; i < train.n; i++) {
+        size_t t = train.idx[i];
+        if (tr->trials[t].actor % CURVE_FOLDS == fold)
+            all_test.idx[n_all++] = t;
+        else
+            train.idx[n_train++] = t;
+    }
+    train.n = n_train;
+    all_test.n = n_all;
+    test.n = 0;
+    for (size_t i = 0; i < CURVE_TEST && i < n_all; i++)
+        test.idx[test.n++] = all_test.idx[i * n_all / (n_all < CURVE_TEST ? n_all : CURVE_TEST)];
+    rc = residual_of(tr, &train, &rtr);
+    if (rc == 0)
+        rc = residual_of(tr, &test, &rte);
+    if (rc != 0 || test.n == 0 || train.n < 2)
+        goto out;
+    size_t len = PRIM__SIGNALS * tr->n, rows_tr = train.n * PRIM__SIGNALS;
+    size_t rows_te = test.n * PRIM__SIGNALS;
+    comp = prim__reallocarray(NULL, PRIM__CURVE_K, tr->n * sizeof(double));
+    xhat = prim__reallocarray(NULL, test.n, len * sizeof(double));
+    w = prim__reallocarray(NULL, rows_te, PRIM__CURVE_K * sizeof(double));
+    dl = prim__reallocarray(NULL, rows_te, PRIM__CURVE_K * sizeof(double));
+    free_x = prim__reallocarray(NULL, CURVE_FREE_TRAIN, len * sizeof(double));
+    if (comp == NULL || xhat == NULL || w == NULL || dl == NULL || free_x == NULL) {
+        rc = PRIM_ENOMEM;
+        goto out;
+    }
+    size_t kmax = PRIM__CURVE_K < tr->n ? PRIM__CURVE_K : tr->n;
+    rc = prim__pca_fit(rtr.r, rows_tr, tr->n, kmax, comp);
+    struct prim__demix_data dte = {test.n, PRIM__SIGNALS, tr->n, rte.r};
+    for (size_t k = 1; rc == 0 && k <= kmax; k++) {
+        prim__pca_project(rte.r, rows_te, tr->n, k, comp, xhat);
+        double e[PRIM__METHODS];
+        e[PRIM__METHOD_PCA] = sq_error(rte.r, xhat, test.n * len);
+        for (int shared = 0; rc == 0 && shared <= 1; shared++) {
+            struct prim__demix_model m = {0};
+            /* The unconstrained model learns from every (train.n / n_free)-th trial. */
+            size_t n_free = train.n < CURVE_FREE_TRAIN ? train.n : CURVE_FREE_TRAIN;
+            if (!shared)
+                for (size_t i = 0; i < n_free; i++)
+                    memcpy(&free_x[i * len], &rtr.r[(i * train.n / n_free) * len],
+                           len * sizeof(double));
+            rc = shared ? demix(tr, rtr.r, train.n, k, true, cv_budget,
+                                seed_for(tr, 10000 + 100 * fold + 10 * k + 1), &m)
+                        : demix(tr, free_x, n_free, k, false, free_budget,
+                                seed_for(tr, 10000 + 100 * fold + 10 * k), &m);
+            if (rc == 0 && shared)
+                rc = prim__demix_fit_weights(&dte, k, m.sources, m.delays, w);
+            else if (rc == 0)
+                rc = prim__demix_fit_weights_delays(&dte, k, m.sources, dl, w);
+            if (rc == 0) {
+                prim__demix_reconstruct(test.n, PRIM__SIGNALS, tr->n, k, m.sources,
+                                        shared ? m.delays : dl, shared, w, xhat);
+                e[shared ? PRIM__METHOD_CONSTRAINED : PRIM__METHOD_ANECHOIC] =
+                    sq_error(rte.r, xhat, test.n * len);
+            }
+            prim__demix_model_fini(&m);
+        }
+        for (int me = 0; rc == 0 && me < PRIM__METHODS; me++) {
+            tally[me][k - 1].err += e[me];
+            tally[me][k - 1].energy += rte.energy;
+            tally[me][k - 1].energy_centred += rte.energy_centred;
+        }
+    }
+out:
+    free(comp);
+    free(xhat);
+    free(w);
+    free(dl);
+    free(free_x);
+    residual_fini(&rtr);
+    residual_fini(&rte);
+    free(train.idx);
+    free(all_test.idx);
+    free(test.idx);
+    return rc;
+}
+
+static int
+quality_curves(struct trainer *tr)
+{
+    struct tally t1[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
+    struct tally ta[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
+    int rc = 0;
+    for (size_t f = 0; rc == 0 && f < CURVE_FOLDS; f++) {
+        char detail[64];
+        snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu", f + 1);
+        progress(tr, "cross-validation", detail, f, CURVE_FOLDS);
+        rc = curve_fold(tr, PRIM__ACTION_STEP, f, t1);
+        if (rc == 0)
+            rc = curve_fold(tr, 0, f, ta);
+    }
+    for (int me = 0; rc == 0 && me < PRIM__METHODS; me++)
+        for (int k = 0; k < PRIM__CURVE_K; k++) {
+            tr->report->q[me].action1[k] = q_of(&t1[me][k], false);
+            tr->report->q[me].all[k] = q_of(&ta[me][k], false);
+            tr->report->q_centred[me].action1[k] = q_of(&t1[me][k], true);
+            tr->report->q_centred[me].all[k] = q_of(&ta[me][k], true);
+        }
+    return rc;
+}
+
+/* The chosen model, each actor held out: report->chosen[].q and the folds. */
+static int
+chosen_cv(struct trainer *tr)
+{
+    struct prim__train_report *rep = tr->report;
+    struct tally by_type[4] = {{0}};
+    rep->folds = prim__calloc(tr->n_actors, sizeof(*rep->folds));
+    if (rep->folds == NULL)
+        return PRIM_ENOMEM;
+    int rc = 0;
+    for (size_t a = 0; rc == 0 && a < tr->n_actors; a++) {
+        progress(tr, "cross-validation", tr->actors[a], a, tr->n_actors);
+        struct stepwise m;
+        rc = stepwise_fit(tr, a, cv_budget, &m);
+        if (rc == PRIM_ERANGE) {
+            rc = 0; /* this actor has all the steps: no fold without it */
+            continue;
+        }
+        struct tally f1 = {0}, fa = {0}, f2 = {0}, f3 = {0};
+        if (rc == 0)
+            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_STEP, &f1);
+        if (rc == 0)
+            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_ADAPT, &f2);
+        if (rc == 0)
+            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_REACH, &f3);
+        if (rc == 0)
+            rc = stepwise_eval(tr, &m, a, 0, &fa);
+        free(m.sources);
+        const struct tally *parts[4] = {&f1, &f2, &f3, &fa};
+        for (int i = 0; i < 4; i++) {
+            by_type[i].err += parts[i]->err;
+            by_type[i].energy += parts[i]->energy;
+            by_type[i].energy_centred += parts[i]->energy_centred;
+        }
+        struct prim__fold *fold = &rep->folds[rep->n_folds++];
+        fold->actor = tr->actors[a];
+        fold->q_action1 = f1.energy > 0 ? q_of(&f1, false) : (double)NAN;
+        fold->q_all = q_of(&fa, false);
+        for (size_t i = 0; i < tr->n_trials; i++)
+            fold->instances += tr->trials[i].actor == a;
+    }
+    for (int i = 0; i < 4; i++)
+        rep->chosen[i].q = by_type[i].energy > 0 ? q_of(&by_type[i], false) : (double)NAN;
+    return rc;
+}
+
+/* ---- The final model ------------------------------------------------------------------ */
+
+/* SVR training set of one source: SVR_UPSAMPLE x N phases on radii 0.7 .. 1.3. */
+static int
+train_svr(struct trainer *tr, const double *source, size_t j, struct prim__svr **out)
+{
+    static const double radii[] = {1.0, 0.7, 0.85, 1.15, 1.3};
+    size_t n_phase = SVR_UPSAMPLE * tr->n, n_pts = n_phase * PRIM_ARRAY_SIZE(radii);
+    double *xy = prim__reallocarray(NULL, n_pts, 2 * sizeof(double));
+    double *target = prim__reallocarray(NULL, n_pts, sizeof(double));
+    double *fine = prim__reallocarray(NULL, n_phase, sizeof(double));
+    double *shifted = prim__reallocarray(NULL, tr->n, sizeof(double));
+    int rc = xy && target && fine && shifted ? 0 : PRIM_ENOMEM;
+    if (rc != 0)
+        goto out;
+    /* The source between its samples: its band-limited interpolation. */
+    for (size_t u = 0; u < SVR_UPSAMPLE; u++) {
+        prim__demix_shift(source, tr->n, -(double)u / SVR_UPSAMPLE, shifted);
+        for (size_t k = 0; k < tr->n; k++)
+            fine[k * SVR_UPSAMPLE + u] = shifted[k];
+    }
+    for (size_t r = 0; r < PRIM_ARRAY_SIZE(radii); r++)
+        for (size_t p = 0; p < n_phase; p++) {
+            double phi = PRIM_TAU * (double)p / (double)n_phase;
+            size_t at = r * n_phase + p;
+            xy[2 * at] = radii[r] * cos(phi);
+            xy[2 * at + 1] = radii[r] * sin(phi);
+            target[at] = fine[p];
+        }
+    struct prim__svr_report rep;
+    rc = prim__svr_train(xy, target, n_pts, NULL, out, &rep);
+    if (rc != 0)
+        goto out;
+    /* Error on the cycle and off it, at phases half-way between the training ones. */
+    double on = 0.0, off = 0.0;
+    size_t n_on = 0, n_off = 0;
+    for (size_t p = 0; p < n_phase; p++) {
+        double phi = PRIM_TAU * ((double)p + 0.5) / (double)n_phase;
+        double want;
+        prim__demix_shift(source, tr->n, -((double)p + 0.5) / SVR_UPSAMPLE, shifted);
+        want = shifted[0];
+        const double test_radii[] = {1.0, 0.75, 1.25};
+        for (size_t r = 0; r < 3; r++) {
+            double e = prim__svr_predict(*out, test_radii[r] * cos(phi),
+                                         test_radii[r] * sin(phi)) -
+                       want;
+            if (r == 0) {
+                on += e * e;
+                n_on++;
+            } else {
+                off += e * e;
+                n_off++;
+            }
+        }
+    }
+    struct prim__svr_summary *s = &tr->report->svr[j];
+    s->c = rep.c;
+    s->gamma = rep.gamma;
+    s->epsilon = rep.epsilon;
+    s->cv_rmse = rep.cv_rmse;
+    s->n_sv = rep.n_sv;
+    s->rmse_on_cycle = sqrt(on / (double)n_on);
+    s->rmse_off_cycle = sqrt(off / (double)n_off);
+out:
+    free(xy);
+    free(target);
+    free(fine);
+    free(shifted);
+    return rc;
+}
+
+/* Means, s0 weights and periodic weights of every trial of a type, and its LWLR map. */
+static int
+fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type type,
+           struct prim__action_model *am)
+{
+    struct selection sel = {0};
+    struct residual res = {0};
+    double *w = NULL, *x = NULL, *y = NULL;
+    int rc = select_trials(tr, type, SIZE_MAX, false, &sel);
+    if (rc != 0 || sel.n == 0)
+        goto out;
+    size_t k = sources_for(sw, type), n_out = prim__action_outputs(k);
+    size_t n_in = type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? 3 : 2;
+    rc = residual_of(tr, &sel, &res);
+    w = prim__reallocarray(NULL, sel.n * PRIM__SIGNALS, (k ? k : 1) * sizeof(double));
+    x = prim__reallocarray(NULL, sel.n, n_in * sizeof(double));
+    y = prim__reallocarray(NULL, sel.n, n_out * sizeof(double));
+    am->defaults = prim__calloc(n_out, sizeof(double));
+    if (rc == 0 && (w == NULL || x == NULL || y == NULL || am->defaults == NULL))
+        rc = PRIM_ENOMEM;
+    double e;
+    if (rc == 0)
+        rc = refit_error(sw, k, &res, tr->n, w, &e);
+    if (rc != 0)
+        goto out;
+    am->present = true;
+    am->n_sources = k;
+    am->n_instances = sel.n;
+    am->n_inputs = n_in;
+    am->length_m[0] = am->duration_s[0] = am->reach_height_m[0] = HUGE_VAL;
+    am->length_m[1] = am->duration_s[1] = am->reach_height_m[1] = -HUGE_VAL;
+    for (size_t i = 0; i < sel.n; i++) {
+        const struct trial *t = &tr->trials[sel.idx[i]];
+        double *yi = &y[i * n_out];
+        memcpy(yi, &res.means[i * PRIM__SIGNALS], PRIM__SIGNALS * sizeof(double));
+        memcpy(yi + PRIM__SIGNALS, &res.w0[i * PRIM__SIGNALS], PRIM__SIGNALS * sizeof(double));
+        memcpy(yi + 2 * PRIM__SIGNALS, &w[i * PRIM__SIGNALS * k],
+               PRIM__SIGNALS * k * sizeof(double));
+        for (size_t o = 0; o < n_out; o++)
+            am->defaults[o] += yi[o] / (double)sel.n;
+        x[i * n_in] = t->length_m;
+        x[i * n_in + 1] = t->duration_s;
+        if (n_in == 3)
+            x[i * n_in + 2] = t->height_m;
+        am->length_m[0] = fmin(am->length_m[0], t->length_m);
+        am->length_m[1] = fmax(am->length_m[1], t->length_m);
+        am->duration_s[0] = fmin(am->duration_s[0], t->duration_s);
+        am->duration_s[1] = fmax(am->duration_s[1], t->duration_s);
+        double h = n_in == 3 ? t->height_m : 0.0;
+        am->reach_height_m[0] = fmin(am->reach_height_m[0], h);
+        am->reach_height_m[1] = fmax(am->reach_height_m[1], h);
+    }
+    rc = prim__lwlr_fit(x, y, sel.n, n_in, n_out, NULL, 0, &am->lwlr, &am->loo_rmse);
+    tr->report->lwlr[type].instances = sel.n;
+    tr->report->lwlr[type].bandwidth = am->lwlr.bandwidth;
+    tr->report->lwlr[type].loo_rmse = am->loo_rmse;
+out:
+    free(w);
+    free(x);
+    free(y);
+    residual_fini(&res);
+    free(sel.idx);
+    return rc;
+}
+
+/* Q of the final model on its own training trials, by type (report->chosen[].q_train). */
+static int
+chosen_train_q(struct trainer *tr, const struct stepwise *sw)
+{
+    static const enum prim__action_type types[3] = {PRIM__ACTION_STEP, PRIM__ACTION_ADAPT,
+                                                    PRIM__ACTION_REACH};
+    struct tally all = {0};
+    int rc = 0;
+    for (int i = 0; rc == 0 && i < 3; i++) {
+        struct tally t = {0};
+        for (size_t a = 0; rc == 0 && a < tr->n_actors; a++)
+            rc = stepwise_eval(tr, sw, a, types[i], &t);
+        struct prim__chosen *c = &tr->report->chosen[i];
+        c->periodic = sources_for(sw, types[i]);
+        c->nonperiodic = 1;
+        c->q_train = t.energy > 0 ? q_of(&t, false) : (double)NAN;
+        for (size_t j = 0; j < tr->n_trials; j++)
+            c->instances += tr->trials[j].type == types[i];
+    }
+    for (size_t a = 0; rc == 0 && a < tr->n_actors; a++)
+        rc = stepwise_eval(tr, sw, a, 0, &all);
+    tr->report->chosen[3].periodic = sw->n_sources;
+    tr->report->chosen[3].nonperiodic = 1;
+    tr->report->chosen[3].instances = tr->n_trials;
+    tr->report->chosen[3].q_train = q_of(&all, false);
+    return rc;
+}
+
+static int
+build_model(struct trainer *tr, struct prim_model *m)
+{
+    struct stepwise sw;
+    progress(tr, "demix", "step-wise model, all takes", 0, 1);
+    int rc = stepwise_fit(tr, SIZE_MAX, model_budget, &sw);
+    if (rc != 0)
+        return rc;
+    m->n_samples = tr->n;
+    m->n_sources = sw.n_sources;
+    m->sources = sw.sources;
+    m->delays = prim__reallocarray(NULL, PRIM__SIGNALS * sw.n_sources, sizeof(double));
+    if (m->delays == NULL)
+        return PRIM_ENOMEM;
+    memcpy(m->delays, sw.delays, PRIM__SIGNALS * sw.n_sources * sizeof(double));
+    tr->report->n_sources = sw.n_sources;
+    rc = chosen_train_q(tr, &sw);
+    for (size_t j = 0; rc == 0 && j < sw.n_sources; j++) {
+        char detail[32];
+        snprintf(detail, sizeof(detail), "source %zu", j + 1);
+        progress(tr, "svr", detail, j, sw.n_sources);
+        rc = train_svr(tr, &sw.sources[j * tr->n], j, &m->svr[j]);
+    }
+    for (int t = 1; rc == 0 && t < PRIM__ACTION_TYPES; t++) {
+        progress(tr, "lwlr", prim__action_name((enum prim__action_type)t), (size_t)t - 1,
+                 PRIM__ACTION_TYPES - 1);
+        rc = fit_action(tr, &sw, (enum prim__action_type)t, &m->actions[t]);
+    }
+    if (rc != 0)
+        return rc;
+
+    /* The oscillator runs one period per normal gait cycle. */
+    double cycle = 0.0, comfort = 0.0, height = 0.0;
+    size_t n_steps = 0, n_comfort = 0, n_reach = 0;
+    for (size_t i = 0; i < tr->n_trials; i++) {
+        const struct trial *t = &tr->trials[i];
+        if (t->type == PRIM__ACTION_STEP) {
+            cycle += t->duration_s;
+            n_steps++;
+        }
+        if (t->type == PRIM__ACTION_REACH) {
+            height += t->height_m;
+            n_reach++;
+            if (isfinite(t->comfort_m)) {
+                comfort += t->comfort_m;
+                n_comfort++;
+            }
+        }
+    }
+    m->omega_rad_s = PRIM_TAU / (cycle / (double)n_steps);
+    m->comfort_m = n_comfort ? comfort / (double)n_comfort : 0.6; /* the paper's, if no reach */
+    m->reach_height_m = n_reach ? height / (double)n_reach : 1.0;
+    tr->report->omega_rad_s = m->omega_rad_s;
+    tr->report->comfort_m = m->comfort_m;
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        for (int k = 0; k < 3; k++) {
+            m->offsets[j][k] = tr->offsets[j][k] / (double)tr->n_clips;
+            m->ends[j][k] = tr->ends[j][k] / (double)tr->n_clips;
+        }
+
+    /* PCA components of every training residual, for prim eval's fair comparison. */
+    struct selection all = {0};
+    struct residual res = {0};
+    rc = select_trials(tr, 0, SIZE_MAX, false, &all);
+    if (rc == 0)
+        rc = residual_of(tr, &all, &res);
+    m->n_pca = sw.n_sources;
+    m->pca = prim__reallocarray(NULL, m->n_pca, tr->n * sizeof(double));
+    if (rc == 0 && m->pca == NULL)
+        rc = PRIM_ENOMEM;
+    if (rc == 0)
+        rc = prim__pca_fit(res.r, res.n * PRIM__SIGNALS, tr->n, m->n_pca, m->pca);
+    residual_fini(&res);
+    free(all.idx);
+    return rc;
+}
+
+/* ---- Figures for the report ----------------------------------------------------------- */
+
+static int
+example_weights(struct trainer *tr, const struct stepwise *sw)
+{
+    struct prim__figures *fig = &tr->report->fig;
+    /* The first take with a normal step, an adaptive step and a reach: the paper's Fig. 6. */
+    size_t take = SIZE_MAX;
+    for (size_t i = 0; i < tr->opt->n_takes && take == SIZE_MAX; i++) {
+        const size_t *c = tr->report->takes[i].counts;
+        if (c[PRIM__ACTION_STEP] && c[PRIM__ACTION_ADAPT] && c[PRIM__ACTION_REACH])
+            take = i;
+    }
+    if (take == SIZE_MAX)
+        return 0;
+    fig->example = tr->report->takes[take].name;
+    int rc = 0;
+    for (size_t i = 0; rc == 0 && i < tr->n_trials && fig->n_example < PRIM__FIG_ACTIONS; i++) {
+        const struct trial *t = &tr->trials[i];
+        if (t->take != take)
+            continue;
+        size_t k = sources_for(sw, t->type), a = fig->n_example;
+        struct selection one = {1, &i};
+        struct residual res;
+        double w[PRIM__SIGNALS * 5], e;
+        rc = residual_of(tr, &one, &res);
+        if (rc == 0)
+            rc = refit_error(sw, k, &res, tr->n, w, &e);
+        for (int j = 0; rc == 0 && j < PRIM_JOINT_COUNT; j++) {
+            const double *w0 = &res.w0[3 * j];
+            double n1 = 0.0;
+            for (int c = 0; c < 3; c++)
+                n1 += w[(3 * (size_t)j + (size_t)c) * k] * w[(3 * (size_t)j + (size_t)c) * k];
+            fig->example_w0[a][j] = sqrt(w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2]);
+            fig->example_w1[a][j] = sqrt(n1);
+        }
+        residual_fini(&res);
+        fig->example_type[a] = t->type;
+        fig->n_example++;
+    }
+    return rc;
+}
+
+static int
+lwlr_maps(struct trainer *tr, const struct prim_model *m)
+{
+    static const enum prim__action_type types[2] = {PRIM__ACTION_STEP, PRIM__ACTION_ADAPT};
+    for (int i = 0; i < 2; i++) {
+        const struct prim__action_model *am = &m->actions[types[i]];
+        if (!am->present)
+            continue;
+        double *y = prim__reallocarray(NULL, prim__action_outputs(am->n_sources), sizeof(double));
+        if (y == NULL)
+            return PRIM_ENOMEM;
+        struct prim__figures *fig = &tr->report->fig;
+        fig->map[i].present = true;
+        memcpy(fig->map[i].length_m, am->length_m, sizeof(am->length_m));
+        memcpy(fig->map[i].duration_s, am->duration_s, sizeof(am->duration_s));
+        size_t out = 2 * PRIM__SIGNALS + (3 * PRIM_JOINT_L_HIP) * am->n_sources;
+        for (int d = 0; d < PRIM__FIG_GRID; d++)
+            for (int l = 0; l < PRIM__FIG_GRID; l++) {
+                double u = (double)l / (PRIM__FIG_GRID - 1), v = (double)d / (PRIM__FIG_GRID - 1);
+                double q[3] = {am->length_m[0] + u * (am->length_m[1] - am->length_m[0]),
+                               am->duration_s[0] + v * (am->duration_s[1] - am->duration_s[0]),
+                               0.5 * (am->reach_height_m[0] + am->reach_height_m[1])};
+                int rc = prim__lwlr_eval(&am->lwlr, q, y);
+                fig->map[i].w[d][l] = rc == 0 ? y[out] : (double)NAN;
+            }
+        free(y);
+    }
+    return 0;
+}
+
+static int
+figures(struct trainer *tr, const struct prim_model *m)
+{
+    struct stepwise sw = {m->n_sources, m->sources, {0}, 0};
+    memcpy(sw.delays, m->delays, PRIM__SIGNALS * m->n_sources * sizeof(double));
+    tr->report->fig.sources = prim__reallocarray(NULL, m->n_sources, tr->n * sizeof(double));
+    if (tr->report->fig.sources == NULL)
+        return PRIM_ENOMEM;
+    memcpy(tr->report->fig.sources, m->sources, m->n_sources * tr->n * sizeof(double));
+    int rc = example_weights(tr, &sw);
+    return rc == 0 ? lwlr_maps(tr, m) : rc;
+}
+
+/* ---- Provenance ----------------------------------------------------------------------- */
+
+/* A JSON string literal of s (quotes, backslashes and control bytes escaped). */
+static void
+json_quote(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p < 0x20)
+            fprintf(f, "\\u%04x", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+static char *
+provenance_text(const struct trainer *tr)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (f == NULL)
+        return NULL;
+    fputs("{\"tool\": \"prim train\", \"arguments\": ", f);
+    json_quote(f, tr->opt->arguments);
+    fprintf(f, ", \"samples\": %zu, \"seed\": %lu, \"takes\": [", tr->n,
+            tr->opt->seed ? tr->opt->seed : 1UL);
+    for (size_t i = 0; i < tr->opt->n_takes; i++) {
+        const struct prim_train_take *t = &tr->opt->takes[i];
+        fputs(i ? ", {\"file\": " : "{\"file\": ", f);
+        json_quote(f, t->name ? t->name : t->path);
+        fputs(", \"actor\": ", f);
+        json_quote(f, t->actor);
+        fputs(", \"licence\": ", f);
+        json_quote(f, t->licence);
+        fputc('}', f);
+    }
+    fputs("]}", f);
+    fclose(f);
+    return text;
+}
+
+/* ---- Entry points --------------------------------------------------------------------- */
+
+int
+prim_train(const struct prim_train_options *opt, struct prim_model **model, char **report_json,
+           struct prim_error *err)
+{
+    if (opt == NULL || model == NULL || opt->n_takes == 0 || opt->takes == NULL)
+        return prim__error(err, PRIM_EINVAL, NULL, 0, "expected at least one take to train on");
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    struct prim__train_report rep = {0};
+    struct trainer tr = {.opt = opt, .err = err, .n = opt->samples ? opt->samples : DEFAULT_SAMPLES,
+                         .report = &rep};
+    struct prim_model *m = prim__model_new();
+    rep.n_samples = tr.n;
+    rep.n_takes = opt->n_takes;
+    rep.takes = prim__calloc(opt->n_takes, sizeof(*rep.takes));
+    tr.actors = prim__calloc(opt->n_takes, sizeof(*tr.actors));
+    int rc = m && rep.takes && tr.actors ? 0 : PRIM_ENOMEM;
+    if (rc == 0 && (tr.n < 16 || tr.n > 1024))
+        rc = prim__error(err, PRIM_EINVAL, NULL, 0, "samples: expected 16 to 1024, found %zu",
+                         tr.n);
+    if (rc == 0)
+        rc = import_takes(&tr);
+    if (rc == 0)
+        rc = build_model(&tr, m);
+    if (rc == 0)
+        rc = figures(&tr, m);
+    if (rc == 0)
+        rc = quality_curves(&tr);
+    if (rc == 0)
+        rc = chosen_cv(&tr);
+    if (rc == 0) {
+        m->provenance = provenance_text(&tr);
+        m->report = prim__report_dump(&rep, 0);
+        if (m->provenance == NULL || m->report == NULL)
+            rc = PRIM_ENOMEM;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    rep.seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    if (rc == 0 && report_json != NULL && (*report_json = prim__report_dump(&rep, 1)) == NULL)
+        rc = PRIM_ENOMEM;
+    for (size_t i = 0; i < tr.n_trials; i++)
+        free(tr.trials[i].x);
+    free(tr.trials);
+    free(tr.actors);
+    free(rep.takes);
+    free(rep.folds);
+    free(rep.fig.sources);
+    if (rc != 0) {
+        prim_model_unref(m);
+        return rc;
+    }
+    *model = m;
+    return 0;
+}
+
+int
+prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err)
+{
+    if (model == NULL || path == NULL)
+        return prim__error(err, PRIM_EINVAL, path, 0, "expected a model and a file name");
+    return prim__model_save(model, path, err);
+}

@@ -1,0 +1,98 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * train.h - what training measured, for the report (DESIGN.md, `prim train --report`).
+ *
+ * train.c fills it; model.c turns it into JSON (the one file of libprim that speaks it).
+ */
+#ifndef PRIM_TRAIN_H
+#define PRIM_TRAIN_H
+
+#include <stddef.h>
+
+#include "prim.h"
+#include "segment.h"
+
+#define PRIM__CURVE_K 8 /* Fig. 4: 1 to 8 sources */
+
+enum prim__method { PRIM__METHOD_PCA, PRIM__METHOD_ANECHOIC, PRIM__METHOD_CONSTRAINED,
+                    PRIM__METHODS };
+
+/* Q at k = 1..8 sources, for normal steps and for all actions pooled. */
+struct prim__curve {
+    double action1[PRIM__CURVE_K];
+    double all[PRIM__CURVE_K];
+};
+
+struct prim__take_summary {
+    const char *name;                    /* borrowed from the options */
+    const char *actor;
+    size_t counts[PRIM__ACTION_TYPES];   /* action instances by type */
+    char note[256];                      /* why it gave nothing, or empty */
+};
+
+/* One leave-one-actor-out fold of the chosen model. */
+struct prim__fold {
+    const char *actor;  /* held out */
+    double q_action1;   /* steps of that actor, 3 + 1 sources */
+    double q_all;       /* all its actions, the model's sources */
+    size_t instances;
+};
+
+struct prim__chosen {
+    size_t periodic, nonperiodic, instances;
+    double q;           /* held out, leave one actor out */
+    double q_train;     /* on the training trials themselves */
+};
+
+struct prim__svr_summary {
+    double c, gamma, epsilon, cv_rmse, rmse_on_cycle, rmse_off_cycle;
+    size_t n_sv;
+};
+
+struct prim__lwlr_summary {
+    size_t instances;
+    double bandwidth, loo_rmse;
+};
+
+#define PRIM__FIG_ACTIONS 16
+#define PRIM__FIG_GRID 21
+
+/* What the report's figures draw (the paper's Fig. 5, 6 and 7 on our data). */
+struct prim__figures {
+    double *sources;   /* owned, n_sources * n_samples: Fig. 5 */
+    /* Fig. 6: one take's actions, per joint the norm of the 3 weights of s0 and of the
+     * first periodic source. */
+    const char *example;
+    size_t n_example;
+    enum prim__action_type example_type[PRIM__FIG_ACTIONS];
+    double example_w0[PRIM__FIG_ACTIONS][PRIM_JOINT_COUNT];
+    double example_w1[PRIM__FIG_ACTIONS][PRIM_JOINT_COUNT];
+    /* Fig. 7: the LWLR map from step length and duration to the first source's weight of
+     * the left hip's flexion (signal 3 l_hip + 0), for action 1 and action 2. */
+    struct {
+        bool present;
+        double length_m[2], duration_s[2];
+        double w[PRIM__FIG_GRID][PRIM__FIG_GRID]; /* [duration][length] */
+    } map[2];
+};
+
+struct prim__train_report {
+    size_t n_samples, n_takes;
+    struct prim__take_summary *takes;    /* owned, n_takes */
+    struct prim__curve q[PRIM__METHODS];         /* Fig. 4 kind: residual after m and s0 */
+    struct prim__curve q_centred[PRIM__METHODS]; /* on the whole centred trajectories */
+    struct prim__chosen chosen[4];       /* action1, action2, action3, all */
+    size_t n_folds;
+    struct prim__fold *folds;            /* owned */
+    size_t n_sources;
+    struct prim__svr_summary svr[8];
+    struct prim__lwlr_summary lwlr[PRIM__ACTION_TYPES];
+    double comfort_m, omega_rad_s;
+    struct prim__figures fig;
+    double seconds;                      /* wall time; not written into the model */
+};
+
+/* The report as JSON text (free()); with_timing false leaves "seconds" out. NULL on ENOMEM. */
+char *prim__report_dump(const struct prim__train_report *r, int with_timing);
+
+#endif /* PRIM_TRAIN_H */
