@@ -12,10 +12,12 @@
  *
  * Quality is measured on data the fit has not seen: every actor is left out in turn (Fig. 4
  * curves for PCA, unconstrained and constrained anechoic demixing at 1..8 sources, and the
- * chosen model). Everything runs on the calling thread in a fixed order with seeds derived
- * from the options' seed, so the same options give the same model, bit for bit.
+ * chosen model). Everything runs in a fixed order with seeds derived from the options'
+ * seed (the curves' folds on two threads, their sums taken in fold order), so the same
+ * options give the same model, bit for bit.
  */
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -581,28 +583,92 @@ out:
     return rc;
 }
 
+/*
+ * The curves' folds are independent, so they run on up to CURVE_THREADS threads (the
+ * machines prim trains on have two cores). Each job has its own tallies and they are summed
+ * in job order afterwards, so the result does not depend on which thread ran what.
+ */
+#define CURVE_THREADS 2
+
+struct curve_job {
+    enum prim__action_type type; /* 0: all actions */
+    size_t fold;
+    struct tally t[PRIM__METHODS][PRIM__CURVE_K];
+    int rc;
+};
+
+struct curve_pool {
+    struct trainer *tr;
+    struct curve_job *jobs;
+    size_t n_jobs, next, done;
+    pthread_mutex_t lock;
+};
+
+static void *
+curve_worker(void *arg)
+{
+    struct curve_pool *pool = arg;
+    for (;;) {
+        pthread_mutex_lock(&pool->lock);
+        size_t i = pool->next++;
+        pthread_mutex_unlock(&pool->lock);
+        if (i >= pool->n_jobs)
+            return NULL;
+        struct curve_job *job = &pool->jobs[i];
+        job->rc = curve_fold(pool->tr, job->type, job->fold, job->t);
+        pthread_mutex_lock(&pool->lock);
+        char detail[64];
+        snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu, %s", job->fold + 1,
+                 job->type ? "steps" : "all actions");
+        progress(pool->tr, "cross-validation", detail, ++pool->done, pool->n_jobs);
+        pthread_mutex_unlock(&pool->lock);
+    }
+}
+
 static int
 quality_curves(struct trainer *tr)
 {
+    struct curve_job jobs[2 * CURVE_FOLDS];
+    struct curve_pool pool = {tr, jobs, 2 * CURVE_FOLDS, 0, 0, PTHREAD_MUTEX_INITIALIZER};
+    memset(jobs, 0, sizeof(jobs));
+    for (size_t f = 0; f < CURVE_FOLDS; f++) {
+        jobs[2 * f].type = PRIM__ACTION_STEP;
+        jobs[2 * f].fold = f;
+        jobs[2 * f + 1].type = 0;
+        jobs[2 * f + 1].fold = f;
+    }
+    pthread_t threads[CURVE_THREADS];
+    size_t started = 0;
+    for (; started < CURVE_THREADS; started++)
+        if (pthread_create(&threads[started], NULL, curve_worker, &pool) != 0)
+            break;
+    if (started == 0)
+        curve_worker(&pool); /* no threads to be had: this one does it all */
+    for (size_t i = 0; i < started; i++)
+        pthread_join(threads[i], NULL);
+    pthread_mutex_destroy(&pool.lock);
+
     struct tally t1[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
     struct tally ta[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
-    int rc = 0;
-    for (size_t f = 0; rc == 0 && f < CURVE_FOLDS; f++) {
-        char detail[64];
-        snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu", f + 1);
-        progress(tr, "cross-validation", detail, f, CURVE_FOLDS);
-        rc = curve_fold(tr, PRIM__ACTION_STEP, f, t1);
-        if (rc == 0)
-            rc = curve_fold(tr, 0, f, ta);
+    for (size_t i = 0; i < pool.n_jobs; i++) {
+        if (jobs[i].rc != 0)
+            return jobs[i].rc;
+        struct tally(*sum)[PRIM__CURVE_K] = jobs[i].type ? t1 : ta;
+        for (int me = 0; me < PRIM__METHODS; me++)
+            for (int k = 0; k < PRIM__CURVE_K; k++) {
+                sum[me][k].err += jobs[i].t[me][k].err;
+                sum[me][k].energy += jobs[i].t[me][k].energy;
+                sum[me][k].energy_centred += jobs[i].t[me][k].energy_centred;
+            }
     }
-    for (int me = 0; rc == 0 && me < PRIM__METHODS; me++)
+    for (int me = 0; me < PRIM__METHODS; me++)
         for (int k = 0; k < PRIM__CURVE_K; k++) {
             tr->report->q[me].action1[k] = q_of(&t1[me][k], false);
             tr->report->q[me].all[k] = q_of(&ta[me][k], false);
             tr->report->q_centred[me].action1[k] = q_of(&t1[me][k], true);
             tr->report->q_centred[me].all[k] = q_of(&ta[me][k], true);
         }
-    return rc;
+    return 0;
 }
 
 /* The chosen model, each actor held out: report->chosen[].q and the folds. */

@@ -266,8 +266,9 @@ struct prim_train_options {
     size_t samples;        /* samples per action instance; 0 = 64 */
     unsigned long seed;    /* of every random start; 0 = 1 */
     const char *arguments; /* borrowed: the command line, recorded in the provenance */
-    /* Optional progress, called from the calling thread: a stage ("import", "segment",
-     * "demix", "svr", "lwlr", "cross-validation"), what is being done, and a count. */
+    /* Optional progress: a stage ("import", "demix", "svr", "lwlr", "cross-validation"),
+     * what is being done, and a count. Calls come one at a time, but during the
+     * cross-validation from training's worker threads. */
     void (*progress)(void *ctx, const char *stage, const char *detail, size_t done,
                      size_t total);
     void *progress_ctx;
@@ -275,8 +276,8 @@ struct prim_train_options {
 
 /*
  * The whole pipeline: import, retarget, segment, time-normalize, step-wise anechoic
- * demixing, SVR, LWLR, cross-validated quality curves. Deterministic: the same options
- * give the same model. model: a new model with one reference. report_json: if not NULL, a
+ * demixing, SVR, LWLR, cross-validated quality curves (on two threads). Deterministic:
+ * the same options give the same model. model: a new model with one reference. report_json: if not NULL, a
  * new string (free()) with the training report (DESIGN.md: q, q_centred, chosen, cv,
  * seconds). Returns 0, PRIM_EINVAL, a take's import error (err names the file), PRIM_ERANGE
  * (too little data: the message says what is missing), PRIM_ENUMERIC or PRIM_ENOMEM.
