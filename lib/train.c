@@ -484,9 +484,9 @@ stepwise_eval(const struct trainer *tr, const struct stepwise *m, size_t actor,
  */
 #define CURVE_FOLDS 3
 #define CURVE_TEST 16
-#define CURVE_FREE_TRAIN 32 /* trials the unconstrained model learns from, evenly spaced */
+#define CURVE_FREE_TRAIN 24 /* trials the unconstrained model learns from, evenly spaced */
 
-static const struct budget free_budget = {1, 10};
+static const struct budget free_budget = {1, 6};
 
 static int
 curve_fold(const struct trainer *tr, enum prim__action_type type, size_t fold,
