@@ -111,20 +111,11 @@ struct rng {
     uint64_t s[4];
 };
 
-static uint64_t
-splitmix64(uint64_t *state)
-{
-    uint64_t z = (*state += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
 static void
 rng_seed(struct rng *g, uint64_t seed)
 {
     for (int k = 0; k < 4; k++)
-        g->s[k] = splitmix64(&seed);
+        g->s[k] = prim__splitmix64(&seed);
 }
 
 static uint64_t
@@ -169,7 +160,7 @@ static uint64_t
 restart_seed(uint64_t seed, int restart)
 {
     uint64_t x = seed + UINT64_C(0xd1b54a32d192ed03) * (uint64_t)restart;
-    return splitmix64(&x);
+    return prim__splitmix64(&x);
 }
 
 /* ---- Small vector helpers ----------------------------------------------------------------- */

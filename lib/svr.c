@@ -94,16 +94,6 @@ install_print_hook(void)
     svm_set_print_string_function(print_nothing);
 }
 
-/* splitmix64: a local generator, so that fold assignment never touches rand(). */
-static uint64_t
-next_random(uint64_t *state)
-{
-    uint64_t z = (*state += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
 /*
  * Farthest-point sampling: pos[0 .. m-1] are m of the n points, each the farthest from
  * those before it, starting from the point farthest from the centroid; ties go to the
@@ -384,7 +374,7 @@ prim__svr_train(const double *xy, const double *target, size_t n,
     farthest_points(xy, n, m, pos, sub_y);
     uint64_t rng = SHUFFLE_SEED;
     for (size_t j = m - 1; j > 0; j--) {
-        size_t r = (size_t)(next_random(&rng) % (uint64_t)(j + 1));
+        size_t r = (size_t)(prim__splitmix64(&rng) % (uint64_t)(j + 1));
         size_t tmp = pos[j];
         pos[j] = pos[r];
         pos[r] = tmp;

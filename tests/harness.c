@@ -18,3 +18,25 @@ prim_test_mocap_dir(void)
     snprintf(path, sizeof(path), "%s/../shared/mocap", PRIM_SOURCE_ROOT);
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode) ? path : NULL;
 }
+
+static uint64_t
+splitmix64(uint64_t *s)
+{
+    uint64_t z = (*s += UINT64_C(0x9e3779b97f4a7c15));
+    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
+    return z ^ (z >> 31);
+}
+
+double
+prim_test_uniform(uint64_t *state)
+{
+    return (double)(splitmix64(state) >> 11) * 0x1.0p-53;
+}
+
+double
+prim_test_normal(uint64_t *state)
+{
+    double u = 1.0 - prim_test_uniform(state), v = prim_test_uniform(state);
+    return sqrt(-2.0 * log(u)) * cos(2.0 * 3.14159265358979323846 * v);
+}

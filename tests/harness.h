@@ -8,6 +8,7 @@
 #define PRIM_HARNESS_H
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,6 +58,13 @@
         fprintf(stderr, "-- %s\n", #fn);                                                   \
         fn();                                                                              \
     } while (0)
+
+/*
+ * Seeded random numbers for the tests' synthetic data (splitmix64; never rand(), so every
+ * run makes the same data): uniform in [0, 1), and standard normal (Box-Muller).
+ */
+double prim_test_uniform(uint64_t *state);
+double prim_test_normal(uint64_t *state);
 
 /*
  * The folder of real takes: $PRIM_MOCAP, else ../shared/mocap next to the source tree

@@ -31,28 +31,6 @@ now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static uint64_t
-next_u64(uint64_t *s)
-{
-    uint64_t z = (*s += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
-static double
-uniform(uint64_t *s)
-{
-    return (double)(next_u64(s) >> 11) * 0x1.0p-53;
-}
-
-static double
-normal(uint64_t *s)
-{
-    double u = 1.0 - uniform(s), v = uniform(s);
-    return sqrt(-2.0 * log(u)) * cos(PRIM_TAU * v);
-}
-
 /* x (R I n) = sum_j w s_j(t - tau) + 1 % noise; clean without the noise. Sources and delays
  * come from src_seed, weights, jitter and noise from seed; jitter > 0 adds per-trial delay
  * jitter U(-jitter, jitter). */
@@ -64,22 +42,22 @@ make_mixture(size_t R, size_t I, size_t n, size_t J, double jitter, uint64_t src
     double amp[8][5], ph[8][5];
     for (size_t j = 0; j < J; j++) {
         for (int h = 1; h <= 4; h++) {
-            amp[j][h] = 0.1 + 0.9 * uniform(&rng);
-            ph[j][h] = PRIM_TAU * uniform(&rng);
+            amp[j][h] = 0.1 + 0.9 * prim_test_uniform(&rng);
+            ph[j][h] = PRIM_TAU * prim_test_uniform(&rng);
         }
     }
     double *tau = calloc(I * J, sizeof(double));
     ASSERT(tau);
     for (size_t k = 0; k < I * J; k++)
-        tau[k] = (double)n * uniform(&rng);
+        tau[k] = (double)n * prim_test_uniform(&rng);
     rng = seed;
     memset(clean, 0, R * I * n * sizeof(double));
     for (size_t r = 0; r < R; r++) {
         for (size_t i = 0; i < I; i++) {
             for (size_t j = 0; j < J; j++) {
-                double w = normal(&rng), t0 = tau[i * J + j];
+                double w = prim_test_normal(&rng), t0 = tau[i * J + j];
                 if (jitter > 0.0)
-                    t0 += jitter * (2.0 * uniform(&rng) - 1.0);
+                    t0 += jitter * (2.0 * prim_test_uniform(&rng) - 1.0);
                 for (size_t k = 0; k < n; k++) {
                     double v = 0.0;
                     for (int h = 1; h <= 4; h++)
@@ -95,7 +73,7 @@ make_mixture(size_t R, size_t I, size_t n, size_t J, double jitter, uint64_t src
         e += clean[k] * clean[k];
     double sigma = 0.01 * sqrt(e / (double)(R * I * n));
     for (size_t k = 0; k < R * I * n; k++)
-        x[k] = clean[k] + sigma * normal(&rng);
+        x[k] = clean[k] + sigma * prim_test_normal(&rng);
     free(tau);
 }
 

@@ -21,28 +21,6 @@
 
 /* ---- Deterministic numbers ---------------------------------------------------------------- */
 
-static uint64_t
-next_u64(uint64_t *s)
-{
-    uint64_t z = (*s += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
-static double
-uniform(uint64_t *s)
-{
-    return (double)(next_u64(s) >> 11) * 0x1.0p-53;
-}
-
-static double
-normal(uint64_t *s)
-{
-    double u = 1.0 - uniform(s), v = uniform(s);
-    return sqrt(-2.0 * log(u)) * cos(PRIM_TAU * v);
-}
-
 /* ---- Known mixtures ------------------------------------------------------------------------ */
 
 /*
@@ -59,8 +37,8 @@ source_random(struct source *src, uint64_t *rng)
 {
     double norm = 0.0;
     for (int h = 1; h <= MAX_H; h++) {
-        src->a[h] = 0.1 + 0.9 * uniform(rng);
-        src->p[h] = PRIM_TAU * uniform(rng);
+        src->a[h] = 0.1 + 0.9 * prim_test_uniform(rng);
+        src->p[h] = PRIM_TAU * prim_test_uniform(rng);
         norm += src->a[h] * src->a[h];
     }
     /* Unit norm over n samples: each cosine has energy n / 2. */
@@ -127,12 +105,12 @@ mixture_make(struct mixture *m, size_t R, size_t I, size_t J, double jitter, uin
     double base[64 * 8];
     ASSERT(I * J <= PRIM_ARRAY_SIZE(base));
     for (size_t ij = 0; ij < I * J; ij++)
-        base[ij] = like ? like->tau[ij] : N * uniform(&rng);
+        base[ij] = like ? like->tau[ij] : N * prim_test_uniform(&rng);
     for (size_t k = 0; k < ntau; k++)
         m->tau[k] =
-            m->per_trial ? base[k % (I * J)] + jitter * (2.0 * uniform(&rng) - 1.0) : base[k];
+            m->per_trial ? base[k % (I * J)] + jitter * (2.0 * prim_test_uniform(&rng) - 1.0) : base[k];
     for (size_t k = 0; k < R * I * J; k++)
-        m->w[k] = normal(&rng);
+        m->w[k] = prim_test_normal(&rng);
     double s[N], energy = 0.0;
     for (size_t r = 0; r < R; r++) {
         for (size_t i = 0; i < I; i++) {
@@ -149,7 +127,7 @@ mixture_make(struct mixture *m, size_t R, size_t I, size_t J, double jitter, uin
         energy += m->clean[k] * m->clean[k];
     double sigma = 0.01 * sqrt(energy / (double)(R * I * N));
     for (size_t k = 0; k < R * I * N; k++)
-        m->x[k] = m->clean[k] + sigma * normal(&rng);
+        m->x[k] = m->clean[k] + sigma * prim_test_normal(&rng);
 }
 
 static struct prim__demix_data
@@ -509,8 +487,8 @@ test_remove_nonperiodic(void)
     double x[3 * 4 * 50], res[3 * 4 * 50], means[12], w0[12], m_true[12], w_true[12];
     uint64_t rng = 55;
     for (size_t row = 0; row < R * I; row++) {
-        m_true[row] = 3.0 * normal(&rng);
-        w_true[row] = normal(&rng);
+        m_true[row] = 3.0 * prim_test_normal(&rng);
+        w_true[row] = prim_test_normal(&rng);
         for (size_t k = 0; k < n; k++)
             x[row * n + k] = m_true[row] + w_true[row] * cos(PRIM_PI * (double)k / (double)n);
     }
@@ -525,7 +503,7 @@ test_remove_nonperiodic(void)
     /* The residual is orthogonal to both regressors; NULL residual is allowed. */
     uint64_t r2 = 56;
     for (size_t k = 0; k < R * I * n; k++)
-        x[k] += normal(&r2);
+        x[k] += prim_test_normal(&r2);
     prim__demix_remove_nonperiodic(&d, means, w0, res);
     for (size_t row = 0; row < R * I; row++) {
         double s1 = 0.0, sc = 0.0;
@@ -545,7 +523,7 @@ test_shift(void)
     uint64_t rng = 66;
     double s[N], out[N], back[N];
     for (size_t k = 0; k < N; k++)
-        s[k] = normal(&rng);
+        s[k] = prim_test_normal(&rng);
     /* Integer delays are rotations, bit for bit, whatever the content. */
     for (int t = -70; t <= 70; t += 7) {
         prim__demix_shift(s, N, (double)t, out);
@@ -557,7 +535,7 @@ test_shift(void)
     source_random(&src, &rng);
     source_eval(&src, N, 0.0, s);
     for (int c = 0; c < 20; c++) {
-        double tau = 64.0 * uniform(&rng) - 16.0;
+        double tau = 64.0 * prim_test_uniform(&rng) - 16.0;
         double want[N];
         prim__demix_shift(s, N, tau, out);
         source_eval(&src, N, tau, want);
@@ -570,7 +548,7 @@ test_shift(void)
     /* A white signal (full band, Nyquist included) comes back exactly after tau then -tau
      * only without its Nyquist harmonic, which the delay scales by cos(pi tau). */
     for (size_t k = 0; k < N; k++)
-        s[k] = normal(&rng);
+        s[k] = prim_test_normal(&rng);
     double nyq = 0.0;
     for (size_t k = 0; k < N; k++)
         nyq += s[k] * ((k & 1) ? -1.0 : 1.0);
@@ -694,10 +672,10 @@ test_other_lengths(void)
         uint64_t rng = 88 + c;
         double tau[5];
         for (size_t i = 0; i < I; i++)
-            tau[i] = (double)n * uniform(&rng);
+            tau[i] = (double)n * prim_test_uniform(&rng);
         for (size_t r = 0; r < R; r++) {
             for (size_t i = 0; i < I; i++) {
-                double w = normal(&rng);
+                double w = prim_test_normal(&rng);
                 for (size_t k = 0; k < n; k++) {
                     double t = ((double)k - tau[i]) / (double)n;
                     x[(r * I + i) * n + k] =

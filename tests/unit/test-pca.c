@@ -11,23 +11,6 @@
 #include "pca.h"
 #include "private.h"
 
-static uint64_t
-next_u64(uint64_t *s)
-{
-    uint64_t z = (*s += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
-static double
-normal(uint64_t *s)
-{
-    double u = 1.0 - (double)(next_u64(s) >> 11) * 0x1.0p-53;
-    double v = (double)(next_u64(s) >> 11) * 0x1.0p-53;
-    return sqrt(-2.0 * log(u)) * cos(PRIM_TAU * v);
-}
-
 static double
 quality(const double *x, const double *xhat, size_t count)
 {
@@ -48,9 +31,9 @@ rank_k(size_t rows, size_t n, size_t k, uint64_t seed)
     double *x = calloc(rows * n, sizeof(double));
     ASSERT(a && b && x);
     for (size_t e = 0; e < rows * k; e++)
-        a[e] = normal(&rng);
+        a[e] = prim_test_normal(&rng);
     for (size_t e = 0; e < k * n; e++)
-        b[e] = normal(&rng);
+        b[e] = prim_test_normal(&rng);
     for (size_t r = 0; r < rows; r++)
         for (size_t c = 0; c < k; c++)
             for (size_t t = 0; t < n; t++)
@@ -119,7 +102,7 @@ test_optimal(void)
     ASSERT(x && xhat);
     for (size_t r = 0; r < rows; r++)
         for (size_t t = 0; t < n; t++)
-            x[r * n + t] = normal(&rng) * (1.0 + 3.0 * cos(0.3 * (double)t));
+            x[r * n + t] = prim_test_normal(&rng) * (1.0 + 3.0 * cos(0.3 * (double)t));
     double prev = -1.0;
     for (size_t k = 1; k <= n; k++) {
         ASSERT_EQ(prim__pca_fit(x, rows, n, k, v), 0);
