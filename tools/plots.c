@@ -236,37 +236,38 @@ fig6(const char *dir, json_t *report)
     if (f == NULL)
         return 1;
     size_t na = json_array_size(actions), nj = json_array_size(joints);
-    double hi = 1e-9;
+    /* Each panel has its own scale: s0 is not of unit norm, so its weights are smaller. */
+    const char *keys[] = {"w0", "w1"};
+    double hi[2] = {1e-9, 1e-9};
     size_t i;
     json_t *act;
     json_array_foreach(actions, i, act)
     {
-        const char *keys[] = {"w0", "w1"};
         for (int k = 0; k < 2; k++) {
             size_t j;
             json_t *v;
             json_array_foreach(json_object_get(act, keys[k]), j, v)
             {
                 if (json_is_number(v))
-                    hi = fmax(hi, json_number_value(v));
+                    hi[k] = fmax(hi[k], json_number_value(v));
             }
         }
     }
     /* Two panels (s0 top, source 1 bottom); bars per joint, one colour per action. */
     double top = MT + 10, panel = (H - MT - MB - 20) / 2;
     double bw = nj && na ? (W - ML - MR) / (double)nj / (double)(na + 1) : 1;
-    const char *keys[] = {"w0", "w1"};
     const char *names[] = {"s0 (non-periodic)", "source 1 (periodic)"};
     for (int k = 0; k < 2; k++) {
         double y0 = top + k * (panel + 20);
-        fprintf(f, "<text x='%g' y='%g'>%s</text>\n", ML + 4, y0 + 12, names[k]);
+        fprintf(f, "<text x='%g' y='%g'>%s, |w| up to %.3g</text>\n", ML + 4, y0 + 12, names[k],
+                hi[k]);
         json_array_foreach(actions, i, act)
         {
             size_t j;
             json_t *v;
             json_array_foreach(json_object_get(act, keys[k]), j, v)
             {
-                double h = json_is_number(v) ? json_number_value(v) / hi * (panel - 16) : 0;
+                double h = json_is_number(v) ? json_number_value(v) / hi[k] * (panel - 16) : 0;
                 double x = ML + (double)j * (W - ML - MR) / (double)nj + bw * (double)i;
                 fprintf(f, "<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='%s'/>\n",
                         x, y0 + panel - h, bw, h, palette[i % 8]);
@@ -333,12 +334,13 @@ fig7(const char *dir, json_t *report)
         }
         json_t *lr = json_object_get(map, "length_m"), *dr = json_object_get(map, "duration_s");
         fprintf(f,
-                "<text x='%g' y='%g'>step length %.2f .. %.2f m</text>"
-                "<text x='%g' y='%g'>duration %.2f .. %.2f s (up); |w| max %.3g</text>\n",
-                x0, H - MB + 16, json_number_value(json_array_get(lr, 0)),
-                json_number_value(json_array_get(lr, 1)), x0, H - MB + 32,
+                "<text x='%g' y='%g'>length %.2f .. %.2f m (right)</text>"
+                "<text x='%g' y='%g'>duration %.2f .. %.2f s (up)</text>"
+                "<text x='%g' y='%g'>|w| up to %.3g (red +, blue -)</text>\n",
+                x0, H - MB + 14, json_number_value(json_array_get(lr, 0)),
+                json_number_value(json_array_get(lr, 1)), x0, H - MB + 28,
                 json_number_value(json_array_get(dr, 0)),
-                json_number_value(json_array_get(dr, 1)), amax);
+                json_number_value(json_array_get(dr, 1)), x0, H - MB + 42, amax);
     }
     fputs("</svg>\n", f);
     return fclose(f) != 0;
