@@ -648,11 +648,12 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
     for (int i = 0; i < 4; i++) {
         const struct prim__chosen *c = &r->chosen[i];
         json_object_set_new(chosen, chosen_names[i],
-                            json_pack("{s:I, s:I, s:I, s:o, s:o}", "periodic",
+                            json_pack("{s:I, s:I, s:I, s:o, s:o, s:o}", "periodic",
                                       (json_int_t)c->periodic, "nonperiodic",
                                       (json_int_t)c->nonperiodic, "instances",
                                       (json_int_t)c->instances, "q", real_or_null(c->q),
-                                      "q_train", real_or_null(c->q_train)));
+                                      "q_take", real_or_null(c->q_take), "q_train",
+                                      real_or_null(c->q_train)));
     }
     json_t *cv = json_array();
     for (size_t f = 0; f < r->n_folds; f++) {
@@ -667,6 +668,16 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                             (json_int_t)fold->instances, "q",
                                             real_or_null(fold->q_all), "q_action1",
                                             real_or_null(fold->q_action1)));
+    }
+    json_t *cv_take = json_array();
+    for (size_t f = 0; f < r->n_take_folds; f++) {
+        const struct prim__fold *fold = &r->take_folds[f];
+        json_array_append_new(cv_take,
+                              json_pack("{s:I, s:[s], s:I, s:o, s:o}", "fold", (json_int_t)f,
+                                        "held_out", fold->actor, "instances",
+                                        (json_int_t)fold->instances, "q",
+                                        real_or_null(fold->q_all), "q_action1",
+                                        real_or_null(fold->q_action1)));
     }
     json_t *svr = json_array();
     for (size_t j = 0; j < r->n_sources; j++) {
@@ -688,12 +699,14 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                           real_or_null(r->lwlr[ty].bandwidth), "loo_rmse",
                                           real_or_null(r->lwlr[ty].loo_rmse)));
     json_t *doc = json_pack(
-        "{s:I, s:o, s:s, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o}", "samples",
+        "{s:I, s:o, s:s, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o}", "samples",
         (json_int_t)r->n_samples, "takes", takes, "q_kind",
         "residual after each trial's means and non-periodic source are removed (Fig. 4); "
-        "held out, leave one actor out",
+        "held out: 3 folds of whole actors for the curves; the chosen model with each actor "
+        "(q, cv) and each take (q_take, cv_take) left out",
         "q", curves_dump(r->q), "q_centred", curves_dump(r->q_centred), "chosen", chosen,
-        "cv_kind", "leave one actor out", "cv", cv, "svr", svr, "lwlr", lwlr, "comfort_m",
+        "cv_kind", "leave one actor out", "cv", cv, "cv_take", cv_take, "svr", svr, "lwlr", lwlr,
+        "comfort_m",
         real_or_null(r->comfort_m), "omega_rad_s", real_or_null(r->omega_rad_s));
     if (doc != NULL)
         json_object_set_new(doc, "figures", figures_dump(r));

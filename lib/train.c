@@ -177,16 +177,27 @@ import_takes(struct trainer *tr)
 
 /* ---- Trial sets and their residuals --------------------------------------------------- */
 
-/* Indices of the trials that pass a filter: type (0 = any) and actor (SIZE_MAX = any) kept
- * or excluded. */
+/* How cross-validation groups trials: every actor, or every take, held out in turn. */
+enum grouping { BY_ACTOR, BY_TAKE };
+
+static size_t
+group_of(const struct trial *t, enum grouping g)
+{
+    return g == BY_TAKE ? t->take : t->actor;
+}
+
+/*
+ * Indices of the trials of a type (0 = any) whose group is `group` (keep_group) or is not
+ * (!keep_group); group SIZE_MAX selects every trial of the type.
+ */
 struct selection {
     size_t n;
     size_t *idx; /* owned */
 };
 
 static int
-select_trials(const struct trainer *tr, enum prim__action_type type, size_t actor,
-              bool exclude_actor, struct selection *out)
+select_trials(const struct trainer *tr, enum prim__action_type type, enum grouping g,
+              size_t group, bool keep_group, struct selection *out)
 {
     out->n = 0;
     out->idx = prim__calloc(tr->n_trials, sizeof(size_t));
@@ -196,7 +207,7 @@ select_trials(const struct trainer *tr, enum prim__action_type type, size_t acto
         const struct trial *t = &tr->trials[i];
         if (type != 0 && t->type != type)
             continue;
-        if (actor != SIZE_MAX && ((t->actor == actor) == exclude_actor))
+        if (group != SIZE_MAX && ((group_of(t, g) == group) != keep_group))
             continue;
         out->idx[out->n++] = i;
     }
@@ -342,19 +353,20 @@ demix(const struct trainer *tr, const double *x, size_t n, size_t k, bool shared
 }
 
 /*
- * Fits the step-wise model on the trials of every actor but `skip` (SIZE_MAX: all).
+ * Fits the step-wise model on the trials of every group but `skip` (SIZE_MAX: all).
  */
 static int
-stepwise_fit(const struct trainer *tr, size_t skip, struct budget budget, struct stepwise *out)
+stepwise_fit(const struct trainer *tr, enum grouping g, size_t skip, struct budget budget,
+             struct stepwise *out)
 {
     struct selection steps = {0}, adapts = {0};
     struct residual rs = {0}, ra = {0};
     struct prim__demix_model m1 = {0}, m2 = {0};
     double *wa = NULL, *r2 = NULL;
     memset(out, 0, sizeof(*out));
-    int rc = select_trials(tr, PRIM__ACTION_STEP, skip, true, &steps);
+    int rc = select_trials(tr, PRIM__ACTION_STEP, g, skip, false, &steps);
     if (rc == 0)
-        rc = select_trials(tr, PRIM__ACTION_ADAPT, skip, true, &adapts);
+        rc = select_trials(tr, PRIM__ACTION_ADAPT, g, skip, false, &adapts);
     if (rc == 0)
         rc = residual_of(tr, &steps, &rs);
     if (rc == 0)
@@ -364,7 +376,7 @@ stepwise_fit(const struct trainer *tr, size_t skip, struct budget budget, struct
                          "expected normal steps from at least two gait cycles, found %zu",
                          steps.n);
     if (rc == 0)
-        rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, budget, seed_for(tr, 1 + skip), &m1);
+        rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, budget, seed_for(tr, 1 + skip + 100000 * g), &m1);
     if (rc != 0)
         goto out;
     size_t total = adapts.n >= 1 ? STEP_SOURCES + ADAPT_SOURCES : STEP_SOURCES;
@@ -394,7 +406,8 @@ stepwise_fit(const struct trainer *tr, size_t skip, struct budget budget, struct
                                 first.delays, true, wa, r2);
         for (size_t i = 0; i < ra.n * len; i++)
             r2[i] = ra.r[i] - r2[i];
-        rc = demix(tr, r2, ra.n, ADAPT_SOURCES, true, budget, seed_for(tr, 1000 + skip), &m2);
+        rc = demix(tr, r2, ra.n, ADAPT_SOURCES, true, budget,
+                   seed_for(tr, 1000 + skip + 100000 * g), &m2);
         if (rc != 0)
             goto out;
         memcpy(&out->sources[STEP_SOURCES * tr->n], m2.sources,
@@ -438,14 +451,14 @@ q_of(const struct tally *t, bool centred)
     return e > 0.0 ? 1.0 - t->err / e : 1.0;
 }
 
-/* Errors of the model on one actor's trials of one type (0 = every type). */
+/* Errors of the model on one group's trials of one type (0 = every type). */
 static int
-stepwise_eval(const struct trainer *tr, const struct stepwise *m, size_t actor,
+stepwise_eval(const struct trainer *tr, const struct stepwise *m, enum grouping g, size_t group,
               enum prim__action_type type, struct tally *t)
 {
     struct selection sel = {0};
     struct residual res = {0};
-    int rc = select_trials(tr, type, actor, false, &sel);
+    int rc = select_trials(tr, type, g, group, true, &sel);
     for (int ty = 1; rc == 0 && ty < PRIM__ACTION_TYPES; ty++) {
         if (type != 0 && ty != (int)type)
             continue;
@@ -495,11 +508,11 @@ curve_fold(const struct trainer *tr, enum prim__action_type type, size_t fold,
     struct selection train = {0}, all_test = {0}, test = {0};
     struct residual rtr = {0}, rte = {0};
     double *comp = NULL, *xhat = NULL, *w = NULL, *dl = NULL, *free_x = NULL;
-    int rc = select_trials(tr, type, SIZE_MAX, false, &train);
+    int rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &train);
     if (rc == 0)
-        rc = select_trials(tr, type, SIZE_MAX, false, &all_test);
+        rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &all_test);
     if (rc == 0)
-        rc = select_trials(tr, type, SIZE_MAX, false, &test);
+        rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &test);
     if (rc != 0)
         goto out;
     /* Split by fold: training keeps the other folds' actors. */
@@ -584,11 +597,60 @@ out:
 }
 
 /*
- * The curves' folds are independent, so they run on up to CURVE_THREADS threads (the
- * machines prim trains on have two cores). Each job has its own tallies and they are summed
- * in job order afterwards, so the result does not depend on which thread ran what.
+ * Cross-validation folds are independent, so they run on up to CV_THREADS threads (the
+ * machines prim trains on have two cores). Each job writes only its own result; results
+ * are combined in job order afterwards, so nothing depends on which thread ran what.
  */
-#define CURVE_THREADS 2
+#define CV_THREADS 2
+
+struct parallel {
+    void (*job)(void *ctx, size_t i); /* runs job i; must not touch other jobs' results */
+    void *ctx;
+    size_t n, next;
+    pthread_mutex_t lock;
+};
+
+static void *
+parallel_worker(void *arg)
+{
+    struct parallel *p = arg;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        size_t i = p->next++;
+        pthread_mutex_unlock(&p->lock);
+        if (i >= p->n)
+            return NULL;
+        p->job(p->ctx, i);
+    }
+}
+
+static void
+run_parallel(size_t n, void (*job)(void *ctx, size_t i), void *ctx)
+{
+    struct parallel p = {job, ctx, n, 0, PTHREAD_MUTEX_INITIALIZER};
+    pthread_t threads[CV_THREADS];
+    size_t started = 0;
+    for (; started < CV_THREADS; started++)
+        if (pthread_create(&threads[started], NULL, parallel_worker, &p) != 0)
+            break;
+    if (started == 0)
+        parallel_worker(&p); /* no threads to be had: this one does it all */
+    for (size_t i = 0; i < started; i++)
+        pthread_join(threads[i], NULL);
+    pthread_mutex_destroy(&p.lock);
+}
+
+/* Progress from worker threads, one call at a time. */
+static pthread_mutex_t progress_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void
+progress_locked(struct trainer *tr, const char *stage, const char *detail, size_t done,
+                size_t total)
+{
+    pthread_mutex_lock(&progress_lock);
+    progress(tr, stage, detail, done, total);
+    pthread_mutex_unlock(&progress_lock);
+}
 
 struct curve_job {
     enum prim__action_type type; /* 0: all actions */
@@ -597,39 +659,28 @@ struct curve_job {
     int rc;
 };
 
-struct curve_pool {
+struct curve_jobs {
     struct trainer *tr;
     struct curve_job *jobs;
-    size_t n_jobs, next, done;
-    pthread_mutex_t lock;
+    size_t n;
 };
 
-static void *
-curve_worker(void *arg)
+static void
+curve_job_run(void *ctx, size_t i)
 {
-    struct curve_pool *pool = arg;
-    for (;;) {
-        pthread_mutex_lock(&pool->lock);
-        size_t i = pool->next++;
-        pthread_mutex_unlock(&pool->lock);
-        if (i >= pool->n_jobs)
-            return NULL;
-        struct curve_job *job = &pool->jobs[i];
-        job->rc = curve_fold(pool->tr, job->type, job->fold, job->t);
-        pthread_mutex_lock(&pool->lock);
-        char detail[64];
-        snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu, %s", job->fold + 1,
-                 job->type ? "steps" : "all actions");
-        progress(pool->tr, "cross-validation", detail, ++pool->done, pool->n_jobs);
-        pthread_mutex_unlock(&pool->lock);
-    }
+    struct curve_jobs *cj = ctx;
+    struct curve_job *job = &cj->jobs[i];
+    job->rc = curve_fold(cj->tr, job->type, job->fold, job->t);
+    char detail[64];
+    snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu, %s", job->fold + 1,
+             job->type ? "steps" : "all actions");
+    progress_locked(cj->tr, "cross-validation", detail, i + 1, cj->n);
 }
 
 static int
 quality_curves(struct trainer *tr)
 {
     struct curve_job jobs[2 * CURVE_FOLDS];
-    struct curve_pool pool = {tr, jobs, 2 * CURVE_FOLDS, 0, 0, PTHREAD_MUTEX_INITIALIZER};
     memset(jobs, 0, sizeof(jobs));
     for (size_t f = 0; f < CURVE_FOLDS; f++) {
         jobs[2 * f].type = PRIM__ACTION_STEP;
@@ -637,20 +688,12 @@ quality_curves(struct trainer *tr)
         jobs[2 * f + 1].type = 0;
         jobs[2 * f + 1].fold = f;
     }
-    pthread_t threads[CURVE_THREADS];
-    size_t started = 0;
-    for (; started < CURVE_THREADS; started++)
-        if (pthread_create(&threads[started], NULL, curve_worker, &pool) != 0)
-            break;
-    if (started == 0)
-        curve_worker(&pool); /* no threads to be had: this one does it all */
-    for (size_t i = 0; i < started; i++)
-        pthread_join(threads[i], NULL);
-    pthread_mutex_destroy(&pool.lock);
+    struct curve_jobs cj = {tr, jobs, 2 * CURVE_FOLDS};
+    run_parallel(cj.n, curve_job_run, &cj);
 
     struct tally t1[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
     struct tally ta[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
-    for (size_t i = 0; i < pool.n_jobs; i++) {
+    for (size_t i = 0; i < cj.n; i++) {
         if (jobs[i].rc != 0)
             return jobs[i].rc;
         struct tally(*sum)[PRIM__CURVE_K] = jobs[i].type ? t1 : ta;
@@ -671,49 +714,90 @@ quality_curves(struct trainer *tr)
     return 0;
 }
 
-/* The chosen model, each actor held out: report->chosen[].q and the folds. */
-static int
-chosen_cv(struct trainer *tr)
+/* One held-out group of the chosen model's cross-validation. */
+struct cv_job {
+    size_t instances;  /* trials of the group; 0: nothing to hold out */
+    bool skipped;      /* without it no steps were left to learn from */
+    struct tally f[4]; /* action1, action2, action3, all */
+    int rc;
+};
+
+struct cv_jobs {
+    struct trainer tr; /* a copy without an error sink: jobs never report into it */
+    enum grouping g;
+    struct cv_job *jobs;
+    size_t n;
+};
+
+static void
+cv_job_run(void *ctx, size_t a)
 {
-    struct prim__train_report *rep = tr->report;
-    struct tally by_type[4] = {{0}};
-    rep->folds = prim__calloc(tr->n_actors, sizeof(*rep->folds));
-    if (rep->folds == NULL)
+    static const enum prim__action_type types[4] = {PRIM__ACTION_STEP, PRIM__ACTION_ADAPT,
+                                                    PRIM__ACTION_REACH, 0};
+    struct cv_jobs *cj = ctx;
+    struct cv_job *job = &cj->jobs[a];
+    for (size_t i = 0; i < cj->tr.n_trials; i++)
+        job->instances += group_of(&cj->tr.trials[i], cj->g) == a;
+    if (job->instances == 0)
+        return; /* a take that was not cut */
+    struct stepwise m;
+    job->rc = stepwise_fit(&cj->tr, cj->g, a, cv_budget, &m);
+    if (job->rc == PRIM_ERANGE) {
+        job->rc = 0;
+        job->skipped = true;
+        return;
+    }
+    for (int i = 0; job->rc == 0 && i < 4; i++)
+        job->rc = stepwise_eval(&cj->tr, &m, cj->g, a, types[i], &job->f[i]);
+    free(m.sources);
+    const char *name = cj->g == BY_TAKE ? cj->tr.report->takes[a].name : cj->tr.actors[a];
+    progress_locked(&cj->tr, cj->g == BY_TAKE ? "cross-validation, one take out"
+                                              : "cross-validation, one actor out",
+                    name, a + 1, cj->n);
+}
+
+/*
+ * The chosen model with each group (actor or take) held out in turn: folds and the Q of each
+ * action type over all held-out trials (action1, action2, action3, all).
+ */
+static int
+chosen_cv(struct trainer *tr, enum grouping g, size_t n_groups, struct prim__fold **folds_out,
+          size_t *n_folds, double q[4])
+{
+    struct prim__fold *folds = prim__calloc(n_groups, sizeof(*folds));
+    struct cv_job *jobs = prim__calloc(n_groups, sizeof(*jobs));
+    if (folds == NULL || jobs == NULL) {
+        free(folds);
+        free(jobs);
         return PRIM_ENOMEM;
+    }
+    struct cv_jobs cj = {*tr, g, jobs, n_groups};
+    cj.tr.err = NULL;
+    run_parallel(n_groups, cv_job_run, &cj);
+    struct tally by_type[4] = {{0}};
     int rc = 0;
-    for (size_t a = 0; rc == 0 && a < tr->n_actors; a++) {
-        progress(tr, "cross-validation", tr->actors[a], a, tr->n_actors);
-        struct stepwise m;
-        rc = stepwise_fit(tr, a, cv_budget, &m);
-        if (rc == PRIM_ERANGE) {
-            rc = 0; /* this actor has all the steps: no fold without it */
+    *folds_out = folds;
+    *n_folds = 0;
+    for (size_t a = 0; a < n_groups; a++) {
+        const struct cv_job *job = &jobs[a];
+        if (job->rc != 0 && rc == 0)
+            rc = job->rc;
+        if (job->rc != 0 || job->instances == 0 || job->skipped)
             continue;
-        }
-        struct tally f1 = {0}, fa = {0}, f2 = {0}, f3 = {0};
-        if (rc == 0)
-            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_STEP, &f1);
-        if (rc == 0)
-            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_ADAPT, &f2);
-        if (rc == 0)
-            rc = stepwise_eval(tr, &m, a, PRIM__ACTION_REACH, &f3);
-        if (rc == 0)
-            rc = stepwise_eval(tr, &m, a, 0, &fa);
-        free(m.sources);
-        const struct tally *parts[4] = {&f1, &f2, &f3, &fa};
         for (int i = 0; i < 4; i++) {
-            by_type[i].err += parts[i]->err;
-            by_type[i].energy += parts[i]->energy;
-            by_type[i].energy_centred += parts[i]->energy_centred;
+            by_type[i].err += job->f[i].err;
+            by_type[i].energy += job->f[i].energy;
+            by_type[i].energy_centred += job->f[i].energy_centred;
         }
-        struct prim__fold *fold = &rep->folds[rep->n_folds++];
-        fold->actor = tr->actors[a];
-        fold->q_action1 = f1.energy > 0 ? q_of(&f1, false) : (double)NAN;
-        fold->q_all = q_of(&fa, false);
-        for (size_t i = 0; i < tr->n_trials; i++)
-            fold->instances += tr->trials[i].actor == a;
+        struct prim__fold *fold = &folds[(*n_folds)++];
+        fold->actor = g == BY_TAKE ? tr->report->takes[a].name : tr->actors[a];
+        fold->q_action1 = job->f[0].energy > 0 ? q_of(&job->f[0], false) : (double)NAN;
+        fold->q_all = q_of(&job->f[3], false);
+        fold->instances = job->instances;
     }
     for (int i = 0; i < 4; i++)
-        rep->chosen[i].q = by_type[i].energy > 0 ? q_of(&by_type[i], false) : (double)NAN;
+        q[i] = by_type[i].energy > 0 ? q_of(&by_type[i], false) : (double)NAN;
+    free(jobs);
     return rc;
 }
 
@@ -796,7 +880,7 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
     struct selection sel = {0};
     struct residual res = {0};
     double *w = NULL, *x = NULL, *y = NULL;
-    int rc = select_trials(tr, type, SIZE_MAX, false, &sel);
+    int rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &sel);
     if (rc != 0 || sel.n == 0)
         goto out;
     size_t k = sources_for(sw, type), n_out = prim__action_outputs(k);
@@ -864,7 +948,7 @@ chosen_train_q(struct trainer *tr, const struct stepwise *sw)
     for (int i = 0; rc == 0 && i < 3; i++) {
         struct tally t = {0};
         for (size_t a = 0; rc == 0 && a < tr->n_actors; a++)
-            rc = stepwise_eval(tr, sw, a, types[i], &t);
+            rc = stepwise_eval(tr, sw, BY_ACTOR, a, types[i], &t);
         struct prim__chosen *c = &tr->report->chosen[i];
         c->periodic = sources_for(sw, types[i]);
         c->nonperiodic = 1;
@@ -873,7 +957,7 @@ chosen_train_q(struct trainer *tr, const struct stepwise *sw)
             c->instances += tr->trials[j].type == types[i];
     }
     for (size_t a = 0; rc == 0 && a < tr->n_actors; a++)
-        rc = stepwise_eval(tr, sw, a, 0, &all);
+        rc = stepwise_eval(tr, sw, BY_ACTOR, a, 0, &all);
     tr->report->chosen[3].periodic = sw->n_sources;
     tr->report->chosen[3].nonperiodic = 1;
     tr->report->chosen[3].instances = tr->n_trials;
@@ -886,7 +970,7 @@ build_model(struct trainer *tr, struct prim_model *m)
 {
     struct stepwise sw;
     progress(tr, "demix", "step-wise model, all takes", 0, 1);
-    int rc = stepwise_fit(tr, SIZE_MAX, model_budget, &sw);
+    int rc = stepwise_fit(tr, BY_ACTOR, SIZE_MAX, model_budget, &sw);
     if (rc != 0)
         return rc;
     m->n_samples = tr->n;
@@ -944,7 +1028,7 @@ build_model(struct trainer *tr, struct prim_model *m)
     /* PCA components of every training residual, for prim eval's fair comparison. */
     struct selection all = {0};
     struct residual res = {0};
-    rc = select_trials(tr, 0, SIZE_MAX, false, &all);
+    rc = select_trials(tr, 0, BY_ACTOR, SIZE_MAX, true, &all);
     if (rc == 0)
         rc = residual_of(tr, &all, &res);
     m->n_pca = sw.n_sources;
@@ -1119,8 +1203,15 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
         rc = figures(&tr, m);
     if (rc == 0)
         rc = quality_curves(&tr);
+    double q[4];
     if (rc == 0)
-        rc = chosen_cv(&tr);
+        rc = chosen_cv(&tr, BY_ACTOR, tr.n_actors, &rep.folds, &rep.n_folds, q);
+    for (int i = 0; rc == 0 && i < 4; i++)
+        rep.chosen[i].q = q[i];
+    if (rc == 0)
+        rc = chosen_cv(&tr, BY_TAKE, opt->n_takes, &rep.take_folds, &rep.n_take_folds, q);
+    for (int i = 0; rc == 0 && i < 4; i++)
+        rep.chosen[i].q_take = q[i];
     if (rc == 0) {
         m->provenance = provenance_text(&tr);
         m->report = prim__report_dump(&rep, 0);
@@ -1137,6 +1228,7 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     free(tr.actors);
     free(rep.takes);
     free(rep.folds);
+    free(rep.take_folds);
     free(rep.fig.sources);
     if (rc != 0) {
         prim_model_unref(m);

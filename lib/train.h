@@ -30,9 +30,9 @@ struct prim__take_summary {
     char note[256];                      /* why it gave nothing, or empty */
 };
 
-/* One leave-one-actor-out fold of the chosen model. */
+/* One cross-validation fold of the chosen model: an actor or a take held out. */
 struct prim__fold {
-    const char *actor;  /* held out */
+    const char *actor;  /* the held-out actor, or take */
     double q_action1;   /* steps of that actor, 3 + 1 sources */
     double q_all;       /* all its actions, the model's sources */
     size_t instances;
@@ -41,6 +41,7 @@ struct prim__fold {
 struct prim__chosen {
     size_t periodic, nonperiodic, instances;
     double q;           /* held out, leave one actor out */
+    double q_take;      /* held out, leave one take out */
     double q_train;     /* on the training trials themselves */
 };
 
@@ -83,7 +84,9 @@ struct prim__train_report {
     struct prim__curve q_centred[PRIM__METHODS]; /* on the whole centred trajectories */
     struct prim__chosen chosen[4];       /* action1, action2, action3, all */
     size_t n_folds;
-    struct prim__fold *folds;            /* owned */
+    struct prim__fold *folds;            /* owned: each actor out */
+    size_t n_take_folds;
+    struct prim__fold *take_folds;       /* owned: each take out */
     size_t n_sources;
     struct prim__svr_summary svr[8];
     struct prim__lwlr_summary lwlr[PRIM__ACTION_TYPES];
