@@ -3,7 +3,9 @@
  * harness.c - what the tests share beyond harness.h's macros.
  */
 #include <stdlib.h>
+#include <strings.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "harness.h"
 
@@ -39,4 +41,27 @@ prim_test_normal(uint64_t *state)
 {
     double u = 1.0 - prim_test_uniform(state), v = prim_test_uniform(state);
     return sqrt(-2.0 * log(u)) * cos(2.0 * 3.14159265358979323846 * v);
+}
+
+double
+prim_test_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+bool
+prim_test_has_suffix(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && strcasecmp(s + n - m, suffix) == 0;
+}
+
+void
+prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc)
+{
+    char actor[64] = "";
+    sscanf(amc, "HDM_%63[^_]_", actor);
+    snprintf(out, size, "%s/HDM_%s.asf", dir, actor);
 }

@@ -8,6 +8,7 @@
 #define PRIM_HARNESS_H
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -65,6 +66,15 @@
  */
 double prim_test_uniform(uint64_t *state);
 double prim_test_normal(uint64_t *state);
+
+/* Whether s ends in suffix, in any letter case (".AMC" is an ".amc"). */
+bool prim_test_has_suffix(const char *s, const char *suffix);
+
+/* The ASF of an HDM05 AMC take in dir: HDM_<actor>_... uses dir/HDM_<actor>.asf. */
+void prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc);
+
+/* A monotonic clock in seconds, for the timings tests and benchmarks print. */
+double prim_test_seconds(void);
 
 /*
  * The folder of real takes: $PRIM_MOCAP, else ../shared/mocap next to the source tree

@@ -16,20 +16,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "demix.h"
 #include "harness.h"
 #include "pca.h"
 #include "private.h"
-
-static double
-now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 /* x (R I n) = sum_j w s_j(t - tau) + 1 % noise; clean without the noise. Sources and delays
  * come from src_seed, weights, jitter and noise from seed; jitter > 0 adds per-trial delay
@@ -148,24 +139,24 @@ main(int argc, char **argv)
             struct prim__demix_model model = {0};
             for (int k = 0; k < repeat; k++) {
                 prim__demix_model_fini(&model);
-                double t0 = now_s();
+                double t0 = prim_test_seconds();
                 ASSERT_EQ(prim__demix_fit(&d, &o, &model), 0);
-                best = fmin(best, now_s() - t0);
+                best = fmin(best, prim_test_seconds() - t0);
             }
-            double t0 = now_s();
+            double t0 = prim_test_seconds();
             ASSERT_EQ(prim__pca_fit(x, R * I, n, J, comp), 0);
             prim__pca_project(x, R * I, n, J, comp, xhat);
-            double pca_s = now_s() - t0;
+            double pca_s = prim_test_seconds() - t0;
             double q_pca = prim__quality(x, xhat, R * I * n);
             /* Held-out trials: other weights (and jitter) of the same mixture's sources. */
             make_mixture(Rh, I, n, J, free_delays ? 3.0 : 0.0, 1000 + J, 2, xh, ch);
             struct prim__demix_data dh = {Rh, I, n, xh};
-            t0 = now_s();
+            t0 = prim_test_seconds();
             if (free_delays)
                 ASSERT_EQ(prim__demix_fit_weights_delays(&dh, J, model.sources, th, wh), 0);
             else
                 ASSERT_EQ(prim__demix_fit_weights(&dh, J, model.sources, model.delays, wh), 0);
-            double held_s = now_s() - t0;
+            double held_s = prim_test_seconds() - t0;
             prim__demix_reconstruct(Rh, I, n, J, model.sources, free_delays ? th : model.delays,
                                     !free_delays, wh, ch);
             double q_held = prim__quality(xh, ch, Rh * I * n);

@@ -10,9 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <sys/stat.h>
-#include <time.h>
 
 #include "harness.h"
 #include "prim.h"
@@ -23,21 +21,6 @@ struct totals {
     double bytes, load_s, retarget_s;
 };
 
-static double
-now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static bool
-has_suffix(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcasecmp(s + n - m, suffix) == 0;
-}
-
 static void
 import_one(struct totals *t, const char *path, const char *asf)
 {
@@ -45,17 +28,17 @@ import_one(struct totals *t, const char *path, const char *asf)
     struct prim_error err = {0};
     struct prim_take *take = NULL;
     struct prim_clip *clip = NULL;
-    double t0 = now_s();
+    double t0 = prim_test_seconds();
     if (prim_take_load(path, asf, &take, &err) != 0) {
         fprintf(stderr, "bench-import: %s:%ld: %s\n", err.path, err.line, err.text);
         exit(1);
     }
-    double t1 = now_s();
+    double t1 = prim_test_seconds();
     if (prim_clip_from_take(take, &clip, &err) != 0) {
         fprintf(stderr, "bench-import: %s: %s\n", path, err.text);
         exit(1);
     }
-    double t2 = now_s();
+    double t2 = prim_test_seconds();
     stat(path, &sb);
     t->takes++;
     t->frames += (long)prim_take_frame_count(take);
@@ -81,12 +64,10 @@ import_tree(struct totals *t, const char *dir_path)
         snprintf(path, sizeof(path), "%s/%s", dir_path, e->d_name);
         if (stat(path, &sb) == 0 && S_ISDIR(sb.st_mode)) {
             import_tree(t, path);
-        } else if (has_suffix(e->d_name, ".bvh")) {
+        } else if (prim_test_has_suffix(e->d_name, ".bvh")) {
             import_one(t, path, NULL);
-        } else if (has_suffix(e->d_name, ".amc")) {
-            char actor[64] = "";
-            sscanf(e->d_name, "HDM_%63[^_]_", actor);
-            snprintf(asf, sizeof(asf), "%s/HDM_%s.asf", dir_path, actor);
+        } else if (prim_test_has_suffix(e->d_name, ".amc")) {
+            prim_test_asf_for(asf, sizeof(asf), dir_path, e->d_name);
             import_one(t, path, asf);
         }
     }

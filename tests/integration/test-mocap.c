@@ -11,7 +11,6 @@
 #include <dirent.h>
 #include <stdio.h>
 #include <string.h>
-#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -144,13 +143,6 @@ check_take(struct family_stats *st, const char *path, const char *asf, const cha
     prim_take_free(take);
 }
 
-static bool
-has_suffix(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcasecmp(s + n - m, suffix) == 0;
-}
-
 static void
 check_folder(const char *mocap, const char *folder, const char *out_dir)
 {
@@ -164,13 +156,10 @@ check_folder(const char *mocap, const char *folder, const char *out_dir)
     while ((e = readdir(dir)) != NULL) {
         char path[4096 + 256], asf[4096 + 256];
         snprintf(path, sizeof(path), "%s/%s", dir_path, e->d_name);
-        if (has_suffix(e->d_name, ".bvh")) {
+        if (prim_test_has_suffix(e->d_name, ".bvh")) {
             check_take(&st, path, NULL, out_dir);
-        } else if (has_suffix(e->d_name, ".amc")) {
-            /* HDM_<actor>_... uses HDM_<actor>.asf */
-            char actor[64] = "";
-            sscanf(e->d_name, "HDM_%63[^_]_", actor);
-            snprintf(asf, sizeof(asf), "%s/HDM_%s.asf", dir_path, actor);
+        } else if (prim_test_has_suffix(e->d_name, ".amc")) {
+            prim_test_asf_for(asf, sizeof(asf), dir_path, e->d_name);
             check_take(&st, path, asf, out_dir);
         }
     }

@@ -7,19 +7,10 @@
  * evaluates to the same bits; bad arguments are refused.
  */
 #include <stdint.h>
-#include <time.h>
 
 #include "harness.h"
 #include "lwlr.h"
 #include "private.h"
-
-static double
-seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* A deterministic uniform in [0, 1): the tests must not depend on rand(). */
 static double
@@ -307,15 +298,15 @@ test_size(void)
             y[i * D_OUT + o] = sin((double)o * x[i * D_IN]) * x[i * D_IN + 1];
     }
     struct prim__lwlr m;
-    double loo, t0 = seconds();
+    double loo, t0 = prim_test_seconds();
     ASSERT_EQ(prim__lwlr_fit(x, y, N, D_IN, D_OUT, NULL, 0, &m, &loo), 0);
-    double t1 = seconds();
+    double t1 = prim_test_seconds();
     double out[D_OUT];
     const double q[2] = {0.61, 0.83};
     const int reps = 2000;
     for (int r = 0; r < reps; r++)
         ASSERT_EQ(prim__lwlr_eval(&m, q, out), 0);
-    double t2 = seconds();
+    double t2 = prim_test_seconds();
     fprintf(stderr,
             "   n %d, d_out %d: fit (LOO over the ladder) %.0f ms, h %.3g, loo %.3g; "
             "eval %.1f us\n",

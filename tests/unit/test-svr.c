@@ -7,7 +7,6 @@
  * interior setting; bad arguments are refused.
  */
 #include <limits.h>
-#include <time.h>
 
 #include "harness.h"
 #include "private.h"
@@ -21,14 +20,6 @@ source(double theta)
 }
 
 #define TARGET_RANGE 0.585 /* max - min of source(), measured below */
-
-static double
-seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* n_phase phases on each of n_radius radii in [0.7, 1.3] (1 radius: the unit circle). */
 static size_t
@@ -86,9 +77,9 @@ test_learns_phase_function(void)
     size_t n = make_data(256, 5, &xy, &target);
     struct prim__svr *svr = NULL;
     struct prim__svr_report rep;
-    double t0 = seconds();
+    double t0 = prim_test_seconds();
     ASSERT_EQ(prim__svr_train(xy, target, n, NULL, &svr, &rep), 0);
-    double t1 = seconds();
+    double t1 = prim_test_seconds();
     fprintf(stderr,
             "   1280 points: %.0f ms; C %g gamma %g epsilon %g, cv rmse %.2e, "
             "train rmse %.2e, %zu SVs\n",
@@ -138,10 +129,10 @@ test_cv_interior(void)
     };
     struct prim__svr *svr = NULL;
     struct prim__svr_report rep;
-    double t0 = seconds();
+    double t0 = prim_test_seconds();
     ASSERT_EQ(prim__svr_train(xy, target, n, &opt, &svr, &rep), 0);
     fprintf(stderr, "   wide grid: C %g gamma %g, cv rmse %.2e (%.0f ms)\n", rep.c, rep.gamma,
-            rep.cv_rmse, 1e3 * (seconds() - t0));
+            rep.cv_rmse, 1e3 * (prim_test_seconds() - t0));
     ASSERT(rep.gamma > gammas[0] && rep.gamma < gammas[PRIM_ARRAY_SIZE(gammas) - 1]);
     ASSERT(rep.c > cs[0]);
     ASSERT(rep.epsilon == eps[0]);
