@@ -694,8 +694,9 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
     for (int ty = 1; ty < PRIM__ACTION_TYPES; ty++)
         if (r->lwlr[ty].instances > 0)
             json_object_set_new(lwlr, prim__action_name(ty),
-                                json_pack("{s:I, s:o, s:o}", "instances",
-                                          (json_int_t)r->lwlr[ty].instances, "bandwidth",
+                                json_pack("{s:I, s:I, s:o, s:o}", "instances",
+                                          (json_int_t)r->lwlr[ty].instances, "other_hand",
+                                          (json_int_t)r->lwlr[ty].other_hand, "bandwidth",
                                           real_or_null(r->lwlr[ty].bandwidth), "loo_rmse",
                                           real_or_null(r->lwlr[ty].loo_rmse)));
     json_t *doc = json_pack(

@@ -1234,7 +1234,7 @@ prim_clip_actions(const struct prim_clip *clip, struct prim_action_info **action
     for (size_t i = 0; i < seg.n_actions; i++) {
         const struct prim__action *a = &seg.actions[i];
         out[i] = (struct prim_action_info){prim__action_name(a->type), a->first, a->last,
-                                           a->hand, a->length_m, a->duration_s, a->turn_rad,
+                                           a->foot, a->hand, a->length_m, a->duration_s, a->turn_rad,
                                            a->reach_height_m};
     }
     if (note != NULL)

@@ -75,3 +75,36 @@ prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t las
     }
     return 0;
 }
+
+int
+prim__joint_mirror(int joint)
+{
+    if (joint >= PRIM_JOINT_L_SHOULDER && joint <= PRIM_JOINT_L_WRIST)
+        return joint + (PRIM_JOINT_R_SHOULDER - PRIM_JOINT_L_SHOULDER);
+    if (joint >= PRIM_JOINT_R_SHOULDER && joint <= PRIM_JOINT_R_WRIST)
+        return joint - (PRIM_JOINT_R_SHOULDER - PRIM_JOINT_L_SHOULDER);
+    if (joint >= PRIM_JOINT_L_HIP && joint <= PRIM_JOINT_L_ANKLE)
+        return joint + (PRIM_JOINT_R_HIP - PRIM_JOINT_L_HIP);
+    if (joint >= PRIM_JOINT_R_HIP && joint <= PRIM_JOINT_R_ANKLE)
+        return joint - (PRIM_JOINT_R_HIP - PRIM_JOINT_L_HIP);
+    return joint;
+}
+
+void
+prim__signals_mirror(double *x, size_t n)
+{
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+        int m = prim__joint_mirror(j);
+        if (m < j)
+            continue;
+        for (size_t c = 0; c < 3; c++) {
+            double *a = &x[(size_t)(3 * j + (int)c) * n], *b = &x[(size_t)(3 * m + (int)c) * n];
+            double sign = c == 0 ? 1.0 : -1.0;
+            for (size_t k = 0; k < n; k++) {
+                double t = a[k];
+                a[k] = sign * b[k];
+                b[k] = sign * t;
+            }
+        }
+    }
+}

@@ -44,4 +44,16 @@ void prim__signals_to_pose(const double sig[PRIM__SIGNALS], double psi_rad,
 int prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t last, size_t n,
                               double *out);
 
+/*
+ * The mirror image across the sagittal plane (x -> -x in glTF axes), in place, of n samples
+ * laid out x[i * n + k]: left and right joints change places and every exponential map
+ * (vx, vy, vz) becomes (vx, -vy, -vz), which is exact for the canonical rest pose (local
+ * frames aligned with the world's, left and right bones mirror images). A gait cycle from
+ * right heel strike to right heel strike becomes one from left to left.
+ */
+void prim__signals_mirror(double *x, size_t n);
+
+/* The joint on the other side (itself for the trunk). */
+int prim__joint_mirror(int joint);
+
 #endif /* PRIM_SIGNALS_H */

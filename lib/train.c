@@ -56,6 +56,7 @@ struct trial {
     size_t take, actor;
     double length_m, duration_s, height_m;
     double comfort_m; /* REACH: hips at the start to the hand's extreme, horizontal; or (double)NAN */
+    int hand;         /* ADAPT, REACH: the reaching hand after mirroring, 0 left, 1 right; or -1 */
     double *x;        /* owned, PRIM__SIGNALS * n_samples */
 };
 
@@ -124,6 +125,15 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         int rc = prim__clip_sample_signals(clip, a->first, a->last, tr->n, t->x);
         if (rc != 0)
             return rc;
+        /*
+         * One frame for all: gait cycles from left heel strike to left heel strike, reaches
+         * while standing with the right hand. Without it a map would average cycles half a
+         * period apart (the chain foot is either, take by take).
+         */
+        bool mirror = a->foot == 1 || (a->foot < 0 && a->hand == 0);
+        if (mirror)
+            prim__signals_mirror(t->x, tr->n);
+        t->hand = a->hand < 0 ? -1 : mirror ? 1 - a->hand : a->hand;
         t->type = a->type;
         t->take = take;
         t->actor = actor;
@@ -883,6 +893,21 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
     int rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &sel);
     if (rc != 0 || sel.n == 0)
         goto out;
+    /*
+     * An adaptive step reaches with the hand opposite the chain foot or on its side, about
+     * as often in the data; a map of both would blend two gaits. Synthesis steps off with the
+     * left foot and reaches with the right hand, so the map learns that kind only.
+     */
+    if (type == PRIM__ACTION_ADAPT) {
+        size_t kept = 0;
+        for (size_t i = 0; i < sel.n; i++)
+            if (tr->trials[sel.idx[i]].hand == 1)
+                sel.idx[kept++] = sel.idx[i];
+        tr->report->lwlr[type].other_hand = sel.n - kept;
+        sel.n = kept;
+        if (kept == 0)
+            goto out;
+    }
     size_t k = sources_for(sw, type), n_out = prim__action_outputs(k);
     size_t n_in = type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? 3 : 2;
     rc = residual_of(tr, &sel, &res);
@@ -1019,11 +1044,16 @@ build_model(struct trainer *tr, struct prim_model *m)
     m->reach_height_m = n_reach ? height / (double)n_reach : 1.0;
     tr->report->omega_rad_s = m->omega_rad_s;
     tr->report->comfort_m = m->comfort_m;
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+    /* The mean skeleton, made symmetric as the mirrored trials are. */
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+        int o = prim__joint_mirror(j);
         for (int k = 0; k < 3; k++) {
-            m->offsets[j][k] = tr->offsets[j][k] / (double)tr->n_clips;
-            m->ends[j][k] = tr->ends[j][k] / (double)tr->n_clips;
+            double sign = k == 0 ? -1.0 : 1.0;
+            m->offsets[j][k] =
+                0.5 * (tr->offsets[j][k] + sign * tr->offsets[o][k]) / (double)tr->n_clips;
+            m->ends[j][k] = 0.5 * (tr->ends[j][k] + sign * tr->ends[o][k]) / (double)tr->n_clips;
         }
+    }
 
     /* PCA components of every training residual, for prim eval's fair comparison. */
     struct selection all = {0};

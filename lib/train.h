@@ -52,6 +52,7 @@ struct prim__svr_summary {
 
 struct prim__lwlr_summary {
     size_t instances;
+    size_t other_hand; /* ADAPT: instances reaching with the chain foot's hand, left out */
     double bandwidth, loo_rmse;
 };
 

@@ -21,6 +21,7 @@ unit_tests = [
   'svr',
   'lwlr',
   'model',
+  'signals',
 ]
 
 foreach name : unit_tests

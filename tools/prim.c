@@ -103,6 +103,8 @@ actions_summary(const struct prim_clip *clip, json_t *info)
                                 (json_int_t)a->first, "last", (json_int_t)a->last, "length_m",
                                 a->length_m, "duration_s", a->duration_s, "turn_rad",
                                 a->turn_rad);
+        if (a->foot >= 0)
+            json_object_set_new(one, "foot", json_string(a->foot ? "right" : "left"));
         if (a->hand >= 0) {
             json_object_set_new(one, "hand", json_string(a->hand ? "right" : "left"));
             json_object_set_new(one, "reach_height_m", json_real(a->reach_height_m));

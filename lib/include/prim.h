@@ -171,6 +171,8 @@ int prim_clip_fit_error(const struct prim_clip *clip, const struct prim_take *ta
 struct prim_action_info {
     const char *type;      /* static: "step", "adapt", "reach", "start" or "stop" */
     size_t first, last;    /* clip frames it spans */
+    int foot;              /* gait cycles: the foot whose heel strikes bound it, 0 left, 1
+                            * right; -1 for a reach */
     int hand;              /* the reaching hand: 0 left, 1 right, -1 none */
     double length_m;       /* horizontal root travel */
     double duration_s;
