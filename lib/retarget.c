@@ -7,7 +7,8 @@
  * that are dropped fold into their kept children. R_j is a fixed per-joint rotation that
  * makes the rest pose canonical (prim.h: spine up, arms out, legs down, feet forward): the
  * shortest rotation from the canonical bone direction to the source's rest bone direction.
- * The hips keep the source root's rest orientation (R = I), which faces +Z after W.
+ * The hips keep the source root's rest orientation turned to stand and face +Z after W
+ * (hips_alignment: the identity unless the rest pose lies or faces elsewhere).
  *
  * Offsets are fitted, not copied: each is the mean over the take of the child's position in
  * its parent's frame (the least-squares fixed offset), the shoulders and hips moved just
@@ -225,15 +226,16 @@ axis_of(const double v[3])
 }
 
 /*
- * W from the take: the source's up, the mean over its frames of the head's position above
- * the ankles (a rest pose may lean: ACCAD Male1's spine offsets point along +X), and its
- * left, from the rest pose's right hip and shoulder to the left ones; each snapped to an
- * axis, they must become +Y and +X, and forward = left x up becomes +Z.
+ * W from the take's motion: its up, the mean over its frames of the head's position above
+ * the ankles, and its left, the mean of the right hip and shoulder to the left ones; each
+ * snapped to an axis, they must become +Y and +X, and forward = left x up becomes +Z. Not
+ * from the rest pose: ACCAD Male1's lies along +X, and its left there is the body's right
+ * once the motion stands it up.
  */
 static int
-find_facing(const struct prim_take *take, const int *source, const double *rest, double w[4])
+find_facing(const struct prim_take *take, const int *source, double w[4])
 {
-    double up[3] = {0, 0, 0}, left[3], u[3], l[3], f[3];
+    double up[3] = {0, 0, 0}, left[3] = {0, 0, 0}, u[3], l[3], f[3];
     double *scratch = prim__reallocarray(NULL, take->n_joints, 7 * sizeof(double));
     if (scratch == NULL)
         return PRIM_ENOMEM;
@@ -241,16 +243,17 @@ find_facing(const struct prim_take *take, const int *source, const double *rest,
     size_t step = take->n_frames / 64 + 1;
     for (size_t fr = 0; fr < take->n_frames; fr += step) {
         prim__take_fk(take, fr, wrot, wpos, NULL);
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 3; k++) {
             up[k] += wpos[source[PRIM_JOINT_HEAD] * 3 + k] -
                      0.5 * (wpos[source[PRIM_JOINT_L_ANKLE] * 3 + k] +
                             wpos[source[PRIM_JOINT_R_ANKLE] * 3 + k]);
+            left[k] += wpos[source[PRIM_JOINT_L_HIP] * 3 + k] -
+                       wpos[source[PRIM_JOINT_R_HIP] * 3 + k] +
+                       wpos[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
+                       wpos[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
+        }
     }
     free(scratch);
-    for (int k = 0; k < 3; k++)
-        left[k] = rest[source[PRIM_JOINT_L_HIP] * 3 + k] - rest[source[PRIM_JOINT_R_HIP] * 3 + k] +
-                  rest[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
-                  rest[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
     snap_axis(u, up, -1);
     snap_axis(l, left, axis_of(u));
     f[0] = l[1] * u[2] - l[2] * u[1];
@@ -351,7 +354,7 @@ prim__retarget_map_build(const struct prim_take *take, struct prim__retarget_map
     src[PRIM_JOINT_NECK] = neck;
     src[PRIM_JOINT_HEAD] = head;
     memcpy(map->source, src, sizeof(src));
-    int rc = find_facing(take, src, rest, map->facing);
+    int rc = find_facing(take, src, map->facing);
     free(rest);
     return rc;
 }
@@ -409,6 +412,35 @@ is_leaf(int j)
  * forearm (their own End Sites differ too much between skeletons); the ankles point at the
  * toe.
  */
+/*
+ * The hips' canonical frame in the source root's: left towards the left hip (the thighs
+ * hang from the root; the arms need not agree in a rest pose: ACCAD Male1's chest is
+ * turned half round against its pelvis there, straightened by the spine's channels), up
+ * towards the chest, in the rest pose turned by W, each snapped to an axis. The identity
+ * for a rest pose that stands like its motion; a quarter or half turn for one that does
+ * not, so that the hips still face the way the body walks.
+ */
+static void
+hips_alignment(const int *s, const double *rest, const double w[4], double out[4])
+{
+    double left[3], up[3], lw[3], uw[3], l[3], u[3], f[3];
+    for (int k = 0; k < 3; k++) {
+        left[k] = rest[s[PRIM_JOINT_L_HIP] * 3 + k] - rest[s[PRIM_JOINT_R_HIP] * 3 + k];
+        up[k] = rest[s[PRIM_JOINT_CHEST] * 3 + k] - rest[s[PRIM_JOINT_HIPS] * 3 + k];
+    }
+    prim__quat_rotate(lw, w, left);
+    prim__quat_rotate(uw, w, up);
+    snap_axis(u, uw, -1);
+    snap_axis(l, lw, axis_of(u));
+    f[0] = l[1] * u[2] - l[2] * u[1];
+    f[1] = l[2] * u[0] - l[0] * u[2];
+    f[2] = l[0] * u[1] - l[1] * u[0];
+    const double m[3][3] = {{l[0], l[1], l[2]}, {u[0], u[1], u[2]}, {f[0], f[1], f[2]}};
+    double to_canonical[4];
+    prim__quat_from_matrix(to_canonical, m);
+    prim__quat_conj(out, to_canonical);
+}
+
 static void
 rest_alignment(const struct prim_take *take, const struct prim__retarget_map *map,
                const double *rest, double align[PRIM_JOINT_COUNT][4],
@@ -416,7 +448,7 @@ rest_alignment(const struct prim_take *take, const struct prim__retarget_map *ma
 {
     const int *s = map->source;
     memset(ends, 0, sizeof(double) * PRIM_JOINT_COUNT * 3);
-    prim__quat_identity(align[PRIM_JOINT_HIPS]);
+    hips_alignment(s, rest, map->facing, align[PRIM_JOINT_HIPS]);
     for (int j = 1; j < PRIM_JOINT_COUNT; j++) {
         double d[3], dw[3], end[3];
         const double *at = &rest[s[j] * 3];

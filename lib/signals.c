@@ -12,6 +12,9 @@
 
 static const double up[3] = {0.0, 1.0, 0.0};
 
+/* Root travel (m) above which an action's heading line follows its travel. */
+#define TRAVEL_HEADING_M 0.3
+
 double
 prim__heading(const double hips[4])
 {
@@ -58,6 +61,15 @@ prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t las
     double psi0 = prim__heading(q0), psi1 = prim__heading(q1);
     /* The turn over the action is the shorter way round. */
     double turn = remainder(psi1 - psi0, PRIM_TAU);
+    /*
+     * A step's heading line runs along its travel: the pelvis of some actors faces up to
+     * 30 degrees off the way they walk (ACCAD Male1), and synthesis walks where the
+     * heading points. Reaches and steps on the spot keep the pelvis' own heading.
+     */
+    const double *r0 = &clip->root[first * 3], *r1 = &clip->root[last * 3];
+    double dx = r1[0] - r0[0], dz = r1[2] - r0[2];
+    if (hypot(dx, dz) > TRAVEL_HEADING_M)
+        psi0 += remainder(atan2(dx, dz) - (psi0 + 0.5 * turn), PRIM_TAU);
     double prev[PRIM__SIGNALS], cur[PRIM__SIGNALS];
     for (size_t k = 0; k < n; k++) {
         double u = (double)k / (double)n;

@@ -38,7 +38,8 @@ void prim__signals_to_pose(const double sig[PRIM__SIGNALS], double psi_rad,
  * sample k at frame first + (last - first) k / n (so phase 2 pi k / n of one period; the
  * frame `last` itself is the next period's sample 0). Rotations are interpolated by slerp;
  * the heading removed is the line from the heading at `first` to the one at `last`, so a
- * turning step keeps the pelvis' own sway. out[i * n + k] for signal i.
+ * turning step keeps the pelvis' own sway, turned so that its middle points along the
+ * root's travel when the action travels (see signals.c). out[i * n + k] for signal i.
  * Returns 0 or PRIM_EINVAL (frames out of range, last <= first, n < 4).
  */
 int prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t last, size_t n,

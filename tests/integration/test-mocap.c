@@ -9,6 +9,7 @@
  * figures of each source family, so the note on an issue quotes measured numbers.
  */
 #include <dirent.h>
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -18,6 +19,7 @@
 #include "harness.h"
 #include "prim.h"
 #include "private.h"
+#include "quat.h"
 
 #define LEGS_TOL_M 0.02
 #define ENDS_TOL_M 0.06
@@ -28,6 +30,7 @@ struct family_stats {
     int takes;
     long frames;
     double legs, ends, trunk, root, reread;
+    long walking, facing; /* one-second windows of walking; those the hips face along */
 };
 
 static const int leg_joints[] = {PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_KNEE,
@@ -132,6 +135,26 @@ check_take(struct family_stats *st, const char *path, const char *asf, const cha
     ASSERT(root < ROOT_TOL_M);
     unlink(out);
 
+    /*
+     * The hips face the way the body walks: over every second in which the root travels
+     * 0.5 m or more, the heading at its middle within 60 degrees of the travel (side steps
+     * and turns on the spot are the exceptions; a take whose hips face backwards has none).
+     */
+    size_t window = (size_t)prim_clip_fps(clip);
+    for (size_t f = 0; f + window < prim_clip_frame_count(clip); f += window / 2) {
+        double r0[3], r1[3], rm[3], q[PRIM_JOINT_COUNT][4], forward[3];
+        prim_clip_pose(clip, f, r0, q);
+        prim_clip_pose(clip, f + window, r1, q);
+        prim_clip_pose(clip, f + window / 2, rm, q);
+        double dx = r1[0] - r0[0], dz = r1[2] - r0[2], d = hypot(dx, dz);
+        if (d < 0.5)
+            continue;
+        prim__quat_rotate(forward, q[PRIM_JOINT_HIPS], (const double[3]){0, 0, 1});
+        double h = hypot(forward[0], forward[2]);
+        st->walking++;
+        st->facing += h > 0 && (forward[0] * dx + forward[2] * dz) / (h * d) > 0.5;
+    }
+
     st->takes++;
     st->frames += (long)prim_clip_frame_count(clip);
     st->legs = fmax(st->legs, legs);
@@ -166,9 +189,13 @@ check_folder(const char *mocap, const char *folder, const char *out_dir)
     closedir(dir);
     ASSERT(st.takes > 0);
     printf("%-14s %3d takes %7ld frames: worst error relative to hips: knees/ankles %.2f cm, "
-           "head/wrists %.2f cm, spine/chest/neck %.2f cm; root %.1e m; BVH re-read %.1e m\n",
+           "head/wrists %.2f cm, spine/chest/neck %.2f cm; root %.1e m; BVH re-read %.1e m; "
+           "hips facing the walk in %ld of %ld walking seconds\n",
            st.name, st.takes, st.frames, 100 * st.legs, 100 * st.ends, 100 * st.trunk, st.root,
-           st.reread);
+           st.reread, st.facing, st.walking);
+    if (st.facing < st.walking * 9 / 10)
+        FAIL("%s: the hips face the walk in only %ld of %ld walking seconds", folder, st.facing,
+             st.walking);
 }
 
 int
