@@ -49,6 +49,7 @@ model_free(struct prim_model *m)
     free(m->pca);
     free(m->provenance);
     free(m->report);
+    prim__runtime_free(m->runtime);
     free(m);
 }
 
@@ -65,6 +66,31 @@ prim_model_unref(struct prim_model *model)
 {
     if (model != NULL && __atomic_sub_fetch(&model->refs, 1, __ATOMIC_ACQ_REL) == 0)
         model_free(model);
+}
+
+double
+prim_model_comfort_m(const struct prim_model *model)
+{
+    return model->comfort_m;
+}
+
+double
+prim_model_reach_height_m(const struct prim_model *model, double range_m[2])
+{
+    if (range_m != NULL) {
+        const struct prim__action_model *a = &model->actions[PRIM__ACTION_REACH];
+        range_m[0] = a->present ? a->reach_height_m[0] : model->reach_height_m;
+        range_m[1] = a->present ? a->reach_height_m[1] : model->reach_height_m;
+    }
+    return model->reach_height_m;
+}
+
+void
+prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
+                    double ends_m[PRIM_JOINT_COUNT][3])
+{
+    memcpy(offsets_m, model->offsets, sizeof(model->offsets));
+    memcpy(ends_m, model->ends, sizeof(model->ends));
 }
 
 /* ---- Saving --------------------------------------------------------------------------- */
@@ -557,8 +583,15 @@ prim_model_load(const char *path, struct prim_model **out, struct prim_error *er
     int rc = prim__file_read(path, &text, &len, err);
     if (rc != 0)
         return rc;
-    rc = prim__model_parse(path, text, len, out, err);
+    struct prim_model *m;
+    rc = prim__model_parse(path, text, len, &m, err);
     free(text);
+    if (rc == 0 && (rc = prim__runtime_build(m, &m->runtime)) != 0) {
+        prim_model_unref(m);
+        return prim__error(err, rc, path, 0, "could not prepare the model for synthesis");
+    }
+    if (rc == 0)
+        *out = m;
     return rc;
 }
 

@@ -22,6 +22,7 @@
 
 #include "lwlr.h"
 #include "prim.h"
+#include "runtime.h"
 #include "segment.h"
 #include "signals.h"
 #include "svr.h"
@@ -72,6 +73,8 @@ struct prim_model {
     double *pca;              /* owned */
     char *provenance;         /* owned JSON text: takes, licences, arguments */
     char *report;             /* owned JSON text: the training report, without timings */
+    struct prim__runtime *runtime; /* owned: what agents derive from the rest, built by
+                                    * prim_model_load() and prim_train(), not by the parser */
 };
 
 /* A zeroed model with one reference; NULL on allocation failure. */

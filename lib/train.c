@@ -31,6 +31,7 @@
 #include "private.h"
 #include "segment.h"
 #include "signals.h"
+#include "runtime.h"
 #include "svr.h"
 #include "train.h"
 
@@ -1248,6 +1249,8 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
         if (m->provenance == NULL || m->report == NULL)
             rc = PRIM_ENOMEM;
     }
+    if (rc == 0)
+        rc = prim__runtime_build(m, &m->runtime);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     rep.seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (rc == 0 && report_json != NULL && (*report_json = prim__report_dump(&rep, 1)) == NULL)

@@ -21,6 +21,8 @@ unit_tests = [
   'svr',
   'lwlr',
   'model',
+  'hopf',
+  'evaluator',
   'signals',
 ]
 

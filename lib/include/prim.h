@@ -300,6 +300,100 @@ int prim_model_save(const struct prim_model *model, const char *path, struct pri
 int prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
               double *q_pca, size_t *actions, struct prim_error *err);
 
+/* ---- Agents: online synthesis ---------------------------------------------------------- */
+
+/*
+ * An agent walks to a goal and reaches for it (DESIGN.md, "The method, as built"): a leader
+ * Hopf oscillator with followers star-coupled to it produces the sources, the planner picks
+ * the actions and their step lengths so that the reach starts at the model's comfort
+ * distance, and weights learned by LWLR for each planned step are blended at the
+ * transitions. It starts standing; it steps off with the left foot and reaches with the
+ * right hand. An agent is plain memory of a few kilobytes with a reference to its model;
+ * one thread at a time may use it. prim_agent_step() allocates nothing and takes no lock.
+ */
+struct prim_agent;
+
+/* How the sources are evaluated per frame. */
+enum prim_evaluator {
+    PRIM_EVALUATOR_FAST = 0,   /* tabulated maps (the default; within 1e-4 of libsvm) */
+    PRIM_EVALUATOR_LIBSVM = 1, /* libsvm's svm_predict: the reference, hundreds of times slower */
+};
+
+struct prim_agent_options {
+    double x_m, z_m;       /* where it stands on the floor (the hips above it) */
+    double heading_rad;    /* the way it faces: 0 = +Z, positive turns left (towards +X) */
+    enum prim_evaluator evaluator;
+};
+
+/* What prim_agent_step() reports besides the pose (bits of prim_pose.events). */
+enum prim_agent_event {
+    PRIM_EVENT_ACTION = 1 << 0,  /* a new action began this frame */
+    PRIM_EVENT_PLAN = 1 << 1,    /* the plan changed (a goal was set, or it was replanned) */
+    PRIM_EVENT_REACHED = 1 << 2, /* the reach for the current goal has ended */
+};
+
+/* One frame of an agent. */
+struct prim_pose {
+    double root[3];                  /* hips position, world, metres */
+    double rot[PRIM_JOINT_COUNT][4]; /* local quaternions [x y z w]; the hips' is its world */
+    const char *action;              /* static: "stand", "start", "step", "adapt", "reach" */
+    double phase;                    /* progress through the action, [0, 1) */
+    unsigned events;                 /* prim_agent_event bits */
+};
+
+/* One planned action: what is left to do, the current one first. */
+struct prim_plan_action {
+    const char *type;  /* static: "start", "step", "adapt", "reach" */
+    double length_m;   /* planned horizontal travel of the hips */
+    double duration_s;
+};
+
+/*
+ * A new standing agent. model: a reference is taken; it must come from prim_model_load()
+ * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator). Returns 0,
+ * PRIM_EINVAL or PRIM_ENOMEM.
+ */
+int prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
+                   struct prim_agent **out);
+
+/* NULL is a no-op. */
+void prim_agent_free(struct prim_agent *agent);
+
+/*
+ * Sets the point to reach for, world metres: the agent turns towards it, walks and reaches
+ * with its right hand; a goal moved while it walks is replanned at the next gait cycle,
+ * inserting steps. Returns 0, PRIM_EINVAL (not finite) or PRIM_ERANGE (a height outside what
+ * the model was trained on, or farther than PRIM_AGENT_MAX_GOAL_M), with err saying why.
+ */
+#define PRIM_AGENT_MAX_GOAL_M 100.0
+int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
+                        struct prim_error *err);
+
+/*
+ * Advances the agent by dt seconds (0 < dt <= 1) and writes its pose. Returns 0 or
+ * PRIM_EINVAL (bad dt: nothing changes).
+ */
+int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
+
+/* The plan: up to max actions into out; returns how many there are in all. */
+size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
+
+/*
+ * For the last reach: how far the primitives alone would have left the hand from the target
+ * (before the arm is corrected), metres; NaN before any reach.
+ */
+double prim_agent_reach_miss(const struct prim_agent *agent);
+
+/* The model's skeleton: joint offsets from their parents, and the leaves' bone ends (m). */
+void prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
+                         double ends_m[PRIM_JOINT_COUNT][3]);
+
+/* The stance-to-target distance of the reach, learned from the data (m). */
+double prim_model_comfort_m(const struct prim_model *model);
+
+/* The typical height of a reach target above the floor, and the range trained on (m). */
+double prim_model_reach_height_m(const struct prim_model *model, double range_m[2]);
+
 #ifdef __cplusplus
 }
 #endif

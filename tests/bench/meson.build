@@ -10,3 +10,9 @@ executable('bench-demix', 'bench-demix.c',
   include_directories: harness_inc,
   dependencies: libprim_dep,
 )
+executable('bench-evaluator', 'bench-evaluator.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: libprim_dep,
+  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+)

@@ -1,0 +1,642 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * agent.c - one character walking to a goal and reaching for it (prim.h, "Agents").
+ *
+ * Per frame (prim_agent_step):
+ *  1. The Hopf network advances (hopf.c); the leader's phase phi in [0, 2 pi) is the
+ *     progress through the current action, one period an action.
+ *  2. Sources: follower j's state rotated by each delay, through the tabulated maps
+ *     (evaluator.c) or libsvm (svr.c): s_j(t - tau_ij) for the 51 signals.
+ *  3. Eq. 1 with the weights of the current action, blended with the next one's over
+ *     phi in [2 pi - beta, 2 pi) and with the previous one's over [0, beta) by Eq. 2; the
+ *     non-periodic weights by the paper's sign rule (section 2.4), which with
+ *     s0 = cos(phi / 2) and phi counted from the transition makes their term
+ *     ((alpha - 1) W0_prev + alpha W0_next) cos(phi / 2) on both sides: continuous.
+ *  4. Exponential maps to quaternions; the hips turned to the heading, which swings towards
+ *     the goal over each gait cycle.
+ *  5. The root: the lowest of the four sole points (heel and toe of each foot) rests on the
+ *     floor, and the sole point holding the body (the lowest, changed only when another is
+ *     3 mm lower) keeps its place on the floor, so the body moves over planted feet.
+ *  6. In the reach, the right arm is corrected by two-bone IK towards the target, fading
+ *     in and out around the moment the primitives bring the hand closest to it.
+ * Weights come from the LWLR map of each action at the step length the planner gave it
+ * (planner.c), looked up when the action is committed, beta before it begins. A standing
+ * agent holds one pose (an action with zero weights); a new goal starts from it through
+ * the same blend.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "hopf.h"
+#include "model.h"
+#include "planner.h"
+#include "private.h"
+#include "quat.h"
+#include "skeleton.h"
+
+#define BETA (PRIM_PI / 5.0)  /* Eq. 2's half-width of the blend, rad of phase */
+#define COUPLING 4.0          /* followers' coupling k: they meet the leader at rate >= 3/s */
+#define STAND_OMEGA 4.0       /* rad/s: the oscillator idles at this rate while standing */
+#define ANCHOR_SWITCH_M 0.003 /* a sole point takes over the body this much below the holder */
+#define PALM_M 0.08           /* the hand is its palm, this far along the wrist's bone */
+#define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
+#define STAND 0 /* action "type" of the held pose */
+
+/* Turn per action towards the goal, rad: gait cycles turn in the data by up to 90 degrees. */
+static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.6};
+
+/* One action's weights as LWLR gives them for its planned step. */
+struct slot {
+    int type; /* enum prim__action_type, or STAND */
+    double length_m, duration_s, height_m;
+    double mean[PRIM__SIGNALS];
+    double w0[PRIM__SIGNALS];
+    double w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
+};
+
+struct prim_agent {
+    struct prim_model *model; /* a reference */
+    const struct prim__runtime *rt;
+    enum prim_evaluator evaluator;
+    struct prim__hopf_network net;
+    double phase_prev;
+    struct slot slot[3]; /* previous, current, next: rotated at each transition */
+    int prev, cur, next; /* indices into slot */
+    bool have_prev, next_committed;
+
+    bool has_goal, goal_pending; /* goal_pending: set while standing, start not yet begun */
+    double goal[3];
+
+    double heading0, turn; /* heading at the action's start and its turn, rad */
+    double heading;
+    double root[3];
+    int anchor;          /* sole point holding the body: foot * 2 + (0 heel, 1 toe) */
+    double anchor_xz[2]; /* its place on the floor */
+    bool anchored;
+
+    /* The reach: the arm's correction e, applied fully at phase reach_phase. */
+    double reach_e[3], reach_phase, reach_miss;
+    bool reach_active;
+
+    struct prim__planned plan[PRIM__PLAN_MAX];
+    size_t n_plan;
+    unsigned events;
+};
+
+/* ---- Poses ---------------------------------------------------------------------------- */
+
+static const char *
+action_name(int type)
+{
+    return type == STAND ? "stand" : prim__action_name((enum prim__action_type)type);
+}
+
+/* Source values of the current network state: src[j][i] = s_j(t - tau_ij). */
+static void
+sources_now(const struct prim_agent *a, double src[MAX_SOURCES][PRIM__SIGNALS])
+{
+    const struct prim__runtime *rt = a->rt;
+    for (size_t j = 0; j < rt->n_sources; j++) {
+        const double *z = a->net.follower[j];
+        const double *delta = &rt->delta[j * PRIM__SIGNALS];
+        if (a->evaluator == PRIM_EVALUATOR_FAST) {
+            prim__source_table_eval_delayed(rt->table, j, hypot(z[0], z[1]), atan2(z[1], z[0]),
+                                            delta, PRIM__SIGNALS, src[j]);
+        } else {
+            for (size_t i = 0; i < PRIM__SIGNALS; i++) {
+                double c = cos(delta[i]), s = sin(delta[i]);
+                src[j][i] =
+                    prim__svr_predict(a->model->svr[j], c * z[0] + s * z[1], -s * z[0] + c * z[1]);
+            }
+        }
+    }
+}
+
+/* Sources on the cycle at phase phi (for poses computed ahead: holds, the reach's path). */
+static void
+sources_at(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM__SIGNALS])
+{
+    const struct prim__runtime *rt = a->rt;
+    for (size_t j = 0; j < rt->n_sources; j++)
+        prim__source_table_eval_delayed(rt->table, j, 1.0, phi, &rt->delta[j * PRIM__SIGNALS],
+                                        PRIM__SIGNALS, src[j]);
+}
+
+/* Eq. 1 for one slot without s0: m + sum_j w_j s_j. */
+static void
+periodic_part(const struct slot *s, size_t n_sources, double src[MAX_SOURCES][PRIM__SIGNALS],
+              double out[PRIM__SIGNALS])
+{
+    for (size_t i = 0; i < PRIM__SIGNALS; i++)
+        out[i] = s->mean[i];
+    for (size_t j = 0; j < n_sources; j++)
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            out[i] += s->w[j][i] * src[j][i];
+}
+
+/* The signals at phase phi of the current action, blended with its neighbours (Eq. 2). */
+static void
+signals_now(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM__SIGNALS],
+            double sig[PRIM__SIGNALS])
+{
+    size_t k = a->rt->n_sources;
+    const struct slot *from = NULL, *to = NULL;
+    double signed_phi = phi;
+    if (phi >= PRIM_TAU - BETA && a->next_committed) {
+        from = &a->slot[a->cur];
+        to = &a->slot[a->next];
+        signed_phi = phi - PRIM_TAU;
+    } else if (phi < BETA && a->have_prev) {
+        from = &a->slot[a->prev];
+        to = &a->slot[a->cur];
+    }
+    if (from == NULL) {
+        const struct slot *s = &a->slot[a->cur];
+        periodic_part(s, k, src, sig);
+        double s0 = cos(0.5 * phi);
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            sig[i] += s->w0[i] * s0;
+        return;
+    }
+    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
+    double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
+    periodic_part(from, k, src, sig);
+    periodic_part(to, k, src, x);
+    for (size_t i = 0; i < PRIM__SIGNALS; i++)
+        sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
+                 ((alpha - 1.0) * from->w0[i] + alpha * to->w0[i]) * s0;
+}
+
+/* World rotations and positions relative to the hips of a pose (hips at the origin). */
+static void
+forward_kinematics(const struct prim_model *m, const double rot[PRIM_JOINT_COUNT * 4],
+                   double world_rot[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3])
+{
+    int parents[PRIM_JOINT_COUNT];
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        parents[j] = prim_joint_parent(j);
+    prim__fk(PRIM_JOINT_COUNT, parents, &m->offsets[0][0], rot, world_rot, pos);
+}
+
+/* Sole point p (foot * 2 + 0 heel, 1 toe) relative to the hips. */
+static void
+sole_point(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
+           const double pos[PRIM_JOINT_COUNT * 3], int p, double out[3])
+{
+    int ankle = p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
+    const double *end = m->ends[ankle];
+    double v[3] = {p % 2 ? end[0] : 0.0, end[1], p % 2 ? end[2] : 0.0}, w[3];
+    prim__quat_rotate(w, &world_rot[ankle * 4], v);
+    for (int k = 0; k < 3; k++)
+        out[k] = pos[ankle * 3 + k] + w[k];
+}
+
+/* The right palm relative to the hips. */
+static void
+palm_point(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
+           const double pos[PRIM_JOINT_COUNT * 3], double out[3])
+{
+    const double *end = m->ends[PRIM_JOINT_R_WRIST];
+    double len = sqrt(end[0] * end[0] + end[1] * end[1] + end[2] * end[2]);
+    double scale = len > PALM_M ? PALM_M / len : 1.0, v[3], w[3];
+    for (int k = 0; k < 3; k++)
+        v[k] = scale * end[k];
+    prim__quat_rotate(w, &world_rot[PRIM_JOINT_R_WRIST * 4], v);
+    for (int k = 0; k < 3; k++)
+        out[k] = pos[PRIM_JOINT_R_WRIST * 3 + k] + w[k];
+}
+
+/* Heights of the sole points; the lowest index. */
+static int
+lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
+            const double pos[PRIM_JOINT_COUNT * 3], double soles[4][3])
+{
+    int low = 0;
+    for (int p = 0; p < 4; p++) {
+        sole_point(m, world_rot, pos, p, soles[p]);
+        if (soles[p][1] < soles[low][1])
+            low = p;
+    }
+    return low;
+}
+
+/* ---- Slots ---------------------------------------------------------------------------- */
+
+/* The weights of a planned action from its LWLR map (the type's defaults if it fails). */
+static void
+fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot *s)
+{
+    const struct prim__action_model *am = &a->model->actions[p->type];
+    double q[3] = {p->length_m, p->duration_s, p->height_m};
+    double y[PRIM__SIGNALS * (2 + MAX_SOURCES)];
+    if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
+        memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
+    memset(s, 0, sizeof(*s));
+    s->type = (int)p->type;
+    s->length_m = p->length_m;
+    s->duration_s = p->duration_s;
+    s->height_m = p->height_m;
+    for (size_t i = 0; i < PRIM__SIGNALS; i++) {
+        s->mean[i] = y[i];
+        s->w0[i] = y[PRIM__SIGNALS + i];
+        for (size_t j = 0; j < am->n_sources; j++)
+            s->w[j][i] = y[2 * PRIM__SIGNALS + i * am->n_sources + j];
+    }
+}
+
+/* A held pose: the signals of slot `from` at phase phi, constant. */
+static void
+hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struct slot *s)
+{
+    double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+    sources_at(a, phi, src);
+    periodic_part(from, a->rt->n_sources, src, sig);
+    double s0 = cos(0.5 * phi);
+    struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
+    for (size_t i = 0; i < PRIM__SIGNALS; i++)
+        held.mean[i] = (sig[i] + from->w0[i] * s0);
+    *s = held;
+}
+
+/* ---- Planning ------------------------------------------------------------------------- */
+
+static double
+horizontal_distance(const double a[3], const double b[3])
+{
+    return hypot(a[0] - b[0], a[2] - b[2]);
+}
+
+/* Replans from where the hips will be at the end of the current action. */
+static void
+replan(struct prim_agent *a)
+{
+    const struct slot *cur = &a->slot[a->cur];
+    double ahead = cur->type == STAND ? 0.0 : cur->length_m * (1.0 - a->phase_prev / PRIM_TAU);
+    double at[3] = {a->root[0] + ahead * sin(a->heading), 0.0,
+                    a->root[2] + ahead * cos(a->heading)};
+    double walk = horizontal_distance(at, a->goal) - a->model->comfort_m;
+    bool standing = cur->type == STAND || cur->type == PRIM__ACTION_REACH;
+    a->n_plan = prim__plan(a->rt, standing, walk, a->goal[1], a->plan, PRIM__PLAN_MAX);
+    if (a->n_plan > PRIM__PLAN_MAX)
+        a->n_plan = PRIM__PLAN_MAX;
+    a->events |= PRIM_EVENT_PLAN;
+}
+
+/* Decides the next action, beta before the current one ends. */
+static void
+commit_next(struct prim_agent *a)
+{
+    const struct slot *cur = &a->slot[a->cur];
+    struct slot *next = &a->slot[a->next];
+    if (cur->type == PRIM__ACTION_REACH || !a->has_goal || a->goal_pending) {
+        if (cur->type == STAND)
+            *next = *cur;
+        else
+            hold_slot(a, cur, PRIM_TAU, next);
+        if (cur->type == PRIM__ACTION_REACH)
+            a->n_plan = 0;
+    } else {
+        replan(a);
+        fill_slot(a, &a->plan[0], next);
+    }
+    a->next_committed = true;
+}
+
+/* The heading that points the right hand at the goal from the hips at `at`. */
+static double
+bearing(const struct prim_agent *a, const double at[3])
+{
+    return atan2(a->goal[0] - at[0], a->goal[2] - at[2]);
+}
+
+/* The reach begins: where would the primitives alone take the hand, and when? */
+static void
+plan_reach(struct prim_agent *a)
+{
+    const struct prim_model *m = a->model;
+    const struct slot *s = &a->slot[a->cur];
+    double best = HUGE_VAL, best_phase = PRIM_PI, best_hand[3] = {0, 0, 0};
+    enum { N = 64 };
+    for (int n = 0; n < N; n++) {
+        double phi = PRIM_TAU * (n + 0.5) / N;
+        double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+        double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
+        double soles[4][3], palm[3];
+        sources_at(a, phi, src);
+        periodic_part(s, a->rt->n_sources, src, sig);
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            sig[i] += s->w0[i] * cos(0.5 * phi);
+        prim__signals_to_pose(sig, a->heading, rot);
+        forward_kinematics(m, rot, wr, pos);
+        int low = lowest_sole(m, wr, pos, soles);
+        palm_point(m, wr, pos, palm);
+        /* The body over the sole point that holds it now, the lowest on the floor. */
+        const double *hold = soles[a->anchored ? a->anchor : low];
+        double world[3] = {a->anchor_xz[0] - hold[0] + palm[0], palm[1] - soles[low][1],
+                           a->anchor_xz[1] - hold[2] + palm[2]};
+        double d = sqrt((world[0] - a->goal[0]) * (world[0] - a->goal[0]) +
+                        (world[1] - a->goal[1]) * (world[1] - a->goal[1]) +
+                        (world[2] - a->goal[2]) * (world[2] - a->goal[2]));
+        if (d < best) {
+            best = d;
+            best_phase = phi;
+            memcpy(best_hand, world, sizeof(best_hand));
+        }
+    }
+    for (int k = 0; k < 3; k++)
+        a->reach_e[k] = a->goal[k] - best_hand[k];
+    a->reach_phase = best_phase;
+    a->reach_miss = best;
+    a->reach_active = true;
+}
+
+/* A new action begins at the phase wrap. */
+static void
+begin_action(struct prim_agent *a)
+{
+    if (!a->next_committed)
+        commit_next(a);
+    int old_prev = a->prev;
+    a->prev = a->cur;
+    a->cur = a->next;
+    a->next = old_prev;
+    a->have_prev = true;
+    a->next_committed = false;
+    const struct slot *cur = &a->slot[a->cur];
+    a->net.omega = PRIM_TAU / cur->duration_s;
+    a->heading0 = a->heading;
+    a->turn = 0.0;
+    a->reach_active = false;
+    if (cur->type != STAND && a->has_goal) {
+        double want = remainder(bearing(a, a->root) - a->heading, PRIM_TAU);
+        a->turn = fmax(-max_turn[cur->type], fmin(max_turn[cur->type], want));
+    }
+    if (a->n_plan > 0 && (int)a->plan[0].type == cur->type) {
+        memmove(a->plan, a->plan + 1, (a->n_plan - 1) * sizeof(a->plan[0]));
+        a->n_plan--;
+    }
+    if (cur->type == PRIM__ACTION_REACH)
+        plan_reach(a);
+    if (cur->type == STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
+        a->events |= PRIM_EVENT_REACHED;
+        a->has_goal = false;
+    }
+    a->events |= PRIM_EVENT_ACTION;
+}
+
+/* ---- The arm -------------------------------------------------------------------------- */
+
+static double
+norm3(const double v[3])
+{
+    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+static void
+cross3(double out[3], const double a[3], const double b[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/*
+ * Two-bone IK on the right arm: the elbow bends so that shoulder-to-palm spans the
+ * distance to want, then the shoulder swings the palm onto it. Positions relative to the
+ * hips; rot (local) and world_rot are updated for the shoulder, elbow and wrist.
+ */
+static void
+arm_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
+       const double pos[PRIM_JOINT_COUNT * 3], const double palm[3], const double want[3])
+{
+    const double *s = &pos[PRIM_JOINT_R_SHOULDER * 3], *e = &pos[PRIM_JOINT_R_ELBOW * 3];
+    double se[3], eh[3], st[3], es[3];
+    for (int k = 0; k < 3; k++) {
+        se[k] = e[k] - s[k];
+        eh[k] = palm[k] - e[k];
+        es[k] = s[k] - e[k];
+        st[k] = want[k] - s[k];
+    }
+    double l1 = norm3(se), l2 = norm3(eh), d = norm3(st);
+    if (l1 < 1e-6 || l2 < 1e-6 || d < 1e-6)
+        return;
+    d = fmin(fmax(d, fabs(l1 - l2) + 1e-6), l1 + l2 - 1e-6);
+    double cur =
+        acos(fmax(-1.0, fmin(1.0, (es[0] * eh[0] + es[1] * eh[1] + es[2] * eh[2]) / (l1 * l2))));
+    double goal = acos(fmax(-1.0, fmin(1.0, (l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))));
+    double axis[3], bend[4], q[4], inv[4];
+    cross3(axis, es, eh);
+    double na = norm3(axis);
+    if (na < 1e-9) /* a straight arm bends about the chest's left-right axis */
+        prim__quat_rotate(axis, &world_rot[PRIM_JOINT_CHEST * 4], (const double[3]){1, 0, 0});
+    prim__quat_from_axis_angle(bend, axis, goal - cur);
+    double new_eh[3], new_palm[3];
+    prim__quat_rotate(new_eh, bend, eh);
+    for (int k = 0; k < 3; k++)
+        new_palm[k] = e[k] + new_eh[k] - s[k];
+    double *ge = &world_rot[PRIM_JOINT_R_ELBOW * 4], *gs = &world_rot[PRIM_JOINT_R_SHOULDER * 4];
+    prim__quat_mul(q, bend, ge);
+    memcpy(ge, q, sizeof(q));
+    /* Swing: the shoulder turns the whole arm. */
+    double swing[4];
+    prim__quat_from_to(swing, new_palm, st);
+    prim__quat_mul(q, swing, gs);
+    memcpy(gs, q, sizeof(q));
+    prim__quat_mul(q, swing, ge);
+    memcpy(ge, q, sizeof(q));
+    /* Back to local rotations: shoulder under the chest, elbow under the shoulder. */
+    prim__quat_conj(inv, &world_rot[PRIM_JOINT_CHEST * 4]);
+    prim__quat_mul(&rot[PRIM_JOINT_R_SHOULDER * 4], inv, gs);
+    prim__quat_conj(inv, gs);
+    prim__quat_mul(&rot[PRIM_JOINT_R_ELBOW * 4], inv, ge);
+    prim__quat_normalize(&rot[PRIM_JOINT_R_SHOULDER * 4]);
+    prim__quat_normalize(&rot[PRIM_JOINT_R_ELBOW * 4]);
+}
+
+/* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
+ * reach_phase, smooth. */
+static double
+reach_blend(const struct prim_agent *a, double phi)
+{
+    double u = phi <= a->reach_phase ? phi / a->reach_phase
+                                     : (PRIM_TAU - phi) / (PRIM_TAU - a->reach_phase);
+    u = fmax(0.0, fmin(1.0, u));
+    return u * u * (3.0 - 2.0 * u);
+}
+
+/* ---- The public API ------------------------------------------------------------------- */
+
+int
+prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
+               struct prim_agent **out)
+{
+    if (model == NULL || out == NULL || model->runtime == NULL ||
+        !model->actions[PRIM__ACTION_REACH].present ||
+        !model->actions[PRIM__ACTION_ADAPT].present || !model->actions[PRIM__ACTION_STEP].present ||
+        !model->actions[PRIM__ACTION_START].present)
+        return PRIM_EINVAL;
+    struct prim_agent_options defaults = {0};
+    if (opt == NULL)
+        opt = &defaults;
+    if (!isfinite(opt->x_m) || !isfinite(opt->z_m) || !isfinite(opt->heading_rad) ||
+        (opt->evaluator != PRIM_EVALUATOR_FAST && opt->evaluator != PRIM_EVALUATOR_LIBSVM))
+        return PRIM_EINVAL;
+    struct prim_agent *a = prim__calloc(1, sizeof(*a));
+    if (a == NULL)
+        return PRIM_ENOMEM;
+    a->model = prim_model_ref(model);
+    a->rt = model->runtime;
+    a->evaluator = opt->evaluator;
+    a->heading = a->heading0 = opt->heading_rad;
+    a->root[0] = opt->x_m;
+    a->root[2] = opt->z_m;
+    a->reach_miss = (double)NAN;
+    a->prev = 0;
+    a->cur = 1;
+    a->next = 2;
+    /* Standing as a walk starts: the start step's first pose, held. */
+    struct prim__planned start = {PRIM__ACTION_START, a->rt->range[PRIM__ACTION_START].length_typ_m,
+                                  a->rt->range[PRIM__ACTION_START].duration_typ_s, 0.0};
+    struct slot first;
+    fill_slot(a, &start, &first);
+    hold_slot(a, &first, 0.0, &a->slot[a->cur]);
+    prim__hopf_init(&a->net, STAND_OMEGA, COUPLING, (unsigned)a->rt->n_sources, BETA);
+    a->phase_prev = BETA;
+    *out = a;
+    return 0;
+}
+
+void
+prim_agent_free(struct prim_agent *agent)
+{
+    if (agent == NULL)
+        return;
+    prim_model_unref(agent->model);
+    free(agent);
+}
+
+int
+prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct prim_error *err)
+{
+    if (agent == NULL || target == NULL)
+        return prim__error(err, PRIM_EINVAL, NULL, 0, "expected an agent and a target");
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(target[k]))
+            return prim__error(err, PRIM_EINVAL, NULL, 0, "expected a finite target position");
+    const struct prim__action_range *r = &agent->rt->range[PRIM__ACTION_REACH];
+    if (target[1] < r->height_lo_m || target[1] > r->height_hi_m)
+        return prim__error(err, PRIM_ERANGE, NULL, 0,
+                           "expected a target height between %.2f and %.2f m (the reaches "
+                           "trained on), got %.2f",
+                           r->height_lo_m, r->height_hi_m, target[1]);
+    if (horizontal_distance(agent->root, target) > PRIM_AGENT_MAX_GOAL_M)
+        return prim__error(err, PRIM_ERANGE, NULL, 0,
+                           "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
+    memcpy(agent->goal, target, sizeof(agent->goal));
+    bool standing = agent->slot[agent->cur].type == STAND;
+    agent->has_goal = true;
+    agent->goal_pending = standing;
+    replan(agent);
+    return 0;
+}
+
+int
+prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
+{
+    if (a == NULL || out == NULL || !(dt > 0.0 && dt <= 1.0))
+        return PRIM_EINVAL;
+    const struct prim_model *m = a->model;
+    a->events = 0;
+    prim__hopf_step(&a->net, dt);
+    double phi = prim__hopf_phase(a->net.leader);
+
+    /* A goal set while standing: the start blends in from the held pose. */
+    if (a->goal_pending && phi >= BETA && phi < PRIM_TAU - BETA) {
+        a->goal_pending = false;
+        prim__hopf_init(&a->net, a->net.omega, COUPLING, (unsigned)a->rt->n_sources,
+                        PRIM_TAU - BETA);
+        phi = PRIM_TAU - BETA;
+    }
+    if (phi < a->phase_prev - PRIM_PI)
+        begin_action(a);
+    if (!a->next_committed && phi >= PRIM_TAU - BETA)
+        commit_next(a);
+    a->phase_prev = phi;
+
+    double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+    sources_now(a, src);
+    signals_now(a, phi, src, sig);
+    double u = phi / PRIM_TAU;
+    a->heading = a->heading0 + a->turn * u * u * (3.0 - 2.0 * u);
+
+    double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
+    double soles[4][3];
+    prim__signals_to_pose(sig, a->heading, rot);
+    forward_kinematics(m, rot, wr, pos);
+    int low = lowest_sole(m, wr, pos, soles);
+    if (!a->anchored) {
+        a->anchor = low;
+        a->anchor_xz[0] = a->root[0] + soles[low][0];
+        a->anchor_xz[1] = a->root[2] + soles[low][2];
+        a->anchored = true;
+    }
+    double root_x = a->anchor_xz[0] - soles[a->anchor][0];
+    double root_z = a->anchor_xz[1] - soles[a->anchor][2];
+    /* The stance foot of a gait cycle: the left from its heel strike at phi = 0, the right
+     * from its own half a cycle later; standing, whichever is lower. */
+    int held = low;
+    if (a->slot[a->cur].type != STAND && a->slot[a->cur].type != PRIM__ACTION_REACH) {
+        int foot = phi < PRIM_PI ? 0 : 1;
+        held = soles[foot * 2][1] < soles[foot * 2 + 1][1] ? foot * 2 : foot * 2 + 1;
+    }
+    if (held != a->anchor &&
+        (held / 2 != a->anchor / 2 || soles[held][1] < soles[a->anchor][1] - ANCHOR_SWITCH_M)) {
+        low = held;
+        a->anchor = low;
+        a->anchor_xz[0] = root_x + soles[low][0];
+        a->anchor_xz[1] = root_z + soles[low][2];
+    }
+    a->root[0] = root_x;
+    a->root[1] = -soles[low][1];
+    a->root[2] = root_z;
+
+    if (a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH) {
+        double palm[3], want[3], b = reach_blend(a, phi);
+        palm_point(m, wr, pos, palm);
+        for (int k = 0; k < 3; k++)
+            want[k] = palm[k] + b * a->reach_e[k];
+        arm_ik(rot, wr, pos, palm, want);
+    }
+
+    memcpy(out->root, a->root, sizeof(out->root));
+    memcpy(out->rot, rot, sizeof(out->rot));
+    out->action = action_name(a->slot[a->cur].type);
+    out->phase = u;
+    out->events = a->events;
+    return 0;
+}
+
+size_t
+prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max)
+{
+    size_t n = 0;
+    const struct slot *cur = &agent->slot[agent->cur];
+    if (cur->type != STAND) {
+        if (n < max)
+            out[n] =
+                (struct prim_plan_action){action_name(cur->type), cur->length_m, cur->duration_s};
+        n++;
+    }
+    for (size_t i = 0; i < agent->n_plan; i++, n++)
+        if (n < max)
+            out[n] = (struct prim_plan_action){action_name((int)agent->plan[i].type),
+                                               agent->plan[i].length_m, agent->plan[i].duration_s};
+    return n;
+}
+
+double
+prim_agent_reach_miss(const struct prim_agent *agent)
+{
+    return agent->reach_miss;
+}

@@ -1,0 +1,164 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * evaluator.c - the SVR maps f_j tabulated on the polar state plane and read back by
+ * bicubic Catmull-Rom interpolation (see evaluator.h for the grid and its error). Built once
+ * from a model on any thread; read from any number of threads afterwards.
+ *
+ * Layout: values[(j * ROWS + s) * STRIDE + m] is f_j at radius R_MIN + (s - 1) DR (row 0 and
+ * row ROWS - 1 are the ghost radii) and angle (m - 1) DA, m = 0 .. N + 2: entries 0, N + 1
+ * and N + 2 repeat angles N - 1, 0 and 1, so the four angles around any cell are contiguous.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "evaluator.h"
+#include "private.h"
+
+#define N_ANGLES PRIM__SOURCE_TABLE_ANGLES
+#define N_RADII PRIM__SOURCE_TABLE_RADII
+#define R_MIN PRIM__SOURCE_TABLE_R_MIN
+#define R_MAX PRIM__SOURCE_TABLE_R_MAX
+#define ROWS (N_RADII + 2)
+#define STRIDE (N_ANGLES + 3)
+#define DR ((R_MAX - R_MIN) / (N_RADII - 1))
+#define INV_DR ((N_RADII - 1) / (R_MAX - R_MIN))
+#define ANGLE_SCALE (N_ANGLES / PRIM_TAU) /* table cells per radian */
+
+_Static_assert((N_ANGLES & (N_ANGLES - 1)) == 0, "angles wrap by a mask");
+_Static_assert(N_RADII >= 2, "at least one radial cell");
+
+struct prim__source_table {
+    size_t n_sources;
+    float values[]; /* n_sources * ROWS * STRIDE, layout above */
+};
+
+/*
+ * Catmull-Rom weights of the nodes -1, 0, 1, 2 at t in [0, 1]:
+ * p(t) = sum w_m p_m with w = 1/2 (-t^3 + 2t^2 - t, 3t^3 - 5t^2 + 2, -3t^3 + 4t^2 + t,
+ * t^3 - t^2). They sum to 1; at t = 0 they pick node 0 and at t = 1 node 1.
+ */
+static inline void
+catmull_rom(double t, double w[4])
+{
+    double t2 = t * t;
+    w[0] = 0.5 * t * ((2.0 - t) * t - 1.0);
+    w[1] = 0.5 * (t2 * (3.0 * t - 5.0) + 2.0);
+    w[2] = 0.5 * t * ((4.0 - 3.0 * t) * t + 1.0);
+    w[3] = 0.5 * t2 * (t - 1.0);
+}
+
+int
+prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
+                         struct prim__source_table **out)
+{
+    if (svr == NULL || out == NULL || n_sources == 0)
+        return PRIM_EINVAL;
+    for (size_t j = 0; j < n_sources; j++) {
+        if (svr[j] == NULL)
+            return PRIM_EINVAL;
+    }
+    /* The struct and its values in one block; the product cannot overflow past calloc. */
+    if (n_sources >
+        (SIZE_MAX - sizeof(struct prim__source_table)) / (ROWS * STRIDE) / sizeof(float))
+        return PRIM_ENOMEM;
+    struct prim__source_table *t = prim__calloc(1, sizeof(struct prim__source_table) +
+                                                       n_sources * ROWS * STRIDE * sizeof(float));
+    if (t == NULL)
+        return PRIM_ENOMEM;
+    t->n_sources = n_sources;
+
+    for (size_t m = 0; m < N_ANGLES; m++) {
+        double a = PRIM_TAU * (double)m / N_ANGLES, c = cos(a), s = sin(a);
+        for (size_t j = 0; j < n_sources; j++) {
+            float *rows = &t->values[j * ROWS * STRIDE];
+            for (size_t row = 0; row < ROWS; row++) {
+                double r = R_MIN + ((double)row - 1.0) * DR;
+                rows[row * STRIDE + m + 1] = (float)prim__svr_predict(svr[j], r * c, r * s);
+            }
+        }
+    }
+    for (size_t row = 0; row < n_sources * ROWS; row++) {
+        float *v = &t->values[row * STRIDE];
+        v[0] = v[N_ANGLES];
+        v[N_ANGLES + 1] = v[1];
+        v[N_ANGLES + 2] = v[2];
+    }
+    *out = t;
+    return 0;
+}
+
+void
+prim__source_table_free(struct prim__source_table *t)
+{
+    free(t);
+}
+
+size_t
+prim__source_table_count(const struct prim__source_table *t)
+{
+    assert(t != NULL);
+    return t->n_sources;
+}
+
+size_t
+prim__source_table_bytes(const struct prim__source_table *t)
+{
+    assert(t != NULL);
+    return sizeof(*t) + t->n_sources * ROWS * STRIDE * sizeof(float);
+}
+
+void
+prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, double r,
+                                double theta, const double *delta, size_t n, double *out)
+{
+    assert(t != NULL && j < t->n_sources && (n == 0 || (delta != NULL && out != NULL)));
+    if (!isfinite(theta)) {
+        for (size_t i = 0; i < n; i++)
+            out[i] = (double)NAN;
+        return;
+    }
+
+    /* The radius: its cell and weights, once. fmax(NaN, R_MIN) is R_MIN. */
+    double x = (fmin(fmax(r, R_MIN), R_MAX) - R_MIN) * INV_DR;
+    size_t a = (size_t)x;
+    if (a > N_RADII - 2)
+        a = N_RADII - 2;
+    double c[4];
+    catmull_rom(x - (double)a, c);
+    /*
+     * The radial blend runs in float, on the floats stored: converting 16 loads to double
+     * costs more than the whole blend (twice the time, measured), and float's rounding
+     * (1e-7 of the value) is far below the interpolation error. The angle, which the delays
+     * and the seam work on, stays double.
+     */
+    float c0 = (float)c[0], c1 = (float)c[1], c2 = (float)c[2], c3 = (float)c[3];
+    /* Stored row a is node a - 1: rows a .. a + 3 are the nodes around the cell. */
+    const float *p0 = &t->values[(j * ROWS + a) * STRIDE];
+    const float *p1 = p0 + STRIDE, *p2 = p1 + STRIDE, *p3 = p2 + STRIDE;
+
+    double ts = theta * ANGLE_SCALE;
+    for (size_t i = 0; i < n; i++) {
+        /* Cell k (any integer: the mask wraps it, also below 0) and fraction u - k. */
+        double u = ts - delta[i] * ANGLE_SCALE;
+        int64_t k = (int64_t)u;
+        k -= (double)k > u; /* truncation rounds negative u up: floor */
+        double w[4];
+        catmull_rom(u - (double)k, w);
+        /* Padded rows: entry m + 1 is angle m, so angles k - 1 .. k + 2 start at entry m. */
+        size_t m = (size_t)k & (N_ANGLES - 1);
+        float col[4];
+        for (int q = 0; q < 4; q++)
+            col[q] = c0 * p0[m + q] + c1 * p1[m + q] + c2 * p2[m + q] + c3 * p3[m + q];
+        out[i] = w[0] * (double)col[0] + w[1] * (double)col[1] + w[2] * (double)col[2] +
+                 w[3] * (double)col[3];
+    }
+}
+
+double
+prim__source_table_eval(const struct prim__source_table *t, size_t j, double x, double y)
+{
+    double zero = 0.0, v;
+    prim__source_table_eval_delayed(t, j, sqrt(x * x + y * y), atan2(y, x), &zero, 1, &v);
+    return v;
+}

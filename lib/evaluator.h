@@ -1,0 +1,89 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * evaluator.h - the fast source evaluator: each SVR map f_j(x, y) of the model (svr.h),
+ * tabulated on the polar state plane so that an agent's frame evaluates the paper's
+ * Eq. 1 sources s_j(t - tau_ij) = f_j(R(-delta_ij) z_j(t)), i = 0 .. 50, by table look-ups
+ * instead of 51 libsvm predictions over hundreds of support vectors each (section 2.2: the
+ * delays are rotations of the follower's state; delta_ij = 2 pi tau_ij / n_samples rad).
+ *
+ * The table: for every source, PRIM__SOURCE_TABLE_RADII = 25 radii evenly spaced over
+ * [0.7, 1.3] (the band the maps were trained on, train_svr() in train.c; step 0.025) plus
+ * one ghost radius beyond each end, times PRIM__SOURCE_TABLE_ANGLES = 1024 angles over the
+ * whole circle, each row padded with one angle before and two after so that no look-up
+ * wraps. Values are the reference evaluator's, prim__svr_predict(), stored as float
+ * (rounding 6e-8 of the value, far below the interpolation error): 27 x 1027 floats, 111 kB
+ * a source, 555 kB for the default model's five. Building costs 27648 predictions a source
+ * (0.7 s for the default model's five, 4074 support vectors; tests/bench/bench-evaluator).
+ *
+ * Interpolation: bicubic Catmull-Rom, in angle and in radius: the radial cell and weights
+ * once a call, then per delay four angle weights, 16 loads from 4 rows and 20 multiply-adds
+ * (radial blend in float, angle in double); about 7.5 ns an evaluation against libsvm's
+ * 5 us. Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as
+ * h^3. Linear in radius would not do: the maps are not flat in r between the training radii
+ * (the fit bends there), and linear interpolation left 1e-3 on the default model at these
+ * 25 radii and 2.7e-4 at 49. Measured against prim__svr_predict() at 22000 random states of
+ * the band (r in [0.7, 1.3], all angles, and its edges; tests/unit/test-evaluator.c):
+ * largest error 5.0e-5 on the default model's sharpest map (RBF gamma 32, the top of svr.c's
+ * default grid; 3.9e-5 on a synthetic one), 3.4e-6 and below on maps of gamma <= 8; held to
+ * PRIM__SOURCE_TABLE_TOLERANCE. Outside the band the radius is clamped: the maps' targets do
+ * not depend on the radius, while the SVR itself decays towards -rho away from its support
+ * vectors.
+ *
+ * Threads: a built table is immutable and may be read from any number of threads; the
+ * evaluations allocate nothing and take no locks.
+ */
+#ifndef PRIM_EVALUATOR_H
+#define PRIM_EVALUATOR_H
+
+#include <stddef.h>
+
+#include "prim.h"
+#include "svr.h"
+
+#define PRIM__SOURCE_TABLE_ANGLES 1024 /* a power of two: angles wrap by a mask */
+#define PRIM__SOURCE_TABLE_RADII 25    /* nodes on [R_MIN, R_MAX], both included */
+#define PRIM__SOURCE_TABLE_R_MIN 0.7
+#define PRIM__SOURCE_TABLE_R_MAX 1.3
+
+/*
+ * The bound the test holds the table to, against prim__svr_predict on r in [0.7, 1.3]:
+ * absolute, in source units (the sources have unit norm over their n samples, so values of
+ * order 0.1 - 0.4: 1e-4 is 0.02 % of a range; the SVR's own fit to the source is some ten
+ * times coarser).
+ */
+#define PRIM__SOURCE_TABLE_TOLERANCE 1e-4
+
+struct prim__source_table;
+
+/*
+ * Tabulates n_sources maps by the reference evaluator. svr: borrowed, n_sources non-NULL
+ * maps, read only during the call. *out: owned by the caller (prim__source_table_free).
+ * Returns 0, PRIM_EINVAL (NULL svr, out or map; n_sources == 0) or PRIM_ENOMEM. Costs
+ * 27648 predictions a source, in proportion to its support vectors.
+ */
+int prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
+                             struct prim__source_table **out);
+
+/* NULL is a no-op. */
+void prim__source_table_free(struct prim__source_table *t);
+
+/* Sources tabulated. */
+size_t prim__source_table_count(const struct prim__source_table *t);
+
+/* Bytes the table occupies. */
+size_t prim__source_table_bytes(const struct prim__source_table *t);
+
+/*
+ * Source j (< count) at the states of radius r (clamped to [0.7, 1.3]) and angles
+ * theta - delta[i], i < n, into out[i]: f_j(R(-delta_i) z) for z at polar (r, theta).
+ * Angles in rad, any sign, no reduction needed: theta finite (otherwise out is all NaN),
+ * |theta - delta[i]| below 1e12. delta and out: borrowed, n values each (may be NULL when n
+ * is 0). Allocation-free, lock-free, thread-safe on a built table.
+ */
+void prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, double r,
+                                     double theta, const double *delta, size_t n, double *out);
+
+/* One value of source j at the state (x, y) (tests, tools). */
+double prim__source_table_eval(const struct prim__source_table *t, size_t j, double x, double y);
+
+#endif /* PRIM_EVALUATOR_H */

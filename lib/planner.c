@@ -1,0 +1,64 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * planner.c - actions and step lengths to the comfort distance (see planner.h).
+ */
+#include <math.h>
+
+#include "planner.h"
+
+/* Walks shorter than this (m) are not worth a step: the arm takes up the rest. */
+#define MIN_WALK_M 0.05
+
+double
+prim__plan_share(const struct prim__runtime *rt)
+{
+    double step = rt->range[PRIM__ACTION_STEP].length_typ_m;
+    double adapt = rt->range[PRIM__ACTION_ADAPT].length_typ_m;
+    return step > 0.0 && adapt > 0.0 ? step / (step + adapt) : 0.385;
+}
+
+static void
+put(struct prim__planned *out, size_t max, size_t *n, const struct prim__runtime *rt,
+    enum prim__action_type type, double length_m, double height_m)
+{
+    if (*n < max) {
+        out[*n].type = type;
+        out[*n].length_m = length_m;
+        out[*n].duration_s = prim__runtime_duration(rt, type, length_m);
+        out[*n].height_m =
+            type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? height_m : 0.0;
+    }
+    (*n)++;
+}
+
+size_t
+prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
+           struct prim__planned *out, size_t max)
+{
+    const struct prim__action_range *step = &rt->range[PRIM__ACTION_STEP];
+    const struct prim__action_range *start = &rt->range[PRIM__ACTION_START];
+    const struct prim__action_range *adapt = &rt->range[PRIM__ACTION_ADAPT];
+    const struct prim__action_range *reach = &rt->range[PRIM__ACTION_REACH];
+    double g = prim__plan_share(rt), rho = (1.0 - g) / g; /* L_adapt = rho L_last */
+    size_t n = 0;
+
+    if (walk_m > MIN_WALK_M) {
+        if (walk_m <= adapt->length_hi_m) {
+            put(out, max, &n, rt, PRIM__ACTION_ADAPT, walk_m, height_m);
+        } else {
+            /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L. */
+            double hi = standing ? fmin(step->length_hi_m, start->length_hi_m) : step->length_hi_m;
+            double c_min = ceil(fmax(walk_m / hi, walk_m * rho / adapt->length_hi_m) - rho);
+            size_t c = c_min < 1.0 ? 1 : (size_t)c_min;
+            if (c > PRIM__PLAN_MAX)
+                c = PRIM__PLAN_MAX;
+            double len = walk_m / ((double)c + rho);
+            for (size_t i = 0; i < c; i++)
+                put(out, max, &n, rt, i == 0 && standing ? PRIM__ACTION_START : PRIM__ACTION_STEP,
+                    len, 0.0);
+            put(out, max, &n, rt, PRIM__ACTION_ADAPT, rho * len, height_m);
+        }
+    }
+    put(out, max, &n, rt, PRIM__ACTION_REACH, reach->length_typ_m, height_m);
+    return n;
+}

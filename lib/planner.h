@@ -1,0 +1,47 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * planner.h - the predictive planner (the paper's section 2.5 and 3): which actions, of
+ * which lengths, bring the hips to the comfort distance from the target, where the reach
+ * begins.
+ *
+ * The distance left, walk = D - d_c, is split so that the last normal gait cycle and the
+ * adaptive step share the end as the data's do: L_last = g P, L_adapt = (1 - g) P (the
+ * paper's D1 and D2), with g from the medians of our steps and adaptive steps (the paper's
+ * 0.385 was fitted the same way to its data, where the first action starts from standing),
+ * and the gait cycles before them as long as the last. As many cycles are inserted as keep
+ * every length within the data's 90th percentile (far goals); a walk too short for one cycle
+ * is a single adaptive step, however short (near goals); a goal at the comfort distance or
+ * nearer is reached for without stepping. The agent replans at every gait cycle from where
+ * the hips really are, so a moved goal inserts or drops steps online. Pure, any thread.
+ */
+#ifndef PRIM_PLANNER_H
+#define PRIM_PLANNER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "runtime.h"
+#include "segment.h"
+
+#define PRIM__PLAN_MAX 64
+
+struct prim__planned {
+    enum prim__action_type type;
+    double length_m;   /* hips' horizontal travel it should make */
+    double duration_s; /* one period of the leading oscillator */
+    double height_m;   /* ADAPT, REACH: the target's height above the floor; else 0 */
+};
+
+/*
+ * The actions left, the reach last, for hips that must still travel walk_m before the
+ * reach (negative: the target is nearer than the comfort distance). standing: the walk
+ * starts from standing (a START first). At most max (>= 1) are written; returns how many
+ * the plan has in all (> max: the tail was cut, the reach with it).
+ */
+size_t prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
+                  struct prim__planned *out, size_t max);
+
+/* The share g of the last gait cycle in the distance it and the adaptive step cover. */
+double prim__plan_share(const struct prim__runtime *rt);
+
+#endif /* PRIM_PLANNER_H */
