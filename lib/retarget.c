@@ -7,8 +7,7 @@
  * that are dropped fold into their kept children. R_j is a fixed per-joint rotation that
  * makes the rest pose canonical (prim.h: spine up, arms out, legs down, feet forward): the
  * shortest rotation from the canonical bone direction to the source's rest bone direction.
- * The hips keep the source root's rest orientation turned to stand and face +Z after W
- * (hips_alignment: the identity unless the rest pose lies or faces elsewhere).
+ * The hips keep the source root's rest orientation (R = I), which faces +Z after W.
  *
  * Offsets are fitted, not copied: each is the mean over the take of the child's position in
  * its parent's frame (the least-squares fixed offset), the shoulders and hips moved just
@@ -226,16 +225,19 @@ axis_of(const double v[3])
 }
 
 /*
- * W from the take's motion: its up, the mean over its frames of the head's position above
- * the ankles, and its left, the mean of the right hip and shoulder to the left ones; each
- * snapped to an axis, they must become +Y and +X, and forward = left x up becomes +Z. Not
- * from the rest pose: ACCAD Male1's lies along +X, and its left there is the body's right
- * once the motion stands it up.
+ * W from the take: the source's up, the mean over its frames of the head's position above
+ * the ankles, and its left, from the reference pose's right hip and shoulder to the left
+ * ones; each snapped to an axis, they must become +Y and +X, and forward = left x up
+ * becomes +Z. The reference pose is the rest pose when its spine stands along that up;
+ * otherwise (ACCAD Male1's rest pose lies along +X, its chest turned half round against its
+ * pelvis) the take's most upright frame, so that every joint's canonical frame is where
+ * it is in a standing pose of the motion and local rotations stay far from a half turn.
  */
 static int
-find_facing(const struct prim_take *take, const int *source, double w[4])
+find_facing(const struct prim_take *take, const int *source, const double *rest, double w[4],
+            long *reference)
 {
-    double up[3] = {0, 0, 0}, left[3] = {0, 0, 0}, u[3], l[3], f[3];
+    double up[3] = {0, 0, 0}, left[3], u[3], l[3], f[3];
     double *scratch = prim__reallocarray(NULL, take->n_joints, 7 * sizeof(double));
     if (scratch == NULL)
         return PRIM_ENOMEM;
@@ -243,19 +245,62 @@ find_facing(const struct prim_take *take, const int *source, double w[4])
     size_t step = take->n_frames / 64 + 1;
     for (size_t fr = 0; fr < take->n_frames; fr += step) {
         prim__take_fk(take, fr, wrot, wpos, NULL);
-        for (int k = 0; k < 3; k++) {
+        for (int k = 0; k < 3; k++)
             up[k] += wpos[source[PRIM_JOINT_HEAD] * 3 + k] -
                      0.5 * (wpos[source[PRIM_JOINT_L_ANKLE] * 3 + k] +
                             wpos[source[PRIM_JOINT_R_ANKLE] * 3 + k]);
-            left[k] += wpos[source[PRIM_JOINT_L_HIP] * 3 + k] -
-                       wpos[source[PRIM_JOINT_R_HIP] * 3 + k] +
-                       wpos[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
-                       wpos[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
-        }
     }
+    /* The rest pose stands if its spine is along the motion's up and its shoulders face the
+     * way its thighs do. */
+    double spine_n = 0.0, up_n = 0.0, along = 0.0, thighs_n = 0.0, arms_n = 0.0, agree = 0.0;
+    for (int k = 0; k < 3; k++) {
+        double spine = rest[source[PRIM_JOINT_CHEST] * 3 + k] - rest[source[PRIM_JOINT_HIPS] * 3 + k];
+        double thighs = rest[source[PRIM_JOINT_L_HIP] * 3 + k] - rest[source[PRIM_JOINT_R_HIP] * 3 + k];
+        double arms = rest[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
+                      rest[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
+        spine_n += spine * spine;
+        up_n += up[k] * up[k];
+        along += spine * up[k];
+        thighs_n += thighs * thighs;
+        arms_n += arms * arms;
+        agree += thighs * arms;
+    }
+    const double *ref = rest;
+    *reference = -1;
+    if (!(along > 0.7 * sqrt(spine_n * up_n)) || !(agree > 0.5 * sqrt(thighs_n * arms_n))) {
+        double best = -HUGE_VAL;
+        for (size_t fr = 0; fr < take->n_frames; fr++) {
+            prim__take_fk(take, fr, wrot, wpos, NULL);
+            double h = 0.0;
+            for (int k = 0; k < 3; k++)
+                h += up[k] * (wpos[source[PRIM_JOINT_HEAD] * 3 + k] -
+                              0.5 * (wpos[source[PRIM_JOINT_L_ANKLE] * 3 + k] +
+                                     wpos[source[PRIM_JOINT_R_ANKLE] * 3 + k]));
+            if (h > best) {
+                best = h;
+                *reference = (long)fr;
+            }
+        }
+        prim__take_fk(take, (size_t)*reference, wrot, wpos, NULL);
+        ref = wpos;
+    }
+    for (int k = 0; k < 3; k++)
+        left[k] = ref[source[PRIM_JOINT_L_HIP] * 3 + k] - ref[source[PRIM_JOINT_R_HIP] * 3 + k] +
+                  ref[source[PRIM_JOINT_L_SHOULDER] * 3 + k] -
+                  ref[source[PRIM_JOINT_R_SHOULDER] * 3 + k];
     free(scratch);
     snap_axis(u, up, -1);
-    snap_axis(l, left, axis_of(u));
+    /* A frame of the motion faces any way: its left exactly, across the up axis. */
+    double across = left[0] * u[0] + left[1] * u[1] + left[2] * u[2], norm = 0.0;
+    for (int k = 0; k < 3; k++) {
+        l[k] = left[k] - across * u[k];
+        norm += l[k] * l[k];
+    }
+    if (*reference < 0 || !(norm > 1e-12))
+        snap_axis(l, left, axis_of(u));
+    else
+        for (int k = 0; k < 3; k++)
+            l[k] /= sqrt(norm);
     f[0] = l[1] * u[2] - l[2] * u[1];
     f[1] = l[2] * u[0] - l[0] * u[2];
     f[2] = l[0] * u[1] - l[1] * u[0];
@@ -354,27 +399,32 @@ prim__retarget_map_build(const struct prim_take *take, struct prim__retarget_map
     src[PRIM_JOINT_NECK] = neck;
     src[PRIM_JOINT_HEAD] = head;
     memcpy(map->source, src, sizeof(src));
-    int rc = find_facing(take, src, map->facing);
+    int rc = find_facing(take, src, rest, map->facing, &map->reference);
     free(rest);
     return rc;
 }
 
 /* The far end of joint j's bone at rest: its End Site, else its farthest descendant point. */
 static void
-bone_end(const struct prim_take *take, const double *rest, int j, double end[3])
+bone_end(const struct prim_take *take, const double *rest, const double *rest_rot, int j,
+         double end[3])
 {
     const struct prim__take_joint *jt = &take->joints[j];
-    double best = 0.0;
+    double best = 0.0, e[3] = {0, 0, 0};
+    if (jt->has_end)
+        prim__quat_rotate(e, &rest_rot[j * 4], jt->end);
     for (int k = 0; k < 3; k++)
-        end[k] = rest[j * 3 + k] + (jt->has_end ? jt->end[k] : 0.0);
+        end[k] = rest[j * 3 + k] + e[k];
     if (jt->has_end)
         return;
     for (size_t d = (size_t)j + 1; d < take->n_joints; d++) {
         if (!is_ancestor(take, j, (int)d))
             continue;
-        double p[3];
+        double p[3], ed[3] = {0, 0, 0};
+        if (take->joints[d].has_end)
+            prim__quat_rotate(ed, &rest_rot[d * 4], take->joints[d].end);
         for (int k = 0; k < 3; k++)
-            p[k] = rest[d * 3 + k] + (take->joints[d].has_end ? take->joints[d].end[k] : 0.0);
+            p[k] = rest[d * 3 + k] + ed[k];
         double dd = dist3(p, &rest[j * 3]);
         if (dd > best) {
             best = dd;
@@ -412,48 +462,19 @@ is_leaf(int j)
  * forearm (their own End Sites differ too much between skeletons); the ankles point at the
  * toe.
  */
-/*
- * The hips' canonical frame in the source root's: left towards the left hip (the thighs
- * hang from the root; the arms need not agree in a rest pose: ACCAD Male1's chest is
- * turned half round against its pelvis there, straightened by the spine's channels), up
- * towards the chest, in the rest pose turned by W, each snapped to an axis. The identity
- * for a rest pose that stands like its motion; a quarter or half turn for one that does
- * not, so that the hips still face the way the body walks.
- */
-static void
-hips_alignment(const int *s, const double *rest, const double w[4], double out[4])
-{
-    double left[3], up[3], lw[3], uw[3], l[3], u[3], f[3];
-    for (int k = 0; k < 3; k++) {
-        left[k] = rest[s[PRIM_JOINT_L_HIP] * 3 + k] - rest[s[PRIM_JOINT_R_HIP] * 3 + k];
-        up[k] = rest[s[PRIM_JOINT_CHEST] * 3 + k] - rest[s[PRIM_JOINT_HIPS] * 3 + k];
-    }
-    prim__quat_rotate(lw, w, left);
-    prim__quat_rotate(uw, w, up);
-    snap_axis(u, uw, -1);
-    snap_axis(l, lw, axis_of(u));
-    f[0] = l[1] * u[2] - l[2] * u[1];
-    f[1] = l[2] * u[0] - l[0] * u[2];
-    f[2] = l[0] * u[1] - l[1] * u[0];
-    const double m[3][3] = {{l[0], l[1], l[2]}, {u[0], u[1], u[2]}, {f[0], f[1], f[2]}};
-    double to_canonical[4];
-    prim__quat_from_matrix(to_canonical, m);
-    prim__quat_conj(out, to_canonical);
-}
-
 static void
 rest_alignment(const struct prim_take *take, const struct prim__retarget_map *map,
-               const double *rest, double align[PRIM_JOINT_COUNT][4],
+               const double *rest, const double *rest_rot, double align[PRIM_JOINT_COUNT][4],
                double ends[PRIM_JOINT_COUNT][3])
 {
     const int *s = map->source;
     memset(ends, 0, sizeof(double) * PRIM_JOINT_COUNT * 3);
-    hips_alignment(s, rest, map->facing, align[PRIM_JOINT_HIPS]);
+    prim__quat_identity(align[PRIM_JOINT_HIPS]);
     for (int j = 1; j < PRIM_JOINT_COUNT; j++) {
         double d[3], dw[3], end[3];
         const double *at = &rest[s[j] * 3];
         if (is_leaf(j))
-            bone_end(take, rest, s[j], end);
+            bone_end(take, rest, rest_rot, s[j], end);
         for (int k = 0; k < 3; k++) {
             if (j == PRIM_JOINT_L_ANKLE || j == PRIM_JOINT_R_ANKLE)
                 d[k] = end[k] - at[k];
@@ -629,7 +650,7 @@ prim_clip_from_take(const struct prim_take *take, struct prim_clip **out, struct
         return rc;
     size_t n = take->n_joints, nf = take->n_frames;
     struct prim_clip *clip = prim__clip_new(nf, take->fps);
-    double *scratch = prim__reallocarray(NULL, n, 10 * sizeof(double));
+    double *scratch = prim__reallocarray(NULL, n, 14 * sizeof(double));
     double(*src)[PRIM_JOINT_COUNT][3] = prim__reallocarray(NULL, nf, sizeof(*src));
     double(*seen)[PRIM_JOINT_COUNT][3] = prim__reallocarray(NULL, nf, sizeof(*seen));
     double(*reach)[4][3] = prim__reallocarray(NULL, nf, sizeof(*reach));
@@ -637,10 +658,19 @@ prim_clip_from_take(const struct prim_take *take, struct prim_clip **out, struct
         rc = PRIM_ENOMEM;
         goto out;
     }
+    /* The reference pose: positions and world rotations of the source joints (see
+     * find_facing). Every frame's rotations are taken relative to it. */
     double *wrot = scratch, *wpos = scratch + n * 4, *rest = scratch + n * 7;
-    rest_positions(take, rest);
+    double *rest_rot = scratch + n * 10;
+    if (map.reference < 0) {
+        rest_positions(take, rest);
+        for (size_t j = 0; j < n; j++)
+            prim__quat_identity(&rest_rot[j * 4]);
+    } else {
+        prim__take_fk(take, (size_t)map.reference, rest_rot, rest, NULL);
+    }
     double align[PRIM_JOINT_COUNT][4];
-    rest_alignment(take, &map, rest, align, clip->ends);
+    rest_alignment(take, &map, rest, rest_rot, align, clip->ends);
     for (int j = 0; j < PRIM_JOINT_COUNT; j++)
         snprintf(clip->source[j], sizeof(clip->source[j]), "%s", take->joints[map.source[j]].name);
 
@@ -656,8 +686,10 @@ prim_clip_from_take(const struct prim_take *take, struct prim_clip **out, struct
         double(*p)[3] = src[f];
         for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
             int s = map.source[j];
-            double q[4], ps[3];
-            prim__quat_mul(q, map.facing, &wrot[s * 4]);
+            double q[4], ps[3], inv[4];
+            prim__quat_conj(inv, &rest_rot[s * 4]);
+            prim__quat_mul(q, &wrot[s * 4], inv);
+            prim__quat_mul(q, map.facing, q);
             prim__quat_mul(q, q, winv);
             prim__quat_mul(g[j], q, align[j]);
             for (int k = 0; k < 3; k++)

@@ -18,6 +18,8 @@
 struct prim__retarget_map {
     int source[PRIM_JOINT_COUNT]; /* source joint index for each contract joint */
     double facing[4];             /* W: source world -> glTF world, a quaternion */
+    long reference;               /* the frame whose pose stands in for a rest pose that does
+                                   * not stand (ACCAD Male1's lies), or -1 for the rest pose */
 };
 
 /* Finds the map; PRIM_EFORMAT with the missing contract joint named when there is none. */
