@@ -50,6 +50,7 @@ static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.
 struct slot {
     int type; /* enum prim__action_type, or STAND */
     double length_m, duration_s, height_m;
+    double drift_rad; /* the way its hips travel, against the heading */
     double mean[PRIM__SIGNALS];
     double w0[PRIM__SIGNALS];
     double w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
@@ -69,6 +70,7 @@ struct prim_agent {
     double goal[3];
 
     double heading0, turn; /* heading at the action's start and its turn, rad */
+    double action_root[2]; /* hips (x, z) where the action began */
     double heading;
     double root[3];
     int anchor;          /* sole point holding the body: foot * 2 + (0 heel, 1 toe) */
@@ -82,6 +84,7 @@ struct prim_agent {
     struct prim__planned plan[PRIM__PLAN_MAX];
     size_t n_plan;
     unsigned events;
+    bool predicting; /* a copy run ahead by calibrate(): no calibration, no reach planning */
 };
 
 /* ---- Poses ---------------------------------------------------------------------------- */
@@ -223,12 +226,16 @@ lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT 
 
 /* ---- Slots ---------------------------------------------------------------------------- */
 
-/* The weights of a planned action from its LWLR map (the type's defaults if it fails). */
+/* The weights of an action from its LWLR map asked for p's length (the type's defaults if
+ * it fails). */
 static void
-fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot *s)
+fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struct slot *s)
 {
     const struct prim__action_model *am = &a->model->actions[p->type];
+    const struct prim__action_range *r = &a->rt->range[p->type];
     double q[3] = {p->length_m, p->duration_s, p->height_m};
+    for (size_t k = 0; k < am->n_inputs; k++)
+        q[k] = fmin(fmax(q[k], r->input_lo[k]), r->input_hi[k]);
     double y[PRIM__SIGNALS * (2 + MAX_SOURCES)];
     if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
@@ -243,6 +250,17 @@ fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot
         for (size_t j = 0; j < am->n_sources; j++)
             s->w[j][i] = y[2 * PRIM__SIGNALS + i * am->n_sources + j];
     }
+}
+
+/* The weights of a planned action, whose length is the hips' travel. */
+static void
+fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot *s)
+{
+    struct prim__planned asked = *p;
+    if (p->type != PRIM__ACTION_REACH)
+        asked.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
+    fill_slot_asked(a, &asked, s);
+    s->length_m = p->length_m;
 }
 
 /* A held pose: the signals of slot `from` at phase phi, constant. */
@@ -272,15 +290,146 @@ static void
 replan(struct prim_agent *a)
 {
     const struct slot *cur = &a->slot[a->cur];
-    double ahead = cur->type == STAND ? 0.0 : cur->length_m * (1.0 - a->phase_prev / PRIM_TAU);
+    /* The rest of this action, at the pace it has kept so far. */
+    double u = a->phase_prev / PRIM_TAU, ahead = 0.0;
+    if (cur->type != STAND) {
+        double done = hypot(a->root[0] - a->action_root[0], a->root[2] - a->action_root[1]);
+        ahead = u > 0.3 ? done * (1.0 - u) / u : cur->length_m * (1.0 - u);
+    }
     double at[3] = {a->root[0] + ahead * sin(a->heading), 0.0,
                     a->root[2] + ahead * cos(a->heading)};
     double walk = horizontal_distance(at, a->goal) - a->model->comfort_m;
     bool standing = cur->type == STAND || cur->type == PRIM__ACTION_REACH;
+    if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
+        walk = 0.0;
     a->n_plan = prim__plan(a->rt, standing, walk, a->goal[1], a->plan, PRIM__PLAN_MAX);
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
     a->events |= PRIM_EVENT_PLAN;
+}
+
+/*
+ * Where slot s alone takes the hips over one period, by the stance rule of
+ * prim_agent_step(): (lateral, forward) in the heading frame.
+ */
+static void
+simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
+{
+    enum { N = 48 };
+    double root[2] = {0.0, 0.0}, anchor[2] = {0.0, 0.0};
+    int held = -1;
+    for (int n = 0; n <= N; n++) {
+        double phi = PRIM_TAU * n / N, src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+        double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
+        double soles[4][3];
+        sources_at(a, phi, src);
+        periodic_part(s, a->rt->n_sources, src, sig);
+        for (size_t i = 0; i < PRIM__SIGNALS; i++)
+            sig[i] += s->w0[i] * cos(0.5 * phi);
+        prim__signals_to_pose(sig, 0.0, rot);
+        forward_kinematics(a->model, rot, wr, pos);
+        lowest_sole(a->model, wr, pos, soles);
+        int foot = phi < PRIM_PI ? 0 : 1;
+        int point = soles[2 * foot][1] < soles[2 * foot + 1][1] ? 2 * foot : 2 * foot + 1;
+        if (held < 0) {
+            held = point;
+            anchor[0] = soles[held][0];
+            anchor[1] = soles[held][2];
+        }
+        root[0] = anchor[0] - soles[held][0];
+        root[1] = anchor[1] - soles[held][2];
+        if (point != held) {
+            held = point;
+            anchor[0] = root[0] + soles[held][0];
+            anchor[1] = root[1] + soles[held][2];
+        }
+    }
+    out[0] = root[0];
+    out[1] = root[1];
+}
+
+/*
+ * Where the hips would be when the action after the next begins, if the next action were
+ * slot s: a copy of the agent run ahead. The distance from there to the goal, horizontal.
+ */
+static double
+predict_distance(const struct prim_agent *a, const struct slot *s)
+{
+    struct prim_agent ahead = *a;
+    ahead.slot[ahead.next] = *s;
+    ahead.next_committed = true;
+    ahead.predicting = true;
+    struct prim_pose pose;
+    bool begun = false;
+    for (int f = 0; f < 60 * 10; f++) {
+        prim_agent_step(&ahead, 1.0 / 60.0, &pose);
+        if (pose.events & PRIM_EVENT_ACTION) {
+            if (begun)
+                break;
+            begun = true;
+        }
+    }
+    return horizontal_distance(ahead.root, a->goal);
+}
+
+/*
+ * The last two gait cycles set where the reach begins, so their lengths are not left to
+ * the maps' say: the length asked of the map is the one after which the hips are `want`
+ * from the goal, found by secant steps on the agent run ahead (the adaptive step: the
+ * comfort distance; the cycle before it: that plus the adaptive step's planned travel);
+ * the way the hips drift from the heading (simulated alone) is kept for the turn.
+ */
+static void
+calibrate(const struct prim_agent *a, struct prim__planned *p, double want, struct slot *s)
+{
+    const struct prim__action_range *r = &a->rt->range[p->type];
+    double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL, travel[2];
+    struct prim__planned best = *p, q = *p;
+    for (int it = 0; it < 4; it++) {
+        if (it == 0)
+            q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
+        else if (it == 1)
+            q.length_m = asked[0] + err[0]; /* err: how much further the hips should go */
+        else if (fabs(err[1] - err[0]) > 1e-4)
+            q.length_m = asked[1] - err[1] * (asked[1] - asked[0]) / (err[1] - err[0]);
+        else
+            break;
+        q.length_m = fmin(fmax(q.length_m, r->input_lo[0]), r->input_hi[0]);
+        q.duration_s = prim__runtime_duration(a->rt, p->type, q.length_m);
+        fill_slot_asked(a, &q, s);
+        simulate_travel(a, s, travel);
+        s->drift_rad = atan2(travel[0], travel[1]);
+        double e = predict_distance(a, s) - want;
+        if (fabs(e) < best_err) {
+            best_err = fabs(e);
+            best = q;
+        }
+        if (it >= 1) {
+            asked[0] = asked[1];
+            err[0] = err[1];
+        }
+        asked[it >= 1] = q.length_m;
+        err[it >= 1] = e;
+        if (fabs(e) < 0.002)
+            break;
+    }
+    fill_slot_asked(a, &best, s);
+    simulate_travel(a, s, travel);
+    s->drift_rad = atan2(travel[0], travel[1]);
+    s->length_m = p->length_m;
+}
+
+double
+prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
+                   enum prim__action_type type, double length_m, double height_m)
+{
+    struct prim_agent a = {.model = model, .rt = rt};
+    struct prim__planned p = {type, length_m, prim__runtime_duration(rt, type, length_m), height_m};
+    struct slot s;
+    double travel[2];
+    fill_slot_asked(&a, &p, &s);
+    simulate_travel(&a, &s, travel);
+    return hypot(travel[0], travel[1]);
 }
 
 /* Decides the next action, beta before the current one ends. */
@@ -298,7 +447,15 @@ commit_next(struct prim_agent *a)
             a->n_plan = 0;
     } else {
         replan(a);
-        fill_slot(a, &a->plan[0], next);
+        const struct prim__planned *after = a->n_plan > 1 ? &a->plan[1] : NULL;
+        if (a->predicting)
+            fill_slot(a, &a->plan[0], next);
+        else if (a->plan[0].type == PRIM__ACTION_ADAPT)
+            calibrate(a, &a->plan[0], a->model->comfort_m, next);
+        else if (after != NULL && after->type == PRIM__ACTION_ADAPT)
+            calibrate(a, &a->plan[0], a->model->comfort_m + after->length_m, next);
+        else
+            fill_slot(a, &a->plan[0], next);
     }
     a->next_committed = true;
 }
@@ -368,15 +525,17 @@ begin_action(struct prim_agent *a)
     a->heading0 = a->heading;
     a->turn = 0.0;
     a->reach_active = false;
+    a->action_root[0] = a->root[0];
+    a->action_root[1] = a->root[2];
     if (cur->type != STAND && a->has_goal) {
-        double want = remainder(bearing(a, a->root) - a->heading, PRIM_TAU);
+        double want = remainder(bearing(a, a->root) - cur->drift_rad - a->heading, PRIM_TAU);
         a->turn = fmax(-max_turn[cur->type], fmin(max_turn[cur->type], want));
     }
     if (a->n_plan > 0 && (int)a->plan[0].type == cur->type) {
         memmove(a->plan, a->plan + 1, (a->n_plan - 1) * sizeof(a->plan[0]));
         a->n_plan--;
     }
-    if (cur->type == PRIM__ACTION_REACH)
+    if (cur->type == PRIM__ACTION_REACH && !a->predicting)
         plan_reach(a);
     if (cur->type == STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
         a->events |= PRIM_EVENT_REACHED;

@@ -6,9 +6,6 @@
 
 #include "planner.h"
 
-/* Walks shorter than this (m) are not worth a step: the arm takes up the rest. */
-#define MIN_WALK_M 0.05
-
 double
 prim__plan_share(const struct prim__runtime *rt)
 {
@@ -40,23 +37,34 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
     const struct prim__action_range *adapt = &rt->range[PRIM__ACTION_ADAPT];
     const struct prim__action_range *reach = &rt->range[PRIM__ACTION_REACH];
     double g = prim__plan_share(rt), rho = (1.0 - g) / g; /* L_adapt = rho L_last */
+    /* The adaptive step's travel: what its map gives over the lengths in the data. */
+    const double *at = rt->travel[PRIM__ACTION_ADAPT];
+    double a_lo = at[0] > 0.0 ? at[0] : adapt->length_lo_m;
+    double a_hi =
+        at[PRIM__RUNTIME_GRID - 1] > a_lo ? at[PRIM__RUNTIME_GRID - 1] : adapt->length_hi_m;
+    a_hi = fmin(a_hi, adapt->length_hi_m);
     size_t n = 0;
 
-    if (walk_m > MIN_WALK_M) {
-        if (walk_m <= adapt->length_hi_m) {
+    if (walk_m > 0.5 * a_lo) {
+        if (walk_m <= a_hi) {
             put(out, max, &n, rt, PRIM__ACTION_ADAPT, walk_m, height_m);
         } else {
-            /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L. */
+            /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L, the
+             * adaptive step kept within what it can travel. */
             double hi = standing ? fmin(step->length_hi_m, start->length_hi_m) : step->length_hi_m;
-            double c_min = ceil(fmax(walk_m / hi, walk_m * rho / adapt->length_hi_m) - rho);
+            double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
             size_t c = c_min < 1.0 ? 1 : (size_t)c_min;
             if (c > PRIM__PLAN_MAX)
                 c = PRIM__PLAN_MAX;
-            double len = walk_m / ((double)c + rho);
+            double len = walk_m / ((double)c + rho), last = rho * len;
+            if (last < a_lo || last > a_hi) {
+                last = fmin(fmax(last, a_lo), a_hi);
+                len = (walk_m - last) / (double)c;
+            }
             for (size_t i = 0; i < c; i++)
                 put(out, max, &n, rt, i == 0 && standing ? PRIM__ACTION_START : PRIM__ACTION_STEP,
                     len, 0.0);
-            put(out, max, &n, rt, PRIM__ACTION_ADAPT, rho * len, height_m);
+            put(out, max, &n, rt, PRIM__ACTION_ADAPT, last, height_m);
         }
     }
     put(out, max, &n, rt, PRIM__ACTION_REACH, reach->length_typ_m, height_m);

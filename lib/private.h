@@ -7,6 +7,7 @@
 #define PRIM_PRIVATE_H
 
 #include <assert.h>
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -60,5 +61,22 @@ int prim__error(struct prim_error *err, int status, const char *path, long line,
  */
 #define PRIM__FILE_MAX ((size_t)1 << 30)
 int prim__file_read(const char *path, char **text, size_t *len, struct prim_error *err);
+
+/* qsort's comparison of doubles, ascending. */
+static inline int
+prim__compare_doubles(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The p-quantile of v[0..n), n > 0, as the order statistic at floor(p (n - 1)); v is
+ * sorted in place. */
+static inline double
+prim__quantile(double *v, size_t n, double p)
+{
+    qsort(v, n, sizeof(*v), prim__compare_doubles);
+    return v[(size_t)floor(p * (double)(n - 1))];
+}
 
 #endif /* PRIM_PRIVATE_H */

@@ -15,25 +15,6 @@
 #include "runtime.h"
 
 static int
-compare_doubles(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* The q-quantile of v (n >= 1), sorted in place: linear between order statistics. */
-static double
-quantile(double *v, size_t n, double q)
-{
-    qsort(v, n, sizeof(*v), compare_doubles);
-    double at = q * (double)(n - 1);
-    size_t i = (size_t)floor(at);
-    if (i + 1 >= n)
-        return v[n - 1];
-    return v[i] + (at - (double)i) * (v[i + 1] - v[i]);
-}
-
-static int
 action_range(const struct prim__action_model *am, struct prim__action_range *r)
 {
     const struct prim__lwlr *l = &am->lwlr;
@@ -43,21 +24,29 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
         return PRIM_ENOMEM;
     for (size_t i = 0; i < n; i++)
         v[i] = l->x[i * l->d_in];
-    r->length_lo_m = quantile(v, n, 0.1);
-    r->length_hi_m = quantile(v, n, 0.9);
-    r->length_typ_m = quantile(v, n, 0.5);
+    r->length_lo_m = prim__quantile(v, n, 0.1);
+    r->length_hi_m = prim__quantile(v, n, 0.9);
+    r->length_typ_m = prim__quantile(v, n, 0.5);
     for (size_t i = 0; i < n; i++)
         v[i] = l->x[i * l->d_in + 1];
-    r->duration_typ_s = quantile(v, n, 0.5);
-    r->duration_lo_s = quantile(v, n, 0.1);
-    r->duration_hi_s = quantile(v, n, 0.9);
+    r->duration_typ_s = prim__quantile(v, n, 0.5);
+    r->duration_lo_s = prim__quantile(v, n, 0.1);
+    r->duration_hi_s = prim__quantile(v, n, 0.9);
     if (l->d_in > 2) {
         for (size_t i = 0; i < n; i++)
             v[i] = l->x[i * l->d_in + 2];
-        r->height_lo_m = quantile(v, n, 0.0);
-        r->height_hi_m = quantile(v, n, 1.0);
+        r->height_lo_m = prim__quantile(v, n, 0.0);
+        r->height_hi_m = prim__quantile(v, n, 1.0);
     }
     free(v);
+    for (size_t k = 0; k < l->d_in && k < 3; k++) {
+        r->input_lo[k] = HUGE_VAL;
+        r->input_hi[k] = -HUGE_VAL;
+        for (size_t i = 0; i < n; i++) {
+            r->input_lo[k] = fmin(r->input_lo[k], l->x[i * l->d_in + k]);
+            r->input_hi[k] = fmax(r->input_hi[k], l->x[i * l->d_in + k]);
+        }
+    }
     /* Cadence: longer strides take a little longer; the slope, by least squares. */
     double sxx = 0.0, sxy = 0.0;
     for (size_t i = 0; i < n; i++) {
@@ -71,7 +60,7 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
 }
 
 int
-prim__runtime_build(const struct prim_model *model, struct prim__runtime **out)
+prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
 {
     if (model == NULL || out == NULL || model->n_sources == 0 ||
         model->n_sources > PRIM__RUNTIME_MAX_SOURCES || model->n_samples == 0)
@@ -90,6 +79,18 @@ prim__runtime_build(const struct prim_model *model, struct prim__runtime **out)
             rc = action_range(&model->actions[t], &rt->range[t]);
     if (rc == 0)
         rc = prim__source_table_build(model->svr, model->n_sources, &rt->table);
+    static const enum prim__action_type gaits[] = {PRIM__ACTION_START, PRIM__ACTION_STEP,
+                                                   PRIM__ACTION_ADAPT};
+    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(gaits); g++) {
+        enum prim__action_type t = gaits[g];
+        const struct prim__action_range *r = &rt->range[t];
+        for (int k = 0; k < PRIM__RUNTIME_GRID; k++) {
+            double u = (double)k / (PRIM__RUNTIME_GRID - 1);
+            rt->asked[t][k] = r->input_lo[0] + u * (r->input_hi[0] - r->input_lo[0]);
+            rt->travel[t][k] =
+                prim__agent_travel(model, rt, t, rt->asked[t][k], model->reach_height_m);
+        }
+    }
     if (rc != 0) {
         prim__runtime_free(rt);
         return rc;
@@ -105,6 +106,21 @@ prim__runtime_free(struct prim__runtime *rt)
         return;
     prim__source_table_free(rt->table);
     free(rt);
+}
+
+double
+prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__action_type type,
+                           double travel_m)
+{
+    const double *a = rt->asked[type], *t = rt->travel[type];
+    if (!(t[PRIM__RUNTIME_GRID - 1] > t[0]))
+        return travel_m; /* not tabulated, or travel not growing with length */
+    if (travel_m <= t[0])
+        return a[0] + (travel_m - t[0]) * (a[1] - a[0]) / fmax(t[1] - t[0], 1e-6);
+    for (int k = 1; k < PRIM__RUNTIME_GRID; k++)
+        if (travel_m <= t[k] && t[k] > t[k - 1])
+            return a[k - 1] + (travel_m - t[k - 1]) * (a[k] - a[k - 1]) / (t[k] - t[k - 1]);
+    return a[PRIM__RUNTIME_GRID - 1];
 }
 
 double

@@ -26,7 +26,11 @@ struct prim__action_range {
     double duration_lo_s, duration_hi_s;
     double duration_slope;           /* least squares: duration = typ + slope (length - typ) */
     double height_lo_m, height_hi_m; /* ADAPT, REACH: target heights trained on */
+    double input_lo[3], input_hi[3]; /* LWLR inputs' extremes in the data: maps are asked
+                                      * within them, never extrapolated */
 };
+
+#define PRIM__RUNTIME_GRID 16
 
 struct prim__runtime {
     struct prim__source_table *table; /* owned */
@@ -35,13 +39,31 @@ struct prim__runtime {
      * source j delayed for signal i, [j * PRIM__SIGNALS + i] (source-major for the loops) */
     double delta[PRIM__RUNTIME_MAX_SOURCES * PRIM__SIGNALS];
     struct prim__action_range range[PRIM__ACTION_TYPES];
+    /* What the hips travel in a gait cycle whose map is asked for length asked[k]: the
+     * maps give the data's poses at a length, and the skeleton is the actors' mean, so
+     * travel and length differ by up to a quarter. START, STEP, ADAPT; a grid over the
+     * lengths in the data. */
+    double asked[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
+    double travel[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
 };
 
 /* Builds the runtime of a model (tabulates the SVR maps). Returns 0, PRIM_EINVAL or
  * PRIM_ENOMEM. */
-int prim__runtime_build(const struct prim_model *model, struct prim__runtime **out);
+int prim__runtime_build(struct prim_model *model, struct prim__runtime **out);
 
 void prim__runtime_free(struct prim__runtime *rt);
+
+/* The length to ask a gait cycle's map for so that the hips travel travel_m. */
+double prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__action_type type,
+                                  double travel_m);
+
+/*
+ * The hips' travel over one cycle of a gait action asked for length_m (at the typical
+ * duration, target height height_m), by the agent's own stance rule. In agent.c, which
+ * knows poses; rt needs its table and ranges.
+ */
+double prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
+                          enum prim__action_type type, double length_m, double height_m);
 
 /* The duration the data gives a step of this length, within the type's range. */
 double prim__runtime_duration(const struct prim__runtime *rt, enum prim__action_type type,

@@ -318,21 +318,6 @@ running_extreme(const double *in, double *out, size_t n, size_t r, double sign, 
     }
 }
 
-static int
-cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* The p-quantile of v[0..n), n > 0; v is reordered. */
-static double
-quantile(double *v, size_t n, double p)
-{
-    qsort(v, n, sizeof(*v), cmp_double);
-    return v[(size_t)floor(p * (double)(n - 1))];
-}
-
 /* Speeds of a point from its smoothed positions. */
 static void
 point_speed(struct seg *s, int p)
@@ -448,7 +433,7 @@ planted(struct seg *s, int point, unsigned char *out)
         memcpy(slow, h, n * sizeof(*h));
         n_slow = n;
     }
-    double rest = quantile(slow, n_slow, REST_QUANTILE);
+    double rest = prim__quantile(slow, n_slow, REST_QUANTILE);
     bool on = false;
     for (size_t f = 0; f < n; f++) {
         double dh = h[f] - rest;
@@ -1063,7 +1048,7 @@ upright(struct seg *s)
     double *h = s->tmp;
     for (size_t f = 0; f < s->n; f++)
         h[f] = series(s, P_ROOT, 1)[f] - s->floor[f];
-    return s->hip_h > 0.2 && quantile(h, s->n, 0.5) > 0.5 * s->hip_h;
+    return s->hip_h > 0.2 && prim__quantile(h, s->n, 0.5) > 0.5 * s->hip_h;
 }
 
 static void
@@ -1155,7 +1140,7 @@ prim__segment_clip(const struct prim_clip *clip, struct prim__segmentation *out)
     track(&s);
     floor_track(&s);
     memcpy(s.tmp, s.floor, n * sizeof(*s.tmp));
-    res.floor_m = quantile(s.tmp, n, 0.5);
+    res.floor_m = prim__quantile(s.tmp, n, 0.5);
     if ((double)(n - 1) / s.fps < MIN_CLIP_S) {
         snprintf(res.note, sizeof(res.note),
                  "the take lasts %.2f s, shorter than any action (%.1f s)", (double)(n - 1) / s.fps,

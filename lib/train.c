@@ -1043,6 +1043,15 @@ build_model(struct trainer *tr, struct prim_model *m)
     m->omega_rad_s = PRIM_TAU / (cycle / (double)n_steps);
     m->comfort_m = n_comfort ? comfort / (double)n_comfort : 0.6; /* the paper's, if no reach */
     m->reach_height_m = n_reach ? height / (double)n_reach : 1.0;
+    /* The typical target is that of a reach at the end of a walk, the median of those the
+     * adaptive steps' map learned; the mean of all reaches if there were none. */
+    double heights[64];
+    size_t n_heights = 0;
+    for (size_t i = 0; i < tr->n_trials && n_heights < PRIM_ARRAY_SIZE(heights); i++)
+        if (tr->trials[i].type == PRIM__ACTION_ADAPT && tr->trials[i].hand == 1)
+            heights[n_heights++] = tr->trials[i].height_m;
+    if (n_heights > 0)
+        m->reach_height_m = prim__quantile(heights, n_heights, 0.5);
     tr->report->omega_rad_s = m->omega_rad_s;
     tr->report->comfort_m = m->comfort_m;
     /* The mean skeleton, made symmetric as the mirrored trials are. */
