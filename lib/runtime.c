@@ -84,6 +84,8 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
     for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(gaits); g++) {
         enum prim__action_type t = gaits[g];
         const struct prim__action_range *r = &rt->range[t];
+        if (!model->actions[t].present || model->actions[t].lwlr.n == 0)
+            continue; /* not tabulated: asked length = travel */
         for (int k = 0; k < PRIM__RUNTIME_GRID; k++) {
             double u = (double)k / (PRIM__RUNTIME_GRID - 1);
             rt->asked[t][k] = r->input_lo[0] + u * (r->input_hi[0] - r->input_lo[0]);
