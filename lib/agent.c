@@ -35,11 +35,13 @@
 #include "quat.h"
 #include "skeleton.h"
 
-#define BETA (PRIM_PI / 5.0)  /* Eq. 2's half-width of the blend, rad of phase */
-#define COUPLING 4.0          /* followers' coupling k: they meet the leader at rate >= 3/s */
-#define STAND_OMEGA 4.0       /* rad/s: the oscillator idles at this rate while standing */
-#define ANCHOR_SWITCH_M 0.003 /* a sole point takes over the body this much below the holder */
-#define PALM_M 0.08           /* the hand is its palm, this far along the wrist's bone */
+#define BETA (PRIM_PI / 5.0)    /* Eq. 2's half-width of the blend, rad of phase */
+#define COUPLING 4.0            /* followers' coupling k: they meet the leader at rate >= 3/s */
+#define STAND_OMEGA 4.0         /* rad/s: the oscillator idles at this rate while standing */
+#define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
+#define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
+#define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
+#define PALM_M 0.08             /* the hand is its palm, this far along the wrist's bone */
 #define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
 #define STAND 0 /* action "type" of the held pose */
 
@@ -73,9 +75,13 @@ struct prim_agent {
     double action_root[2]; /* hips (x, z) where the action began */
     double heading;
     double root[3];
-    int anchor;          /* sole point holding the body: foot * 2 + (0 heel, 1 toe) */
-    double anchor_xz[2]; /* its place on the floor */
-    bool anchored;
+    /* The feet: each one on the floor keeps its lowest sole point (foot * 2 + 0 heel, 1 toe)
+     * where it was put down. */
+    bool locked[2];
+    int lock_point[2];
+    double lock_xz[2][2];
+    double soles_prev[4][3]; /* the sole points relative to the hips, the frame before */
+    bool placed;             /* soles_prev is set */
 
     /* The reach: the arm's correction e, applied fully at phase reach_phase. */
     double reach_e[3], reach_phase, reach_miss;
@@ -84,7 +90,8 @@ struct prim_agent {
     struct prim__planned plan[PRIM__PLAN_MAX];
     size_t n_plan;
     unsigned events;
-    bool predicting; /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    bool predicting;    /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    bool adapt_planned; /* the adaptive step's length is fixed (set with the cycle before) */
 };
 
 /* ---- Poses ---------------------------------------------------------------------------- */
@@ -349,8 +356,9 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
 }
 
 /*
- * Where the hips would be when the action after the next begins, if the next action were
- * slot s: a copy of the agent run ahead. The distance from there to the goal, horizontal.
+ * Where the hips would be when the reach begins, if the next action were slot s: a copy of
+ * the agent run ahead (the actions after s as the plan has them, uncalibrated). The
+ * distance from there to the goal, horizontal.
  */
 static double
 predict_distance(const struct prim_agent *a, const struct slot *s)
@@ -360,32 +368,25 @@ predict_distance(const struct prim_agent *a, const struct slot *s)
     ahead.next_committed = true;
     ahead.predicting = true;
     struct prim_pose pose;
-    bool begun = false;
-    for (int f = 0; f < 60 * 10; f++) {
+    for (int f = 0; f < 60 * 10 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; f++)
         prim_agent_step(&ahead, 1.0 / 60.0, &pose);
-        if (pose.events & PRIM_EVENT_ACTION) {
-            if (begun)
-                break;
-            begun = true;
-        }
-    }
     return horizontal_distance(ahead.root, a->goal);
 }
 
 /*
  * The last two gait cycles set where the reach begins, so their lengths are not left to
- * the maps' say: the length asked of the map is the one after which the hips are `want`
- * from the goal, found by secant steps on the agent run ahead (the adaptive step: the
- * comfort distance; the cycle before it: that plus the adaptive step's planned travel);
- * the way the hips drift from the heading (simulated alone) is kept for the turn.
+ * the maps' say: the length asked of the map is the one with which the reach begins at the
+ * comfort distance, found by secant steps on the agent run ahead; the way the hips drift
+ * from the heading (simulated alone) is kept for the turn.
  */
 static void
-calibrate(const struct prim_agent *a, struct prim__planned *p, double want, struct slot *s)
+calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
 {
+    double want = a->model->comfort_m;
     const struct prim__action_range *r = &a->rt->range[p->type];
     double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL, travel[2];
     struct prim__planned best = *p, q = *p;
-    for (int it = 0; it < 4; it++) {
+    for (int it = 0; it < 6; it++) {
         if (it == 0)
             q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
         else if (it == 1)
@@ -404,7 +405,7 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, double want, stru
             best_err = fabs(e);
             best = q;
         }
-        if (it >= 1) {
+        if (it >= 2) {
             asked[0] = asked[1];
             err[0] = err[1];
         }
@@ -446,16 +447,24 @@ commit_next(struct prim_agent *a)
         if (cur->type == PRIM__ACTION_REACH)
             a->n_plan = 0;
     } else {
-        replan(a);
+        /*
+         * The adaptive step keeps the length planned with the cycle before it, which was
+         * calibrated for it (the paper's D2, planned ahead); anything else is replanned from
+         * where the hips are.
+         */
+        bool keep = a->adapt_planned && a->n_plan > 0 && a->plan[0].type == PRIM__ACTION_ADAPT;
+        if (!keep)
+            replan(a);
         const struct prim__planned *after = a->n_plan > 1 ? &a->plan[1] : NULL;
-        if (a->predicting)
+        bool last_cycle = after != NULL && after->type == PRIM__ACTION_ADAPT;
+        if (a->predicting || keep) {
             fill_slot(a, &a->plan[0], next);
-        else if (a->plan[0].type == PRIM__ACTION_ADAPT)
-            calibrate(a, &a->plan[0], a->model->comfort_m, next);
-        else if (after != NULL && after->type == PRIM__ACTION_ADAPT)
-            calibrate(a, &a->plan[0], a->model->comfort_m + after->length_m, next);
-        else
+        } else if (a->plan[0].type == PRIM__ACTION_ADAPT || last_cycle) {
+            a->adapt_planned = last_cycle; /* the copies run ahead keep it too */
+            calibrate(a, &a->plan[0], next);
+        } else {
             fill_slot(a, &a->plan[0], next);
+        }
     }
     a->next_committed = true;
 }
@@ -488,10 +497,11 @@ plan_reach(struct prim_agent *a)
         forward_kinematics(m, rot, wr, pos);
         int low = lowest_sole(m, wr, pos, soles);
         palm_point(m, wr, pos, palm);
-        /* The body over the sole point that holds it now, the lowest on the floor. */
-        const double *hold = soles[a->anchored ? a->anchor : low];
-        double world[3] = {a->anchor_xz[0] - hold[0] + palm[0], palm[1] - soles[low][1],
-                           a->anchor_xz[1] - hold[2] + palm[2]};
+        /* The body over the foot that holds it now, its lowest point on the floor (the reach
+         * is made standing). */
+        int f = a->locked[0] ? 0 : 1, p = a->lock_point[f];
+        double world[3] = {a->lock_xz[f][0] - soles[p][0] + palm[0], palm[1] - soles[low][1],
+                           a->lock_xz[f][1] - soles[p][2] + palm[2]};
         double d = sqrt((world[0] - a->goal[0]) * (world[0] - a->goal[0]) +
                         (world[1] - a->goal[1]) * (world[1] - a->goal[1]) +
                         (world[2] - a->goal[2]) * (world[2] - a->goal[2]));
@@ -561,19 +571,24 @@ cross3(double out[3], const double a[3], const double b[3])
 }
 
 /*
- * Two-bone IK on the right arm: the elbow bends so that shoulder-to-palm spans the
- * distance to want, then the shoulder swings the palm onto it. Positions relative to the
- * hips; rot (local) and world_rot are updated for the shoulder, elbow and wrist.
+ * Two-bone IK on a limb (shoulder, elbow, wrist or hip, knee, ankle: `top` and the two
+ * joints after it): the middle joint bends in the limb's plane so that top-to-effector
+ * spans the distance to want, then the top joint swings the effector onto it. effector is
+ * a point carried by the limb's last bone; positions relative to the hips. rot (local) and
+ * world_rot are updated; keep_end keeps the last joint's world rotation (a foot stays as
+ * it was on the floor).
  */
 static void
-arm_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
-       const double pos[PRIM_JOINT_COUNT * 3], const double palm[3], const double want[3])
+limb_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
+        const double pos[PRIM_JOINT_COUNT * 3], int top, const double effector[3],
+        const double want[3], bool keep_end)
 {
-    const double *s = &pos[PRIM_JOINT_R_SHOULDER * 3], *e = &pos[PRIM_JOINT_R_ELBOW * 3];
+    int mid = top + 1, end = top + 2, parent = prim_joint_parent(top);
+    const double *s = &pos[top * 3], *e = &pos[mid * 3];
     double se[3], eh[3], st[3], es[3];
     for (int k = 0; k < 3; k++) {
         se[k] = e[k] - s[k];
-        eh[k] = palm[k] - e[k];
+        eh[k] = effector[k] - e[k];
         es[k] = s[k] - e[k];
         st[k] = want[k] - s[k];
     }
@@ -584,33 +599,46 @@ arm_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
     double cur =
         acos(fmax(-1.0, fmin(1.0, (es[0] * eh[0] + es[1] * eh[1] + es[2] * eh[2]) / (l1 * l2))));
     double goal = acos(fmax(-1.0, fmin(1.0, (l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))));
-    double axis[3], bend[4], q[4], inv[4];
+    double axis[3], bend[4], q[4], inv[4], end_world[4];
+    memcpy(end_world, &world_rot[end * 4], sizeof(end_world));
     cross3(axis, es, eh);
     double na = norm3(axis);
-    if (na < 1e-9) /* a straight arm bends about the chest's left-right axis */
-        prim__quat_rotate(axis, &world_rot[PRIM_JOINT_CHEST * 4], (const double[3]){1, 0, 0});
+    if (na < 1e-9) { /* a straight limb bends about its parent's left-right axis */
+        prim__quat_rotate(axis, &world_rot[parent * 4], (const double[3]){1, 0, 0});
+        na = 1.0;
+    }
+    for (int k = 0; k < 3; k++)
+        axis[k] /= na;
     prim__quat_from_axis_angle(bend, axis, goal - cur);
-    double new_eh[3], new_palm[3];
+    double new_eh[3], new_end[3];
     prim__quat_rotate(new_eh, bend, eh);
     for (int k = 0; k < 3; k++)
-        new_palm[k] = e[k] + new_eh[k] - s[k];
-    double *ge = &world_rot[PRIM_JOINT_R_ELBOW * 4], *gs = &world_rot[PRIM_JOINT_R_SHOULDER * 4];
-    prim__quat_mul(q, bend, ge);
-    memcpy(ge, q, sizeof(q));
-    /* Swing: the shoulder turns the whole arm. */
+        new_end[k] = e[k] + new_eh[k] - s[k];
+    double *gm = &world_rot[mid * 4], *gt = &world_rot[top * 4];
+    prim__quat_mul(q, bend, gm);
+    memcpy(gm, q, sizeof(q));
+    /* Swing: the top joint turns the whole limb. */
     double swing[4];
-    prim__quat_from_to(swing, new_palm, st);
-    prim__quat_mul(q, swing, gs);
-    memcpy(gs, q, sizeof(q));
-    prim__quat_mul(q, swing, ge);
-    memcpy(ge, q, sizeof(q));
-    /* Back to local rotations: shoulder under the chest, elbow under the shoulder. */
-    prim__quat_conj(inv, &world_rot[PRIM_JOINT_CHEST * 4]);
-    prim__quat_mul(&rot[PRIM_JOINT_R_SHOULDER * 4], inv, gs);
-    prim__quat_conj(inv, gs);
-    prim__quat_mul(&rot[PRIM_JOINT_R_ELBOW * 4], inv, ge);
-    prim__quat_normalize(&rot[PRIM_JOINT_R_SHOULDER * 4]);
-    prim__quat_normalize(&rot[PRIM_JOINT_R_ELBOW * 4]);
+    prim__quat_from_to(swing, new_end, st);
+    prim__quat_mul(q, swing, gt);
+    memcpy(gt, q, sizeof(q));
+    prim__quat_mul(q, swing, gm);
+    memcpy(gm, q, sizeof(q));
+    /* Back to local rotations: top under its parent, middle under top. */
+    prim__quat_conj(inv, &world_rot[parent * 4]);
+    prim__quat_mul(&rot[top * 4], inv, gt);
+    prim__quat_conj(inv, gt);
+    prim__quat_mul(&rot[mid * 4], inv, gm);
+    prim__quat_normalize(&rot[top * 4]);
+    prim__quat_normalize(&rot[mid * 4]);
+    if (keep_end) {
+        prim__quat_conj(inv, gm);
+        prim__quat_mul(&rot[end * 4], inv, end_world);
+        prim__quat_normalize(&rot[end * 4]);
+    } else {
+        prim__quat_mul(q, gm, &rot[end * 4]);
+        memcpy(&world_rot[end * 4], q, sizeof(q));
+    }
 }
 
 /* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
@@ -622,6 +650,96 @@ reach_blend(const struct prim_agent *a, double phi)
                                      : (PRIM_TAU - phi) / (PRIM_TAU - a->reach_phase);
     u = fmax(0.0, fmin(1.0, u));
     return u * u * (3.0 - 2.0 * u);
+}
+
+/* ---- The feet ------------------------------------------------------------------------- */
+
+/*
+ * How much foot f holds the body, 0 to 1: full on the floor (its lowest sole point within
+ * CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when it swings
+ * forward (relative to the hips, along the heading) faster than SWING_SPEED_M_S.
+ */
+static double
+contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y)
+{
+    int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+    double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
+    double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
+    if (a->placed) {
+        double forward = (sin(a->heading) * (soles[p][0] - a->soles_prev[p][0]) +
+                          cos(a->heading) * (soles[p][2] - a->soles_prev[p][2])) /
+                         dt;
+        w *= fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
+    }
+    return w;
+}
+
+/*
+ * The root from the feet (prim_agent_step, step 5): each foot on the floor keeps its
+ * lowest sole point where it was put down; the hips go where those points, seen from the
+ * pose, say, weighted by how much each foot holds the body, at the height that puts them on
+ * the floor; then each leg bends to take up what is left (a foot that holds fully does not
+ * move at all), no foot goes below the floor, and a foot swinging forward stays clear of it.
+ */
+static void
+place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_JOINT_COUNT * 4],
+           double wr[PRIM_JOINT_COUNT * 4], const double pos[PRIM_JOINT_COUNT * 3])
+{
+    double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
+    double w[2], sum = 0.0;
+    int point[2];
+    for (int f = 0; f < 2; f++) {
+        point[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+        w[f] = contact_weight(a, dt, soles, f, floor_y);
+        sum += w[f];
+    }
+    if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
+        int f = soles[point[0]][1] < soles[point[1]][1] ? 0 : 1;
+        w[f] = 1.0;
+        sum = 1.0;
+    }
+    /* A foot put down, or rolling onto another point, is held where it is now. */
+    for (int f = 0; f < 2; f++) {
+        if (w[f] > 0.0 && (!a->locked[f] || a->lock_point[f] != point[f])) {
+            a->locked[f] = true;
+            a->lock_point[f] = point[f];
+            a->lock_xz[f][0] = a->root[0] + soles[point[f]][0];
+            a->lock_xz[f][1] = a->root[2] + soles[point[f]][2];
+        } else if (w[f] == 0.0) {
+            a->locked[f] = false;
+        }
+    }
+    double x = 0.0, z = 0.0, y = 0.0;
+    for (int f = 0; f < 2; f++) {
+        if (w[f] == 0.0)
+            continue;
+        x += w[f] * (a->lock_xz[f][0] - soles[point[f]][0]);
+        z += w[f] * (a->lock_xz[f][1] - soles[point[f]][2]);
+        y += w[f] * soles[point[f]][1];
+    }
+    a->root[0] = x / sum;
+    a->root[1] = -y / sum;
+    a->root[2] = z / sum;
+    a->placed = true;
+    memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
+
+    for (int f = 0; f < 2; f++) {
+        int p = point[f], hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
+        double move[3] = {0.0, 0.0, 0.0};
+        if (w[f] > 0.0) {
+            move[0] = w[f] * (a->lock_xz[f][0] - (a->root[0] + soles[p][0]));
+            move[2] = w[f] * (a->lock_xz[f][1] - (a->root[2] + soles[p][2]));
+        }
+        double height = a->root[1] + soles[p][1];
+        double clear = w[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
+        if (height < clear)
+            move[1] = clear - height;
+        if (fabs(move[0]) + fabs(move[1]) + fabs(move[2]) < 1e-6)
+            continue;
+        const double *ankle = &pos[(hip + 2) * 3];
+        double want[3] = {ankle[0] + move[0], ankle[1] + move[1], ankle[2] + move[2]};
+        limb_ik(rot, wr, pos, hip, ankle, want, true);
+    }
 }
 
 /* ---- The public API ------------------------------------------------------------------- */
@@ -696,6 +814,7 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     bool standing = agent->slot[agent->cur].type == STAND;
     agent->has_goal = true;
     agent->goal_pending = standing;
+    agent->adapt_planned = false;
     replan(agent);
     return 0;
 }
@@ -733,39 +852,15 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     double soles[4][3];
     prim__signals_to_pose(sig, a->heading, rot);
     forward_kinematics(m, rot, wr, pos);
-    int low = lowest_sole(m, wr, pos, soles);
-    if (!a->anchored) {
-        a->anchor = low;
-        a->anchor_xz[0] = a->root[0] + soles[low][0];
-        a->anchor_xz[1] = a->root[2] + soles[low][2];
-        a->anchored = true;
-    }
-    double root_x = a->anchor_xz[0] - soles[a->anchor][0];
-    double root_z = a->anchor_xz[1] - soles[a->anchor][2];
-    /* The stance foot of a gait cycle: the left from its heel strike at phi = 0, the right
-     * from its own half a cycle later; standing, whichever is lower. */
-    int held = low;
-    if (a->slot[a->cur].type != STAND && a->slot[a->cur].type != PRIM__ACTION_REACH) {
-        int foot = phi < PRIM_PI ? 0 : 1;
-        held = soles[foot * 2][1] < soles[foot * 2 + 1][1] ? foot * 2 : foot * 2 + 1;
-    }
-    if (held != a->anchor &&
-        (held / 2 != a->anchor / 2 || soles[held][1] < soles[a->anchor][1] - ANCHOR_SWITCH_M)) {
-        low = held;
-        a->anchor = low;
-        a->anchor_xz[0] = root_x + soles[low][0];
-        a->anchor_xz[1] = root_z + soles[low][2];
-    }
-    a->root[0] = root_x;
-    a->root[1] = -soles[low][1];
-    a->root[2] = root_z;
+    lowest_sole(m, wr, pos, soles);
+    place_body(a, dt, soles, rot, wr, pos);
 
     if (a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH) {
         double palm[3], want[3], b = reach_blend(a, phi);
         palm_point(m, wr, pos, palm);
         for (int k = 0; k < 3; k++)
             want[k] = palm[k] + b * a->reach_e[k];
-        arm_ik(rot, wr, pos, palm, want);
+        limb_ik(rot, wr, pos, PRIM_JOINT_R_SHOULDER, palm, want, false);
     }
 
     memcpy(out->root, a->root, sizeof(out->root));
