@@ -41,7 +41,13 @@
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
-#define PALM_M 0.08             /* the hand is its palm, this far along the wrist's bone */
+#define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
+#define CALIBRATION_SLACK_M                                                                        \
+    0.05                /* a reach planned to begin this much too far adds a cycle;                \
+                         * less, the hips make it up over the adaptive step */
+#define SMOOTH_HZ 6.0   /* the signals' smoothing, Hz */
+#define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
+#define PALM_M 0.08     /* the hand is its palm, this far along the wrist's bone */
 #define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
 #define STAND 0 /* action "type" of the held pose */
 
@@ -82,16 +88,28 @@ struct prim_agent {
     double lock_xz[2][2];
     double soles_prev[4][3]; /* the sole points relative to the hips, the frame before */
     bool placed;             /* soles_prev is set */
+    double foot_shift[2][2]; /* (x, z) the legs move each foot from the pose's place */
 
-    /* The reach: the arm's correction e, applied fully at phase reach_phase. */
-    double reach_e[3], reach_phase, reach_miss;
+    /* The reach: the arm is drawn to the target, fully at phase reach_phase, where the
+     * primitives alone would have left the hand reach_miss from it. */
+    double reach_phase, reach_miss;
     bool reach_active;
+
+    double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */
+    bool smoothed;
 
     struct prim__planned plan[PRIM__PLAN_MAX];
     size_t n_plan;
     unsigned events;
-    bool predicting;    /* a copy run ahead by calibrate(): no calibration, no reach planning */
-    bool adapt_planned; /* the adaptive step's length is fixed (set with the cycle before) */
+    bool predicting;        /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    bool adapt_planned;     /* the adaptive step's length is fixed (set with the cycle before) */
+    size_t extra_cycles;    /* gait cycles to add to the plan: 1 while replanning because the
+                             * last could not reach */
+    double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
+                             * make it up over the adaptive step, the feet held */
+    double approach_dir[2]; /* the way they do, towards the goal */
+    double root_shift;      /* m: how much of approach_miss the hips have made up */
+    double lock_shift[2];   /* root_shift when each foot was put down */
 };
 
 /* ---- Poses ---------------------------------------------------------------------------- */
@@ -231,6 +249,33 @@ lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT 
     return low;
 }
 
+/*
+ * A critically damped follower (natural frequency SMOOTH_HZ) on the 51 signals: a
+ * non-periodic action rebuilt from periodic sources rings near the ends of its period
+ * (up to 0.2 rad in a frame at the start of the reach), which no joint does; walking and
+ * reaching themselves lie below 5 Hz and lag by 1 / (pi SMOOTH_HZ) s. Replaces sig with the
+ * follower's state.
+ */
+static void
+smooth_signals(struct prim_agent *a, double dt, double sig[PRIM__SIGNALS])
+{
+    if (!a->smoothed) {
+        memcpy(a->sig, sig, sizeof(a->sig));
+        memset(a->sig_rate, 0, sizeof(a->sig_rate));
+        a->smoothed = true;
+        return;
+    }
+    double w = PRIM_TAU * SMOOTH_HZ;
+    int n = (int)ceil(dt * w / 0.5); /* substeps keep the semi-implicit Euler accurate */
+    double h = dt / n;
+    for (int s = 0; s < n; s++)
+        for (size_t i = 0; i < PRIM__SIGNALS; i++) {
+            a->sig_rate[i] += h * (w * w * (sig[i] - a->sig[i]) - 2.0 * w * a->sig_rate[i]);
+            a->sig[i] += h * a->sig_rate[i];
+        }
+    memcpy(sig, a->sig, sizeof(a->sig));
+}
+
 /* ---- Slots ---------------------------------------------------------------------------- */
 
 /* The weights of an action from its LWLR map asked for p's length (the type's defaults if
@@ -309,7 +354,8 @@ replan(struct prim_agent *a)
     bool standing = cur->type == STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;
-    a->n_plan = prim__plan(a->rt, standing, walk, a->goal[1], a->plan, PRIM__PLAN_MAX);
+    a->n_plan =
+        prim__plan(a->rt, standing, walk, a->goal[1], a->extra_cycles, a->plan, PRIM__PLAN_MAX);
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
     a->events |= PRIM_EVENT_PLAN;
@@ -377,9 +423,10 @@ predict_distance(const struct prim_agent *a, const struct slot *s)
  * The last two gait cycles set where the reach begins, so their lengths are not left to
  * the maps' say: the length asked of the map is the one with which the reach begins at the
  * comfort distance, found by secant steps on the agent run ahead; the way the hips drift
- * from the heading (simulated alone) is kept for the turn.
+ * from the heading (simulated alone) is kept for the turn. Returns how much further than
+ * the comfort distance the reach will begin (m; negative: nearer).
  */
-static void
+static double
 calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
 {
     double want = a->model->comfort_m;
@@ -401,8 +448,8 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
         simulate_travel(a, s, travel);
         s->drift_rad = atan2(travel[0], travel[1]);
         double e = predict_distance(a, s) - want;
-        if (fabs(e) < best_err) {
-            best_err = fabs(e);
+        if (fabs(e) < fabs(best_err)) {
+            best_err = e;
             best = q;
         }
         if (it >= 2) {
@@ -418,6 +465,7 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     simulate_travel(a, s, travel);
     s->drift_rad = atan2(travel[0], travel[1]);
     s->length_m = p->length_m;
+    return best_err;
 }
 
 double
@@ -461,7 +509,20 @@ commit_next(struct prim_agent *a)
             fill_slot(a, &a->plan[0], next);
         } else if (a->plan[0].type == PRIM__ACTION_ADAPT || last_cycle) {
             a->adapt_planned = last_cycle; /* the copies run ahead keep it too */
-            calibrate(a, &a->plan[0], next);
+            double miss = calibrate(a, &a->plan[0], next);
+            if (miss > CALIBRATION_SLACK_M && last_cycle) {
+                /* Out of the map's range: one more gait cycle, and calibrate the next. */
+                a->extra_cycles = 1;
+                a->adapt_planned = false;
+                replan(a);
+                a->extra_cycles = 0;
+                fill_slot(a, &a->plan[0], next);
+            } else {
+                double d = horizontal_distance(a->root, a->goal);
+                a->approach_miss = fmax(-CALIBRATION_SLACK_M, fmin(CALIBRATION_SLACK_M, miss));
+                a->approach_dir[0] = d > 1e-6 ? (a->goal[0] - a->root[0]) / d : 0.0;
+                a->approach_dir[1] = d > 1e-6 ? (a->goal[2] - a->root[2]) / d : 0.0;
+            }
         } else {
             fill_slot(a, &a->plan[0], next);
         }
@@ -482,7 +543,7 @@ plan_reach(struct prim_agent *a)
 {
     const struct prim_model *m = a->model;
     const struct slot *s = &a->slot[a->cur];
-    double best = HUGE_VAL, best_phase = PRIM_PI, best_hand[3] = {0, 0, 0};
+    double best = HUGE_VAL, best_phase = PRIM_PI;
     enum { N = 64 };
     for (int n = 0; n < N; n++) {
         double phi = PRIM_TAU * (n + 0.5) / N;
@@ -508,11 +569,8 @@ plan_reach(struct prim_agent *a)
         if (d < best) {
             best = d;
             best_phase = phi;
-            memcpy(best_hand, world, sizeof(best_hand));
         }
     }
-    for (int k = 0; k < 3; k++)
-        a->reach_e[k] = a->goal[k] - best_hand[k];
     a->reach_phase = best_phase;
     a->reach_miss = best;
     a->reach_active = true;
@@ -641,6 +699,46 @@ limb_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4]
     }
 }
 
+/*
+ * A target beyond the arm's reach from where the primitives put the shoulder: the spine
+ * bends towards it (about the axis across the spine-to-shoulder and spine-to-target lines)
+ * until the shoulder is within REACH_SPAN of the arm's length from it, times b. Updates
+ * rot, world_rot and pos (hips-relative) of the whole pose.
+ */
+static void
+bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
+              double world_rot[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3],
+              const double target[3], double b)
+{
+    const double *shoulder = &pos[PRIM_JOINT_R_SHOULDER * 3], *pivot = &pos[PRIM_JOINT_SPINE * 3];
+    double arm = norm3(m->offsets[PRIM_JOINT_R_ELBOW]) + norm3(m->offsets[PRIM_JOINT_R_WRIST]) +
+                 fmin(norm3(m->ends[PRIM_JOINT_R_WRIST]), PALM_M);
+    double span = REACH_SPAN * arm, st[3], v[3], t[3];
+    for (int k = 0; k < 3; k++) {
+        st[k] = target[k] - shoulder[k];
+        v[k] = shoulder[k] - pivot[k];
+        t[k] = target[k] - pivot[k];
+    }
+    double nv = norm3(v), nt = norm3(t);
+    if (norm3(st) <= span || nv < 1e-6 || nt < 1e-6 || nt > nv + span)
+        return;
+    double now = acos(fmax(-1.0, fmin(1.0, (v[0] * t[0] + v[1] * t[1] + v[2] * t[2]) / (nv * nt))));
+    double then = acos(fmax(-1.0, fmin(1.0, (nv * nv + nt * nt - span * span) / (2.0 * nv * nt))));
+    double axis[3], turn[4], q[4], inv[4];
+    cross3(axis, v, t);
+    double na = norm3(axis);
+    if (!(now > then) || na < 1e-9)
+        return;
+    for (int k = 0; k < 3; k++)
+        axis[k] /= na;
+    prim__quat_from_axis_angle(turn, axis, b * (now - then));
+    prim__quat_mul(q, turn, &world_rot[PRIM_JOINT_SPINE * 4]);
+    prim__quat_conj(inv, &world_rot[PRIM_JOINT_HIPS * 4]);
+    prim__quat_mul(&rot[PRIM_JOINT_SPINE * 4], inv, q);
+    prim__quat_normalize(&rot[PRIM_JOINT_SPINE * 4]);
+    forward_kinematics(m, rot, world_rot, pos);
+}
+
 /* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
  * reach_phase, smooth. */
 static double
@@ -678,8 +776,9 @@ contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f,
  * The root from the feet (prim_agent_step, step 5): each foot on the floor keeps its
  * lowest sole point where it was put down; the hips go where those points, seen from the
  * pose, say, weighted by how much each foot holds the body, at the height that puts them on
- * the floor; then each leg bends to take up what is left (a foot that holds fully does not
- * move at all), no foot goes below the floor, and a foot swinging forward stays clear of it.
+ * the floor; then each leg bends to take up what is left, so no foot on the floor moves (a
+ * foot let go returns to the pose's swing over RELEASE_S), no foot goes below the floor,
+ * and a foot swinging forward stays clear of it.
  */
 static void
 place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_JOINT_COUNT * 4],
@@ -698,6 +797,17 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         w[f] = 1.0;
         sum = 1.0;
     }
+    /*
+     * What calibration left over is made up by the hips over the adaptive step, the feet
+     * held: the body is `shift` further along approach_dir than the feet say. A lock keeps
+     * the shift of its moment, so a foot put down meanwhile does not count it twice.
+     */
+    int type = a->slot[a->cur].type;
+    double shift = 0.0;
+    if (type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH) {
+        double u = type == PRIM__ACTION_REACH ? 1.0 : a->phase_prev / PRIM_TAU;
+        shift = a->approach_miss * u * u * (3.0 - 2.0 * u);
+    }
     /* A foot put down, or rolling onto another point, is held where it is now. */
     for (int f = 0; f < 2; f++) {
         if (w[f] > 0.0 && (!a->locked[f] || a->lock_point[f] != point[f])) {
@@ -705,31 +815,39 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
             a->lock_point[f] = point[f];
             a->lock_xz[f][0] = a->root[0] + soles[point[f]][0];
             a->lock_xz[f][1] = a->root[2] + soles[point[f]][2];
+            a->lock_shift[f] = a->root_shift;
         } else if (w[f] == 0.0) {
             a->locked[f] = false;
         }
     }
+    a->root_shift = shift;
     double x = 0.0, z = 0.0, y = 0.0;
     for (int f = 0; f < 2; f++) {
         if (w[f] == 0.0)
             continue;
-        x += w[f] * (a->lock_xz[f][0] - soles[point[f]][0]);
-        z += w[f] * (a->lock_xz[f][1] - soles[point[f]][2]);
+        x += w[f] * (a->lock_xz[f][0] - a->lock_shift[f] * a->approach_dir[0] - soles[point[f]][0]);
+        z += w[f] * (a->lock_xz[f][1] - a->lock_shift[f] * a->approach_dir[1] - soles[point[f]][2]);
         y += w[f] * soles[point[f]][1];
     }
-    a->root[0] = x / sum;
+    a->root[0] = x / sum + shift * a->approach_dir[0];
     a->root[1] = -y / sum;
-    a->root[2] = z / sum;
+    a->root[2] = z / sum + shift * a->approach_dir[1];
     a->placed = true;
     memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
 
     for (int f = 0; f < 2; f++) {
         int p = point[f], hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
         double move[3] = {0.0, 0.0, 0.0};
-        if (w[f] > 0.0) {
-            move[0] = w[f] * (a->lock_xz[f][0] - (a->root[0] + soles[p][0]));
-            move[2] = w[f] * (a->lock_xz[f][1] - (a->root[2] + soles[p][2]));
+        if (w[f] > 0.0) { /* held: exactly where it was put down */
+            a->foot_shift[f][0] = a->lock_xz[f][0] - (a->root[0] + soles[p][0]);
+            a->foot_shift[f][1] = a->lock_xz[f][1] - (a->root[2] + soles[p][2]);
+        } else { /* let go: the leg returns to the pose's own swing, smoothly */
+            double fade = exp(-dt / RELEASE_S);
+            a->foot_shift[f][0] *= fade;
+            a->foot_shift[f][1] *= fade;
         }
+        move[0] = a->foot_shift[f][0];
+        move[2] = a->foot_shift[f][1];
         double height = a->root[1] + soles[p][1];
         double clear = w[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
         if (height < clear)
@@ -815,6 +933,8 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     agent->has_goal = true;
     agent->goal_pending = standing;
     agent->adapt_planned = false;
+    agent->extra_cycles = 0;
+    agent->approach_miss = 0.0;
     replan(agent);
     return 0;
 }
@@ -845,6 +965,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
     sources_now(a, src);
     signals_now(a, phi, src, sig);
+    smooth_signals(a, dt, sig);
     double u = phi / PRIM_TAU;
     a->heading = a->heading0 + a->turn * u * u * (3.0 - 2.0 * u);
 
@@ -857,9 +978,12 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
 
     if (a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH) {
         double palm[3], want[3], b = reach_blend(a, phi);
+        double target[3] = {a->goal[0] - a->root[0], a->goal[1] - a->root[1],
+                            a->goal[2] - a->root[2]};
+        bend_to_reach(m, rot, wr, pos, target, b);
         palm_point(m, wr, pos, palm);
         for (int k = 0; k < 3; k++)
-            want[k] = palm[k] + b * a->reach_e[k];
+            want[k] = palm[k] + b * (target[k] - palm[k]);
         limb_ik(rot, wr, pos, PRIM_JOINT_R_SHOULDER, palm, want, false);
     }
 

@@ -6,6 +6,10 @@
 
 #include "planner.h"
 
+/* Cycles are planned this far below the longest the data has, so that the agent can still
+ * lengthen the last one when it calibrates it. */
+#define HEADROOM 0.9
+
 double
 prim__plan_share(const struct prim__runtime *rt)
 {
@@ -30,7 +34,7 @@ put(struct prim__planned *out, size_t max, size_t *n, const struct prim__runtime
 
 size_t
 prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
-           struct prim__planned *out, size_t max)
+           size_t extra_cycles, struct prim__planned *out, size_t max)
 {
     const struct prim__action_range *step = &rt->range[PRIM__ACTION_STEP];
     const struct prim__action_range *start = &rt->range[PRIM__ACTION_START];
@@ -51,9 +55,10 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
         } else {
             /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L, the
              * adaptive step kept within what it can travel. */
-            double hi = standing ? fmin(step->length_hi_m, start->length_hi_m) : step->length_hi_m;
+            double hi = HEADROOM * (standing ? fmin(step->length_hi_m, start->length_hi_m)
+                                             : step->length_hi_m);
             double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
-            size_t c = c_min < 1.0 ? 1 : (size_t)c_min;
+            size_t c = (c_min < 1.0 ? 1 : (size_t)c_min) + extra_cycles;
             if (c > PRIM__PLAN_MAX)
                 c = PRIM__PLAN_MAX;
             double len = walk_m / ((double)c + rho), last = rho * len;

@@ -36,11 +36,13 @@ struct prim__planned {
 /*
  * The actions left, the reach last, for hips that must still travel walk_m before the
  * reach (negative: the target is nearer than the comfort distance). standing: the walk
- * starts from standing (a START first). At most max (>= 1) are written; returns how many
- * the plan has in all (> max: the tail was cut, the reach with it).
+ * starts from standing (a START first). extra_cycles: gait cycles to add to the fewest
+ * that would do (the agent asks when the last one could not be calibrated). At most max
+ * (>= 1) are written; returns how many the plan has in all (> max: the tail was cut, the
+ * reach with it).
  */
 size_t prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
-                  struct prim__planned *out, size_t max);
+                  size_t extra_cycles, struct prim__planned *out, size_t max);
 
 /* The share g of the last gait cycle in the distance it and the adaptive step cover. */
 double prim__plan_share(const struct prim__runtime *rt);
