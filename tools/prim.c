@@ -6,6 +6,7 @@
  * or bad usage, with a one-line message naming the file, the line and what was expected.
  */
 #include <jansson.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -30,6 +31,13 @@ usage(FILE *out)
           "        [--seed N] [--samples N]      learn a model from every take in the folders\n"
           "  eval --model MODEL.json [--asf SKELETON.asf] FILE...\n"
           "                                       JSON: Q of each take with the model and PCA\n"
+          "  synth --model MODEL.json --distance D [--target-height H] [--target X,Y,Z]\n"
+          "        [--jump T:DX] [--rate HZ] --out OUT.bvh [--metrics M.json]\n"
+          "                                       walk from the origin towards +Z and reach\n"
+          "                                       for the target; BVH and metrics JSON\n"
+          "  bench [--agents N] [--seconds S] [--threads T] [--model MODEL.json]\n"
+          "                                       JSON: the per-frame cost of N agents, with\n"
+          "                                       the fast evaluator and with libsvm\n"
           "  help                                 this text\n",
           out);
     return out == stdout ? 0 : PRIM_TOOL_EXIT_INPUT;
@@ -46,6 +54,26 @@ prim_tool_report(int status, const struct prim_error *err)
     else
         fprintf(stderr, "prim: %s\n", err->text[0] ? err->text : prim_strerror(status));
     return status == PRIM_ENOMEM ? 1 : PRIM_TOOL_EXIT_INPUT;
+}
+
+bool
+prim_tool_number(const char *arg, double *out)
+{
+    char *end;
+    if (arg == NULL || arg[0] == '\0')
+        return false;
+    double v = strtod(arg, &end);
+    if (*end != '\0' || !isfinite(v))
+        return false;
+    *out = v;
+    return true;
+}
+
+const char *
+prim_tool_default_model(void)
+{
+    const char *env = getenv("PRIM_MODEL");
+    return env != NULL && env[0] != '\0' ? env : PRIM_DEFAULT_MODEL;
 }
 
 static double
@@ -309,6 +337,10 @@ main(int argc, char **argv)
         return prim_tool_train(argc - 2, argv + 2);
     if (strcmp(cmd, "eval") == 0)
         return cmd_eval(argc - 2, argv + 2);
+    if (strcmp(cmd, "synth") == 0)
+        return prim_tool_synth(argc - 2, argv + 2);
+    if (strcmp(cmd, "bench") == 0)
+        return prim_tool_bench(argc - 2, argv + 2);
     if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0)
         return usage(stdout);
     fprintf(stderr, "prim: unknown command \"%s\"\n", cmd);

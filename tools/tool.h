@@ -12,7 +12,20 @@
 /* Prints a library error as "prim: FILE:LINE: sentence"; returns the exit code for it. */
 int prim_tool_report(int status, const struct prim_error *err);
 
+/* Parses a whole argument as a finite number; false (out untouched) if it is not one. */
+bool prim_tool_number(const char *arg, double *out);
+
+/* The model a subcommand uses without --model: $PRIM_MODEL, else the source tree's
+ * models/default.json (borrowed, static). */
+const char *prim_tool_default_model(void);
+
 /* prim train ARGS (train.c). */
 int prim_tool_train(int argc, char **argv);
+
+/* prim synth ARGS (synth.c). */
+int prim_tool_synth(int argc, char **argv);
+
+/* prim bench ARGS (bench.c). */
+int prim_tool_bench(int argc, char **argv);
 
 #endif /* PRIM_TOOL_H */

@@ -9,3 +9,7 @@ test('mocap', test_mocap, suite: 'integration', env: test_env, timeout: 600)
 test('default-model', find_program('default-model.sh'),
   args: [prim_exe, meson.project_source_root(), meson.current_build_dir()],
   suite: 'integration', env: test_env, timeout: 900)
+
+test('synth', find_program('synth.sh'),
+  args: [prim_exe, meson.project_source_root(), meson.current_build_dir()],
+  suite: 'integration', env: test_env, timeout: 600)
