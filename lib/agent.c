@@ -42,6 +42,8 @@
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
 #define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
+#define CALIBRATION_STEPS 4     /* predictions at most per calibration */
+#define CALIBRATION_TOL_M 0.01  /* one this close is kept: the hips make up the rest */
 #define CALIBRATION_SLACK_M                                                                        \
     0.05                /* a reach planned to begin this much too far adds a cycle;                \
                          * less, the hips make it up over the adaptive step */
@@ -102,6 +104,7 @@ struct prim_agent {
     size_t n_plan;
     unsigned events;
     bool predicting;        /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    double last_dt;         /* s: the step the copies run ahead at, the caller's own */
     bool adapt_planned;     /* the adaptive step's length is fixed (set with the cycle before) */
     size_t extra_cycles;    /* gait cycles to add to the plan: 1 while replanning because the
                              * last could not reach */
@@ -414,8 +417,9 @@ predict_distance(const struct prim_agent *a, const struct slot *s)
     ahead.next_committed = true;
     ahead.predicting = true;
     struct prim_pose pose;
-    for (int f = 0; f < 60 * 10 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; f++)
-        prim_agent_step(&ahead, 1.0 / 60.0, &pose);
+    double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;
+    for (double t = 0.0; t < 10.0 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; t += dt)
+        prim_agent_step(&ahead, dt, &pose);
     return horizontal_distance(ahead.root, a->goal);
 }
 
@@ -433,11 +437,11 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     const struct prim__action_range *r = &a->rt->range[p->type];
     double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL, travel[2];
     struct prim__planned best = *p, q = *p;
-    for (int it = 0; it < 6; it++) {
-        if (it == 0)
+    for (int it = 0; it < CALIBRATION_STEPS; it++) {
+        if (it == 0) /* err: how much further the hips should go; the table's slope first */
             q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
         else if (it == 1)
-            q.length_m = asked[0] + err[0]; /* err: how much further the hips should go */
+            q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m + err[0]);
         else if (fabs(err[1] - err[0]) > 1e-4)
             q.length_m = asked[1] - err[1] * (asked[1] - asked[0]) / (err[1] - err[0]);
         else
@@ -458,7 +462,7 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
         }
         asked[it >= 1] = q.length_m;
         err[it >= 1] = e;
-        if (fabs(e) < 0.002)
+        if (fabs(e) < CALIBRATION_TOL_M)
             break;
     }
     fill_slot_asked(a, &best, s);
@@ -946,6 +950,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
         return PRIM_EINVAL;
     const struct prim_model *m = a->model;
     a->events = 0;
+    a->last_dt = dt;
     prim__hopf_step(&a->net, dt);
     double phi = prim__hopf_phase(a->net.leader);
 

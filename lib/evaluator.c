@@ -24,6 +24,9 @@
 #define DR ((R_MAX - R_MIN) / (N_RADII - 1))
 #define INV_DR ((N_RADII - 1) / (R_MAX - R_MIN))
 #define ANGLE_SCALE (N_ANGLES / PRIM_TAU) /* table cells per radian */
+/* A radius this close to a node (in cells; 2.5e-7 in r) is read from that node's row alone:
+ * the maps' radial slope is of order 1, so the error is ~1e-7, far below the tolerance. */
+#define ON_NODE 1e-5
 
 _Static_assert((N_ANGLES & (N_ANGLES - 1)) == 0, "angles wrap by a mask");
 _Static_assert(N_RADII >= 2, "at least one radial cell");
@@ -108,6 +111,20 @@ prim__source_table_bytes(const struct prim__source_table *t)
     return sizeof(*t) + t->n_sources * ROWS * STRIDE * sizeof(float);
 }
 
+/*
+ * The angle u (in cells, any sign): the entry where its four Catmull-Rom neighbours start
+ * in a padded row (entry m + 1 is angle m, so angles k - 1 .. k + 2 start at entry m), and
+ * their weights.
+ */
+static inline size_t
+angle_cell(double u, double w[4])
+{
+    int64_t k = (int64_t)u; /* any integer: the mask wraps it, also below 0 */
+    k -= (double)k > u;     /* truncation rounds negative u up: floor */
+    catmull_rom(u - (double)k, w);
+    return (size_t)k & (N_ANGLES - 1);
+}
+
 void
 prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, double r,
                                 double theta, const double *delta, size_t n, double *out)
@@ -138,15 +155,24 @@ prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, do
     const float *p1 = p0 + STRIDE, *p2 = p1 + STRIDE, *p3 = p2 + STRIDE;
 
     double ts = theta * ANGLE_SCALE;
+    double fraction = x - (double)a;
+    if (fraction < ON_NODE || fraction > 1.0 - ON_NODE) {
+        /*
+         * On a node (a follower on its limit cycle sits within 3e-8 of r = 1): one row, the
+         * radial weights being (0, 1, 0, 0) there to within ON_NODE.
+         */
+        const float *row = fraction < ON_NODE ? p1 : p2;
+        for (size_t i = 0; i < n; i++) {
+            double w[4];
+            size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, w);
+            out[i] = w[0] * (double)row[m] + w[1] * (double)row[m + 1] + w[2] * (double)row[m + 2] +
+                     w[3] * (double)row[m + 3];
+        }
+        return;
+    }
     for (size_t i = 0; i < n; i++) {
-        /* Cell k (any integer: the mask wraps it, also below 0) and fraction u - k. */
-        double u = ts - delta[i] * ANGLE_SCALE;
-        int64_t k = (int64_t)u;
-        k -= (double)k > u; /* truncation rounds negative u up: floor */
         double w[4];
-        catmull_rom(u - (double)k, w);
-        /* Padded rows: entry m + 1 is angle m, so angles k - 1 .. k + 2 start at entry m. */
-        size_t m = (size_t)k & (N_ANGLES - 1);
+        size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, w);
         float col[4];
         for (int q = 0; q < 4; q++)
             col[q] = c0 * p0[m + q] + c1 * p1[m + q] + c2 * p2[m + q] + c3 * p3[m + q];
