@@ -613,7 +613,8 @@ begin_action(struct prim_agent *a)
         a->events |= PRIM_EVENT_REACHED;
         a->has_goal = false;
     }
-    a->events |= PRIM_EVENT_ACTION;
+    if (cur->type != STAND || a->slot[a->prev].type != STAND)
+        a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
 }
 
 /* ---- The arm -------------------------------------------------------------------------- */

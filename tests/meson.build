@@ -24,6 +24,8 @@ unit_tests = [
   'hopf',
   'evaluator',
   'signals',
+  'planner',
+  'agent',
 ]
 
 foreach name : unit_tests

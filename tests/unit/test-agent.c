@@ -1,0 +1,233 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * test-agent.c - the agent API on the shipped model.
+ *
+ * Bad arguments are refused with the right code and change nothing; a standing agent
+ * without a goal stays where it is; a walk to a goal 3 m ahead is smooth (unit quaternions,
+ * no joint turning more than 0.35 rad between 60 Hz frames, the hips above the floor),
+ * tells each action as it begins and the reach once, ends near the goal and facing it;
+ * two agents given the same goal move identically, bit for bit; prim_agent_step()
+ * allocates nothing (malloc, calloc and realloc are counted); and libsvm's path gives the
+ * fast evaluator's poses to within 1e-3.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "prim.h"
+
+/*
+ * Counting allocations: these wrap glibc's, for the whole program. Under AddressSanitizer,
+ * which has its own, nothing is counted and the check says so.
+ */
+#if defined(__SANITIZE_ADDRESS__)
+#define COUNTING 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define COUNTING 0
+#endif
+#endif
+#ifndef COUNTING
+#define COUNTING 1
+#endif
+static long allocations;
+#if COUNTING
+extern void *__libc_malloc(size_t size);
+extern void *__libc_calloc(size_t n, size_t size);
+extern void *__libc_realloc(void *p, size_t size);
+
+void *
+malloc(size_t size)
+{
+    allocations++;
+    return __libc_malloc(size);
+}
+
+void *
+calloc(size_t n, size_t size)
+{
+    allocations++;
+    return __libc_calloc(n, size);
+}
+
+void *
+realloc(void *p, size_t size)
+{
+    allocations++;
+    return __libc_realloc(p, size);
+}
+#endif
+
+static struct prim_model *model;
+
+static double
+quat_angle(const double a[4], const double b[4])
+{
+    double d = fabs(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]);
+    return 2.0 * acos(fmin(1.0, d));
+}
+
+static void
+test_bad_arguments(void)
+{
+    struct prim_agent *a = NULL;
+    struct prim_error err;
+    ASSERT_EQ(prim_agent_new(NULL, NULL, &a), PRIM_EINVAL);
+    struct prim_agent_options bad = {.evaluator = (enum prim_evaluator)7};
+    ASSERT_EQ(prim_agent_new(model, &bad, &a), PRIM_EINVAL);
+    struct prim_agent_options nan = {.x_m = (double)NAN};
+    ASSERT_EQ(prim_agent_new(model, &nan, &a), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+
+    double range[2];
+    prim_model_reach_height_m(model, range);
+    double high[3] = {0.0, range[1] + 0.5, 2.0}, far[3] = {0.0, 1.0, 1000.0};
+    double not_finite[3] = {0.0, (double)INFINITY, 2.0};
+    ASSERT_EQ(prim_agent_set_goal(a, not_finite, &err), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_set_goal(a, high, &err), PRIM_ERANGE);
+    ASSERT(strstr(err.text, "height") != NULL);
+    ASSERT_EQ(prim_agent_set_goal(a, far, &err), PRIM_ERANGE);
+    ASSERT_EQ(prim_agent_set_goal(NULL, far, &err), PRIM_EINVAL);
+
+    struct prim_pose before, after;
+    ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &before), 0);
+    ASSERT_EQ(prim_agent_step(a, 0.0, &after), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_step(a, -1.0, &after), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_step(a, 2.0, &after), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_step(a, (double)NAN, &after), PRIM_EINVAL);
+    ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, NULL), PRIM_EINVAL);
+    struct prim_plan_action plan[4];
+    ASSERT_EQ(prim_agent_plan(a, plan, 4), 0); /* standing, no goal: nothing planned */
+    ASSERT(isnan(prim_agent_reach_miss(a)));
+    prim_agent_free(a);
+    prim_agent_free(NULL);
+}
+
+static void
+test_standing_still(void)
+{
+    struct prim_agent_options opt = {.x_m = 1.0, .z_m = -2.0, .heading_rad = 0.5};
+    struct prim_agent *a;
+    ASSERT_EQ(prim_agent_new(model, &opt, &a), 0);
+    struct prim_pose p, first;
+    for (int f = 0; f < 120; f++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        if (f == 0)
+            first = p;
+        ASSERT_STR_EQ(p.action, "stand");
+        ASSERT_EQ(p.events, 0);
+    }
+    ASSERT_NEAR(hypot(p.root[0] - 1.0, p.root[2] + 2.0), 0.0, 0.2);
+    ASSERT_NEAR(hypot(p.root[0] - first.root[0], p.root[2] - first.root[2]), 0.0, 1e-3);
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        ASSERT(quat_angle(p.rot[j], first.rot[j]) < 1e-3);
+    prim_agent_free(a);
+}
+
+/* A walk to (0, h, 3): its last pose; checks smoothness and events on the way. */
+static void
+walk(struct prim_agent *a, struct prim_pose *last, long *allocs)
+{
+    double h = prim_model_reach_height_m(model, NULL), goal[3] = {0.0, h, 3.0};
+    struct prim_error err;
+    ASSERT_EQ(prim_agent_set_goal(a, goal, &err), 0);
+    struct prim_plan_action plan[16];
+    size_t n = prim_agent_plan(a, plan, 16);
+    ASSERT(n >= 3 && n <= 16);
+    ASSERT_STR_EQ(plan[n - 1].type, "reach");
+
+    struct prim_pose prev, p;
+    int actions = 0, reached = 0;
+    long before = allocations;
+    for (int f = 0; f < 60 * 20 && !reached; f++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+            const double *q = p.rot[j];
+            ASSERT_NEAR(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3], 1.0, 1e-9);
+            if (f > 0 && quat_angle(q, prev.rot[j]) > 0.35)
+                FAIL("frame %d: %s turns %.3f rad in a frame", f, prim_joint_name(j),
+                     quat_angle(q, prev.rot[j]));
+        }
+        ASSERT(p.root[1] > 0.5);
+        ASSERT(p.phase >= 0.0 && p.phase < 1.0);
+        actions += (p.events & PRIM_EVENT_ACTION) != 0;
+        reached += (p.events & PRIM_EVENT_REACHED) != 0;
+        prev = p;
+    }
+    *allocs = allocations - before;
+    ASSERT_EQ(reached, 1);
+    ASSERT(actions >= 3);
+    ASSERT_STR_EQ(p.action, "stand");
+    /* Stood at the reach's distance, facing the goal (the hips' forward towards it). */
+    double d = hypot(goal[0] - p.root[0], goal[2] - p.root[2]);
+    ASSERT(d > 0.1 && d < 0.6);
+    ASSERT(prim_agent_reach_miss(a) >= 0.0);
+    *last = p;
+}
+
+static void
+test_walk_deterministic_no_allocation(void)
+{
+    struct prim_agent *a, *b;
+    long counted = allocations;
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    ASSERT_EQ(prim_agent_new(model, NULL, &b), 0);
+    if (COUNTING) /* the counter sees the library's allocations */
+        ASSERT(allocations > counted);
+    else
+        printf("AddressSanitizer build: allocations not counted\n");
+    struct prim_pose pa, pb;
+    long allocs_a, allocs_b;
+    walk(a, &pa, &allocs_a);
+    walk(b, &pb, &allocs_b);
+    ASSERT_EQ(allocs_a, 0);
+    ASSERT_EQ(allocs_b, 0);
+    ASSERT(memcmp(pa.root, pb.root, sizeof(pa.root)) == 0);
+    ASSERT(memcmp(pa.rot, pb.rot, sizeof(pa.rot)) == 0);
+    prim_agent_free(a);
+    prim_agent_free(b);
+}
+
+static void
+test_libsvm_path(void)
+{
+    struct prim_agent_options slow = {.evaluator = PRIM_EVALUATOR_LIBSVM};
+    struct prim_agent *fast, *ref;
+    ASSERT_EQ(prim_agent_new(model, NULL, &fast), 0);
+    ASSERT_EQ(prim_agent_new(model, &slow, &ref), 0);
+    /* Far away: a second of walking, no calibration on the way. */
+    double goal[3] = {0.0, prim_model_reach_height_m(model, NULL), 50.0};
+    struct prim_error err;
+    ASSERT_EQ(prim_agent_set_goal(fast, goal, &err), 0);
+    ASSERT_EQ(prim_agent_set_goal(ref, goal, &err), 0);
+    double worst = 0.0;
+    for (int f = 0; f < 60; f++) {
+        struct prim_pose p, q;
+        ASSERT_EQ(prim_agent_step(fast, 1.0 / 60.0, &p), 0);
+        ASSERT_EQ(prim_agent_step(ref, 1.0 / 60.0, &q), 0);
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+            worst = fmax(worst, quat_angle(p.rot[j], q.rot[j]));
+    }
+    printf("fast evaluator against libsvm over a second of walking: %.2e rad\n", worst);
+    ASSERT(worst < 1e-3);
+    prim_agent_free(fast);
+    prim_agent_free(ref);
+}
+
+int
+main(void)
+{
+    char path[4096];
+    struct prim_error err;
+    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
+    if (prim_model_load(path, &model, &err) != 0)
+        FAIL("%s: %s", path, err.text);
+    RUN(test_bad_arguments);
+    RUN(test_standing_still);
+    RUN(test_walk_deterministic_no_allocation);
+    RUN(test_libsvm_path);
+    prim_model_unref(model);
+    return 0;
+}

@@ -1,0 +1,131 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * test-planner.c - the predictive planner on a runtime made by hand.
+ *
+ * Over walks from nothing to 20 m, from standing and mid-walk: the plan ends in the reach;
+ * a walk too short for a step is a reach alone; one the adaptive step can do alone is that
+ * step; longer ones start with a START from standing, then steps, then the adaptive step,
+ * whose lengths add up to the walk, each cycle within the data's lengths and the adaptive
+ * step within what it travels; farther walks never take fewer actions; an extra cycle adds
+ * one and keeps the sum; a plan cut short still says how long it is.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harness.h"
+#include "planner.h"
+
+static void
+range(struct prim__runtime *rt, enum prim__action_type t, double lo, double hi, double typ)
+{
+    struct prim__action_range *r = &rt->range[t];
+    r->length_lo_m = lo;
+    r->length_hi_m = hi;
+    r->length_typ_m = typ;
+    r->duration_typ_s = 1.2;
+    r->duration_lo_s = 0.9;
+    r->duration_hi_s = 1.6;
+    r->duration_slope = 0.2;
+    r->input_lo[0] = lo;
+    r->input_hi[0] = hi;
+    for (int k = 0; k < PRIM__RUNTIME_GRID; k++) {
+        rt->asked[t][k] = lo + (hi - lo) * k / (PRIM__RUNTIME_GRID - 1);
+        rt->travel[t][k] = 0.9 * rt->asked[t][k];
+    }
+}
+
+static void
+make_runtime(struct prim__runtime *rt)
+{
+    memset(rt, 0, sizeof(*rt));
+    range(rt, PRIM__ACTION_STEP, 1.1, 1.6, 1.35);
+    range(rt, PRIM__ACTION_START, 0.4, 1.2, 0.9);
+    range(rt, PRIM__ACTION_ADAPT, 0.4, 0.9, 0.6);
+    range(rt, PRIM__ACTION_REACH, 0.05, 0.3, 0.13);
+}
+
+static double
+cycles_and_sum(const struct prim__planned *p, size_t n, size_t *cycles)
+{
+    double sum = 0.0;
+    *cycles = 0;
+    for (size_t i = 0; i + 1 < n; i++) {
+        sum += p[i].length_m;
+        *cycles += p[i].type == PRIM__ACTION_START || p[i].type == PRIM__ACTION_STEP;
+    }
+    return sum;
+}
+
+static void
+test_sweep(void)
+{
+    struct prim__runtime rt;
+    make_runtime(&rt);
+    const double a_lo = rt.travel[PRIM__ACTION_ADAPT][0];
+    const double a_hi = fmin(rt.travel[PRIM__ACTION_ADAPT][PRIM__RUNTIME_GRID - 1],
+                             rt.range[PRIM__ACTION_ADAPT].length_hi_m);
+    for (int standing = 0; standing < 2; standing++) {
+        size_t prev = 0;
+        for (double walk = -0.5; walk < 20.0; walk += 0.01) {
+            struct prim__planned p[PRIM__PLAN_MAX];
+            size_t n = prim__plan(&rt, standing, walk, 1.0, 0, p, PRIM__PLAN_MAX);
+            ASSERT(n >= 1 && n <= PRIM__PLAN_MAX);
+            ASSERT_EQ(p[n - 1].type, PRIM__ACTION_REACH);
+            ASSERT_NEAR(p[n - 1].height_m, 1.0, 0.0);
+            ASSERT(n >= prev);
+            prev = n;
+            if (walk <= 0.5 * a_lo) {
+                ASSERT_EQ(n, 1);
+                continue;
+            }
+            ASSERT_EQ(p[n - 2].type, PRIM__ACTION_ADAPT);
+            if (walk <= a_hi) {
+                ASSERT_EQ(n, 2);
+                ASSERT_NEAR(p[0].length_m, walk, 1e-12);
+                continue;
+            }
+            size_t cycles;
+            ASSERT_NEAR(cycles_and_sum(p, n, &cycles), walk, 1e-9);
+            ASSERT_EQ(cycles, n - 2);
+            ASSERT_EQ(p[0].type, standing ? PRIM__ACTION_START : PRIM__ACTION_STEP);
+            double hi = rt.range[PRIM__ACTION_STEP].length_hi_m;
+            if (standing)
+                hi = fmin(hi, rt.range[PRIM__ACTION_START].length_hi_m);
+            for (size_t i = 0; i + 2 < n; i++) {
+                ASSERT(i == 0 || p[i].type == PRIM__ACTION_STEP);
+                ASSERT(p[i].length_m > 0.0 && p[i].length_m <= hi + 1e-9);
+                ASSERT(p[i].duration_s >= 0.9 && p[i].duration_s <= 1.6);
+            }
+            ASSERT(p[n - 2].length_m >= a_lo - 1e-12 && p[n - 2].length_m <= a_hi + 1e-12);
+        }
+    }
+}
+
+static void
+test_extra_cycle_and_cut(void)
+{
+    struct prim__runtime rt;
+    make_runtime(&rt);
+    struct prim__planned p[PRIM__PLAN_MAX], q[PRIM__PLAN_MAX];
+    size_t n = prim__plan(&rt, false, 6.0, 1.0, 0, p, PRIM__PLAN_MAX);
+    size_t m = prim__plan(&rt, false, 6.0, 1.0, 1, q, PRIM__PLAN_MAX);
+    size_t cp, cq;
+    ASSERT_EQ(m, n + 1);
+    ASSERT_NEAR(cycles_and_sum(q, m, &cq), cycles_and_sum(p, n, &cp), 1e-9);
+    ASSERT_EQ(cq, cp + 1);
+
+    struct prim__planned few[2];
+    ASSERT_EQ(prim__plan(&rt, false, 6.0, 1.0, 0, few, 2), n);
+    ASSERT_EQ(few[0].type, p[0].type);
+    ASSERT_NEAR(few[1].length_m, p[1].length_m, 0.0);
+}
+
+int
+main(void)
+{
+    RUN(test_sweep);
+    RUN(test_extra_cycle_and_cut);
+    return 0;
+}
