@@ -550,7 +550,8 @@ plan_reach(struct prim_agent *a)
     double best = HUGE_VAL, best_phase = PRIM_PI;
     enum { N = 64 };
     for (int n = 0; n < N; n++) {
-        double phi = PRIM_TAU * (n + 0.5) / N;
+        /* The hand is drawn to the target over the reach's middle half, never in a snap. */
+        double phi = PRIM_TAU * (0.25 + 0.5 * (n + 0.5) / N);
         double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
