@@ -58,7 +58,8 @@ static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.
 
 /* One action's weights as LWLR gives them for its planned step. */
 struct slot {
-    int type; /* enum prim__action_type, or STAND */
+    int type;         /* enum prim__action_type, or STAND */
+    size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
     double drift_rad; /* the way its hips travel, against the heading */
     double mean[PRIM__SIGNALS];
@@ -125,10 +126,10 @@ action_name(int type)
 
 /* Source values of the current network state: src[j][i] = s_j(t - tau_ij). */
 static void
-sources_now(const struct prim_agent *a, double src[MAX_SOURCES][PRIM__SIGNALS])
+sources_now(const struct prim_agent *a, size_t n_sources, double src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
-    for (size_t j = 0; j < rt->n_sources; j++) {
+    for (size_t j = 0; j < n_sources; j++) {
         const double *z = a->net.follower[j];
         const double *delta = &rt->delta[j * PRIM__SIGNALS];
         if (a->evaluator == PRIM_EVALUATOR_FAST) {
@@ -166,12 +167,14 @@ periodic_part(const struct slot *s, size_t n_sources, double src[MAX_SOURCES][PR
             out[i] += s->w[j][i] * src[j][i];
 }
 
-/* The signals at phase phi of the current action, blended with its neighbours (Eq. 2). */
+/*
+ * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
+ * from the network's state: only the sources the actions in play mix are evaluated.
+ */
 static void
-signals_now(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM__SIGNALS],
-            double sig[PRIM__SIGNALS])
+signals_now(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS])
 {
-    size_t k = a->rt->n_sources;
+    double src[MAX_SOURCES][PRIM__SIGNALS];
     const struct slot *from = NULL, *to = NULL;
     double signed_phi = phi;
     if (phi >= PRIM_TAU - BETA && a->next_committed) {
@@ -184,7 +187,8 @@ signals_now(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM
     }
     if (from == NULL) {
         const struct slot *s = &a->slot[a->cur];
-        periodic_part(s, k, src, sig);
+        sources_now(a, s->n_sources, src);
+        periodic_part(s, s->n_sources, src, sig);
         double s0 = cos(0.5 * phi);
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
             sig[i] += s->w0[i] * s0;
@@ -192,8 +196,9 @@ signals_now(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM
     }
     double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
-    periodic_part(from, k, src, sig);
-    periodic_part(to, k, src, x);
+    sources_now(a, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, src);
+    periodic_part(from, from->n_sources, src, sig);
+    periodic_part(to, to->n_sources, src, x);
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
         sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
                  ((alpha - 1.0) * from->w0[i] + alpha * to->w0[i]) * s0;
@@ -292,10 +297,12 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
     for (size_t k = 0; k < am->n_inputs; k++)
         q[k] = fmin(fmax(q[k], r->input_lo[k]), r->input_hi[k]);
     double y[PRIM__SIGNALS * (2 + MAX_SOURCES)];
-    if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
+    if (!prim__runtime_map(a->rt, a->model, p->type, q[0], q[1], y) &&
+        prim__lwlr_eval(&am->lwlr, q, y) != 0)
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
     memset(s, 0, sizeof(*s));
     s->type = (int)p->type;
+    s->n_sources = am->n_sources;
     s->length_m = p->length_m;
     s->duration_s = p->duration_s;
     s->height_m = p->height_m;
@@ -324,7 +331,7 @@ hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struc
 {
     double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
     sources_at(a, phi, src);
-    periodic_part(from, a->rt->n_sources, src, sig);
+    periodic_part(from, from->n_sources, src, sig);
     double s0 = cos(0.5 * phi);
     struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
@@ -379,7 +386,7 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3];
         sources_at(a, phi, src);
-        periodic_part(s, a->rt->n_sources, src, sig);
+        periodic_part(s, s->n_sources, src, sig);
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
             sig[i] += s->w0[i] * cos(0.5 * phi);
         prim__signals_to_pose(sig, 0.0, rot);
@@ -556,7 +563,7 @@ plan_reach(struct prim_agent *a)
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
         sources_at(a, phi, src);
-        periodic_part(s, a->rt->n_sources, src, sig);
+        periodic_part(s, s->n_sources, src, sig);
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
             sig[i] += s->w0[i] * cos(0.5 * phi);
         prim__signals_to_pose(sig, a->heading, rot);
@@ -969,9 +976,8 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
         commit_next(a);
     a->phase_prev = phi;
 
-    double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
-    sources_now(a, src);
-    signals_now(a, phi, src, sig);
+    double sig[PRIM__SIGNALS];
+    signals_now(a, phi, sig);
     smooth_signals(a, dt, sig);
     double u = phi / PRIM_TAU;
     a->heading = a->heading0 + a->turn * u * u * (3.0 - 2.0 * u);

@@ -59,6 +59,50 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
     return 0;
 }
 
+static int
+tabulate_map(const struct prim_model *model, struct prim__runtime *rt, enum prim__action_type type)
+{
+    const struct prim__action_model *am = &model->actions[type];
+    if (!am->present || am->lwlr.n == 0 || am->n_inputs != 2)
+        return 0;
+    const struct prim__action_range *r = &rt->range[type];
+    size_t n_out = prim__action_outputs(am->n_sources);
+    rt->map[type] = prim__reallocarray(NULL, PRIM__RUNTIME_MAP_GRID, n_out * sizeof(double));
+    if (rt->map[type] == NULL)
+        return PRIM_ENOMEM;
+    for (int k = 0; k < PRIM__RUNTIME_MAP_GRID; k++) {
+        double len =
+            r->input_lo[0] + (r->input_hi[0] - r->input_lo[0]) * k / (PRIM__RUNTIME_MAP_GRID - 1);
+        double q[2] = {len, prim__runtime_duration(rt, type, len)};
+        double *y = &rt->map[type][(size_t)k * n_out];
+        if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
+            memcpy(y, am->defaults, n_out * sizeof(double));
+    }
+    return 0;
+}
+
+bool
+prim__runtime_map(const struct prim__runtime *rt, const struct prim_model *model,
+                  enum prim__action_type type, double length_m, double duration_s, double *y)
+{
+    const double *table = rt->map[type];
+    if (table == NULL || fabs(duration_s - prim__runtime_duration(rt, type, length_m)) > 1e-9)
+        return false;
+    const struct prim__action_range *r = &rt->range[type];
+    size_t n_out = prim__action_outputs(model->actions[type].n_sources);
+    double span = r->input_hi[0] - r->input_lo[0];
+    double x = span > 0.0 ? (length_m - r->input_lo[0]) / span * (PRIM__RUNTIME_MAP_GRID - 1) : 0.0;
+    x = fmin(fmax(x, 0.0), PRIM__RUNTIME_MAP_GRID - 1);
+    size_t k = (size_t)x;
+    if (k > PRIM__RUNTIME_MAP_GRID - 2)
+        k = PRIM__RUNTIME_MAP_GRID - 2;
+    double u = x - (double)k;
+    const double *a = &table[k * n_out], *b = a + n_out;
+    for (size_t o = 0; o < n_out; o++)
+        y[o] = a[o] + u * (b[o] - a[o]);
+    return true;
+}
+
 int
 prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
 {
@@ -79,6 +123,9 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
             rc = action_range(&model->actions[t], &rt->range[t]);
     if (rc == 0)
         rc = prim__source_table_build(model->svr, model->n_sources, &rt->table);
+    static const enum prim__action_type tabulated[] = {PRIM__ACTION_START, PRIM__ACTION_STEP};
+    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
+        rc = tabulate_map(model, rt, tabulated[g]);
     static const enum prim__action_type gaits[] = {PRIM__ACTION_START, PRIM__ACTION_STEP,
                                                    PRIM__ACTION_ADAPT};
     for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(gaits); g++) {
@@ -107,6 +154,8 @@ prim__runtime_free(struct prim__runtime *rt)
     if (rt == NULL)
         return;
     prim__source_table_free(rt->table);
+    for (int t = 0; t < PRIM__ACTION_TYPES; t++)
+        free(rt->map[t]);
     free(rt);
 }
 

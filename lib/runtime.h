@@ -9,6 +9,7 @@
 #ifndef PRIM_RUNTIME_H
 #define PRIM_RUNTIME_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "evaluator.h"
@@ -45,13 +46,28 @@ struct prim__runtime {
      * lengths in the data. */
     double asked[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
     double travel[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
+    /* START and STEP: their LWLR maps along the lengths in the data at the duration the data
+     * gives each length (the only way the planner asks them: one input), tabulated at
+     * PRIM__RUNTIME_MAP_GRID lengths; owned, [k * outputs + o], or NULL. A gait cycle
+     * then costs a few hundred multiply-adds instead of a weighted regression. */
+    double *map[PRIM__ACTION_TYPES];
 };
+
+#define PRIM__RUNTIME_MAP_GRID 96
 
 /* Builds the runtime of a model (tabulates the SVR maps). Returns 0, PRIM_EINVAL or
  * PRIM_ENOMEM. */
 int prim__runtime_build(struct prim_model *model, struct prim__runtime **out);
 
 void prim__runtime_free(struct prim__runtime *rt);
+
+/*
+ * The map of a START or STEP at (length, duration) from the table, into y (the action's
+ * outputs), if the duration is the one the data gives that length: returns true; false
+ * when the table cannot answer (ask the LWLR map itself).
+ */
+bool prim__runtime_map(const struct prim__runtime *rt, const struct prim_model *model,
+                       enum prim__action_type type, double length_m, double duration_s, double *y);
 
 /* The length to ask a gait cycle's map for so that the hips travel travel_m. */
 double prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__action_type type,
