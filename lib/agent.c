@@ -47,7 +47,7 @@
 #define CALIBRATION_SLACK_M                                                                        \
     0.05                /* a reach planned to begin this much too far adds a cycle;                \
                          * less, the hips make it up over the adaptive step */
-#define SMOOTH_HZ 6.0   /* the signals' smoothing, Hz */
+#define SMOOTH_HZ 10.0   /* the signals' smoothing, Hz */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
 #define PALM_M 0.08     /* the hand is its palm, this far along the wrist's bone */
 #define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
