@@ -47,4 +47,5 @@ websockets_dep = dependency('libwebsockets')
 
 subdir('lib')
 subdir('tools')
+subdir('daemon')
 subdir('tests')

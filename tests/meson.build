@@ -39,6 +39,14 @@ foreach name : unit_tests
   test(name, exe, suite: 'unit', env: test_env, timeout: 300)
 endforeach
 
+# The daemon's configuration (daemon/config.c).
+test_config = executable('test-config', 'unit/test-config.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: primd_dep,
+)
+test('config', test_config, suite: 'unit', env: test_env, timeout: 60)
+
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
@@ -47,17 +55,20 @@ fuzz_targets = {
   'acclaim': [meson.current_source_dir() / 'data/valid/acclaim', meson.current_source_dir() / 'data/invalid/acclaim',
     meson.current_source_dir() / 'fuzz/corpus/acclaim'],
   'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh'],
+  'proto': [meson.project_source_root() / 'proto/examples', meson.project_source_root() / 'proto/examples/invalid',
+    meson.current_source_dir() / 'fuzz/corpus/proto'],
 }
 
 foreach name, corpus : fuzz_targets
+  fuzz_dep = name == 'proto' ? primd_dep : libprim_dep
   replay = executable('fuzz-' + name + '-replay',
     'fuzz/fuzz-' + name + '.c', 'fuzz/replay.c',
-    dependencies: libprim_dep,
+    dependencies: fuzz_dep,
   )
   test('fuzz-' + name, replay, args: corpus, suite: 'fuzz', timeout: 300)
   if get_option('fuzzing')
     executable('fuzz-' + name, 'fuzz/fuzz-' + name + '.c',
-      dependencies: libprim_dep,
+      dependencies: fuzz_dep,
       c_args: ['-fsanitize=fuzzer'],
       link_args: ['-fsanitize=fuzzer'],
     )

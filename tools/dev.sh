@@ -3,8 +3,10 @@
 #
 # The README's two commands. On a fresh Debian 12 machine, as root (or with sudo), each one
 # installs the packages it needs, builds, and then
-#   run   - converts a real take with the prim tool and evaluates the shipped model on it
-#           (the daemon takes this place once it exists)
+#   run   - synthesizes a walk with the shipped model (build/run/walk.bvh), then runs primd
+#           in the foreground with it: WebSocket ws://localhost:8081/v1/stream, HTTP
+#           http://localhost:8080/ (healthz, metrics, the model, the preview client); extra
+#           arguments go to primd (bash tools/dev.sh run --bind 0.0.0.0)
 #   test  - builds with gcc -Dwerror=true and runs every suite, then builds with clang and
 #           AddressSanitizer + UndefinedBehaviorSanitizer and runs the unit and fuzz suites.
 # Build folders: build/ (gcc) and build-asan/ (clang), both inside the checkout.
@@ -15,9 +17,11 @@ cd "$here"
 
 packages=(
   build-essential pkg-config meson ninja-build python3
+  python3-jsonschema python3-websockets
   clang libclang-rt-14-dev
   libjansson-dev libsvm-dev liblapacke-dev liblapack-dev libblas-dev
   libmicrohttpd-dev libwebsockets-dev
+  systemd
   blender
 )
 
@@ -64,17 +68,11 @@ cmd_run() {
   install_packages
   setup build -Dwerror=true
   ninja -C build
-  local mocap=${PRIM_MOCAP:-$here/../shared/mocap}
-  local take=$mocap/accad-female1/Female1_B19_WalkToPickUpBox.bvh
-  if [ ! -f "$take" ]; then
-    echo "dev.sh: no motion capture at $mocap (set PRIM_MOCAP); built build/tools/prim" >&2
-    exit 0
-  fi
   mkdir -p build/run
-  ./build/tools/prim info "$take" > build/run/info.json
-  ./build/tools/prim convert "$take" build/run/walk-to-pick-up.bvh
-  ./build/tools/prim eval --model models/default.json "$take" > build/run/eval.json
-  echo "dev.sh: wrote build/run/info.json, walk-to-pick-up.bvh and eval.json" >&2
+  ./build/tools/prim synth --model models/default.json --distance 3 --out build/run/walk.bvh \
+    --metrics build/run/walk.json
+  echo "dev.sh: wrote build/run/walk.bvh and walk.json; starting primd (Ctrl-C stops it)" >&2
+  exec ./build/daemon/primd --model models/default.json "$@"
 }
 
 cmd_test() {
@@ -89,7 +87,7 @@ cmd_test() {
 }
 
 case "${1:-}" in
-  run) cmd_run ;;
+  run) shift; cmd_run "$@" ;;
   test) cmd_test ;;
   *) echo "usage: bash tools/dev.sh run|test" >&2; exit 2 ;;
 esac

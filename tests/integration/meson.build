@@ -21,3 +21,19 @@ test_gait = executable('test-gait', 'test-gait.c',
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
 )
 test('gait', test_gait, suite: 'integration', env: test_env, timeout: 600)
+
+# Debian's own interpreter: the one python3-jsonschema and python3-websockets install into.
+debian_python = find_program('/usr/bin/python3', 'python3')
+
+test('proto-examples', debian_python,
+  args: [files('proto-examples.py'), meson.project_source_root()],
+  suite: 'integration', env: test_env, timeout: 60)
+
+test('primd', debian_python,
+  args: [files('primd-test.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'primd'],
+  suite: 'integration', env: test_env, timeout: 300)
+
+test('systemd', find_program('systemd.sh'),
+  args: [primd_exe, meson.project_source_root(), meson.current_build_dir() / 'systemd'],
+  suite: 'integration', env: test_env, timeout: 60)

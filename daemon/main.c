@@ -1,0 +1,316 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * main.c - primd: the pose-streaming daemon (daemon/primd.md is its manual).
+ *
+ * Threads: this one serves WebSocket (ws.c, every lws call); the workers tick the
+ * sessions (session.c); libmicrohttpd has its own (http.c); a signal thread waits for
+ * SIGTERM and SIGINT (drain, exit 0) and SIGHUP (reload the model: a bad file keeps the
+ * old one; sessions keep the model they began with, new ones get the new). systemd hears
+ * READY, RELOADING and STOPPING over $NOTIFY_SOCKET when it is set.
+ */
+#include <jansson.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stddef.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "http.h"
+#include "prim.h"
+#include "session.h"
+#include "ws.h"
+
+struct daemon {
+    struct primd_config cfg;
+    struct primd_sessions sessions;
+    struct primd_ws *ws;
+    struct primd_http *http;
+    pthread_mutex_t model_lock; /* model and model_path for /v1/model */
+    struct prim_model *model;
+    double started_s;
+};
+
+static void
+say(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("primd: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+}
+
+/* systemd's notify protocol, without libsystemd: one datagram to $NOTIFY_SOCKET. */
+static void
+notify(const char *state)
+{
+    const char *path = getenv("NOTIFY_SOCKET");
+    if (path == NULL || path[0] == '\0')
+        return;
+    struct sockaddr_un addr = {.sun_family = AF_UNIX};
+    size_t len = strlen(path);
+    if (len >= sizeof(addr.sun_path))
+        return;
+    memcpy(addr.sun_path, path, len);
+    if (addr.sun_path[0] == '@') /* an abstract socket */
+        addr.sun_path[0] = '\0';
+    int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd < 0)
+        return;
+    sendto(fd, state, strlen(state), 0, (struct sockaddr *)&addr,
+           (socklen_t)(offsetof(struct sockaddr_un, sun_path) + len));
+    close(fd);
+}
+
+/* ---- HTTP content ---------------------------------------------------------------------- */
+
+struct listing {
+    json_t *sessions;
+    size_t agents, viewers, n;
+    double now;
+};
+
+static void
+list_session(struct primd_session *ss, void *ctx)
+{
+    struct listing *l = ctx;
+    size_t agents = primd_session_agents(ss), viewers = primd_session_viewers(ss);
+    l->agents += agents;
+    l->viewers += viewers;
+    l->n++;
+    if (l->sessions != NULL)
+        json_array_append_new(l->sessions,
+                              json_pack("{s:s, s:i, s:I, s:I, s:f}", "id", primd_session_id(ss),
+                                        "rate_hz", primd_session_rate(ss), "agents",
+                                        (json_int_t)agents, "viewers", (json_int_t)viewers, "age_s",
+                                        primd_session_age_s(ss, l->now)));
+}
+
+static char *
+dump(json_t *doc)
+{
+    char *text = json_dumps(doc, JSON_COMPACT);
+    json_decref(doc);
+    return text;
+}
+
+static char *
+metrics(struct daemon *d)
+{
+    struct listing l = {NULL, 0, 0, 0, primd_now()};
+    primd_sessions_each(&d->sessions, list_session, &l);
+    const struct primd_ws_counters *w = primd_ws_counters(d->ws);
+    const struct primd_counters *c = &d->sessions.counters;
+    size_t cap = 8192, len = 0;
+    char *out = malloc(cap);
+    if (out == NULL)
+        return NULL;
+#define PUT(...) len += (size_t)snprintf(out + len, len < cap ? cap - len : 0, __VA_ARGS__)
+    PUT("# TYPE primd_sessions gauge\nprimd_sessions %zu\n", l.n);
+    PUT("# TYPE primd_agents gauge\nprimd_agents %zu\n", l.agents);
+    PUT("# TYPE primd_viewers gauge\nprimd_viewers %zu\n", l.viewers);
+    PUT("# TYPE primd_connections gauge\nprimd_connections %llu\n",
+        (unsigned long long)__atomic_load_n(&w->connections, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_frames_published_total counter\nprimd_frames_published_total %llu\n",
+        (unsigned long long)__atomic_load_n(&c->frames_published, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_frames_sent_total counter\nprimd_frames_sent_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->frames_sent, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_frames_dropped_total counter\nprimd_frames_dropped_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->frames_dropped, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_tick_overruns_total counter\nprimd_tick_overruns_total %llu\n",
+        (unsigned long long)__atomic_load_n(&c->tick_overruns, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_errors_total counter\n");
+    for (int i = 0; primd_ws_error_codes[i] != NULL; i++)
+        PUT("primd_errors_total{code=\"%s\"} %llu\n", primd_ws_error_codes[i],
+            (unsigned long long)__atomic_load_n(&w->errors[i], __ATOMIC_RELAXED));
+    static const char *const le[PRIMD_LAG_BUCKETS] = {"0.0005", "0.001", "0.002", "0.005", "0.01",
+                                                      "0.02",   "0.05",  "0.1",   "0.25",  "+Inf"};
+    PUT("# TYPE primd_tick_lag_seconds histogram\n");
+    uint64_t cumulative = 0;
+    for (int b = 0; b < PRIMD_LAG_BUCKETS; b++) {
+        cumulative += __atomic_load_n(&c->lag_buckets[b], __ATOMIC_RELAXED);
+        PUT("primd_tick_lag_seconds_bucket{le=\"%s\"} %llu\n", le[b],
+            (unsigned long long)cumulative);
+    }
+    PUT("primd_tick_lag_seconds_sum %.6f\nprimd_tick_lag_seconds_count %llu\n", c->lag_sum_s,
+        (unsigned long long)__atomic_load_n(&c->lag_count, __ATOMIC_RELAXED));
+#undef PUT
+    if (len >= cap) { /* cannot happen with 24 codes; say so rather than truncate */
+        free(out);
+        return NULL;
+    }
+    return out;
+}
+
+static char *
+model_summary(struct daemon *d)
+{
+    pthread_mutex_lock(&d->model_lock);
+    double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3], range[2];
+    prim_model_skeleton(d->model, offsets, ends);
+    double typical = prim_model_reach_height_m(d->model, range);
+    double comfort = prim_model_comfort_m(d->model);
+    pthread_mutex_unlock(&d->model_lock);
+    json_t *joints = json_array();
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+        int p = prim_joint_parent(j);
+        json_array_append_new(
+            joints, json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
+                              p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                              offsets[j][0], offsets[j][1], offsets[j][2]));
+    }
+    return dump(json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}}", "format",
+                          "prim-model", "version", 1, "path", d->cfg.model_path, "skeleton",
+                          "joints", joints, "comfort_m", comfort, "reach_height_m", "typical",
+                          typical, "min", range[0], "max", range[1]));
+}
+
+static char *
+render(void *ctx, const char *path, const char **content_type, unsigned *status)
+{
+    struct daemon *d = ctx;
+    *status = 200;
+    *content_type = "application/json";
+    if (strcmp(path, "/healthz") == 0) {
+        struct listing l = {NULL, 0, 0, 0, primd_now()};
+        primd_sessions_each(&d->sessions, list_session, &l);
+        return dump(json_pack("{s:s, s:I, s:I, s:I, s:s, s:f}", "status", "ok", "sessions",
+                              (json_int_t)l.n, "agents", (json_int_t)l.agents, "viewers",
+                              (json_int_t)l.viewers, "model", d->cfg.model_path, "uptime_s",
+                              l.now - d->started_s));
+    }
+    if (strcmp(path, "/metrics") == 0) {
+        *content_type = "text/plain; version=0.0.4";
+        return metrics(d);
+    }
+    if (strcmp(path, "/v1/model") == 0)
+        return model_summary(d);
+    if (strcmp(path, "/v1/sessions") == 0) {
+        struct listing l = {json_array(), 0, 0, 0, primd_now()};
+        primd_sessions_each(&d->sessions, list_session, &l);
+        return dump(json_pack("{s:o}", "sessions", l.sessions));
+    }
+    return NULL;
+}
+
+/* ---- Signals --------------------------------------------------------------------------- */
+
+static void
+reload(struct daemon *d)
+{
+    notify("RELOADING=1");
+    struct prim_model *m;
+    struct prim_error err;
+    if (prim_model_load(d->cfg.model_path, &m, &err) != 0) {
+        say("reload: %s: %s; keeping the model loaded before", err.path, err.text);
+    } else {
+        pthread_mutex_lock(&d->model_lock);
+        struct prim_model *old = d->model;
+        d->model = m;
+        pthread_mutex_unlock(&d->model_lock);
+        primd_sessions_set_model(&d->sessions, m);
+        prim_model_unref(old);
+        say("reloaded the model %s; new sessions use it", d->cfg.model_path);
+    }
+    notify("READY=1");
+}
+
+static void *
+signal_main(void *arg)
+{
+    struct daemon *d = arg;
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    for (;;) {
+        int sig;
+        if (sigwait(&set, &sig) != 0)
+            continue;
+        if (sig == SIGHUP) {
+            reload(d);
+            continue;
+        }
+        say("%s: draining", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+        notify("STOPPING=1");
+        primd_ws_stop(d->ws);
+        return NULL;
+    }
+}
+
+int
+main(int argc, char **argv)
+{
+    static struct daemon d;
+    char err[512];
+    int rc = primd_config_load(&d.cfg, argc, argv, err);
+    if (rc == 1)
+        return 0; /* --help */
+    if (rc != 0) {
+        fprintf(stderr, "primd: %s\n", err);
+        return 2;
+    }
+    struct prim_error perr;
+    if (prim_model_load(d.cfg.model_path, &d.model, &perr) != 0) {
+        fprintf(stderr, "primd: %s: %s\n", perr.path, perr.text);
+        return 2;
+    }
+    pthread_mutex_init(&d.model_lock, NULL);
+    d.started_s = primd_now();
+    srand((unsigned)time(NULL) ^ (unsigned)getpid());
+
+    /* Signals go to the signal thread alone: block them before any thread starts. */
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    pthread_sigmask(SIG_BLOCK, &set, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    char why[256];
+    if (primd_ws_start(&d.cfg, &d.sessions, &d.ws, why) != 0) {
+        fprintf(stderr, "primd: %s\n", why);
+        return 1;
+    }
+    if (primd_sessions_start(&d.sessions, &d.cfg, d.model, primd_ws_wake, d.ws) != 0) {
+        fprintf(stderr, "primd: cannot start the workers\n");
+        return 1;
+    }
+    if (d.cfg.http_port != 0 && primd_http_start(&d.cfg, render, &d, &d.http, why) != 0) {
+        fprintf(stderr, "primd: %s\n", why);
+        return 1;
+    }
+    char *effective = primd_config_json(&d.cfg);
+    if (effective != NULL) {
+        say("config %s", effective);
+        free(effective);
+    }
+    pthread_t signals;
+    pthread_create(&signals, NULL, signal_main, &d);
+    say("serving: WebSocket ws://%s:%d/v1/stream, HTTP http://%s:%d/, model %s, %d Hz, %d "
+        "workers",
+        d.cfg.bind_address, d.cfg.ws_port, d.cfg.bind_address, d.cfg.http_port, d.cfg.model_path,
+        d.cfg.rate_hz, d.cfg.workers);
+    notify("READY=1");
+
+    primd_ws_run(d.ws);
+
+    pthread_kill(signals, SIGTERM); /* if the loop ended by itself, the signal thread ends too */
+    pthread_join(signals, NULL);
+    primd_http_stop(d.http);
+    primd_sessions_stop(&d.sessions);
+    primd_ws_free(d.ws);
+    prim_model_unref(d.model);
+    say("stopped");
+    return 0;
+}

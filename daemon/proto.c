@@ -1,0 +1,419 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * proto.c - protocol v1 messages (see proto.h and proto/README.md).
+ *
+ * Client messages go through jansson and every field is checked; replies are small and
+ * built with jansson too. Frames are the bulk of the traffic (17 quaternions an agent, at
+ * the session rate, once for all viewers) and are written by hand into one buffer.
+ */
+#include <jansson.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "proto.h"
+
+#define PRIM_PI_VALUE 3.14159265358979323846
+
+static bool
+refuse(struct primd_refusal *why, const char *code, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    why->code = code;
+    vsnprintf(why->message, sizeof(why->message), fmt, ap);
+    va_end(ap);
+    return false;
+}
+
+bool
+primd_valid_id(const char *s)
+{
+    size_t n = 0;
+    for (; s[n] != '\0'; n++) {
+        char c = s[n];
+        if (!((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+              c == '_' || c == '.' || c == '-'))
+            return false;
+    }
+    return n >= 1 && n <= PRIMD_ID_MAX;
+}
+
+/* req: a string of 1 to 64 characters or an integer 0 .. 2^53 - 1, kept as JSON text. */
+static bool
+read_req(json_t *msg, char out[80], struct primd_refusal *why)
+{
+    json_t *req = json_object_get(msg, "req");
+    out[0] = '\0';
+    if (req == NULL)
+        return true;
+    if (json_is_integer(req) && json_integer_value(req) >= 0 &&
+        json_integer_value(req) <= (json_int_t)9007199254740991LL) {
+        snprintf(out, 80, "%" JSON_INTEGER_FORMAT, json_integer_value(req));
+        return true;
+    }
+    if (json_is_string(req) && json_string_length(req) >= 1 && json_string_length(req) <= 64) {
+        char *text = json_dumps(req, JSON_ENCODE_ANY);
+        if (text != NULL && strlen(text) < 80) {
+            strcpy(out, text);
+            free(text);
+            return true;
+        }
+        free(text);
+    }
+    return refuse(why, "bad_message",
+                  "expected \"req\" to be a string of 1 to 64 characters or "
+                  "a non-negative integer");
+}
+
+static bool
+read_id(json_t *msg, const char *key, bool required, char out[PRIMD_ID_MAX + 1],
+        struct primd_refusal *why)
+{
+    json_t *v = json_object_get(msg, key);
+    out[0] = '\0';
+    if (v == NULL)
+        return required ? refuse(why, "bad_message", "expected a field \"%s\"", key) : true;
+    if (!json_is_string(v))
+        return refuse(why, "bad_message", "expected \"%s\" to be a string", key);
+    if (!primd_valid_id(json_string_value(v)))
+        return refuse(why, "bad_id", "expected \"%s\" to be 1 to 64 of A-Z a-z 0-9 _ . -", key);
+    strcpy(out, json_string_value(v));
+    return true;
+}
+
+/* A number array of exactly n finite numbers, each within +-limit. */
+static bool
+read_numbers(json_t *msg, const char *key, size_t n, double limit, double *out,
+             struct primd_refusal *why)
+{
+    json_t *v = json_object_get(msg, key);
+    if (v == NULL)
+        return refuse(why, "bad_message", "expected a field \"%s\"", key);
+    if (!json_is_array(v) || json_array_size(v) != n)
+        return refuse(why, "bad_message", "expected \"%s\" to be an array of %zu numbers", key, n);
+    for (size_t i = 0; i < n; i++) {
+        json_t *e = json_array_get(v, i);
+        if (!json_is_number(e))
+            return refuse(why, "bad_message", "expected \"%s\" to be an array of %zu numbers", key,
+                          n);
+        double x = json_number_value(e);
+        if (!isfinite(x) || fabs(x) > limit)
+            return refuse(why, "out_of_range", "expected \"%s\"[%zu] within +-%g, got %g", key, i,
+                          limit, x);
+        out[i] = x;
+    }
+    return true;
+}
+
+static bool
+decode_hello(json_t *msg, struct primd_request *out, struct primd_refusal *why)
+{
+    if (!read_id(msg, "session", false, out->session, why))
+        return false;
+    json_t *format = json_object_get(msg, "format");
+    out->format = PRIMD_FORMAT_JSON;
+    if (format != NULL) {
+        const char *f = json_string_value(format);
+        if (f != NULL && strcmp(f, "json") == 0)
+            out->format = PRIMD_FORMAT_JSON;
+        else if (f != NULL && strcmp(f, "binary") == 0)
+            out->format = PRIMD_FORMAT_BINARY;
+        else
+            return refuse(why, "bad_message", "expected \"format\" to be \"json\" or \"binary\"");
+    }
+    json_t *rate = json_object_get(msg, "rate_hz");
+    out->rate_hz = 0;
+    if (rate != NULL) {
+        if (!json_is_number(rate))
+            return refuse(why, "bad_message", "expected \"rate_hz\" to be a number");
+        double r = json_number_value(rate);
+        if (!(r >= PRIMD_RATE_MIN && r <= PRIMD_RATE_MAX) || r != floor(r))
+            return refuse(why, "out_of_range", "expected \"rate_hz\" to be a whole number %d to %d",
+                          PRIMD_RATE_MIN, PRIMD_RATE_MAX);
+        out->rate_hz = (int)r;
+    }
+    json_t *token = json_object_get(msg, "token");
+    out->token[0] = '\0';
+    if (token != NULL) {
+        if (!json_is_string(token) || json_string_length(token) >= sizeof(out->token))
+            return refuse(why, "bad_message", "expected \"token\" to be a string");
+        strcpy(out->token, json_string_value(token));
+    }
+    return true;
+}
+
+static bool
+decode_spawn(json_t *msg, struct primd_request *out, struct primd_refusal *why)
+{
+    if (!read_id(msg, "id", true, out->id, why) ||
+        !read_numbers(msg, "position", 2, PRIMD_POSITION_MAX_M, out->position, why))
+        return false;
+    json_t *heading = json_object_get(msg, "heading_rad");
+    out->heading_rad = 0.0;
+    if (heading != NULL) {
+        if (!json_is_number(heading))
+            return refuse(why, "bad_message", "expected \"heading_rad\" to be a number");
+        out->heading_rad = json_number_value(heading);
+        if (!isfinite(out->heading_rad) || fabs(out->heading_rad) > 2.0 * PRIM_PI_VALUE)
+            return refuse(why, "out_of_range", "expected \"heading_rad\" within +-2 pi");
+    }
+    return true;
+}
+
+bool
+primd_decode(const char *text, size_t len, struct primd_request *out, struct primd_refusal *why)
+{
+    memset(out, 0, sizeof(*out));
+    why->req[0] = '\0';
+    why->type = -1;
+    json_error_t jerr;
+    json_t *msg = json_loadb(text, len, JSON_REJECT_DUPLICATES, &jerr);
+    if (msg == NULL)
+        return refuse(why, "bad_json", "expected JSON: %s at line %d column %d", jerr.text,
+                      jerr.line, jerr.column);
+    bool ok = false;
+    if (!json_is_object(msg)) {
+        refuse(why, "bad_json", "expected a JSON object");
+        goto out;
+    }
+    if (!read_req(msg, out->req, why))
+        goto out;
+    strcpy(why->req, out->req);
+    const char *type = json_string_value(json_object_get(msg, "type"));
+    if (type == NULL) {
+        refuse(why, "bad_message", "expected a string field \"type\"");
+        goto out;
+    }
+    if (strcmp(type, "hello") == 0) {
+        out->type = PRIMD_MSG_HELLO;
+        why->type = (int)out->type;
+        ok = decode_hello(msg, out, why);
+    } else if (strcmp(type, "spawn") == 0) {
+        out->type = PRIMD_MSG_SPAWN;
+        why->type = (int)out->type;
+        ok = decode_spawn(msg, out, why);
+    } else if (strcmp(type, "goal") == 0) {
+        out->type = PRIMD_MSG_GOAL;
+        why->type = (int)out->type;
+        ok = read_id(msg, "id", true, out->id, why) &&
+             read_numbers(msg, "target", 3, PRIMD_POSITION_MAX_M, out->target, why);
+    } else if (strcmp(type, "despawn") == 0) {
+        out->type = PRIMD_MSG_DESPAWN;
+        why->type = (int)out->type;
+        ok = read_id(msg, "id", true, out->id, why);
+    } else if (strcmp(type, "bye") == 0) {
+        out->type = PRIMD_MSG_BYE;
+        ok = true;
+    } else {
+        refuse(why, "unknown_type",
+               "expected \"type\" to be hello, spawn, goal, despawn or bye, got \"%.40s\"", type);
+    }
+out:
+    json_decref(msg);
+    return ok;
+}
+
+/* ---- Replies --------------------------------------------------------------------------- */
+
+/* Dumps obj with req spliced in (req is JSON text already). Steals obj. */
+static char *
+dump_with_req(json_t *obj, const char *req)
+{
+    if (obj == NULL)
+        return NULL;
+    if (req != NULL && req[0] != '\0') {
+        json_t *r = json_loads(req, JSON_DECODE_ANY, NULL);
+        if (r != NULL)
+            json_object_set_new(obj, "req", r);
+    }
+    char *text = json_dumps(obj, JSON_COMPACT);
+    json_decref(obj);
+    return text;
+}
+
+char *
+primd_encode_error(const char *code, const char *message, const char *req)
+{
+    return dump_with_req(
+        json_pack("{s:s, s:s, s:s}", "type", "error", "code", code, "message", message), req);
+}
+
+char *
+primd_encode_simple(const char *type, const char *id, const char *req)
+{
+    return dump_with_req(json_pack("{s:s, s:s}", "type", type, "id", id), req);
+}
+
+char *
+primd_encode_plan(const char *type, const char *id, const struct prim_plan_action *plan, size_t n,
+                  const char *req)
+{
+    json_t *actions = json_array(), *lengths = json_array();
+    for (size_t i = 0; i < n; i++) {
+        json_array_append_new(actions, json_string(plan[i].type));
+        json_array_append_new(lengths, json_real(plan[i].length_m));
+    }
+    return dump_with_req(json_pack("{s:s, s:s, s:o, s:o}", "type", type, "id", id, "actions",
+                                   actions, "step_lengths_m", lengths),
+                         req);
+}
+
+char *
+primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
+                     const struct prim_model *model, const char *req)
+{
+    double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3];
+    prim_model_skeleton(model, offsets, ends);
+    json_t *joints = json_array();
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+        int p = prim_joint_parent(j);
+        json_array_append_new(
+            joints, json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
+                              p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                              offsets[j][0], offsets[j][1], offsets[j][2]));
+    }
+    return dump_with_req(json_pack("{s:s, s:s, s:i, s:s, s:i, s:s, s:{s:o}}", "type", "welcome",
+                                   "session", session, "rate_hz", rate_hz, "format",
+                                   format == PRIMD_FORMAT_BINARY ? "binary" : "json", "protocol", 1,
+                                   "coords", "gltf", "skeleton", "joints", joints),
+                         req);
+}
+
+/* ---- Frames ---------------------------------------------------------------------------- */
+
+/* A growing text buffer for frames; on allocation failure it stays failed. */
+struct text {
+    char *s;
+    size_t len, cap;
+    bool failed;
+};
+
+static void
+put(struct text *t, const char *fmt, ...)
+{
+    if (t->failed)
+        return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int n = vsnprintf(t->s + t->len, t->cap - t->len, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            t->failed = true;
+            return;
+        }
+        if ((size_t)n < t->cap - t->len) {
+            t->len += (size_t)n;
+            return;
+        }
+        size_t cap = 2 * t->cap + (size_t)n + 64;
+        char *s = realloc(t->s, cap);
+        if (s == NULL) {
+            t->failed = true;
+            return;
+        }
+        t->s = s;
+        t->cap = cap;
+    }
+}
+
+static double
+f32(double v)
+{
+    return (double)(float)v;
+}
+
+char *
+primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
+                        size_t *len)
+{
+    struct text out = {malloc(1024 + n * 900), 0, 1024 + n * 900, false};
+    if (out.s == NULL)
+        return NULL;
+    put(&out, "{\"type\":\"frame\",\"seq\":%u,\"t\":%.17g,\"agents\":[", seq, t);
+    for (size_t i = 0; i < n; i++) {
+        const struct prim_pose *p = &agents[i].pose;
+        /* The float32 values the binary frame carries, so both formats say the same. */
+        put(&out, "%s{\"id\":\"%s\",\"root\":[%.9g,%.9g,%.9g],\"rot\":[", i ? "," : "",
+            agents[i].id, f32(p->root[0]), f32(p->root[1]), f32(p->root[2]));
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+            put(&out, "%s[%.9g,%.9g,%.9g,%.9g]", j ? "," : "", f32(p->rot[j][0]), f32(p->rot[j][1]),
+                f32(p->rot[j][2]), f32(p->rot[j][3]));
+        put(&out, "],\"action\":\"%s\",\"phase\":%.9g}", p->action, f32(p->phase));
+    }
+    put(&out, "]}");
+    if (out.failed) {
+        free(out.s);
+        return NULL;
+    }
+    *len = out.len;
+    return out.s;
+}
+
+static unsigned char *
+put_u32(unsigned char *p, uint32_t v)
+{
+    for (int k = 0; k < 4; k++)
+        *p++ = (unsigned char)(v >> (8 * k));
+    return p;
+}
+
+static unsigned char *
+put_f32(unsigned char *p, double v)
+{
+    float f = (float)v;
+    uint32_t u;
+    memcpy(&u, &f, sizeof(u));
+    return put_u32(p, u);
+}
+
+static uint8_t
+action_code(const char *action)
+{
+    static const char *const names[] = {"stand", "start", "step", "adapt", "reach"};
+    for (uint8_t i = 0; i < 5; i++)
+        if (strcmp(action, names[i]) == 0)
+            return i;
+    return 0;
+}
+
+unsigned char *
+primd_encode_frame_binary(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
+                          size_t *len)
+{
+    size_t size = 24;
+    for (size_t i = 0; i < n; i++)
+        size += 4 + ((strlen(agents[i].id) + 3) & ~(size_t)3) + 4 * (1 + 3 + 4 * PRIM_JOINT_COUNT);
+    unsigned char *buf = calloc(1, size), *p = buf;
+    if (buf == NULL)
+        return NULL;
+    p = put_u32(p, 0x314D5250u); /* "PRM1" */
+    p = put_u32(p, seq);
+    uint64_t bits;
+    memcpy(&bits, &t, sizeof(bits));
+    p = put_u32(p, (uint32_t)bits);
+    p = put_u32(p, (uint32_t)(bits >> 32));
+    p = put_u32(p, (uint32_t)n);
+    p = put_u32(p, 0);
+    for (size_t i = 0; i < n; i++) {
+        const struct prim_pose *pose = &agents[i].pose;
+        size_t id_len = strlen(agents[i].id);
+        *p++ = (unsigned char)id_len;
+        *p++ = (unsigned char)(id_len >> 8);
+        *p++ = action_code(pose->action);
+        *p++ = 0;
+        memcpy(p, agents[i].id, id_len);
+        p += (id_len + 3) & ~(size_t)3;
+        p = put_f32(p, pose->phase);
+        for (int k = 0; k < 3; k++)
+            p = put_f32(p, pose->root[k]);
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+            for (int k = 0; k < 4; k++)
+                p = put_f32(p, pose->rot[j][k]);
+    }
+    *len = size;
+    return buf;
+}

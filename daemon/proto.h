@@ -1,0 +1,82 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * proto.h - protocol v1 on the wire (proto/README.md is the catalogue): client messages
+ * decoded and checked into plain structs, server messages encoded. The daemon's only JSON
+ * speaker besides the model file. Pure functions, any thread.
+ */
+#ifndef PRIMD_PROTO_H
+#define PRIMD_PROTO_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+#include "prim.h"
+
+#define PRIMD_ID_MAX 64
+#define PRIMD_POSITION_MAX_M 1000.0
+
+enum primd_msg {
+    PRIMD_MSG_HELLO,
+    PRIMD_MSG_SPAWN,
+    PRIMD_MSG_GOAL,
+    PRIMD_MSG_DESPAWN,
+    PRIMD_MSG_BYE,
+};
+
+enum primd_format { PRIMD_FORMAT_JSON, PRIMD_FORMAT_BINARY };
+
+/* A client message, checked. req is the echo text ("" when none): JSON of a string or an
+ * integer, ready to splice into a reply. */
+struct primd_request {
+    enum primd_msg type;
+    char req[80];
+    char session[PRIMD_ID_MAX + 1]; /* hello; "" = a new session */
+    enum primd_format format;       /* hello */
+    int rate_hz;                    /* hello; 0 = the server's */
+    char token[256];                /* hello */
+    char id[PRIMD_ID_MAX + 1];      /* spawn, goal, despawn */
+    double position[2];             /* spawn: x, z */
+    double heading_rad;             /* spawn */
+    double target[3];               /* goal */
+};
+
+/* Why a message was refused: a protocol error code (proto/README.md) and a sentence. */
+struct primd_refusal {
+    int type;         /* the message's enum primd_msg if its type could be read, else -1 */
+    const char *code; /* static */
+    char message[200];
+    char req[80]; /* the message's req if it could be read */
+};
+
+/* Decodes one text message. Returns true with *out filled, or false with *why. */
+bool primd_decode(const char *text, size_t len, struct primd_request *out,
+                  struct primd_refusal *why);
+
+/* Whether s is an id: 1 to 64 of [A-Za-z0-9_.-]. */
+bool primd_valid_id(const char *s);
+
+/* Server messages, malloc'd NUL-terminated JSON text (NULL on allocation failure). req: the
+ * echo text or "". */
+char *primd_encode_error(const char *code, const char *message, const char *req);
+char *primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
+                           const struct prim_model *model, const char *req);
+char *primd_encode_simple(const char *type, const char *id, const char *req);
+char *primd_encode_plan(const char *type, const char *id, const struct prim_plan_action *plan,
+                        size_t n, const char *req);
+
+/* One agent's state in a frame. */
+struct primd_agent_frame {
+    const char *id;
+    struct prim_pose pose;
+};
+
+/* A frame as JSON text, and in the binary layout of proto/README.md (*len bytes). */
+char *primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents,
+                              size_t n, size_t *len);
+unsigned char *primd_encode_frame_binary(uint32_t seq, double t,
+                                         const struct primd_agent_frame *agents, size_t n,
+                                         size_t *len);
+
+#endif /* PRIMD_PROTO_H */

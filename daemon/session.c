@@ -1,0 +1,645 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * session.c - sessions and their worker threads (see session.h).
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "session.h"
+
+#define MAX_AGENTS_FRAME 4096 /* agents encoded in one frame at most (cfg bounds it lower) */
+
+struct command {
+    struct command *next;
+    struct primd_request req;
+    uint64_t viewer;
+};
+
+struct agent_slot {
+    char id[PRIMD_ID_MAX + 1];
+    struct prim_agent *agent;
+};
+
+struct primd_session {
+    char id[PRIMD_ID_MAX + 1];
+    int rate_hz;
+    size_t worker;
+    struct prim_model *model; /* a reference: its agents' model */
+    struct primd_sessions *owner;
+    double created_s;
+
+    pthread_mutex_t lock;
+    struct command *commands, *commands_tail;
+    struct primd_outbound *outbox, *outbox_tail;
+    struct primd_frame *latest;
+    bool closing;
+
+    /* The worker's alone. */
+    struct agent_slot *agents;
+    size_t n_agents, cap_agents;
+    uint64_t tick; /* the next tick's number: ticks made or skipped so far */
+    double t0_s;   /* monotonic time of tick 0 */
+    struct primd_agent_frame *scratch;
+
+    /* The service thread's alone. */
+    size_t n_viewers;
+    double empty_since_s; /* < 0 while watched */
+};
+
+double
+primd_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- Frames and outbound messages ------------------------------------------------------ */
+
+struct primd_frame *
+primd_frame_ref(struct primd_frame *f)
+{
+    if (f != NULL)
+        __atomic_add_fetch(&f->refs, 1, __ATOMIC_RELAXED);
+    return f;
+}
+
+void
+primd_frame_unref(struct primd_frame *f)
+{
+    if (f != NULL && __atomic_sub_fetch(&f->refs, 1, __ATOMIC_ACQ_REL) == 0) {
+        free(f->json);
+        free(f->bin);
+        free(f);
+    }
+}
+
+struct primd_outbound *
+primd_outbound_new(uint64_t viewer, char *text)
+{
+    if (text == NULL)
+        return NULL;
+    size_t len = strlen(text);
+    struct primd_outbound *o = malloc(sizeof(*o) + PRIMD_PAD + len);
+    if (o != NULL) {
+        o->next = NULL;
+        o->viewer = viewer;
+        o->except = 0;
+        o->len = len;
+        o->close_after = false;
+        memcpy(o->data + PRIMD_PAD, text, len);
+    }
+    free(text);
+    return o;
+}
+
+/* Under ss->lock. */
+static void
+post(struct primd_session *ss, struct primd_outbound *o)
+{
+    if (o == NULL)
+        return;
+    if (ss->outbox_tail != NULL)
+        ss->outbox_tail->next = o;
+    else
+        ss->outbox = o;
+    ss->outbox_tail = o;
+}
+
+static void
+post_error(struct primd_session *ss, uint64_t viewer, const char *code, const char *message,
+           const char *req)
+{
+    pthread_mutex_lock(&ss->lock);
+    post(ss, primd_outbound_new(viewer, primd_encode_error(code, message, req)));
+    pthread_mutex_unlock(&ss->lock);
+}
+
+static void
+post_text(struct primd_session *ss, uint64_t viewer, char *text)
+{
+    pthread_mutex_lock(&ss->lock);
+    post(ss, primd_outbound_new(viewer, text));
+    pthread_mutex_unlock(&ss->lock);
+}
+
+/* ---- The worker's side ----------------------------------------------------------------- */
+
+static struct agent_slot *
+find_agent(struct primd_session *ss, const char *id)
+{
+    for (size_t i = 0; i < ss->n_agents; i++)
+        if (strcmp(ss->agents[i].id, id) == 0)
+            return &ss->agents[i];
+    return NULL;
+}
+
+static void
+do_spawn(struct primd_session *ss, const struct command *c)
+{
+    const struct primd_config *cfg = ss->owner->cfg;
+    if (find_agent(ss, c->req.id) != NULL) {
+        post_error(ss, c->viewer, "duplicate_id", "an agent of that id is already here",
+                   c->req.req);
+        return;
+    }
+    if (ss->n_agents >= cfg->max_agents_per_session || ss->n_agents >= MAX_AGENTS_FRAME) {
+        post_error(ss, c->viewer, "too_many_agents", "the session has as many agents as it may",
+                   c->req.req);
+        return;
+    }
+    if (ss->n_agents == ss->cap_agents) {
+        size_t cap = ss->cap_agents ? 2 * ss->cap_agents : 8;
+        struct agent_slot *a = realloc(ss->agents, cap * sizeof(*a));
+        struct primd_agent_frame *f = realloc(ss->scratch, cap * sizeof(*f));
+        if (a != NULL)
+            ss->agents = a;
+        if (f != NULL)
+            ss->scratch = f;
+        if (a == NULL || f == NULL) {
+            post_error(ss, c->viewer, "internal", "out of memory", c->req.req);
+            return;
+        }
+        ss->cap_agents = cap;
+    }
+    struct prim_agent_options opt = {c->req.position[0], c->req.position[1], c->req.heading_rad,
+                                     PRIM_EVALUATOR_FAST};
+    struct agent_slot *slot = &ss->agents[ss->n_agents];
+    if (prim_agent_new(ss->model, &opt, &slot->agent) != 0) {
+        post_error(ss, c->viewer, "internal", "could not make the agent", c->req.req);
+        return;
+    }
+    strcpy(slot->id, c->req.id);
+    __atomic_store_n(&ss->n_agents, ss->n_agents + 1, __ATOMIC_RELAXED);
+    __atomic_add_fetch(&ss->owner->counters.agents, 1, __ATOMIC_RELAXED);
+    post_text(ss, c->viewer, primd_encode_simple("spawned", c->req.id, c->req.req));
+}
+
+static void
+send_plan(struct primd_session *ss, const char *type, const struct agent_slot *a, uint64_t viewer,
+          const char *req)
+{
+    struct prim_plan_action plan[64];
+    size_t n = prim_agent_plan(a->agent, plan, 64);
+    post_text(ss, viewer, primd_encode_plan(type, a->id, plan, n < 64 ? n : 64, req));
+}
+
+static void
+do_goal(struct primd_session *ss, const struct command *c)
+{
+    struct agent_slot *a = find_agent(ss, c->req.id);
+    if (a == NULL) {
+        post_error(ss, c->viewer, "unknown_agent", "no agent of that id in this session",
+                   c->req.req);
+        return;
+    }
+    struct prim_error err;
+    int rc = prim_agent_set_goal(a->agent, c->req.target, &err);
+    if (rc != 0) {
+        post_error(ss, c->viewer, rc == PRIM_ERANGE ? "unreachable" : "out_of_range", err.text,
+                   c->req.req);
+        return;
+    }
+    /* The plan to the one who asked, and as replanned to the other viewers. */
+    struct prim_plan_action plan[64];
+    size_t n = prim_agent_plan(a->agent, plan, 64);
+    n = n < 64 ? n : 64;
+    struct primd_outbound *mine =
+        primd_outbound_new(c->viewer, primd_encode_plan("plan", a->id, plan, n, c->req.req));
+    struct primd_outbound *others =
+        primd_outbound_new(0, primd_encode_plan("replanned", a->id, plan, n, ""));
+    if (others != NULL)
+        others->except = c->viewer;
+    pthread_mutex_lock(&ss->lock);
+    post(ss, mine);
+    post(ss, others);
+    pthread_mutex_unlock(&ss->lock);
+}
+
+static void
+do_despawn(struct primd_session *ss, const struct command *c)
+{
+    struct agent_slot *a = find_agent(ss, c->req.id);
+    if (a == NULL) {
+        post_error(ss, c->viewer, "unknown_agent", "no agent of that id in this session",
+                   c->req.req);
+        return;
+    }
+    prim_agent_free(a->agent);
+    *a = ss->agents[ss->n_agents - 1];
+    __atomic_store_n(&ss->n_agents, ss->n_agents - 1, __ATOMIC_RELAXED);
+    __atomic_sub_fetch(&ss->owner->counters.agents, 1, __ATOMIC_RELAXED);
+    post_text(ss, c->viewer, primd_encode_simple("despawned", c->req.id, c->req.req));
+}
+
+static void
+lag_observed(struct primd_counters *c, double lag_s)
+{
+    static const double edges[PRIMD_LAG_BUCKETS - 1] = {0.0005, 0.001, 0.002, 0.005, 0.01,
+                                                        0.02,   0.05,  0.1,   0.25};
+    int b = 0;
+    while (b < PRIMD_LAG_BUCKETS - 1 && lag_s > edges[b])
+        b++;
+    __atomic_add_fetch(&c->lag_buckets[b], 1, __ATOMIC_RELAXED);
+    __atomic_add_fetch(&c->lag_count, 1, __ATOMIC_RELAXED);
+    /* A double sum without a lock: one writer per worker, a torn read costs a sample. */
+    c->lag_sum_s += lag_s;
+}
+
+/* Tick number seq: commands, agents, the frame. dt: the time since the tick before. */
+static void
+tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
+{
+    pthread_mutex_lock(&ss->lock);
+    struct command *c = ss->commands;
+    ss->commands = ss->commands_tail = NULL;
+    pthread_mutex_unlock(&ss->lock);
+    while (c != NULL) {
+        struct command *next = c->next;
+        if (c->req.type == PRIMD_MSG_SPAWN)
+            do_spawn(ss, c);
+        else if (c->req.type == PRIMD_MSG_GOAL)
+            do_goal(ss, c);
+        else if (c->req.type == PRIMD_MSG_DESPAWN)
+            do_despawn(ss, c);
+        free(c);
+        c = next;
+    }
+    for (size_t i = 0; i < ss->n_agents; i++) {
+        struct primd_agent_frame *f = &ss->scratch[i];
+        f->id = ss->agents[i].id;
+        prim_agent_step(ss->agents[i].agent, dt, &f->pose);
+        if (f->pose.events & PRIM_EVENT_REACHED)
+            post_text(ss, 0, primd_encode_simple("reached", f->id, ""));
+        else if ((f->pose.events & PRIM_EVENT_PLAN) && !(f->pose.events & PRIM_EVENT_ACTION))
+            send_plan(ss, "replanned", &ss->agents[i], 0, "");
+    }
+    struct primd_frame *frame = calloc(1, sizeof(*frame));
+    size_t jl = 0, bl = 0;
+    uint32_t seq = (uint32_t)number;
+    double t = (double)number / ss->rate_hz;
+    char *json = primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, &jl);
+    unsigned char *bin = primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, &bl);
+    if (frame != NULL && json != NULL && bin != NULL) {
+        frame->refs = 1;
+        frame->seq = seq;
+        frame->json = malloc(PRIMD_PAD + jl);
+        frame->bin = malloc(PRIMD_PAD + bl);
+        if (frame->json != NULL && frame->bin != NULL) {
+            memcpy(frame->json + PRIMD_PAD, json, jl);
+            memcpy(frame->bin + PRIMD_PAD, bin, bl);
+            frame->json_len = jl;
+            frame->bin_len = bl;
+            pthread_mutex_lock(&ss->lock);
+            struct primd_frame *old = ss->latest;
+            ss->latest = frame;
+            pthread_mutex_unlock(&ss->lock);
+            primd_frame_unref(old);
+            frame = NULL;
+            __atomic_add_fetch(&ss->owner->counters.frames_published, 1, __ATOMIC_RELAXED);
+        }
+    }
+    if (frame != NULL) { /* out of memory: this tick publishes nothing */
+        free(frame->json);
+        free(frame->bin);
+        free(frame);
+    }
+    free(json);
+    free(bin);
+    lag_observed(&ss->owner->counters, lag_s);
+}
+
+static void
+session_free(struct primd_session *ss)
+{
+    for (size_t i = 0; i < ss->n_agents; i++)
+        prim_agent_free(ss->agents[i].agent);
+    __atomic_sub_fetch(&ss->owner->counters.agents, ss->n_agents, __ATOMIC_RELAXED);
+    free(ss->agents);
+    free(ss->scratch);
+    for (struct command *c = ss->commands; c != NULL;) {
+        struct command *next = c->next;
+        free(c);
+        c = next;
+    }
+    for (struct primd_outbound *o = ss->outbox; o != NULL;) {
+        struct primd_outbound *next = o->next;
+        free(o);
+        o = next;
+    }
+    primd_frame_unref(ss->latest);
+    prim_model_unref(ss->model);
+    pthread_mutex_destroy(&ss->lock);
+    free(ss);
+}
+
+struct worker_arg {
+    struct primd_sessions *s;
+    size_t index;
+};
+
+/*
+ * A worker: its shard of the sessions, each ticked when due. The registry lock is held only
+ * to see which sessions are its own and to take closed ones out; a session is freed by its
+ * worker alone, and only once no viewer holds it (it closed after lingering unwatched).
+ */
+static void *
+worker_main(void *arg)
+{
+    struct worker_arg wa = *(struct worker_arg *)arg;
+    free(arg);
+    struct primd_sessions *s = wa.s;
+    struct primd_session **mine = calloc(s->cfg->max_sessions, sizeof(*mine));
+    struct primd_session **closed = calloc(s->cfg->max_sessions, sizeof(*closed));
+    if (mine == NULL || closed == NULL) {
+        fprintf(stderr, "primd: worker %zu: out of memory\n", wa.index);
+        free(mine);
+        free(closed);
+        return NULL;
+    }
+    for (;;) {
+        size_t n_mine = 0, n_closed = 0;
+        pthread_mutex_lock(&s->lock);
+        bool stopping = s->stopping;
+        for (size_t i = 0; i < s->cfg->max_sessions && !stopping; i++) {
+            struct primd_session *ss = s->table[i];
+            if (ss == NULL || ss->worker != wa.index)
+                continue;
+            pthread_mutex_lock(&ss->lock);
+            bool closing = ss->closing;
+            pthread_mutex_unlock(&ss->lock);
+            if (closing) {
+                s->table[i] = NULL;
+                s->n--;
+                closed[n_closed++] = ss;
+            } else {
+                mine[n_mine++] = ss;
+            }
+        }
+        pthread_mutex_unlock(&s->lock);
+        for (size_t i = 0; i < n_closed; i++)
+            session_free(closed[i]);
+        if (stopping)
+            break;
+
+        double now = primd_now(), next = now + 0.005; /* new sessions are seen within 5 ms */
+        bool ticked = false;
+        for (size_t i = 0; i < n_mine; i++) {
+            struct primd_session *ss = mine[i];
+            double period = 1.0 / ss->rate_hz, due = ss->t0_s + (double)ss->tick * period;
+            if (now >= due) {
+                /* Ticks missed are skipped, not made up: this one is the latest due, and the
+                 * agents step over the whole time since the last. */
+                uint64_t made = (uint64_t)((now - ss->t0_s) / period);
+                if (made < ss->tick)
+                    made = ss->tick;
+                if (made > ss->tick)
+                    __atomic_add_fetch(&s->counters.tick_overruns, made - ss->tick,
+                                       __ATOMIC_RELAXED);
+                double dt = (double)(made - ss->tick + 1) * period;
+                tick(ss, made, dt > 1.0 ? 1.0 : dt, now - due);
+                ss->tick = made + 1;
+                ticked = true;
+                due = ss->t0_s + (double)ss->tick * period;
+            }
+            if (due < next)
+                next = due;
+        }
+        if (ticked)
+            s->wake(s->wake_ctx);
+        double wait = next - primd_now();
+        if (wait > 0.0) {
+            struct timespec ts = {(time_t)wait, (long)((wait - (double)(time_t)wait) * 1e9)};
+            while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
+                ;
+        }
+    }
+    free(mine);
+    free(closed);
+    return NULL;
+}
+
+/* ---- The registry ---------------------------------------------------------------------- */
+
+int
+primd_sessions_start(struct primd_sessions *s, const struct primd_config *cfg,
+                     struct prim_model *model, void (*wake)(void *), void *wake_ctx)
+{
+    memset(s, 0, sizeof(*s));
+    s->cfg = cfg;
+    s->table = calloc(cfg->max_sessions, sizeof(*s->table));
+    s->workers = calloc((size_t)cfg->workers, sizeof(*s->workers));
+    if (s->table == NULL || s->workers == NULL)
+        return -1;
+    pthread_mutex_init(&s->lock, NULL);
+    s->model = prim_model_ref(model);
+    s->wake = wake;
+    s->wake_ctx = wake_ctx;
+    for (int w = 0; w < cfg->workers; w++) {
+        struct worker_arg *wa = malloc(sizeof(*wa));
+        if (wa == NULL)
+            return -1;
+        wa->s = s;
+        wa->index = (size_t)w;
+        if (pthread_create(&s->workers[w], NULL, worker_main, wa) != 0)
+            return -1;
+    }
+    return 0;
+}
+
+void
+primd_sessions_stop(struct primd_sessions *s)
+{
+    pthread_mutex_lock(&s->lock);
+    s->stopping = true;
+    pthread_mutex_unlock(&s->lock);
+    for (int w = 0; w < s->cfg->workers; w++)
+        pthread_join(s->workers[w], NULL);
+    for (size_t i = 0; i < s->cfg->max_sessions; i++)
+        if (s->table[i] != NULL)
+            session_free(s->table[i]);
+    free(s->table);
+    free(s->workers);
+    prim_model_unref(s->model);
+    pthread_mutex_destroy(&s->lock);
+}
+
+void
+primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model)
+{
+    pthread_mutex_lock(&s->lock);
+    struct prim_model *old = s->model;
+    s->model = prim_model_ref(model);
+    pthread_mutex_unlock(&s->lock);
+    prim_model_unref(old);
+}
+
+struct primd_session *
+primd_session_create(struct primd_sessions *s, int rate_hz, const char **code)
+{
+    struct primd_session *ss = calloc(1, sizeof(*ss));
+    if (ss == NULL) {
+        *code = "internal";
+        return NULL;
+    }
+    pthread_mutex_init(&ss->lock, NULL);
+    ss->rate_hz = rate_hz;
+    ss->owner = s;
+    ss->empty_since_s = -1.0;
+    ss->created_s = ss->t0_s = primd_now();
+    pthread_mutex_lock(&s->lock);
+    size_t slot = 0;
+    while (slot < s->cfg->max_sessions && s->table[slot] != NULL)
+        slot++;
+    if (slot == s->cfg->max_sessions) {
+        pthread_mutex_unlock(&s->lock);
+        pthread_mutex_destroy(&ss->lock);
+        free(ss);
+        *code = "too_many_sessions";
+        return NULL;
+    }
+    /* The id: node prefix and 64 random bits (a load balancer routes by the prefix). */
+    uint64_t r = 0;
+    do {
+        r = ((uint64_t)(unsigned)rand() << 33) ^ ((uint64_t)(unsigned)rand() << 11) ^
+            (uint64_t)(unsigned)rand() ^ (uint64_t)(ss->t0_s * 1e9);
+    } while (r == 0);
+    snprintf(ss->id, sizeof(ss->id), "%s-%016llx", s->cfg->node_prefix, (unsigned long long)r);
+    ss->model = prim_model_ref(s->model);
+    ss->worker = slot % (size_t)s->cfg->workers;
+    s->table[slot] = ss;
+    s->n++;
+    pthread_mutex_unlock(&s->lock);
+    return ss;
+}
+
+struct primd_session *
+primd_session_find(struct primd_sessions *s, const char *id)
+{
+    struct primd_session *found = NULL;
+    pthread_mutex_lock(&s->lock);
+    for (size_t i = 0; i < s->cfg->max_sessions && found == NULL; i++)
+        if (s->table[i] != NULL && strcmp(s->table[i]->id, id) == 0 && !s->table[i]->closing)
+            found = s->table[i];
+    pthread_mutex_unlock(&s->lock);
+    return found;
+}
+
+const char *
+primd_session_id(const struct primd_session *ss)
+{
+    return ss->id;
+}
+
+int
+primd_session_rate(const struct primd_session *ss)
+{
+    return ss->rate_hz;
+}
+
+struct prim_model *
+primd_session_model(const struct primd_session *ss)
+{
+    return ss->model;
+}
+
+void
+primd_session_viewer_joined(struct primd_session *ss)
+{
+    __atomic_store_n(&ss->n_viewers, ss->n_viewers + 1, __ATOMIC_RELAXED);
+    ss->empty_since_s = -1.0;
+}
+
+void
+primd_session_viewer_left(struct primd_session *ss, double now_s)
+{
+    if (ss->n_viewers == 0)
+        return;
+    __atomic_store_n(&ss->n_viewers, ss->n_viewers - 1, __ATOMIC_RELAXED);
+    if (ss->n_viewers == 0)
+        ss->empty_since_s = now_s;
+}
+
+size_t
+primd_session_viewers(const struct primd_session *ss)
+{
+    return __atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED);
+}
+
+void
+primd_session_command(struct primd_session *ss, const struct primd_request *req, uint64_t viewer)
+{
+    struct command *c = malloc(sizeof(*c));
+    if (c == NULL)
+        return;
+    c->next = NULL;
+    c->req = *req;
+    c->viewer = viewer;
+    pthread_mutex_lock(&ss->lock);
+    if (ss->commands_tail != NULL)
+        ss->commands_tail->next = c;
+    else
+        ss->commands = c;
+    ss->commands_tail = c;
+    pthread_mutex_unlock(&ss->lock);
+}
+
+struct primd_frame *
+primd_session_frame(struct primd_session *ss)
+{
+    pthread_mutex_lock(&ss->lock);
+    struct primd_frame *f = primd_frame_ref(ss->latest);
+    pthread_mutex_unlock(&ss->lock);
+    return f;
+}
+
+struct primd_outbound *
+primd_session_take_outbox(struct primd_session *ss)
+{
+    pthread_mutex_lock(&ss->lock);
+    struct primd_outbound *o = ss->outbox;
+    ss->outbox = ss->outbox_tail = NULL;
+    pthread_mutex_unlock(&ss->lock);
+    return o;
+}
+
+void
+primd_sessions_expire(struct primd_sessions *s, double now_s)
+{
+    pthread_mutex_lock(&s->lock);
+    for (size_t i = 0; i < s->cfg->max_sessions; i++) {
+        struct primd_session *ss = s->table[i];
+        if (ss != NULL && ss->n_viewers == 0 && ss->empty_since_s >= 0.0 &&
+            now_s - ss->empty_since_s > s->cfg->linger_s) {
+            pthread_mutex_lock(&ss->lock);
+            ss->closing = true;
+            pthread_mutex_unlock(&ss->lock);
+        }
+    }
+    pthread_mutex_unlock(&s->lock);
+}
+
+void
+primd_sessions_each(struct primd_sessions *s, void (*fn)(struct primd_session *, void *), void *ctx)
+{
+    pthread_mutex_lock(&s->lock);
+    for (size_t i = 0; i < s->cfg->max_sessions; i++)
+        if (s->table[i] != NULL && !s->table[i]->closing)
+            fn(s->table[i], ctx);
+    pthread_mutex_unlock(&s->lock);
+}
+
+size_t
+primd_session_agents(const struct primd_session *ss)
+{
+    return __atomic_load_n(&ss->n_agents, __ATOMIC_RELAXED);
+}
+
+double
+primd_session_age_s(const struct primd_session *ss, double now_s)
+{
+    return now_s - ss->created_s;
+}

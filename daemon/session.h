@@ -1,0 +1,125 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * session.h - sessions and the worker threads that tick them.
+ *
+ * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
+ * absolute deadlines at its rate on one worker thread (sessions are sharded over the
+ * workers): it applies the commands the service thread queued (spawn, goal, despawn), steps
+ * every agent, encodes one frame in both formats and publishes it, then wakes the service
+ * thread through the wake callback (lws_cancel_service). Ticks it cannot make in time are
+ * skipped and counted, never drifting. Replies and events go into the session's outbox,
+ * addressed to one viewer or to all; the service thread delivers them.
+ *
+ * Threads: the session's lock guards its command queue, outbox, latest frame and closing
+ * flag; its agents belong to its worker alone. The registry (struct primd_sessions) has a
+ * lock of its own for the table of sessions.
+ */
+#ifndef PRIMD_SESSION_H
+#define PRIMD_SESSION_H
+
+#include <pthread.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+#include "prim.h"
+#include "proto.h"
+
+/* A published frame, shared by every viewer of its session; reference-counted. The text
+ * and bytes start PRIMD_PAD bytes into their buffers (room for the WebSocket header). */
+#define PRIMD_PAD 16
+struct primd_frame {
+    int refs;
+    uint32_t seq;
+    unsigned char *json, *bin; /* each PRIMD_PAD + len bytes */
+    size_t json_len, bin_len;
+};
+
+struct primd_frame *primd_frame_ref(struct primd_frame *f);
+void primd_frame_unref(struct primd_frame *f);
+
+/* A message for viewers: viewer 0 means every viewer of the session but `except`. */
+struct primd_outbound {
+    struct primd_outbound *next;
+    uint64_t viewer, except;
+    size_t len;
+    bool close_after;     /* the connection closes once it is sent */
+    unsigned char data[]; /* PRIMD_PAD + len bytes */
+};
+
+/* A message as an outbound, or NULL (text is freed). */
+struct primd_outbound *primd_outbound_new(uint64_t viewer, char *text);
+
+struct primd_session;
+
+/* Counters for /metrics, updated atomically. The lag buckets end at 0.5, 1, 2, 5, 10, 20,
+ * 50, 100, 250 ms and beyond. */
+#define PRIMD_LAG_BUCKETS 10
+struct primd_counters {
+    uint64_t frames_published, tick_overruns, agents;
+    uint64_t lag_buckets[PRIMD_LAG_BUCKETS]; /* tick lag histogram (proto/README.md) */
+    double lag_sum_s;
+    uint64_t lag_count;
+};
+
+struct primd_sessions {
+    const struct primd_config *cfg;
+    pthread_mutex_t lock;
+    struct primd_session **table; /* cfg->max_sessions slots */
+    size_t n;
+    struct prim_model *model; /* for new sessions; swapped by a reload */
+    void (*wake)(void *ctx);  /* wakes the service thread; any thread */
+    void *wake_ctx;
+    pthread_t *workers;
+    bool stopping;
+    struct primd_counters counters;
+};
+
+int primd_sessions_start(struct primd_sessions *s, const struct primd_config *cfg,
+                         struct prim_model *model, void (*wake)(void *), void *wake_ctx);
+void primd_sessions_stop(struct primd_sessions *s);
+
+/* The model new sessions get (a reference is taken); the old one's users keep theirs. */
+void primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model);
+
+/* A new session (its id with the node prefix), or NULL: *code says why ("too_many_sessions"). */
+struct primd_session *primd_session_create(struct primd_sessions *s, int rate_hz,
+                                           const char **code);
+/* The session of that id, or NULL. */
+struct primd_session *primd_session_find(struct primd_sessions *s, const char *id);
+
+const char *primd_session_id(const struct primd_session *ss);
+int primd_session_rate(const struct primd_session *ss);
+struct prim_model *primd_session_model(const struct primd_session *ss);
+
+/* Viewers come and go (service thread); a session without viewers lingers, then closes. */
+void primd_session_viewer_joined(struct primd_session *ss);
+void primd_session_viewer_left(struct primd_session *ss, double now_s);
+size_t primd_session_viewers(const struct primd_session *ss);
+
+/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. */
+void primd_session_command(struct primd_session *ss, const struct primd_request *req,
+                           uint64_t viewer);
+
+/* The newest frame (a reference), or NULL before the first tick. */
+struct primd_frame *primd_session_frame(struct primd_session *ss);
+
+/* Takes the outbox (a list, oldest first; the caller frees each entry). */
+struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
+
+/* Service thread, on each wake: closes sessions whose linger is over. */
+void primd_sessions_expire(struct primd_sessions *s, double now_s);
+
+/* Visits every session under the registry lock (no session goes away meanwhile). */
+void primd_sessions_each(struct primd_sessions *s, void (*fn)(struct primd_session *, void *),
+                         void *ctx);
+
+/* For /v1/sessions and /metrics. */
+size_t primd_session_agents(const struct primd_session *ss);
+double primd_session_age_s(const struct primd_session *ss, double now_s);
+
+/* A monotonic clock, seconds. */
+double primd_now(void);
+
+#endif /* PRIMD_SESSION_H */

@@ -1,0 +1,401 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""A real primd on 127.0.0.1 with ephemeral ports, and real WebSocket clients.
+
+Usage: primd-test.py PRIMD SOURCE_ROOT OUT_DIR
+
+Checks the handshake and skeleton; spawn, goal, plan and reached; frames in order without
+gaps for a client that keeps up; JSON and binary frames with the same content; two viewers
+of one session; every error path a client can reach (bad JSON, wrong types, unknown type,
+bad ids, out-of-range numbers, unknown agent, an unreachable goal, a message before hello,
+a second hello, an unknown session, a wrong token, flooding, a message too big); that a
+client which stops reading costs a reading one nothing; the HTTP endpoints; a reload with
+a bad model file (the old one stays) and with a good one; and the drain on SIGTERM.
+"""
+import asyncio
+import json
+import math
+import os
+import shutil
+import signal
+import socket
+import struct
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+
+import websockets
+
+PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
+MODEL = os.path.join(ROOT, "models", "default.json")
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAIL:", what, flush=True)
+    return ok
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Daemon:
+    def __init__(self, name, *extra):
+        self.http = free_port()
+        self.ws = free_port()
+        os.makedirs(OUT, exist_ok=True)
+        self.log_path = os.path.join(OUT, name + ".log")
+        self.log = open(self.log_path, "w")
+        self.proc = subprocess.Popen(
+            [PRIMD, "--bind", "127.0.0.1", "--http-port", str(self.http), "--ws-port",
+             str(self.ws), "--linger", "2", *extra],
+            stdout=self.log, stderr=subprocess.STDOUT)
+        deadline = time.time() + 20
+        while time.time() < deadline:
+            try:
+                self.get("/healthz")
+                return
+            except (OSError, urllib.error.URLError):
+                if self.proc.poll() is not None:
+                    break
+                time.sleep(0.1)
+        raise RuntimeError(f"primd did not come up; log {self.log_path}:\n" + self.text())
+
+    def url(self):
+        return f"ws://127.0.0.1:{self.ws}/v1/stream"
+
+    def get(self, path, headers=None):
+        req = urllib.request.Request(f"http://127.0.0.1:{self.http}{path}", headers=headers or {})
+        with urllib.request.urlopen(req, timeout=5) as r:
+            return r.status, r.headers.get("Content-Type", ""), r.read().decode()
+
+    def text(self):
+        self.log.flush()
+        return open(self.log_path).read()
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                return self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                return None
+        return self.proc.returncode
+
+
+async def connect(d, **kw):
+    return await websockets.connect(d.url(), subprotocols=["prim.v1"], max_size=2 ** 24, **kw)
+
+
+async def send(ws, msg):
+    await ws.send(json.dumps(msg) if isinstance(msg, dict) else msg)
+
+
+async def until(ws, pred, timeout=10.0):
+    """The next message for which pred holds (frames included); others are dropped."""
+    end = time.time() + timeout
+    while True:
+        left = end - time.time()
+        if left <= 0:
+            raise TimeoutError("no such message")
+        raw = await asyncio.wait_for(ws.recv(), left)
+        m = raw if isinstance(raw, bytes) else json.loads(raw)
+        if pred(m):
+            return m
+
+
+def is_type(t):
+    return lambda m: isinstance(m, dict) and m.get("type") == t
+
+
+async def reply(ws, msg, timeout=10.0):
+    """Sends msg and returns the first non-frame answer."""
+    await send(ws, msg)
+    return await until(ws, lambda m: isinstance(m, dict) and m.get("type") != "frame", timeout)
+
+
+def decode_binary(b):
+    magic, seq, t, n, _ = struct.unpack_from("<IIdII", b, 0)
+    assert magic == 0x314D5250, hex(magic)
+    off, agents = 24, []
+    names = ["stand", "start", "step", "adapt", "reach"]
+    for _ in range(n):
+        id_len, action, _ = struct.unpack_from("<HBB", b, off)
+        off += 4
+        ident = b[off:off + id_len].decode()
+        off += (id_len + 3) & ~3
+        vals = struct.unpack_from("<" + "f" * (1 + 3 + 68), b, off)
+        off += 4 * (1 + 3 + 68)
+        agents.append({"id": ident, "action": names[action], "phase": vals[0],
+                       "root": list(vals[1:4]),
+                       "rot": [list(vals[4 + 4 * j:8 + 4 * j]) for j in range(17)]})
+    assert off == len(b), (off, len(b))
+    return {"type": "frame", "seq": seq, "t": t, "agents": agents}
+
+
+async def test_walk(d):
+    a = await connect(d)
+    w = await reply(a, {"type": "hello", "req": 1})
+    check(w.get("type") == "welcome" and w.get("req") == 1, f"welcome: {w}")
+    joints = w.get("skeleton", {}).get("joints", [])
+    check(len(joints) == 17 and joints[0]["name"] == "hips" and joints[0]["parent"] is None
+          and joints[16]["name"] == "r_ankle", "welcome: the 17 contract joints")
+    check(w.get("rate_hz") == 60 and w.get("coords") == "gltf", "welcome: rate and coords")
+    session = w["session"]
+    r = await reply(a, {"type": "spawn", "id": "ann", "position": [0, 0], "req": "s1"})
+    check(r == {"type": "spawned", "id": "ann", "req": "s1"}, f"spawned: {r}")
+    r = await reply(a, {"type": "goal", "id": "ann", "target": [0, 0.27, 2.0], "req": "g1"})
+    check(r.get("type") == "plan" and r.get("actions", [None])[-1] == "reach"
+          and len(r.get("step_lengths_m", [])) == len(r.get("actions", [])),
+          f"plan: {r}")
+
+    # A second viewer of the same session, in binary.
+    b = await connect(d)
+    wb = await reply(b, {"type": "hello", "session": session, "format": "binary"})
+    check(wb.get("session") == session and wb.get("format") == "binary", f"join: {wb}")
+
+    # Frames in order without gaps, and the reach, for a client that keeps up.
+    seqs, reached, frames_a, start = [], False, {}, time.time()
+    while time.time() - start < 15 and not reached:
+        m = json.loads(await asyncio.wait_for(a.recv(), 5))
+        if m["type"] == "frame":
+            seqs.append(m["seq"])
+            if len(frames_a) < 200:
+                frames_a[m["seq"]] = m
+        elif m["type"] == "reached":
+            reached = m.get("id") == "ann"
+    check(reached, "reached within 15 s of a 2 m goal")
+    gaps = sum(1 for x, y in zip(seqs, seqs[1:]) if y != x + 1)
+    check(len(seqs) > 100 and gaps == 0, f"{len(seqs)} frames in order, {gaps} gaps")
+    fps = (len(seqs) - 1) / (time.time() - start) if len(seqs) > 1 else 0
+    print(f"walk: {len(seqs)} frames, {gaps} gaps, {fps:.1f} frames/s, reached={reached}")
+
+    # The binary viewer's frames equal the JSON ones of the same seq.
+    compared = worst = 0.0
+    for _ in range(400):
+        raw = await asyncio.wait_for(b.recv(), 5)
+        if not isinstance(raw, bytes):
+            continue
+        f = decode_binary(raw)
+        g = frames_a.get(f["seq"])
+        if g is None:
+            continue
+        for x, y in zip(f["agents"], g["agents"]):
+            check(x["id"] == y["id"] and x["action"] == y["action"], "binary: ids and actions")
+            for p, q in zip(x["root"] + sum(x["rot"], []), y["root"] + sum(y["rot"], [])):
+                worst = max(worst, abs(p - q))
+        compared += 1
+        if compared >= 20:
+            break
+    check(compared >= 20 and worst < 1e-4, f"binary = JSON: {compared} frames, worst {worst:.2e}")
+    print(f"binary vs JSON: {int(compared)} frames compared, largest difference {worst:.2e}")
+
+    r = await reply(a, {"type": "despawn", "id": "ann"})
+    check(r == {"type": "despawned", "id": "ann"}, f"despawned: {r}")
+    await send(a, {"type": "bye"})
+    try:
+        await asyncio.wait_for(a.wait_closed(), 5)
+    except asyncio.TimeoutError:
+        pass
+    check(a.close_code == 1000, f"bye closes with 1000, got {a.close_code}")
+    await b.close()
+
+
+async def test_errors(d):
+    c = await connect(d)
+    r = await reply(c, {"type": "spawn", "id": "x", "position": [0, 0]})
+    check(r.get("code") == "not_joined", f"before hello: {r}")
+    await reply(c, {"type": "hello"})
+    cases = [
+        ("not json", "bad_json"),
+        ("[1, 2]", "bad_json"),
+        ({"type": "dance"}, "unknown_type"),
+        ({"no": "type"}, "bad_message"),
+        ({"type": "spawn", "position": [0, 0]}, "bad_message"),
+        ({"type": "spawn", "id": 7, "position": [0, 0]}, "bad_message"),
+        ({"type": "spawn", "id": "bad id!", "position": [0, 0]}, "bad_id"),
+        ({"type": "spawn", "id": "x" * 65, "position": [0, 0]}, "bad_id"),
+        ({"type": "spawn", "id": "x", "position": [0]}, "bad_message"),
+        ({"type": "spawn", "id": "x", "position": ["a", 0]}, "bad_message"),
+        ({"type": "spawn", "id": "x", "position": [1e6, 0]}, "out_of_range"),
+        ('{"type": "spawn", "id": "x", "position": [1e999, 0]}', "bad_json"),
+        ({"type": "goal", "id": "nobody", "target": [0, 1, 1]}, "unknown_agent"),
+        ({"type": "hello"}, "already_joined"),
+        ({"type": "hello", "rate_hz": 1000}, "already_joined"),
+    ]
+    for i, (msg, code) in enumerate(cases):
+        if isinstance(msg, dict):
+            msg = dict(msg, req=i)
+        r = await reply(c, msg)
+        check(r.get("type") == "error" and r.get("code") == code and r.get("message"),
+              f"error case {i} ({str(msg)[:50]}): expected {code}, got {r}")
+        if isinstance(msg, dict):
+            check(r.get("req") == i, f"error case {i}: req echoed")
+    await reply(c, {"type": "spawn", "id": "x", "position": [0, 0]})
+    r = await reply(c, {"type": "spawn", "id": "x", "position": [1, 1]})
+    check(r.get("code") == "duplicate_id", f"duplicate spawn: {r}")
+    r = await reply(c, {"type": "goal", "id": "x", "target": [0, 5.0, 2]})
+    check(r.get("code") == "unreachable", f"goal 5 m up: {r}")
+    r = await reply(c, {"type": "goal", "id": "x", "target": [0, 0.3, 500]})
+    check(r.get("code") == "unreachable", f"goal 500 m away: {r}")
+    # The connection still works after every error.
+    r = await reply(c, {"type": "goal", "id": "x", "target": [0, 0.3, 2]})
+    check(r.get("type") == "plan", f"after the errors, a goal: {r}")
+
+    # Other connections: an unknown session; hello with a bad rate; a flood; a huge message.
+    e = await connect(d)
+    r = await reply(e, {"type": "hello", "session": "nowhere"})
+    check(r.get("code") == "unknown_session", f"unknown session: {r}")
+    r = await reply(e, {"type": "hello", "rate_hz": 1000})
+    check(r.get("code") == "out_of_range", f"rate 1000: {r}")
+    await reply(e, {"type": "hello"})
+    for i in range(300):
+        await send(e, {"type": "despawn", "id": "nobody"})
+    limited = 0
+    end = time.time() + 5
+    while time.time() < end:
+        m = json.loads(await asyncio.wait_for(e.recv(), 5))
+        if m.get("code") == "rate_limited":
+            limited += 1
+        if m.get("type") == "error" and m.get("code") == "unknown_agent":
+            pass
+        if limited and time.time() > end - 4:
+            break
+    check(limited > 0, "a flood of 300 messages is rate limited")
+    await e.close()
+    big = await connect(d)
+    await reply(big, {"type": "hello"})
+    await send(big, json.dumps({"type": "bye", "pad": "x" * 200000}))
+    try:
+        await asyncio.wait_for(big.wait_closed(), 5)
+    except asyncio.TimeoutError:
+        pass
+    check(big.close_code == 1009, f"a 200 kB message closes with 1009, got {big.close_code}")
+    await c.close()
+    print(f"errors: {len(cases) + 7} cases, rate limited {limited} of 300")
+
+
+async def test_slow_viewer(d):
+    """A viewer that stops reading costs a reading one nothing."""
+    fast = await connect(d)
+    w = await reply(fast, {"type": "hello"})
+    for i in range(20):
+        await send(fast, {"type": "spawn", "id": f"a{i}", "position": [i, 0]})
+        await send(fast, {"type": "goal", "id": f"a{i}", "target": [i, 0.3, 50]})
+    slow = await connect(d, max_queue=1, read_limit=2 ** 10)
+    await send(slow, {"type": "hello", "session": w["session"]})
+    seqs, start = [], time.time()
+    while time.time() - start < 4:
+        m = json.loads(await asyncio.wait_for(fast.recv(), 5))
+        if m.get("type") == "frame":
+            seqs.append(m["seq"])
+    gaps = sum(1 for x, y in zip(seqs, seqs[1:]) if y != x + 1)
+    check(len(seqs) > 180 and gaps == 0,
+          f"with a non-reading viewer: {len(seqs)} frames in 4 s, {gaps} gaps")
+    print(f"slow viewer: the reading one got {len(seqs)} frames in 4 s, {gaps} gaps")
+    await fast.close()
+    slow.transport.abort()
+
+
+async def test_http(d):
+    watcher = await connect(d)
+    session = (await reply(watcher, {"type": "hello"}))["session"]
+    status, ctype, body = d.get("/healthz")
+    h = json.loads(body)
+    check(status == 200 and h.get("status") == "ok", f"/healthz: {body}")
+    status, ctype, body = d.get("/metrics")
+    check(status == 200 and "primd_sessions" in body and "primd_frames_sent_total" in body
+          and "primd_tick_lag_seconds_bucket" in body, "/metrics names its metrics")
+    status, ctype, body = d.get("/v1/model")
+    m = json.loads(body)
+    check(len(m.get("skeleton", {}).get("joints", [])) == 17 and m.get("comfort_m", 0) > 0,
+          "/v1/model: skeleton and comfort")
+    status, ctype, body = d.get("/v1/sessions")
+    check(any(s.get("id") == session for s in json.loads(body).get("sessions", [])),
+          f"/v1/sessions lists {session}")
+    try:
+        d.get("/no/such/thing")
+        check(False, "a missing path is 404")
+    except urllib.error.HTTPError as e:
+        check(e.code == 404, f"a missing path: {e.code}")
+    await watcher.close()
+
+
+async def test_token():
+    d = Daemon("token", "--model", MODEL, "--token", "s3cret")
+    try:
+        c = await connect(d)
+        r = await reply(c, {"type": "hello", "token": "wrong"})
+        check(r.get("code") == "unauthorized", f"a wrong token: {r}")
+        try:
+            await asyncio.wait_for(c.wait_closed(), 5)
+        except asyncio.TimeoutError:
+            pass
+        check(c.close_code == 1008, f"a wrong token closes with 1008, got {c.close_code}")
+        c = await connect(d)
+        r = await reply(c, {"type": "hello", "token": "s3cret"})
+        check(r.get("type") == "welcome", f"the right token: {r}")
+        await c.close()
+    finally:
+        check(d.stop() == 0, "token daemon drains")
+
+
+async def test_reload_and_drain():
+    model = os.path.join(OUT, "reload-model.json")
+    shutil.copy(MODEL, model)
+    d = Daemon("reload", "--model", model)
+    try:
+        c = await connect(d)
+        await reply(c, {"type": "hello"})
+        with open(model, "w") as f:
+            f.write('{"format": "prim-model", "version": 1, "samp')  # truncated
+        d.proc.send_signal(signal.SIGHUP)
+        time.sleep(1.0)
+        check("keeping" in d.text(), "a bad model on SIGHUP is reported and the old one kept")
+        r = await reply(c, {"type": "spawn", "id": "k", "position": [0, 0]})
+        check(r.get("type") == "spawned", f"after a bad reload the session goes on: {r}")
+        shutil.copy(MODEL, model)
+        d.proc.send_signal(signal.SIGHUP)
+        time.sleep(1.5)
+        check("reloaded" in d.text(), "a good model on SIGHUP is taken")
+        n = await connect(d)
+        r = await reply(n, {"type": "hello"})
+        check(r.get("type") == "welcome", "a new session after the reload")
+        d.proc.send_signal(signal.SIGTERM)
+        try:  # read what is queued, up to the close
+            while True:
+                await asyncio.wait_for(c.recv(), 5)
+        except (websockets.ConnectionClosed, asyncio.TimeoutError):
+            pass
+        check(c.close_code == 1001, f"drain closes viewers with 1001, got {c.close_code}")
+        rc = d.proc.wait(timeout=10)
+        check(rc == 0, f"SIGTERM exits 0, got {rc}")
+    finally:
+        d.stop()
+
+
+async def main():
+    d = Daemon("primd", "--model", MODEL)
+    try:
+        await test_walk(d)
+        await test_errors(d)
+        await test_slow_viewer(d)
+        await test_http(d)
+    finally:
+        rc = d.stop()
+        check(rc == 0, f"primd drains and exits 0 on SIGTERM, got {rc}")
+    await test_token()
+    await test_reload_and_drain()
+
+
+asyncio.run(main())
+print(f"{len(failures)} failures")
+sys.exit(1 if failures else 0)
