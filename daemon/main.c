@@ -35,6 +35,7 @@ struct daemon {
     pthread_mutex_t model_lock; /* model and model_path for /v1/model */
     struct prim_model *model;
     double started_s;
+    bool draining; /* atomic: set when SIGTERM or SIGINT came */
 };
 
 static void
@@ -182,10 +183,13 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     if (strcmp(path, "/healthz") == 0) {
         struct listing l = {NULL, 0, 0, 0, primd_now()};
         primd_sessions_each(&d->sessions, list_session, &l);
-        return dump(json_pack("{s:s, s:I, s:I, s:I, s:s, s:f}", "status", "ok", "sessions",
-                              (json_int_t)l.n, "agents", (json_int_t)l.agents, "viewers",
-                              (json_int_t)l.viewers, "model", d->cfg.model_path, "uptime_s",
-                              l.now - d->started_s));
+        bool draining = __atomic_load_n(&d->draining, __ATOMIC_ACQUIRE);
+        if (draining)
+            *status = 503;
+        return dump(json_pack("{s:s, s:I, s:I, s:I, s:s, s:f}", "status",
+                              draining ? "draining" : "ok", "sessions", (json_int_t)l.n, "agents",
+                              (json_int_t)l.agents, "viewers", (json_int_t)l.viewers, "model",
+                              d->cfg.model_path, "uptime_s", l.now - d->started_s));
     }
     if (strcmp(path, "/metrics") == 0) {
         *content_type = "text/plain; version=0.0.4";
@@ -241,6 +245,7 @@ signal_main(void *arg)
             continue;
         }
         say("%s: draining", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+        __atomic_store_n(&d->draining, true, __ATOMIC_RELEASE);
         notify("STOPPING=1");
         primd_ws_stop(d->ws);
         return NULL;

@@ -348,6 +348,33 @@ async def test_token():
         check(d.stop() == 0, "token daemon drains")
 
 
+async def test_limits():
+    d = Daemon("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
+               "http://ok.example")
+    try:
+        kept = [await connect(d, origin="http://ok.example") for _ in range(3)]
+        try:
+            extra = await connect(d, origin="http://ok.example")
+            r = await asyncio.wait_for(extra.recv(), 5)
+            check(False, f"a 4th connection from one address is refused, got {r}")
+        except (websockets.ConnectionClosed, websockets.InvalidHandshake, OSError):
+            pass
+        for c in kept:
+            await c.close()
+        await asyncio.sleep(0.3)
+        try:
+            await connect(d, origin="http://evil.example")
+            check(False, "a connection from an Origin not on the list is refused")
+        except websockets.InvalidHandshake:
+            pass
+        c = await connect(d, origin="http://ok.example")
+        r = await reply(c, {"type": "hello"})
+        check(r.get("type") == "welcome", f"an allowed Origin after the others closed: {r}")
+        await c.close()
+    finally:
+        check(d.stop() == 0, "limits daemon drains")
+
+
 async def test_reload_and_drain():
     model = os.path.join(OUT, "reload-model.json")
     shutil.copy(MODEL, model)
@@ -364,12 +391,25 @@ async def test_reload_and_drain():
         check(r.get("type") == "spawned", f"after a bad reload the session goes on: {r}")
         shutil.copy(MODEL, model)
         d.proc.send_signal(signal.SIGHUP)
-        time.sleep(1.5)
+        end = time.time() + 20
+        while "reloaded" not in d.text() and time.time() < end:
+            time.sleep(0.1)
         check("reloaded" in d.text(), "a good model on SIGHUP is taken")
         n = await connect(d)
         r = await reply(n, {"type": "hello"})
         check(r.get("type") == "welcome", "a new session after the reload")
         d.proc.send_signal(signal.SIGTERM)
+        end, said = time.time() + 5, None
+        while time.time() < end and said is None:
+            try:
+                d.get("/healthz")  # still "ok": the signal is on its way
+                time.sleep(0.02)
+            except urllib.error.HTTPError as e:
+                said = (e.code, e.read().decode())
+            except OSError:
+                said = "gone"  # the drain was quicker than the look
+        check(said == "gone" or (said and said[0] == 503 and "draining" in said[1]),
+              f"/healthz while draining: {said}")
         try:  # read what is queued, up to the close
             while True:
                 await asyncio.wait_for(c.recv(), 5)
@@ -393,6 +433,7 @@ async def main():
         rc = d.stop()
         check(rc == 0, f"primd drains and exits 0 on SIGTERM, got {rc}")
     await test_token()
+    await test_limits()
     await test_reload_and_drain()
 
 
