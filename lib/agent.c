@@ -12,17 +12,20 @@
  *     non-periodic weights by the paper's sign rule (section 2.4), which with
  *     s0 = cos(phi / 2) and phi counted from the transition makes their term
  *     ((alpha - 1) W0_prev + alpha W0_next) cos(phi / 2) on both sides: continuous.
- *  4. Exponential maps to quaternions; the hips turned to the heading, which swings towards
- *     the goal over each gait cycle.
- *  5. The root: the lowest of the four sole points (heel and toe of each foot) rests on the
- *     floor, and the sole point holding the body (the lowest, changed only when another is
- *     3 mm lower) keeps its place on the floor, so the body moves over planted feet.
- *  6. In the reach, the right arm is corrected by two-bone IK towards the target, fading
- *     in and out around the moment the primitives bring the hand closest to it.
+ *  4. A critically damped follower smooths the signals (a non-periodic action rebuilt from
+ *     periodic sources rings near its ends); exponential maps to quaternions; the hips
+ *     turned to the heading, which swings towards the goal over each gait cycle.
+ *  5. The feet (place_body): each foot on the floor keeps the point it was put down on; the
+ *     root goes where those points say, at the height that puts them on the floor, and the
+ *     legs bend by IK to take up the rest, to keep every foot above the floor and a
+ *     swinging one clear of it.
+ *  6. In the reach, the arm (and the spine, for a target beyond it) is drawn onto the
+ *     target by two-bone IK, fully at the moment the primitives bring the hand closest.
  * Weights come from the LWLR map of each action at the step length the planner gave it
- * (planner.c), looked up when the action is committed, beta before it begins. A standing
- * agent holds one pose (an action with zero weights); a new goal starts from it through
- * the same blend.
+ * (planner.c), looked up when the action is committed, beta before it begins; the last
+ * gait cycle before the adaptive step is calibrated on a copy of the agent run ahead, so
+ * that the reach begins at the comfort distance. A standing agent holds one pose (an
+ * action with zero weights); a new goal starts from it through the same blend.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -44,10 +47,9 @@
 #define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
 #define CALIBRATION_STEPS 4     /* predictions at most per calibration */
 #define CALIBRATION_TOL_M 0.01  /* one this close is kept: the hips make up the rest */
-#define CALIBRATION_SLACK_M                                                                        \
-    0.05                /* a reach planned to begin this much too far adds a cycle;                \
-                         * less, the hips make it up over the adaptive step */
-#define SMOOTH_HZ 10.0   /* the signals' smoothing, Hz */
+/* A reach calibrated to begin this much too far adds a cycle; less, the hips make it up. */
+#define CALIBRATION_SLACK_M 0.05
+#define SMOOTH_HZ 10.0  /* the signals' smoothing, Hz */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
 #define PALM_M 0.08     /* the hand is its palm, this far along the wrist's bone */
 #define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
