@@ -9,11 +9,13 @@
  * paper's D1 and D2), with g from the medians of our steps and adaptive steps (the paper's
  * 0.385 was fitted the same way to its data, where the first action starts from standing),
  * and the gait cycles before them as long as the last. As many cycles are inserted as keep
- * every length within the data's 90th percentile (far goals), the adaptive step within
- * the travel its map can give; a walk too short for one cycle is a single adaptive step
- * (near goals); one shorter than half the shortest adaptive step is reached for without
- * stepping. The agent replans at every gait cycle from where
- * the hips really are, so a moved goal inserts or drops steps online. Pure, any thread.
+ * every length within 90 % of the data's 90th percentile (far goals; the margin lets the
+ * agent lengthen the last when it calibrates it), the adaptive step within the travel its
+ * map can give; a walk too short for one cycle is a single adaptive step (near goals); one
+ * shorter than half the shortest adaptive step is reached for without stepping. Lengths
+ * are the hips' travel; the runtime's tables say what to ask the maps for. The agent
+ * replans at every gait cycle from where the hips really are, so a moved goal inserts or
+ * drops steps online. Pure, any thread.
  */
 #ifndef PRIM_PLANNER_H
 #define PRIM_PLANNER_H
