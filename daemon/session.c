@@ -44,8 +44,9 @@ struct primd_session {
     double t0_s;   /* monotonic time of tick 0 */
     struct primd_agent_frame *scratch;
 
-    /* The service thread's alone. */
+    /* The service thread's alone (the counts are atomic: the worker and HTTP read them). */
     size_t n_viewers;
+    size_t n_format[2];   /* viewers by enum primd_format */
     double empty_since_s; /* < 0 while watched */
 };
 
@@ -281,16 +282,21 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     size_t jl = 0, bl = 0;
     uint32_t seq = (uint32_t)number;
     double t = (double)number / ss->rate_hz;
-    char *json = primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, &jl);
-    unsigned char *bin = primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, &bl);
-    if (frame != NULL && json != NULL && bin != NULL) {
+    bool want_json = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_JSON], __ATOMIC_RELAXED) > 0;
+    bool want_bin = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_BINARY], __ATOMIC_RELAXED) > 0;
+    char *json = want_json ? primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, &jl) : NULL;
+    unsigned char *bin =
+        want_bin ? primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, &bl) : NULL;
+    if (frame != NULL && (json != NULL || !want_json) && (bin != NULL || !want_bin)) {
         frame->refs = 1;
         frame->seq = seq;
-        frame->json = malloc(PRIMD_PAD + jl);
-        frame->bin = malloc(PRIMD_PAD + bl);
-        if (frame->json != NULL && frame->bin != NULL) {
-            memcpy(frame->json + PRIMD_PAD, json, jl);
-            memcpy(frame->bin + PRIMD_PAD, bin, bl);
+        frame->json = want_json ? malloc(PRIMD_PAD + jl) : NULL;
+        frame->bin = want_bin ? malloc(PRIMD_PAD + bl) : NULL;
+        if ((frame->json != NULL || !want_json) && (frame->bin != NULL || !want_bin)) {
+            if (want_json)
+                memcpy(frame->json + PRIMD_PAD, json, jl);
+            if (want_bin)
+                memcpy(frame->bin + PRIMD_PAD, bin, bl);
             frame->json_len = jl;
             frame->bin_len = bl;
             pthread_mutex_lock(&ss->lock);
@@ -547,17 +553,19 @@ primd_session_model(const struct primd_session *ss)
 }
 
 void
-primd_session_viewer_joined(struct primd_session *ss)
+primd_session_viewer_joined(struct primd_session *ss, enum primd_format format)
 {
     __atomic_store_n(&ss->n_viewers, ss->n_viewers + 1, __ATOMIC_RELAXED);
+    __atomic_store_n(&ss->n_format[format], ss->n_format[format] + 1, __ATOMIC_RELAXED);
     ss->empty_since_s = -1.0;
 }
 
 void
-primd_session_viewer_left(struct primd_session *ss, double now_s)
+primd_session_viewer_left(struct primd_session *ss, enum primd_format format, double now_s)
 {
     if (ss->n_viewers == 0)
         return;
+    __atomic_store_n(&ss->n_format[format], ss->n_format[format] - 1, __ATOMIC_RELAXED);
     __atomic_store_n(&ss->n_viewers, ss->n_viewers - 1, __ATOMIC_RELAXED);
     if (ss->n_viewers == 0)
         ss->empty_since_s = now_s;

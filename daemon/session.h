@@ -32,7 +32,7 @@
 struct primd_frame {
     int refs;
     uint32_t seq;
-    unsigned char *json, *bin; /* each PRIMD_PAD + len bytes */
+    unsigned char *json, *bin; /* each PRIMD_PAD + len bytes; NULL when no viewer reads it */
     size_t json_len, bin_len;
 };
 
@@ -93,9 +93,10 @@ const char *primd_session_id(const struct primd_session *ss);
 int primd_session_rate(const struct primd_session *ss);
 struct prim_model *primd_session_model(const struct primd_session *ss);
 
-/* Viewers come and go (service thread); a session without viewers lingers, then closes. */
-void primd_session_viewer_joined(struct primd_session *ss);
-void primd_session_viewer_left(struct primd_session *ss, double now_s);
+/* Viewers come and go (service thread); a session without viewers lingers, then closes.
+ * Frames are encoded only in the formats some viewer reads. */
+void primd_session_viewer_joined(struct primd_session *ss, enum primd_format format);
+void primd_session_viewer_left(struct primd_session *ss, enum primd_format format, double now_s);
 size_t primd_session_viewers(const struct primd_session *ss);
 
 /* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. */

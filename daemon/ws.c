@@ -184,8 +184,9 @@ writeable(struct primd_ws *ws, struct viewer *v)
     if (v->session == NULL)
         return 0;
     struct primd_frame *f = primd_session_frame(v->session);
-    if (f == NULL || (v->sent_frame && f->seq == v->last_seq)) {
-        primd_frame_unref(f);
+    bool mine = f != NULL && (v->format == PRIMD_FORMAT_BINARY ? f->bin : f->json) != NULL;
+    if (!mine || (v->sent_frame && f->seq == v->last_seq)) {
+        primd_frame_unref(f); /* none yet, or made before this viewer's format was wanted */
         return 0;
     }
     if (v->sent_frame && f->seq > v->last_seq + 1) {
@@ -245,7 +246,7 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
     }
     v->session = ss;
     v->format = r->format;
-    primd_session_viewer_joined(ss);
+    primd_session_viewer_joined(ss, v->format);
     __atomic_add_fetch(&ws->counters.viewers, 1, __ATOMIC_RELAXED);
     enqueue(ws, v,
             primd_outbound_new(v->id,
@@ -461,7 +462,7 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         if (v->next != NULL)
             v->next->prev = v->prev;
         if (v->session != NULL) {
-            primd_session_viewer_left(v->session, primd_now());
+            primd_session_viewer_left(v->session, v->format, primd_now());
             __atomic_sub_fetch(&ws->counters.viewers, 1, __ATOMIC_RELAXED);
         }
         ip_release(ws, v->ip);
