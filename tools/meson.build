@@ -4,3 +4,9 @@ prim_exe = executable('prim', 'prim.c', 'train.c', 'plots.c', 'synth.c', 'bench.
   c_args: ['-DPRIM_DEFAULT_MODEL="@0@"'.format(meson.project_source_root() / 'models' / 'default.json')],
   install: true,
 )
+
+# The load generator for primd (proto/README.md's protocol, from the client's side).
+executable('primload', 'primload.c',
+  dependencies: [websockets_dep, jansson_dep, m_dep, threads_dep],
+  install: true,
+)
