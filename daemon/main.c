@@ -24,6 +24,7 @@
 #include "config.h"
 #include "http.h"
 #include "prim.h"
+#include "proto.h"
 #include "session.h"
 #include "ws.h"
 
@@ -155,23 +156,9 @@ static char *
 model_summary(struct daemon *d)
 {
     pthread_mutex_lock(&d->model_lock);
-    double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3], range[2];
-    prim_model_skeleton(d->model, offsets, ends);
-    double typical = prim_model_reach_height_m(d->model, range);
-    double comfort = prim_model_comfort_m(d->model);
+    char *text = primd_encode_model(d->model, d->cfg.model_path);
     pthread_mutex_unlock(&d->model_lock);
-    json_t *joints = json_array();
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
-        int p = prim_joint_parent(j);
-        json_array_append_new(
-            joints, json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
-                              p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
-                              offsets[j][0], offsets[j][1], offsets[j][2]));
-    }
-    return dump(json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}}", "format",
-                          "prim-model", "version", 1, "path", d->cfg.model_path, "skeleton",
-                          "joints", joints, "comfort_m", comfort, "reach_height_m", "typical",
-                          typical, "min", range[0], "max", range[1]));
+    return text;
 }
 
 static char *

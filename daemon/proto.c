@@ -261,9 +261,9 @@ primd_encode_plan(const char *type, const char *id, const struct prim_plan_actio
                          req);
 }
 
-char *
-primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
-                     const struct prim_model *model, const char *req)
+/* The model's skeleton: [{name, parent, offset}] in contract order. */
+static json_t *
+skeleton_joints(const struct prim_model *model)
 {
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3];
     prim_model_skeleton(model, offsets, ends);
@@ -275,6 +275,26 @@ primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
                               p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
                               offsets[j][0], offsets[j][1], offsets[j][2]));
     }
+    return joints;
+}
+
+char *
+primd_encode_model(const struct prim_model *model, const char *path)
+{
+    double range[2], typical = prim_model_reach_height_m(model, range);
+    return dump_with_req(json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}}", "format",
+                                   "prim-model", "version", 1, "path", path, "skeleton", "joints",
+                                   skeleton_joints(model), "comfort_m", prim_model_comfort_m(model),
+                                   "reach_height_m", "typical", typical, "min", range[0], "max",
+                                   range[1]),
+                         "");
+}
+
+char *
+primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
+                     const struct prim_model *model, const char *req)
+{
+    json_t *joints = skeleton_joints(model);
     return dump_with_req(json_pack("{s:s, s:s, s:i, s:s, s:i, s:s, s:{s:o}}", "type", "welcome",
                                    "session", session, "rate_hz", rate_hz, "format",
                                    format == PRIMD_FORMAT_BINARY ? "binary" : "json", "protocol", 1,

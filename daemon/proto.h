@@ -63,6 +63,8 @@ char *primd_encode_error(const char *code, const char *message, const char *req)
 char *primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
                            const struct prim_model *model, const char *req);
 char *primd_encode_simple(const char *type, const char *id, const char *req);
+/* GET /v1/model: the skeleton, comfort distance and reach heights of the model at path. */
+char *primd_encode_model(const struct prim_model *model, const char *path);
 char *primd_encode_plan(const char *type, const char *id, const struct prim_plan_action *plan,
                         size_t n, const char *req);
 

@@ -112,6 +112,16 @@ async def until(ws, pred, timeout=10.0):
             return m
 
 
+async def closed(ws, timeout=5.0):
+    """The close code once ws closes (reading what is queued before it), or None."""
+    try:
+        while True:
+            await asyncio.wait_for(ws.recv(), timeout)
+    except (websockets.ConnectionClosed, asyncio.TimeoutError):
+        pass
+    return ws.close_code
+
+
 def is_type(t):
     return lambda m: isinstance(m, dict) and m.get("type") == t
 
@@ -201,11 +211,8 @@ async def test_walk(d):
     r = await reply(a, {"type": "despawn", "id": "ann"})
     check(r == {"type": "despawned", "id": "ann"}, f"despawned: {r}")
     await send(a, {"type": "bye"})
-    try:
-        await asyncio.wait_for(a.wait_closed(), 5)
-    except asyncio.TimeoutError:
-        pass
-    check(a.close_code == 1000, f"bye closes with 1000, got {a.close_code}")
+    code = await closed(a)
+    check(code == 1000, f"bye closes with 1000, got {code}")
     await b.close()
 
 
@@ -274,11 +281,8 @@ async def test_errors(d):
     big = await connect(d)
     await reply(big, {"type": "hello"})
     await send(big, json.dumps({"type": "bye", "pad": "x" * 200000}))
-    try:
-        await asyncio.wait_for(big.wait_closed(), 5)
-    except asyncio.TimeoutError:
-        pass
-    check(big.close_code == 1009, f"a 200 kB message closes with 1009, got {big.close_code}")
+    code = await closed(big)
+    check(code == 1009, f"a 200 kB message closes with 1009, got {code}")
     await c.close()
     print(f"errors: {len(cases) + 7} cases, rate limited {limited} of 300")
 
@@ -335,11 +339,8 @@ async def test_token():
         c = await connect(d)
         r = await reply(c, {"type": "hello", "token": "wrong"})
         check(r.get("code") == "unauthorized", f"a wrong token: {r}")
-        try:
-            await asyncio.wait_for(c.wait_closed(), 5)
-        except asyncio.TimeoutError:
-            pass
-        check(c.close_code == 1008, f"a wrong token closes with 1008, got {c.close_code}")
+        code = await closed(c)
+        check(code == 1008, f"a wrong token closes with 1008, got {code}")
         c = await connect(d)
         r = await reply(c, {"type": "hello", "token": "s3cret"})
         check(r.get("type") == "welcome", f"the right token: {r}")
@@ -410,12 +411,8 @@ async def test_reload_and_drain():
                 said = "gone"  # the drain was quicker than the look
         check(said == "gone" or (said and said[0] == 503 and "draining" in said[1]),
               f"/healthz while draining: {said}")
-        try:  # read what is queued, up to the close
-            while True:
-                await asyncio.wait_for(c.recv(), 5)
-        except (websockets.ConnectionClosed, asyncio.TimeoutError):
-            pass
-        check(c.close_code == 1001, f"drain closes viewers with 1001, got {c.close_code}")
+        code = await closed(c)
+        check(code == 1001, f"drain closes viewers with 1001, got {code}")
         rc = d.proc.wait(timeout=10)
         check(rc == 0, f"SIGTERM exits 0, got {rc}")
     finally:
