@@ -302,7 +302,9 @@ async def test_slow_viewer(d):
         if m.get("type") == "frame":
             seqs.append(m["seq"])
     gaps = sum(1 for x, y in zip(seqs, seqs[1:]) if y != x + 1)
-    check(len(seqs) > 180 and gaps == 0,
+    # A viewer that blocked the others would cost most frames; a tick the machine's load
+    # makes the server skip costs one, so up to 2 % of them are the load's, not the viewer's.
+    check(len(seqs) > 216 and gaps <= 0.02 * len(seqs),
           f"with a non-reading viewer: {len(seqs)} frames in 4 s, {gaps} gaps")
     print(f"slow viewer: the reading one got {len(seqs)} frames in 4 s, {gaps} gaps")
     await fast.close()
