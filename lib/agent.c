@@ -46,7 +46,7 @@
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
 #define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
 #define CALIBRATION_STEPS 4     /* predictions at most per calibration */
-#define CALIBRATION_TOL_M 0.01  /* one this close is kept: the hips make up the rest */
+#define CALIBRATION_TOL_M 0.03  /* one this close is kept: the hips make up the rest */
 /* A reach calibrated to begin this much too far adds a cycle; less, the hips make it up. */
 #define CALIBRATION_SLACK_M 0.05
 #define SMOOTH_HZ 10.0  /* the signals' smoothing, Hz */
