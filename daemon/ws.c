@@ -331,14 +331,10 @@ receive(struct primd_ws *ws, struct viewer *v, const void *in, size_t len)
 
 /* ---- Wakes: outboxes, frames, slow viewers, lingering sessions ------------------------- */
 
-struct deliver {
-    struct primd_ws *ws;
-};
-
 static void
 deliver_session(struct primd_session *ss, void *ctx)
 {
-    struct primd_ws *ws = ((struct deliver *)ctx)->ws;
+    struct primd_ws *ws = ctx;
     struct primd_outbound *o = primd_session_take_outbox(ss);
     while (o != NULL) {
         struct primd_outbound *next = o->next;
@@ -371,8 +367,7 @@ deliver_session(struct primd_session *ss, void *ctx)
 static void
 woken(struct primd_ws *ws)
 {
-    struct deliver d = {ws};
-    primd_sessions_each(ws->sessions, deliver_session, &d);
+    primd_sessions_each(ws->sessions, deliver_session, ws);
     for (struct viewer *v = ws->viewers; v != NULL; v = v->next) {
         if (v->session == NULL || v->closing)
             continue;
