@@ -161,6 +161,26 @@ model_summary(struct daemon *d)
     return text;
 }
 
+/* The loaded model's training report as its file holds it; NULL (404) when it has none. */
+static char *
+model_report(struct daemon *d)
+{
+    pthread_mutex_lock(&d->model_lock);
+    const char *report = prim_model_report_json(d->model);
+    char *text = report != NULL ? strdup(report) : NULL;
+    pthread_mutex_unlock(&d->model_lock);
+    return text;
+}
+
+/* What a page served over HTTP needs to open the stream, which is on another port. */
+static char *
+server_summary(const struct daemon *d)
+{
+    return dump(json_pack("{s:i, s:i, s:s, s:s, s:i, s:b}", "protocol", 1, "ws_port",
+                          d->cfg.ws_port, "ws_path", "/v1/stream", "subprotocol", "prim.v1",
+                          "rate_hz", d->cfg.rate_hz, "token_required", d->cfg.token[0] != '\0'));
+}
+
 static char *
 render(void *ctx, const char *path, const char **content_type, unsigned *status)
 {
@@ -184,6 +204,10 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     }
     if (strcmp(path, "/v1/model") == 0)
         return model_summary(d);
+    if (strcmp(path, "/v1/model/report") == 0)
+        return model_report(d);
+    if (strcmp(path, "/v1/server") == 0)
+        return server_summary(d);
     if (strcmp(path, "/v1/sessions") == 0) {
         struct listing l = {json_array(), 0, 0, 0, primd_now()};
         primd_sessions_each(&d->sessions, list_session, &l);

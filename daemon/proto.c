@@ -267,27 +267,45 @@ skeleton_joints(const struct prim_model *model)
 {
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3];
     prim_model_skeleton(model, offsets, ends);
+    bool has_child[PRIM_JOINT_COUNT] = {false};
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        if (prim_joint_parent(j) >= 0)
+            has_child[prim_joint_parent(j)] = true;
     json_t *joints = json_array();
     for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
         int p = prim_joint_parent(j);
-        json_array_append_new(
-            joints, json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
-                              p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
-                              offsets[j][0], offsets[j][1], offsets[j][2]));
+        json_t *joint =
+            json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
+                      p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                      offsets[j][0], offsets[j][1], offsets[j][2]);
+        /* A leaf's bone has no child joint to end at: a renderer needs its length. */
+        if (!has_child[j])
+            json_object_set_new(joint, "end", json_pack("[f, f, f]", ends[j][0], ends[j][1],
+                                                        ends[j][2]));
+        json_array_append_new(joints, joint);
     }
     return joints;
+}
+
+/* A JSON text the model holds, parsed again; null when the model has none. */
+static json_t *
+stored_json(const char *text)
+{
+    json_t *v = text != NULL ? json_loads(text, 0, NULL) : NULL;
+    return v != NULL ? v : json_null();
 }
 
 char *
 primd_encode_model(const struct prim_model *model, const char *path)
 {
     double range[2], typical = prim_model_reach_height_m(model, range);
-    return dump_with_req(json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}}", "format",
-                                   "prim-model", "version", 1, "path", path, "skeleton", "joints",
-                                   skeleton_joints(model), "comfort_m", prim_model_comfort_m(model),
-                                   "reach_height_m", "typical", typical, "min", range[0], "max",
-                                   range[1]),
-                         "");
+    return dump_with_req(
+        json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}, s:o}", "format", "prim-model",
+                  "version", 1, "path", path, "skeleton", "joints", skeleton_joints(model),
+                  "comfort_m", prim_model_comfort_m(model), "reach_height_m", "typical", typical,
+                  "min", range[0], "max", range[1], "provenance",
+                  stored_json(prim_model_provenance_json(model))),
+        "");
 }
 
 char *

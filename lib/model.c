@@ -85,6 +85,18 @@ prim_model_reach_height_m(const struct prim_model *model, double range_m[2])
     return model->reach_height_m;
 }
 
+const char *
+prim_model_provenance_json(const struct prim_model *model)
+{
+    return model->provenance;
+}
+
+const char *
+prim_model_report_json(const struct prim_model *model)
+{
+    return model->report;
+}
+
 void
 prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
                     double ends_m[PRIM_JOINT_COUNT][3])

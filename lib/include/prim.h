@@ -394,6 +394,14 @@ double prim_model_comfort_m(const struct prim_model *model);
 /* The typical height of a reach target above the floor, and the range trained on (m). */
 double prim_model_reach_height_m(const struct prim_model *model, double range_m[2]);
 
+/*
+ * The model's provenance (tool, arguments, takes and their licences) and its training report
+ * (DESIGN.md: q, q_centred, chosen, cv, figures, ...) as the JSON text the model file holds;
+ * borrowed, valid while the model is. NULL when the file had none.
+ */
+const char *prim_model_provenance_json(const struct prim_model *model);
+const char *prim_model_report_json(const struct prim_model *model);
+
 #ifdef __cplusplus
 }
 #endif

@@ -159,6 +159,10 @@ async def test_walk(d):
     check(len(joints) == 17 and joints[0]["name"] == "hips" and joints[0]["parent"] is None
           and joints[16]["name"] == "r_ankle", "welcome: the 17 contract joints")
     check(w.get("rate_hz") == 60 and w.get("coords") == "gltf", "welcome: rate and coords")
+    leaves = [j["name"] for j in joints if "end" in j]
+    check(leaves == ["head", "l_wrist", "r_wrist", "l_ankle", "r_ankle"]
+          and all(math.hypot(*j["end"]) > 0.05 for j in joints if "end" in j),
+          f"welcome: the leaves' bone ends: {leaves}")
     session = w["session"]
     r = await reply(a, {"type": "spawn", "id": "ann", "position": [0, 0], "req": "s1"})
     check(r == {"type": "spawned", "id": "ann", "req": "s1"}, f"spawned: {r}")
@@ -324,6 +328,16 @@ async def test_http(d):
     m = json.loads(body)
     check(len(m.get("skeleton", {}).get("joints", [])) == 17 and m.get("comfort_m", 0) > 0,
           "/v1/model: skeleton and comfort")
+    check(len(m.get("provenance", {}).get("takes", [])) > 0, "/v1/model: the provenance's takes")
+    status, ctype, body = d.get("/v1/model/report")
+    with open(MODEL) as f:
+        stored = json.load(f)["report"]
+    check(status == 200 and json.loads(body) == stored, "/v1/model/report: the model's report")
+    status, ctype, body = d.get("/v1/server")
+    s = json.loads(body)
+    check(s.get("ws_port") == d.ws and s.get("ws_path") == "/v1/stream"
+          and s.get("subprotocol") == "prim.v1" and s.get("token_required") is False,
+          f"/v1/server: where the stream is: {body}")
     status, ctype, body = d.get("/v1/sessions")
     check(any(s.get("id") == session for s in json.loads(body).get("sessions", [])),
           f"/v1/sessions lists {session}")
