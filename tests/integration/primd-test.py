@@ -392,6 +392,53 @@ async def test_limits():
         check(d.stop() == 0, "limits daemon drains")
 
 
+def raw_upgrade(port):
+    """A WebSocket handshake by hand, for a client that then neither reads nor answers."""
+    s = socket.create_connection(("127.0.0.1", port), timeout=10)
+    s.sendall(b"GET /v1/stream HTTP/1.1\r\nHost: 127.0.0.1\r\nUpgrade: websocket\r\n"
+              b"Connection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+              b"Sec-WebSocket-Version: 13\r\nSec-WebSocket-Protocol: prim.v1\r\n\r\n")
+    head = b""
+    while b"\r\n\r\n" not in head:
+        head += s.recv(4096)
+    return s, head.split(b"\r\n\r\n", 1)
+
+
+async def test_silence():
+    d = Daemon("silence", "--model", MODEL, "--ping-after", "1", "--hangup-after", "2")
+    try:
+        # A client that answers pings (websockets does) but sends nothing of its own stays.
+        alive = await connect(d, ping_interval=None)
+        await reply(alive, {"type": "hello"})
+        # It reads its frames (websockets answers pings only while it reads).
+        reading = asyncio.ensure_future(until(alive, lambda m: False, timeout=5.0))
+        # One that answers nothing is pinged after 1 s and dropped at 2 s.
+        s, (head, rest) = raw_upgrade(d.ws)
+        check(head.startswith(b"HTTP/1.1 101"), f"raw handshake: {head[:40]}")
+        start, pinged, gone = time.time(), None, None
+        data = rest
+        while gone is None and time.time() - start < 8:
+            if pinged is None and len(data) >= 1 and data[0] == 0x89:
+                pinged = time.time() - start
+            chunk = await asyncio.get_running_loop().run_in_executor(None, s.recv, 4096)
+            if not chunk:
+                gone = time.time() - start
+            data += chunk
+        s.close()
+        print(f"silence: a silent client pinged after {pinged} s, dropped after {gone} s", flush=True)
+        check(pinged is not None and 0.5 < pinged < 2.0, f"a silent client is pinged after 1 s ({pinged})")
+        check(gone is not None and 1.5 < gone < 4.0, f"and dropped at 2 s ({gone})")
+        try:
+            await reading
+        except TimeoutError:
+            pass
+        r = await reply(alive, {"type": "spawn", "id": "still", "position": [0, 0]})
+        check(r.get("type") == "spawned", f"a client that answers pings is kept past the hangup time: {r}")
+        await alive.close()
+    finally:
+        check(d.stop() == 0, "silence daemon drains")
+
+
 async def test_reload_and_drain():
     model = os.path.join(OUT, "reload-model.json")
     shutil.copy(MODEL, model)
@@ -447,6 +494,7 @@ async def main():
         check(rc == 0, f"primd drains and exits 0 on SIGTERM, got {rc}")
     await test_token()
     await test_limits()
+    await test_silence()
     await test_reload_and_drain()
 
 
