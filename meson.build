@@ -45,7 +45,10 @@ svm_dep = cc.find_library('svm', has_headers: ['libsvm/svm.h'])
 microhttpd_dep = dependency('libmicrohttpd')
 websockets_dep = dependency('libwebsockets')
 
+fs = import('fs')
+
 subdir('lib')
 subdir('tools')
+subdir('web')
 subdir('daemon')
 subdir('tests')

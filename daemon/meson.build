@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 primd_defines = [
   '-DPRIMD_SOURCE_MODEL="@0@"'.format(meson.project_source_root() / 'models' / 'default.json'),
-  '-DPRIMD_SOURCE_WEB="@0@"'.format(meson.project_source_root() / 'web' / 'dist'),
+  '-DPRIMD_SOURCE_WEB="@0@"'.format(web_root),
   '-DPRIMD_DATA_DIR="@0@"'.format(get_option('prefix') / get_option('datadir') / 'prim'),
 ]
 

@@ -78,3 +78,4 @@ endforeach
 subdir('integration')
 subdir('interop')
 subdir('bench')
+subdir('e2e')

@@ -3,7 +3,8 @@
 #
 # The README's two commands. On a fresh Debian 12 machine, as root (or with sudo), each one
 # installs the packages it needs, builds, and then
-#   run   - synthesizes a walk with the shipped model (build/run/walk.bvh), then runs primd
+#   run   - builds the preview client (web/, npm with its lockfile) with the rest,
+#           synthesizes a walk with the shipped model (build/run/walk.bvh), then runs primd
 #           in the foreground with it: WebSocket ws://localhost:8081/v1/stream, HTTP
 #           http://localhost:8080/ (healthz, metrics, the model, the preview client); extra
 #           arguments go to primd (bash tools/dev.sh run --bind 0.0.0.0)
@@ -23,6 +24,7 @@ packages=(
   libmicrohttpd-dev libwebsockets-dev
   systemd
   blender
+  chromium
 )
 
 as_root() {
@@ -34,8 +36,8 @@ install_packages() {
   for p in "${packages[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
   done
-  # Node.js for the interoperability checks; any nodejs already installed (e.g. from
-  # NodeSource, which bundles npm) is kept.
+  # Node.js builds the preview client (web/) and runs the e2e and interoperability tests;
+  # any nodejs already installed (e.g. from NodeSource, which bundles npm) is kept.
   if ! command -v node >/dev/null 2>&1; then missing+=(nodejs); fi
   if ! command -v npm >/dev/null 2>&1; then missing+=(npm); fi
   if [ ${#missing[@]} -gt 0 ]; then
@@ -46,7 +48,7 @@ install_packages() {
   # JavaScript packages, exactly as the lockfiles pin them (again whenever a lockfile is
   # newer than what was installed from it).
   local lock dir
-  for lock in tests/interop/package-lock.json; do
+  for lock in web/package-lock.json tests/e2e/package-lock.json tests/interop/package-lock.json; do
     dir=$(dirname "$lock")
     if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$lock" -nt "$dir/node_modules/.package-lock.json" ]; then
       npm ci --prefix "$dir" --no-audit --no-fund
