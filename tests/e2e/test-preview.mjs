@@ -105,8 +105,9 @@ try {
   const f0 = await page.evaluate(() => window.primPreview.framesRendered);
   await sleep(2000);
   const f1 = await page.evaluate(() => window.primPreview.framesRendered);
+  const poseMs = await page.evaluate(() => window.primPreview.poseMs);
   await page.screenshot({ path: `${out}/preview-4-crowd.png` });
-  check(crowd >= 200 && f1 > f0, `crowd mode renders ${crowd} agents (${((f1 - f0) / 2).toFixed(0)} animation frames/s in this headless software-rendered chromium)`);
+  check(crowd >= 200 && f1 > f0, `crowd mode renders ${crowd} agents (${((f1 - f0) / 2).toFixed(0)} animation frames/s in this headless software-rendered chromium; the page's own work ${poseMs.toFixed(2)} ms a frame)`);
   await page.close();
 
   // The model inspector draws the report of the loaded model.

@@ -40,6 +40,7 @@ export class Preview {
     this.selectedId = MAIN_ID;
     this.framesRendered = 0;
     this.renderedAgents = 0;
+    this.poseMs = 0;
     this.reachHeight = null;
     this.spawnedIn = null; // the session a1 was spawned in
     this.userSteered = false; // the user set a goal: no automatic first one any more
@@ -87,6 +88,7 @@ export class Preview {
       get agentCount() { return app.cur?.count ?? 0; },
       get renderedAgents() { return app.renderedAgents; },
       get framesRendered() { return app.framesRendered; },
+      get poseMs() { return app.poseMs; },
       get lastGoal() { return app.goals.get(app.selectedId) ?? null; },
       root: (id) => app.root(id),
       worldToScreen: ([x, y, z]) => app.view.worldToScreen(x, y, z),
@@ -323,6 +325,7 @@ export class Preview {
     const { prev, cur, world, view } = this;
     let drawn = 0;
     if (cur && world) {
+      const start = performance.now();
       // Shown a tick behind the quickest arrival, so that the newer frame is usually in hand.
       const tick = 1 / this.client.welcome.rate_hz;
       const alpha = prev && cur.t > prev.t ? (nowS - this.timing.offset - tick - prev.t) / (cur.t - prev.t) : 1;
@@ -333,6 +336,9 @@ export class Preview {
         const r = 3 * selected * this.skeleton.count;
         view.follow(world.positions[r], world.positions[r + 2], dt);
       }
+      // The page's own share of a frame (blending, kinematics, instance matrices), apart from
+      // what the GPU takes to draw them; a running mean over about 30 frames.
+      this.poseMs += (performance.now() - start - this.poseMs) / 30;
     }
     view.render();
     this.renderedAgents = drawn;
