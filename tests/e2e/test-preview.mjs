@@ -3,8 +3,9 @@
 // The preview client in Debian's chromium, driven by playwright-core, against a real primd:
 //   node test-preview.mjs PRIMD SOURCE_ROOT WEB_ROOT OUTDIR
 // The page loads without console errors and connects; the character moves between two
-// screenshots; a click on the floor sends a goal and the character's root approaches it; crowd
-// mode renders 200 agents; the model inspector draws the report. Screenshots go to OUTDIR.
+// screenshots; a click on the floor sends a goal and the character's root approaches it; a drag
+// of the goal makes it replan; crowd mode renders 200 agents; the model inspector draws the
+// report. Screenshots go to OUTDIR.
 import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { chromium } from 'playwright-core';
@@ -96,6 +97,33 @@ try {
   check(distance2d(there, spot) < distance2d(here, spot) - 1,
     `the root approaches it: ${distance2d(here, spot).toFixed(2)} m -> ${distance2d(there, spot).toFixed(2)} m`);
 
+  // Dragging the goal 1.5 m on sends it again as it goes; the agent replans and heads there.
+  // (The camera follows the agent meanwhile, so the floor under the pointer shifts: the goal
+  // lands near, not at, the point aimed for.)
+  await page.evaluate(() => {
+    window.plansSeen = 0;
+    window.primPreview.client.addEventListener('plan', () => window.plansSeen++);
+  });
+  const aim = [spot[0] + 1.5, 0, spot[2] + 0.5];
+  const [gx, gy] = await page.evaluate((g) => window.primPreview.worldToScreen(g), goal);
+  const [mx, my] = await page.evaluate((p) => window.primPreview.worldToScreen(p), aim);
+  await page.mouse.move(gx, gy);
+  await page.mouse.down();
+  await page.mouse.move(mx, my, { steps: 20 });
+  await page.mouse.up();
+  const dragged = await until(page, (g0) => {
+    const g = window.primPreview.lastGoal;
+    return g && Math.hypot(g[0] - g0[0], g[2] - g0[2]) > 1 && window.plansSeen > 0 ? g : null;
+  }, goal, 3000);
+  const plans = await page.evaluate(() => window.plansSeen);
+  check(dragged !== null, `dragging the goal moves it ${dragged ? distance2d(dragged, goal).toFixed(2) : 0} m and the agent replans (${plans} plans on the way)`);
+  await sleep(3000);
+  const later = await page.evaluate(() => window.primPreview.root(window.primPreview.selectedId));
+  await page.screenshot({ path: `${out}/preview-3-dragged.png` });
+  const target = dragged ?? goal;
+  check(distance2d(later, target) < distance2d(there, target) - 0.5,
+    `the root heads for the dragged goal: ${distance2d(there, target).toFixed(2)} m -> ${distance2d(later, target).toFixed(2)} m`);
+
   // Crowd mode: 200 agents, all drawn.
   await page.evaluate(() => window.primPreview.setCrowd(200));
   const crowd = await until(page, () => {
@@ -125,5 +153,5 @@ try {
   rmSync(profile, { recursive: true, force: true });
   await d.stop();
 }
-writeFileSync(`${out}/README.txt`, 'Screenshots of tests/e2e/test-preview.mjs: preview-1 and -2 half a second apart, preview-3 after a click on the floor, preview-4 crowd mode, inspector the model inspector.\n');
+writeFileSync(`${out}/README.txt`, 'Screenshots of tests/e2e/test-preview.mjs: preview-1 and -2 half a second apart, preview-3-goal after a click on the floor, preview-3-dragged after the goal was dragged, preview-4 crowd mode, inspector the model inspector.\n');
 process.exit(failed() ? 1 : 0);
