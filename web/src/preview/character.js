@@ -10,9 +10,10 @@
 // every slot stay fixed.
 
 import {
-  CapsuleGeometry, CircleGeometry, Color, DynamicDrawUsage, InstancedBufferAttribute,
-  InstancedMesh, Matrix4, MeshBasicMaterial, MeshLambertMaterial, Quaternion, Vector3,
+  CapsuleGeometry, CircleGeometry, Color, InstancedBufferAttribute, Matrix4, MeshBasicMaterial,
+  MeshLambertMaterial, Quaternion, Vector3,
 } from 'three';
+import { replaceInstances } from './instances.js';
 
 const BODY = new Color('#8796ab');
 const SELECTED = new Color('#e8843c');
@@ -114,13 +115,9 @@ class Layer {
     const halfLengths = new Float32Array(capacity * S);
     for (let k = 0; k < halfLengths.length; k++) halfLengths[k] = this.plan[k % S].halfLength;
     geometry.setAttribute('halfLength', new InstancedBufferAttribute(halfLengths, 1));
-    this.mesh = new InstancedMesh(geometry, this.material, capacity * S);
-    this.mesh.instanceMatrix.setUsage(DynamicDrawUsage);
-    this.mesh.frustumCulled = false; // the instances move; bounds computed once would not
+    this.mesh = replaceInstances(this.scene, null, geometry, this.material, capacity * S);
     for (let k = 0; k < capacity * S; k++)
       this.mesh.setColorAt(k, _color.copy(this.selectedFirst && k < S ? SELECTED : BODY).multiplyScalar(SHADE[this.plan[k % S].side]));
-    this.mesh.count = 0;
-    this.scene.add(this.mesh);
     this.capacity = capacity;
   }
 
@@ -178,15 +175,8 @@ export class Bodies {
   }
 
   _buildShadows(capacity) {
-    if (this.shadows) {
-      this.scene.remove(this.shadows);
-      this.shadows.dispose();
-    }
-    this.shadows = new InstancedMesh(this.shadowGeometry, this.shadowMaterial, capacity);
-    this.shadows.instanceMatrix.setUsage(DynamicDrawUsage);
-    this.shadows.frustumCulled = false;
+    this.shadows = replaceInstances(this.scene, this.shadows, this.shadowGeometry, this.shadowMaterial, capacity);
     this.shadows.renderOrder = -1;
-    this.scene.add(this.shadows);
   }
 
   // Draws `world` (a solved WorldPose) seen from `eye` (a Vector3); selected: the index of the

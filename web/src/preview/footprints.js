@@ -9,7 +9,8 @@
 // print goes at the end of each action and a right one halfway through it, 0.1 m to each side
 // of the line. The final reach does not move and gets none.
 
-import { CircleGeometry, Color, DynamicDrawUsage, InstancedMesh, Matrix4, MeshBasicMaterial, Quaternion, Vector3 } from 'three';
+import { CircleGeometry, Color, Matrix4, MeshBasicMaterial, Quaternion, Vector3 } from 'three';
+import { replaceInstances } from './instances.js';
 
 const SIDE_M = 0.1;
 const LEFT = new Color('#2f6fd0');
@@ -30,17 +31,9 @@ export class Footprints {
   }
 
   _grow(capacity) {
-    if (this.mesh) {
-      this.scene.remove(this.mesh);
-      this.mesh.dispose();
-    }
-    this.mesh = new InstancedMesh(this.geometry, this.material, capacity);
-    this.mesh.instanceMatrix.setUsage(DynamicDrawUsage);
-    this.mesh.frustumCulled = false;
+    this.mesh = replaceInstances(this.scene, this.mesh, this.geometry, this.material, capacity);
     this.mesh.setColorAt(0, LEFT); // creates instanceColor before the first draw
-    this.mesh.count = 0;
     this.mesh.renderOrder = -1;
-    this.scene.add(this.mesh);
   }
 
   // from: [x, z]; dir: [dx, dz] unit; actions, lengths: the plan's arrays.

@@ -5,9 +5,10 @@
 // crowd mode, are small dots drawn as one InstancedMesh.
 
 import {
-  CylinderGeometry, DynamicDrawUsage, Group, InstancedMesh, Matrix4, Mesh, MeshBasicMaterial,
-  MeshStandardMaterial, RingGeometry, SphereGeometry,
+  CylinderGeometry, Group, Matrix4, Mesh, MeshBasicMaterial, MeshStandardMaterial, RingGeometry,
+  SphereGeometry,
 } from 'three';
+import { replaceInstances } from './instances.js';
 
 const COLOR = '#d8343c';
 
@@ -55,15 +56,7 @@ export class GoalDots {
   }
 
   _grow(capacity) {
-    if (this.mesh) {
-      this.scene.remove(this.mesh);
-      this.mesh.dispose();
-    }
-    this.mesh = new InstancedMesh(this.geometry, this.material, capacity);
-    this.mesh.instanceMatrix.setUsage(DynamicDrawUsage);
-    this.mesh.frustumCulled = false;
-    this.mesh.count = 0;
-    this.scene.add(this.mesh);
+    this.mesh = replaceInstances(this.scene, this.mesh, this.geometry, this.material, capacity);
   }
 
   // targets: an array of [x, y, z].
