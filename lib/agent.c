@@ -23,8 +23,9 @@
  *     target by two-bone IK, fully at the moment the primitives bring the hand closest.
  * Weights come from the LWLR map of each action at the step length the planner gave it
  * (planner.c), looked up when the action is committed, beta before it begins; the last
- * gait cycle before the adaptive step is calibrated on a copy of the agent run ahead, so
- * that the reach begins at the comfort distance. A standing agent holds one pose (an
+ * gait cycle before the adaptive step is calibrated on a copy of the agent run ahead (its
+ * hips and legs alone: where the root goes depends on nothing else), so that the reach
+ * begins at the comfort distance. A standing agent holds one pose (an
  * action with zero weights); a new goal starts from it through the same blend.
  */
 #include <math.h>
@@ -67,6 +68,12 @@ struct slot {
     double mean[PRIM__SIGNALS];
     double w0[PRIM__SIGNALS];
     double w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
+};
+
+/* A slot filled for a planned action, kept for copies that will commit that action. */
+struct prefilled {
+    struct prim__planned p;
+    struct slot s;
 };
 
 struct prim_agent {
@@ -116,6 +123,10 @@ struct prim_agent {
     double approach_dir[2]; /* the way they do, towards the goal */
     double root_shift;      /* m: how much of approach_miss the hips have made up */
     double lock_shift[2];   /* root_shift when each foot was put down */
+
+    /* A copy's: the slots of the actions after the one calibrated, borrowed. */
+    const struct prefilled *prefilled;
+    size_t n_prefilled;
 };
 
 /* ---- Poses ---------------------------------------------------------------------------- */
@@ -126,19 +137,59 @@ action_name(int type)
     return type == STAND ? "stand" : prim__action_name((enum prim__action_type)type);
 }
 
-/* Source values of the current network state: src[j][i] = s_j(t - tau_ij). */
+/*
+ * What a pose is computed for: the whole body, or only what sets where the feet come down
+ * (the hips and the legs), which is all a copy run ahead (predict_distance) or a gait cycle
+ * simulated alone (simulate_travel) needs: the root follows the soles alone. Signals in
+ * spans [first, first + n); joints parent before child.
+ */
+struct part {
+    size_t n_spans;
+    struct {
+        size_t first, n;
+    } span[2];
+    size_t n_joints;
+    int joint[PRIM_JOINT_COUNT];
+};
+
+_Static_assert(PRIM_JOINT_R_ANKLE == PRIM_JOINT_COUNT - 1 &&
+                   PRIM_JOINT_L_HIP + 5 == PRIM_JOINT_R_ANKLE,
+               "the legs are the last six joints");
+
+static const struct part whole = {1,
+                                  {{0, PRIM__SIGNALS}},
+                                  PRIM_JOINT_COUNT,
+                                  {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}};
+static const struct part legs = {
+    2,
+    {{3 * PRIM_JOINT_HIPS, 3}, {3 * PRIM_JOINT_L_HIP, PRIM__SIGNALS - 3 * PRIM_JOINT_L_HIP}},
+    7,
+    {PRIM_JOINT_HIPS, PRIM_JOINT_L_HIP, PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_HIP,
+     PRIM_JOINT_R_KNEE, PRIM_JOINT_R_ANKLE}};
+
+/* Source values of the current network state: src[j][i] = s_j(t - tau_ij), i in part. */
 static void
-sources_now(const struct prim_agent *a, size_t n_sources, double src[MAX_SOURCES][PRIM__SIGNALS])
+sources_now(const struct prim_agent *a, const struct part *part, size_t n_sources,
+            double src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
+    double r = 0.0, theta = 0.0;
     for (size_t j = 0; j < n_sources; j++) {
-        const double *z = a->net.follower[j];
+        const double *z = a->net.follower[j], *before = a->net.follower[j > 0 ? j - 1 : 0];
         const double *delta = &rt->delta[j * PRIM__SIGNALS];
-        if (a->evaluator == PRIM_EVALUATOR_FAST) {
-            prim__source_table_eval_delayed(rt->table, j, hypot(z[0], z[1]), atan2(z[1], z[0]),
-                                            delta, PRIM__SIGNALS, src[j]);
-        } else {
-            for (size_t i = 0; i < PRIM__SIGNALS; i++) {
+        /* Followers on the leader (where they stay: hopf.c) share one polar state. */
+        if (j == 0 || z[0] != before[0] || z[1] != before[1]) {
+            r = hypot(z[0], z[1]);
+            theta = atan2(z[1], z[0]);
+        }
+        for (size_t g = 0; g < part->n_spans; g++) {
+            size_t first = part->span[g].first, n = part->span[g].n;
+            if (a->evaluator == PRIM_EVALUATOR_FAST) {
+                prim__source_table_eval_delayed(rt->table, j, r, theta, delta + first, n,
+                                                src[j] + first);
+                continue;
+            }
+            for (size_t i = first; i < first + n; i++) {
                 double c = cos(delta[i]), s = sin(delta[i]);
                 src[j][i] =
                     prim__svr_predict(a->model->svr[j], c * z[0] + s * z[1], -s * z[0] + c * z[1]);
@@ -149,24 +200,32 @@ sources_now(const struct prim_agent *a, size_t n_sources, double src[MAX_SOURCES
 
 /* Sources on the cycle at phase phi (for poses computed ahead: holds, the reach's path). */
 static void
-sources_at(const struct prim_agent *a, double phi, double src[MAX_SOURCES][PRIM__SIGNALS])
+sources_at(const struct prim_agent *a, const struct part *part, double phi,
+           double src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     for (size_t j = 0; j < rt->n_sources; j++)
-        prim__source_table_eval_delayed(rt->table, j, 1.0, phi, &rt->delta[j * PRIM__SIGNALS],
-                                        PRIM__SIGNALS, src[j]);
+        for (size_t g = 0; g < part->n_spans; g++) {
+            size_t first = part->span[g].first;
+            prim__source_table_eval_delayed(rt->table, j, 1.0, phi,
+                                            &rt->delta[j * PRIM__SIGNALS + first], part->span[g].n,
+                                            src[j] + first);
+        }
 }
 
 /* Eq. 1 for one slot without s0: m + sum_j w_j s_j. */
 static void
-periodic_part(const struct slot *s, size_t n_sources, double src[MAX_SOURCES][PRIM__SIGNALS],
-              double out[PRIM__SIGNALS])
+periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
+              double src[MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
 {
-    for (size_t i = 0; i < PRIM__SIGNALS; i++)
-        out[i] = s->mean[i];
-    for (size_t j = 0; j < n_sources; j++)
-        for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            out[i] += s->w[j][i] * src[j][i];
+    for (size_t g = 0; g < part->n_spans; g++) {
+        size_t first = part->span[g].first, last = first + part->span[g].n;
+        for (size_t i = first; i < last; i++)
+            out[i] = s->mean[i];
+        for (size_t j = 0; j < n_sources; j++)
+            for (size_t i = first; i < last; i++)
+                out[i] += s->w[j][i] * src[j][i];
+    }
 }
 
 /*
@@ -174,7 +233,8 @@ periodic_part(const struct slot *s, size_t n_sources, double src[MAX_SOURCES][PR
  * from the network's state: only the sources the actions in play mix are evaluated.
  */
 static void
-signals_now(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS])
+signals_now(const struct prim_agent *a, const struct part *part, double phi,
+            double sig[PRIM__SIGNALS])
 {
     double src[MAX_SOURCES][PRIM__SIGNALS];
     const struct slot *from = NULL, *to = NULL;
@@ -189,32 +249,100 @@ signals_now(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS])
     }
     if (from == NULL) {
         const struct slot *s = &a->slot[a->cur];
-        sources_now(a, s->n_sources, src);
-        periodic_part(s, s->n_sources, src, sig);
+        sources_now(a, part, s->n_sources, src);
+        periodic_part(s, part, s->n_sources, src, sig);
         double s0 = cos(0.5 * phi);
-        for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            sig[i] += s->w0[i] * s0;
+        for (size_t g = 0; g < part->n_spans; g++)
+            for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
+                sig[i] += s->w0[i] * s0;
         return;
     }
     double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
-    sources_now(a, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, src);
-    periodic_part(from, from->n_sources, src, sig);
-    periodic_part(to, to->n_sources, src, x);
-    for (size_t i = 0; i < PRIM__SIGNALS; i++)
-        sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
-                 ((alpha - 1.0) * from->w0[i] + alpha * to->w0[i]) * s0;
+    sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, src);
+    periodic_part(from, part, from->n_sources, src, sig);
+    periodic_part(to, part, to->n_sources, src, x);
+    for (size_t g = 0; g < part->n_spans; g++)
+        for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
+            sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
+                     ((alpha - 1.0) * from->w0[i] + alpha * to->w0[i]) * s0;
 }
 
-/* World rotations and positions relative to the hips of a pose (hips at the origin). */
+/*
+ * prim__quat_from_expmap for a frame's joints: sin(x) / x and cos(x), x = |v| / 2, are even
+ * in x, so both are power series in u = x^2, and the quaternion (v sin(x) / |v|, cos(x))
+ * needs no square root, division or trigonometry (libm's sincos took a tenth of a frame).
+ * Truncated at u^10 they are within 2e-17 of the series up to |v| = pi and within 4.5e-16
+ * of libm; beyond pi, libm.
+ */
 static void
-forward_kinematics(const struct prim_model *m, const double rot[PRIM_JOINT_COUNT * 4],
-                   double world_rot[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3])
+expmap_to_quat(double q[4], const double v[3])
 {
-    int parents[PRIM_JOINT_COUNT];
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
-        parents[j] = prim_joint_parent(j);
-    prim__fk(PRIM_JOINT_COUNT, parents, &m->offsets[0][0], rot, world_rot, pos);
+    double u = 0.25 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(u <= 0.25 * PRIM_PI * PRIM_PI)) {
+        prim__quat_from_expmap(q, v);
+        return;
+    }
+    /* (-1)^k / (2k + 1)! and (-1)^k / (2k)!, k = 10 .. 1 */
+    static const double coef[10][2] = {
+        {1.0 / 51090942171709440000.0, 1.0 / 2432902008176640000.0},
+        {-1.0 / 121645100408832000.0, -1.0 / 6402373705728000.0},
+        {1.0 / 355687428096000.0, 1.0 / 20922789888000.0},
+        {-1.0 / 1307674368000.0, -1.0 / 87178291200.0},
+        {1.0 / 6227020800.0, 1.0 / 479001600.0},
+        {-1.0 / 39916800.0, -1.0 / 3628800.0},
+        {1.0 / 362880.0, 1.0 / 40320.0},
+        {-1.0 / 5040.0, -1.0 / 720.0},
+        {1.0 / 120.0, 1.0 / 24.0},
+        {-1.0 / 6.0, -1.0 / 2.0},
+    };
+    double s = 0.0, c = 0.0;
+    for (int k = 0; k < 10; k++) {
+        s = (s + coef[k][0]) * u;
+        c = (c + coef[k][1]) * u;
+    }
+    double half_sinc = 0.5 * (s + 1.0); /* sin(x) / |v| */
+    q[0] = v[0] * half_sinc;
+    q[1] = v[1] * half_sinc;
+    q[2] = v[2] * half_sinc;
+    q[3] = c + 1.0;
+}
+
+/* The part's local rotations from its signals, the hips turned to heading psi_rad (as
+ * prim__signals_to_pose does for the whole body). */
+static void
+signals_to_pose(const struct part *part, const double sig[PRIM__SIGNALS], double psi_rad,
+                double rot[PRIM_JOINT_COUNT * 4])
+{
+    for (size_t k = 0; k < part->n_joints; k++) {
+        int j = part->joint[k];
+        expmap_to_quat(&rot[j * 4], &sig[3 * j]);
+    }
+    double turn[4];
+    prim__quat_from_axis_angle(turn, (const double[3]){0.0, 1.0, 0.0}, psi_rad);
+    prim__quat_mul(&rot[PRIM_JOINT_HIPS * 4], turn, &rot[PRIM_JOINT_HIPS * 4]);
+}
+
+/* World rotations and positions relative to the hips of the part's joints (hips at the
+ * origin), as prim__fk computes them for all. */
+static void
+forward_kinematics(const struct prim_model *m, const struct part *part,
+                   const double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
+                   double pos[PRIM_JOINT_COUNT * 3])
+{
+    for (size_t k = 0; k < part->n_joints; k++) {
+        int j = part->joint[k], p = prim_joint_parent(j);
+        if (p < 0) {
+            memcpy(&world_rot[j * 4], &rot[j * 4], 4 * sizeof(double));
+            memcpy(&pos[j * 3], m->offsets[j], 3 * sizeof(double));
+            continue;
+        }
+        double d[3];
+        prim__quat_mul(&world_rot[j * 4], &world_rot[p * 4], &rot[j * 4]);
+        prim__quat_rotate(d, &world_rot[p * 4], m->offsets[j]);
+        for (int c = 0; c < 3; c++)
+            pos[j * 3 + c] = pos[p * 3 + c] + d[c];
+    }
 }
 
 /* Sole point p (foot * 2 + 0 heel, 1 toe) relative to the hips. */
@@ -267,23 +395,35 @@ lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT 
  * follower's state.
  */
 static void
-smooth_signals(struct prim_agent *a, double dt, double sig[PRIM__SIGNALS])
+smooth_signals(struct prim_agent *a, const struct part *part, double dt, double sig[PRIM__SIGNALS])
 {
-    if (!a->smoothed) {
-        memcpy(a->sig, sig, sizeof(a->sig));
-        memset(a->sig_rate, 0, sizeof(a->sig_rate));
-        a->smoothed = true;
-        return;
-    }
     double w = PRIM_TAU * SMOOTH_HZ;
     int n = (int)ceil(dt * w / 0.5); /* substeps keep the semi-implicit Euler accurate */
-    double h = dt / n;
-    for (int s = 0; s < n; s++)
-        for (size_t i = 0; i < PRIM__SIGNALS; i++) {
-            a->sig_rate[i] += h * (w * w * (sig[i] - a->sig[i]) - 2.0 * w * a->sig_rate[i]);
-            a->sig[i] += h * a->sig_rate[i];
+    double h = dt / n, k = h * w * w, d = 1.0 - 2.0 * w * h;
+    /*
+     * A substep, rate' = rate + h (w^2 (x - pos) - 2 w rate) and pos' = pos + h rate', is
+     * (pos, rate) <- S (pos, rate) + u x for the frame's input x: the n of them compose to
+     * one such map (m, c), made once for all the signals.
+     */
+    const double S[2][2] = {{1.0 - h * k, h * d}, {-k, d}}, u[2] = {h * k, k};
+    double m[2][2] = {{1.0, 0.0}, {0.0, 1.0}}, c[2] = {0.0, 0.0};
+    for (int step = 0; step < n; step++) {
+        double next[2][2], next_c[2];
+        for (int r = 0; r < 2; r++) {
+            for (int q = 0; q < 2; q++)
+                next[r][q] = S[r][0] * m[0][q] + S[r][1] * m[1][q];
+            next_c[r] = S[r][0] * c[0] + S[r][1] * c[1] + u[r];
         }
-    memcpy(sig, a->sig, sizeof(a->sig));
+        memcpy(m, next, sizeof(m));
+        memcpy(c, next_c, sizeof(c));
+    }
+    for (size_t g = 0; g < part->n_spans; g++)
+        for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++) {
+            double x = sig[i], pos = a->sig[i], rate = a->sig_rate[i];
+            a->sig[i] = sig[i] = a->smoothed ? m[0][0] * pos + m[0][1] * rate + c[0] * x : x;
+            a->sig_rate[i] = a->smoothed ? m[1][0] * pos + m[1][1] * rate + c[1] * x : 0.0;
+        }
+    a->smoothed = true;
 }
 
 /* ---- Slots ---------------------------------------------------------------------------- */
@@ -320,6 +460,14 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
 static void
 fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot *s)
 {
+    for (size_t k = 0; k < a->n_prefilled; k++) {
+        const struct prim__planned *q = &a->prefilled[k].p;
+        if (q->type == p->type && q->length_m == p->length_m && q->duration_s == p->duration_s &&
+            q->height_m == p->height_m) {
+            *s = a->prefilled[k].s;
+            return;
+        }
+    }
     struct prim__planned asked = *p;
     if (p->type != PRIM__ACTION_REACH)
         asked.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
@@ -332,8 +480,8 @@ static void
 hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struct slot *s)
 {
     double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
-    sources_at(a, phi, src);
-    periodic_part(from, from->n_sources, src, sig);
+    sources_at(a, &whole, phi, src);
+    periodic_part(from, &whole, from->n_sources, src, sig);
     double s0 = cos(0.5 * phi);
     struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
@@ -387,12 +535,13 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
         double phi = PRIM_TAU * n / N, src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3];
-        sources_at(a, phi, src);
-        periodic_part(s, s->n_sources, src, sig);
-        for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            sig[i] += s->w0[i] * cos(0.5 * phi);
-        prim__signals_to_pose(sig, 0.0, rot);
-        forward_kinematics(a->model, rot, wr, pos);
+        sources_at(a, &legs, phi, src);
+        periodic_part(s, &legs, s->n_sources, src, sig);
+        for (size_t g = 0; g < legs.n_spans; g++)
+            for (size_t i = legs.span[g].first; i < legs.span[g].first + legs.span[g].n; i++)
+                sig[i] += s->w0[i] * cos(0.5 * phi);
+        signals_to_pose(&legs, sig, 0.0, rot);
+        forward_kinematics(a->model, &legs, rot, wr, pos);
         lowest_sole(a->model, wr, pos, soles);
         int foot = phi < PRIM_PI ? 0 : 1;
         int point = soles[2 * foot][1] < soles[2 * foot + 1][1] ? 2 * foot : 2 * foot + 1;
@@ -419,12 +568,15 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
  * distance from there to the goal, horizontal.
  */
 static double
-predict_distance(const struct prim_agent *a, const struct slot *s)
+predict_distance(const struct prim_agent *a, const struct slot *s, const struct prefilled *after,
+                 size_t n_after)
 {
     struct prim_agent ahead = *a;
     ahead.slot[ahead.next] = *s;
     ahead.next_committed = true;
     ahead.predicting = true;
+    ahead.prefilled = after;
+    ahead.n_prefilled = n_after;
     struct prim_pose pose;
     double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;
     for (double t = 0.0; t < 10.0 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; t += dt)
@@ -445,7 +597,16 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     double want = a->model->comfort_m;
     const struct prim__action_range *r = &a->rt->range[p->type];
     double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL, travel[2];
+    double filled = (double)NAN; /* the length s holds */
     struct prim__planned best = *p, q = *p;
+    /* Every copy commits the actions after p as the plan has them (p is plan[0]): their slots,
+     * an LWLR map each (ADAPT, REACH), are filled once for all. */
+    struct prefilled after[2];
+    size_t n_after = 0;
+    for (size_t k = 1; k < a->n_plan && n_after < 2; k++) {
+        after[n_after].p = a->plan[k];
+        fill_slot(a, &a->plan[k], &after[n_after++].s);
+    }
     for (int it = 0; it < CALIBRATION_STEPS; it++) {
         if (it == 0) /* err: how much further the hips should go; the table's slope first */
             q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
@@ -456,11 +617,14 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
         else
             break;
         q.length_m = fmin(fmax(q.length_m, r->input_lo[0]), r->input_hi[0]);
+        if (it > 0 && (q.length_m == asked[0] || (it > 1 && q.length_m == asked[1])))
+            break; /* held at the map's end: the same prediction again */
         q.duration_s = prim__runtime_duration(a->rt, p->type, q.length_m);
         fill_slot_asked(a, &q, s);
+        filled = q.length_m;
         simulate_travel(a, s, travel);
         s->drift_rad = atan2(travel[0], travel[1]);
-        double e = predict_distance(a, s) - want;
+        double e = predict_distance(a, s, after, n_after) - want;
         if (fabs(e) < fabs(best_err)) {
             best_err = e;
             best = q;
@@ -474,9 +638,11 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
         if (fabs(e) < CALIBRATION_TOL_M)
             break;
     }
-    fill_slot_asked(a, &best, s);
-    simulate_travel(a, s, travel);
-    s->drift_rad = atan2(travel[0], travel[1]);
+    if (best.length_m != filled) {
+        fill_slot_asked(a, &best, s);
+        simulate_travel(a, s, travel);
+        s->drift_rad = atan2(travel[0], travel[1]);
+    }
     s->length_m = p->length_m;
     return best_err;
 }
@@ -564,12 +730,12 @@ plan_reach(struct prim_agent *a)
         double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
-        sources_at(a, phi, src);
-        periodic_part(s, s->n_sources, src, sig);
+        sources_at(a, &whole, phi, src);
+        periodic_part(s, &whole, s->n_sources, src, sig);
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
             sig[i] += s->w0[i] * cos(0.5 * phi);
-        prim__signals_to_pose(sig, a->heading, rot);
-        forward_kinematics(m, rot, wr, pos);
+        signals_to_pose(&whole, sig, a->heading, rot);
+        forward_kinematics(m, &whole, rot, wr, pos);
         int low = lowest_sole(m, wr, pos, soles);
         palm_point(m, wr, pos, palm);
         /* The body over the foot that holds it now, its lowest point on the floor (the reach
@@ -751,7 +917,7 @@ bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
     prim__quat_conj(inv, &world_rot[PRIM_JOINT_HIPS * 4]);
     prim__quat_mul(&rot[PRIM_JOINT_SPINE * 4], inv, q);
     prim__quat_normalize(&rot[PRIM_JOINT_SPINE * 4]);
-    forward_kinematics(m, rot, world_rot, pos);
+    forward_kinematics(m, &whole, rot, world_rot, pos);
 }
 
 /* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
@@ -849,6 +1015,8 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
     a->root[2] = z / sum + shift * a->approach_dir[1];
     a->placed = true;
     memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
+    if (a->predicting) /* the legs bend for the pose alone: a copy run ahead needs the root */
+        return;
 
     for (int f = 0; f < 2; f++) {
         int p = point[f], hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
@@ -979,15 +1147,16 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     a->phase_prev = phi;
 
     double sig[PRIM__SIGNALS];
-    signals_now(a, phi, sig);
-    smooth_signals(a, dt, sig);
+    const struct part *part = a->predicting ? &legs : &whole;
+    signals_now(a, part, phi, sig);
+    smooth_signals(a, part, dt, sig);
     double u = phi / PRIM_TAU;
     a->heading = a->heading0 + a->turn * u * u * (3.0 - 2.0 * u);
 
     double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
     double soles[4][3];
-    prim__signals_to_pose(sig, a->heading, rot);
-    forward_kinematics(m, rot, wr, pos);
+    signals_to_pose(part, sig, a->heading, rot);
+    forward_kinematics(m, part, rot, wr, pos);
     lowest_sole(m, wr, pos, soles);
     place_body(a, dt, soles, rot, wr, pos);
 

@@ -4,9 +4,11 @@
  * bicubic Catmull-Rom interpolation (see evaluator.h for the grid and its error). Built once
  * from a model on any thread; read from any number of threads afterwards.
  *
- * Layout: values[(j * ROWS + s) * STRIDE + m] is f_j at radius R_MIN + (s - 1) DR (row 0 and
- * row ROWS - 1 are the ghost radii) and angle (m - 1) DA, m = 0 .. N + 2: entries 0, N + 1
- * and N + 2 repeat angles N - 1, 0 and 1, so the four angles around any cell are contiguous.
+ * Layout: cell[(j * ROWS + s) * N + m] holds, for f_j at radius R_MIN + (s - 1) DR (row 0
+ * and row ROWS - 1 are the ghost radii), the Catmull-Rom cubic in angle between nodes m and
+ * m + 1 (mod N) as its Horner coefficients: one contiguous load a cell, and an evaluation of
+ * three multiply-adds instead of four weights and a dot product. The radial blend, linear in
+ * the nodes, is a blend of the coefficients.
  */
 #include <math.h>
 #include <stdint.h>
@@ -20,7 +22,6 @@
 #define R_MIN PRIM__SOURCE_TABLE_R_MIN
 #define R_MAX PRIM__SOURCE_TABLE_R_MAX
 #define ROWS (N_RADII + 2)
-#define STRIDE (N_ANGLES + 3)
 #define DR ((R_MAX - R_MIN) / (N_RADII - 1))
 #define INV_DR ((N_RADII - 1) / (R_MAX - R_MIN))
 #define ANGLE_SCALE (N_ANGLES / PRIM_TAU) /* table cells per radian */
@@ -33,7 +34,7 @@ _Static_assert(N_RADII >= 2, "at least one radial cell");
 
 struct prim__source_table {
     size_t n_sources;
-    float values[]; /* n_sources * ROWS * STRIDE, layout above */
+    float cell[][4]; /* n_sources * ROWS * N_ANGLES, layout above */
 };
 
 /*
@@ -51,6 +52,20 @@ catmull_rom(double t, double w[4])
     w[3] = 0.5 * t2 * (t - 1.0);
 }
 
+/*
+ * The same cubic through the nodes p[0 .. 3] at -1, 0, 1, 2 in powers of t:
+ * p(t) = c0 + t (c1 + t (c2 + t c3)). c1 .. c3 are differences of neighbouring nodes, so
+ * storing them as float costs far less than the nodes' own rounding.
+ */
+static void
+catmull_rom_cubic(const double p[4], float c[4])
+{
+    c[0] = (float)p[1];
+    c[1] = (float)(0.5 * (p[2] - p[0]));
+    c[2] = (float)(p[0] - 2.5 * p[1] + 2.0 * p[2] - 0.5 * p[3]);
+    c[3] = (float)(0.5 * (p[3] - p[0]) + 1.5 * (p[1] - p[2]));
+}
+
 int
 prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
                          struct prim__source_table **out)
@@ -63,29 +78,35 @@ prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
     }
     /* The struct and its values in one block; the product cannot overflow past calloc. */
     if (n_sources >
-        (SIZE_MAX - sizeof(struct prim__source_table)) / (ROWS * STRIDE) / sizeof(float))
+        (SIZE_MAX - sizeof(struct prim__source_table)) / (ROWS * N_ANGLES) / sizeof(float[4]))
         return PRIM_ENOMEM;
-    struct prim__source_table *t = prim__calloc(1, sizeof(struct prim__source_table) +
-                                                       n_sources * ROWS * STRIDE * sizeof(float));
+    struct prim__source_table *t = prim__calloc(
+        1, sizeof(struct prim__source_table) + n_sources * ROWS * N_ANGLES * sizeof(float[4]));
     if (t == NULL)
         return PRIM_ENOMEM;
     t->n_sources = n_sources;
 
+    /* The nodes first, each in its cell's c0 (the float the cubic passes through). */
     for (size_t m = 0; m < N_ANGLES; m++) {
         double a = PRIM_TAU * (double)m / N_ANGLES, c = cos(a), s = sin(a);
         for (size_t j = 0; j < n_sources; j++) {
-            float *rows = &t->values[j * ROWS * STRIDE];
             for (size_t row = 0; row < ROWS; row++) {
                 double r = R_MIN + ((double)row - 1.0) * DR;
-                rows[row * STRIDE + m + 1] = (float)prim__svr_predict(svr[j], r * c, r * s);
+                t->cell[(j * ROWS + row) * N_ANGLES + m][0] =
+                    (float)prim__svr_predict(svr[j], r * c, r * s);
             }
         }
     }
+    double v[N_ANGLES];
     for (size_t row = 0; row < n_sources * ROWS; row++) {
-        float *v = &t->values[row * STRIDE];
-        v[0] = v[N_ANGLES];
-        v[N_ANGLES + 1] = v[1];
-        v[N_ANGLES + 2] = v[2];
+        float(*cell)[4] = &t->cell[row * N_ANGLES];
+        for (size_t m = 0; m < N_ANGLES; m++)
+            v[m] = cell[m][0];
+        for (size_t m = 0; m < N_ANGLES; m++) {
+            double p[4] = {v[(m - 1) & (N_ANGLES - 1)], v[m], v[(m + 1) & (N_ANGLES - 1)],
+                           v[(m + 2) & (N_ANGLES - 1)]};
+            catmull_rom_cubic(p, cell[m]);
+        }
     }
     *out = t;
     return 0;
@@ -108,21 +129,23 @@ size_t
 prim__source_table_bytes(const struct prim__source_table *t)
 {
     assert(t != NULL);
-    return sizeof(*t) + t->n_sources * ROWS * STRIDE * sizeof(float);
+    return sizeof(*t) + t->n_sources * ROWS * N_ANGLES * sizeof(float[4]);
 }
 
-/*
- * The angle u (in cells, any sign): the entry where its four Catmull-Rom neighbours start
- * in a padded row (entry m + 1 is angle m, so angles k - 1 .. k + 2 start at entry m), and
- * their weights.
- */
+/* The angle u (in cells, any sign): its cell, and where in it (t in [0, 1)). */
 static inline size_t
-angle_cell(double u, double w[4])
+angle_cell(double u, double *t)
 {
     int64_t k = (int64_t)u; /* any integer: the mask wraps it, also below 0 */
     k -= (double)k > u;     /* truncation rounds negative u up: floor */
-    catmull_rom(u - (double)k, w);
+    *t = u - (double)k;
     return (size_t)k & (N_ANGLES - 1);
+}
+
+static inline double
+horner(const float c[4], double t)
+{
+    return (double)c[0] + t * ((double)c[1] + t * ((double)c[2] + t * (double)c[3]));
 }
 
 void
@@ -151,8 +174,8 @@ prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, do
      */
     float c0 = (float)c[0], c1 = (float)c[1], c2 = (float)c[2], c3 = (float)c[3];
     /* Stored row a is node a - 1: rows a .. a + 3 are the nodes around the cell. */
-    const float *p0 = &t->values[(j * ROWS + a) * STRIDE];
-    const float *p1 = p0 + STRIDE, *p2 = p1 + STRIDE, *p3 = p2 + STRIDE;
+    const float(*p0)[4] = &t->cell[(j * ROWS + a) * N_ANGLES];
+    const float(*p1)[4] = p0 + N_ANGLES, (*p2)[4] = p1 + N_ANGLES, (*p3)[4] = p2 + N_ANGLES;
 
     double ts = theta * ANGLE_SCALE;
     double fraction = x - (double)a;
@@ -161,23 +184,21 @@ prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, do
          * On a node (a follower on its limit cycle sits within 3e-8 of r = 1): one row, the
          * radial weights being (0, 1, 0, 0) there to within ON_NODE.
          */
-        const float *row = fraction < ON_NODE ? p1 : p2;
+        const float(*row)[4] = fraction < ON_NODE ? p1 : p2;
         for (size_t i = 0; i < n; i++) {
-            double w[4];
-            size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, w);
-            out[i] = w[0] * (double)row[m] + w[1] * (double)row[m + 1] + w[2] * (double)row[m + 2] +
-                     w[3] * (double)row[m + 3];
+            double u;
+            size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, &u);
+            out[i] = horner(row[m], u);
         }
         return;
     }
     for (size_t i = 0; i < n; i++) {
-        double w[4];
-        size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, w);
+        double u;
+        size_t m = angle_cell(ts - delta[i] * ANGLE_SCALE, &u);
         float col[4];
         for (int q = 0; q < 4; q++)
-            col[q] = c0 * p0[m + q] + c1 * p1[m + q] + c2 * p2[m + q] + c3 * p3[m + q];
-        out[i] = w[0] * (double)col[0] + w[1] * (double)col[1] + w[2] * (double)col[2] +
-                 w[3] * (double)col[3];
+            col[q] = c0 * p0[m][q] + c1 * p1[m][q] + c2 * p2[m][q] + c3 * p3[m][q];
+        out[i] = horner(col, u);
     }
 }
 

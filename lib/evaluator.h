@@ -9,17 +9,19 @@
  * The table: for every source, PRIM__SOURCE_TABLE_RADII = 25 radii evenly spaced over
  * [0.7, 1.3] (the band the maps were trained on, train_svr() in train.c; step 0.025) plus
  * one ghost radius beyond each end, times PRIM__SOURCE_TABLE_ANGLES = 1024 angles over the
- * whole circle, each row padded with one angle before and two after so that no look-up
- * wraps. Values are the reference evaluator's, prim__svr_predict(), stored as float
- * (rounding 6e-8 of the value, far below the interpolation error): 27 x 1027 floats, 111 kB
- * a source, 555 kB for the default model's five. Building costs 27648 predictions a source
+ * whole circle. Values are the reference evaluator's, prim__svr_predict(), rounded to float
+ * (6e-8 of the value, far below the interpolation error); each cell between two angles keeps
+ * the four coefficients of its cubic in angle, as float (the three besides the node are
+ * differences of nodes, so their rounding is smaller still): 27 x 1024 x 4 floats, 442 kB a
+ * source, 2.2 MB for the default model's five. Building costs 27648 predictions a source
  * (0.7 s for the default model's five, 4074 support vectors; tests/bench/bench-evaluator).
  *
  * Interpolation: bicubic Catmull-Rom, in angle and in radius: the radial cell and weights
- * once a call, then per delay four angle weights, 16 loads from 4 rows and 20 multiply-adds
- * (radial blend in float, angle in double); about 7.5 ns an evaluation against libsvm's
- * 5 us. Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as
- * h^3. Linear in radius would not do: the maps are not flat in r between the training radii
+ * once a call, then per delay one cell of each of 4 rows blended radially (in float) and its
+ * cubic in angle by Horner (in double); on a radial node, where an agent's followers are,
+ * one cell and three multiply-adds; about 5.5 ns an evaluation against libsvm's 5 us.
+ * Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as h^3.
+ * Linear in radius would not do: the maps are not flat in r between the training radii
  * (the fit bends there), and linear interpolation left 1e-3 on the default model at these
  * 25 radii and 2.7e-4 at 49. Measured against prim__svr_predict() at 22000 random states of
  * the band (r in [0.7, 1.3], all angles, and its edges; tests/unit/test-evaluator.c):

@@ -87,7 +87,16 @@ prim__hopf_step(struct prim__hopf_network *net, double dt)
         return;
     if (dt > PRIM__HOPF_MAX_DT)
         dt = PRIM__HOPF_MAX_DT;
-    unsigned m = 1 + net->n_followers;
+    /*
+     * A follower on the leader feels no coupling (z_p - z = 0 exactly) and so takes the
+     * leader's very steps, bit for bit: on the attractor, where agents keep them, only the
+     * leader need be integrated.
+     */
+    bool joined = true;
+    for (unsigned i = 0; i < net->n_followers; i++)
+        joined = joined && net->follower[i][0] == net->leader[0] &&
+                 net->follower[i][1] == net->leader[1];
+    unsigned m = joined ? 1 : 1 + net->n_followers;
     double s[N_OSC][2];
     s[0][0] = net->leader[0];
     s[0][1] = net->leader[1];
@@ -102,9 +111,9 @@ prim__hopf_step(struct prim__hopf_network *net, double dt)
         rk4(s, m, net->omega, net->k, h);
     net->leader[0] = s[0][0];
     net->leader[1] = s[0][1];
-    for (unsigned i = 1; i < m; i++) {
-        net->follower[i - 1][0] = s[i][0];
-        net->follower[i - 1][1] = s[i][1];
+    for (unsigned i = 1; i <= net->n_followers; i++) {
+        net->follower[i - 1][0] = s[joined ? 0 : i][0];
+        net->follower[i - 1][1] = s[joined ? 0 : i][1];
     }
 }
 

@@ -15,7 +15,9 @@
  * Method: classic fourth-order Runge-Kutta on the whole network (leader and followers in the
  * same stages, so a follower sees the leader at the stage times), over equal substeps of at
  * most PRIM__HOPF_MAX_H = 0.01 s: ceil(dt / PRIM__HOPF_MAX_H) of them, two of 1/120 s per
- * 60 Hz frame. Errors measured by tests/unit/test-hopf.c on the cycle at 60 Hz frames, at
+ * 60 Hz frame. Followers exactly on the leader (an agent's always are: they start there and
+ * share its omega) feel no coupling and take its steps bit for bit, so then only the leader
+ * is integrated. Errors measured by tests/unit/test-hopf.c on the cycle at 60 Hz frames, at
  * omega = 2 pi rad/s (one period a second; the default model walks at 5.14 rad/s):
  *   local, one frame:  phase 6.6e-9 rad, radius 2.1e-9
  *   global, 10 s:      phase 3.9e-6 rad, radius 6.4e-8

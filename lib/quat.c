@@ -19,19 +19,6 @@ prim__quat_identity(double q[4])
 }
 
 void
-prim__quat_mul(double r[4], const double a[4], const double b[4])
-{
-    double x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
-    double y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
-    double z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
-    double w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
-    r[0] = x;
-    r[1] = y;
-    r[2] = z;
-    r[3] = w;
-}
-
-void
 prim__quat_conj(double r[4], const double q[4])
 {
     r[0] = -q[0];
@@ -56,25 +43,6 @@ prim__quat_normalize(double q[4])
     }
     for (int k = 0; k < 4; k++)
         q[k] /= n;
-}
-
-void
-prim__quat_rotate(double out[3], const double q[4], const double v[3])
-{
-    /* v' = v + 2 w (u x v) + 2 u x (u x v), u = q.xyz */
-    double ux = q[0], uy = q[1], uz = q[2], w = q[3];
-    double cx = uy * v[2] - uz * v[1];
-    double cy = uz * v[0] - ux * v[2];
-    double cz = ux * v[1] - uy * v[0];
-    double ccx = uy * cz - uz * cy;
-    double ccy = uz * cx - ux * cz;
-    double ccz = ux * cy - uy * cx;
-    double x = v[0] + 2.0 * (w * cx + ccx);
-    double y = v[1] + 2.0 * (w * cy + ccy);
-    double z = v[2] + 2.0 * (w * cz + ccz);
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
 }
 
 void

@@ -59,25 +59,49 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
     return 0;
 }
 
+/* What the hips travel in a cycle asked for length_m: the travel table, interpolated. */
+static double
+travel_of(const struct prim__runtime *rt, enum prim__action_type type, double length_m)
+{
+    const double *a = rt->asked[type], *t = rt->travel[type];
+    double x = (length_m - a[0]) / (a[PRIM__RUNTIME_GRID - 1] - a[0]) * (PRIM__RUNTIME_GRID - 1);
+    x = fmin(fmax(x, 0.0), PRIM__RUNTIME_GRID - 1);
+    size_t k = (size_t)x;
+    if (k > PRIM__RUNTIME_GRID - 2)
+        k = PRIM__RUNTIME_GRID - 2;
+    return t[k] + (x - (double)k) * (t[k + 1] - t[k]);
+}
+
+/* The duration a table of the type's map is made at, for a length asked: the data's for that
+ * length (table 0), or for the travel it gives (table 1). */
+static double
+table_duration(const struct prim__runtime *rt, enum prim__action_type type, int table,
+               double length_m)
+{
+    return prim__runtime_duration(rt, type, table == 0 ? length_m : travel_of(rt, type, length_m));
+}
+
 static int
-tabulate_map(const struct prim_model *model, struct prim__runtime *rt, enum prim__action_type type)
+tabulate_map(const struct prim_model *model, struct prim__runtime *rt, enum prim__action_type type,
+             int table)
 {
     const struct prim__action_model *am = &model->actions[type];
     if (!am->present || am->lwlr.n == 0 || am->n_inputs != 2)
         return 0;
     const struct prim__action_range *r = &rt->range[type];
     size_t n_out = prim__action_outputs(am->n_sources);
-    rt->map[type] = prim__reallocarray(NULL, PRIM__RUNTIME_MAP_GRID, n_out * sizeof(double));
-    if (rt->map[type] == NULL)
+    double *map = prim__reallocarray(NULL, PRIM__RUNTIME_MAP_GRID, n_out * sizeof(double));
+    if (map == NULL)
         return PRIM_ENOMEM;
     for (int k = 0; k < PRIM__RUNTIME_MAP_GRID; k++) {
         double len =
             r->input_lo[0] + (r->input_hi[0] - r->input_lo[0]) * k / (PRIM__RUNTIME_MAP_GRID - 1);
-        double q[2] = {len, prim__runtime_duration(rt, type, len)};
-        double *y = &rt->map[type][(size_t)k * n_out];
+        double q[2] = {len, table_duration(rt, type, table, len)};
+        double *y = &map[(size_t)k * n_out];
         if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
             memcpy(y, am->defaults, n_out * sizeof(double));
     }
+    rt->map[table][type] = map;
     return 0;
 }
 
@@ -85,8 +109,12 @@ bool
 prim__runtime_map(const struct prim__runtime *rt, const struct prim_model *model,
                   enum prim__action_type type, double length_m, double duration_s, double *y)
 {
-    const double *table = rt->map[type];
-    if (table == NULL || fabs(duration_s - prim__runtime_duration(rt, type, length_m)) > 1e-9)
+    const double *table = NULL;
+    for (int m = 0; m < 2 && table == NULL; m++)
+        if (rt->map[m][type] != NULL &&
+            fabs(duration_s - table_duration(rt, type, m, length_m)) <= 1e-9)
+            table = rt->map[m][type];
+    if (table == NULL)
         return false;
     const struct prim__action_range *r = &rt->range[type];
     size_t n_out = prim__action_outputs(model->actions[type].n_sources);
@@ -125,7 +153,7 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
         rc = prim__source_table_build(model->svr, model->n_sources, &rt->table);
     static const enum prim__action_type tabulated[] = {PRIM__ACTION_START, PRIM__ACTION_STEP};
     for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
-        rc = tabulate_map(model, rt, tabulated[g]);
+        rc = tabulate_map(model, rt, tabulated[g], 0);
     static const enum prim__action_type gaits[] = {PRIM__ACTION_START, PRIM__ACTION_STEP,
                                                    PRIM__ACTION_ADAPT};
     for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(gaits); g++) {
@@ -140,6 +168,10 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
                 prim__agent_travel(model, rt, t, rt->asked[t][k], model->reach_height_m);
         }
     }
+    /* With the travel known: the maps as a planned cycle asks them (see runtime.h). */
+    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
+        if (rt->travel[tabulated[g]][PRIM__RUNTIME_GRID - 1] > rt->travel[tabulated[g]][0])
+            rc = tabulate_map(model, rt, tabulated[g], 1);
     if (rc != 0) {
         prim__runtime_free(rt);
         return rc;
@@ -154,8 +186,9 @@ prim__runtime_free(struct prim__runtime *rt)
     if (rt == NULL)
         return;
     prim__source_table_free(rt->table);
-    for (int t = 0; t < PRIM__ACTION_TYPES; t++)
-        free(rt->map[t]);
+    for (int m = 0; m < 2; m++)
+        for (int t = 0; t < PRIM__ACTION_TYPES; t++)
+            free(rt->map[m][t]);
     free(rt);
 }
 

@@ -46,11 +46,14 @@ struct prim__runtime {
      * lengths in the data. */
     double asked[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
     double travel[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
-    /* START and STEP: their LWLR maps along the lengths in the data at the duration the data
-     * gives each length (the only way the planner asks them: one input), tabulated at
-     * PRIM__RUNTIME_MAP_GRID lengths; owned, [k * outputs + o], or NULL. A gait cycle
-     * then costs a few hundred multiply-adds instead of a weighted regression. */
-    double *map[PRIM__ACTION_TYPES];
+    /* START and STEP: their LWLR maps along the lengths in the data at one duration a length,
+     * the only ways the agent asks them, tabulated at PRIM__RUNTIME_MAP_GRID lengths; owned,
+     * [k * outputs + o], or NULL. map[0]: at the duration the data gives the length asked (a
+     * calibration's candidates); map[1]: at the one it gives the travel that length makes
+     * (every planned cycle: its duration is its travel's). A gait cycle then costs a few
+     * hundred multiply-adds instead of a weighted regression (some 300 000 instructions for
+     * STEP's 183 instances); the tables' linear interpolation is within 1e-2 rad of it. */
+    double *map[2][PRIM__ACTION_TYPES];
 };
 
 #define PRIM__RUNTIME_MAP_GRID 96
@@ -62,9 +65,9 @@ int prim__runtime_build(struct prim_model *model, struct prim__runtime **out);
 void prim__runtime_free(struct prim__runtime *rt);
 
 /*
- * The map of a START or STEP at (length, duration) from the table, into y (the action's
- * outputs), if the duration is the one the data gives that length: returns true; false
- * when the table cannot answer (ask the LWLR map itself).
+ * The map of a START or STEP at (length, duration) from a table, into y (the action's
+ * outputs), if the duration is one a table was made at for that length: returns true; false
+ * when no table can answer (ask the LWLR map itself).
  */
 bool prim__runtime_map(const struct prim__runtime *rt, const struct prim_model *model,
                        enum prim__action_type type, double length_m, double duration_s, double *y);
