@@ -3,6 +3,7 @@
  * session.c - sessions and their worker threads (see session.h).
  */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,10 @@
 #include "session.h"
 
 #define MAX_AGENTS_FRAME 4096 /* agents encoded in one frame at most (cfg bounds it lower) */
+/* Commands applied a tick at most: a burst (a client spawning its agents, some 50 us each
+ * with the reply) is spread over ticks instead of making this tick, and every later one on
+ * the worker, late; the rate limit lets a client send a tenth of this a tick. */
+#define COMMANDS_PER_TICK 8
 
 struct command {
     struct command *next;
@@ -255,8 +260,15 @@ static void
 tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
 {
     pthread_mutex_lock(&ss->lock);
-    struct command *c = ss->commands;
-    ss->commands = ss->commands_tail = NULL;
+    struct command *c = ss->commands, *last = c;
+    for (int n = 1; last != NULL && last->next != NULL && n < COMMANDS_PER_TICK; n++)
+        last = last->next;
+    if (last != NULL) {
+        ss->commands = last->next;
+        if (ss->commands == NULL)
+            ss->commands_tail = NULL;
+        last->next = NULL;
+    }
     pthread_mutex_unlock(&ss->lock);
     while (c != NULL) {
         struct command *next = c->next;
@@ -516,6 +528,15 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char **code)
     snprintf(ss->id, sizeof(ss->id), "%s-%016llx", s->cfg->node_prefix, (unsigned long long)r);
     ss->model = prim_model_ref(s->model);
     ss->worker = slot % (size_t)s->cfg->workers;
+    /*
+     * The first tick within a period, at a phase of its own: the k-th session of a worker at
+     * k times the golden ratio (mod 1) of the period, so that however many there are, their
+     * ticks stay spread over it rather than queueing behind each other (which would show as
+     * jitter in every frame's interval).
+     */
+    double period = 1.0 / rate_hz, golden = 0.6180339887498949;
+    double k = (double)(slot / (size_t)s->cfg->workers), phase = fmod(k * golden, 1.0) * period;
+    ss->t0_s += fmod(phase - fmod(ss->t0_s, period) + period, period);
     s->table[slot] = ss;
     s->n++;
     pthread_mutex_unlock(&s->lock);

@@ -4,10 +4,12 @@
  *
  * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
  * absolute deadlines at its rate on one worker thread (sessions are sharded over the
- * workers): it applies the commands the service thread queued (spawn, goal, despawn), steps
- * every agent, encodes one frame in both formats and publishes it, then wakes the service
- * thread through the wake callback (lws_cancel_service). Ticks it cannot make in time are
- * skipped and counted, never drifting. Replies and events go into the session's outbox,
+ * workers): it applies the commands the service thread queued (spawn, goal, despawn; at most
+ * 8 a tick, in order, so a burst is spread over ticks), steps every agent, encodes one frame
+ * in both formats and publishes it, then wakes the service thread through the wake callback
+ * (lws_cancel_service). Ticks it cannot make in time are skipped and counted, never drifting.
+ * The sessions of a worker tick at phases of their own within the period (the k-th at k
+ * times the golden ratio of it), so that their ticks do not queue behind each other. Replies and events go into the session's outbox,
  * addressed to one viewer or to all; the service thread delivers them.
  *
  * Threads: the session's lock guards its command queue, outbox, latest frame and closing
