@@ -231,6 +231,8 @@ export class PrimClient extends EventTarget {
           this._hello(hello, resolve, reject, previous);
           return;
         }
+        // The server closes after this one; trying again with the same token cannot help.
+        if (err.code === 'unauthorized') this._closing = true;
         reject(err);
       },
     });
