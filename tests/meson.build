@@ -25,6 +25,7 @@ unit_tests = [
   'evaluator',
   'signals',
   'planner',
+  'runtime',
   'agent',
 ]
 
