@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "harness.h"
+#include "prim.h"
 
 const char *
 prim_test_mocap_dir(void)
@@ -64,4 +65,16 @@ prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc)
     char actor[64] = "";
     sscanf(amc, "HDM_%63[^_]_", actor);
     snprintf(out, size, "%s/HDM_%s.asf", dir, actor);
+}
+
+struct prim_model *
+prim_test_shipped_model(void)
+{
+    char path[4096];
+    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
+    struct prim_model *model = NULL;
+    struct prim_error err;
+    if (prim_model_load(path, &model, &err) != 0)
+        FAIL("%s: %s", path, err.text);
+    return model;
 }

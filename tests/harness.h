@@ -82,4 +82,7 @@ double prim_test_seconds(void);
  */
 const char *prim_test_mocap_dir(void);
 
+/* The shipped models/default.json, loaded (one reference); a failure ends the test. */
+struct prim_model *prim_test_shipped_model(void);
+
 #endif /* PRIM_HARNESS_H */

@@ -179,12 +179,7 @@ main(void)
         snprintf(dir, sizeof(dir), "%s/%s", mocap, folders[i]);
         real_cycles(dir, &real);
     }
-    char path[4096];
-    struct prim_model *model;
-    struct prim_error err;
-    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
-    if (prim_model_load(path, &model, &err) != 0)
-        FAIL("%s: %s", path, err.text);
+    struct prim_model *model = prim_test_shipped_model();
     synthesized_cycles(model, 8.0, &synth);
     synthesized_cycles(model, 5.0, &synth);
     prim_model_unref(model);

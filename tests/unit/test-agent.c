@@ -219,11 +219,7 @@ test_libsvm_path(void)
 int
 main(void)
 {
-    char path[4096];
-    struct prim_error err;
-    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
-    if (prim_model_load(path, &model, &err) != 0)
-        FAIL("%s: %s", path, err.text);
+    model = prim_test_shipped_model();
     RUN(test_bad_arguments);
     RUN(test_standing_still);
     RUN(test_walk_deterministic_no_allocation);

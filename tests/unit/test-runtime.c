@@ -79,11 +79,7 @@ test_other_duration_not_tabulated(void)
 int
 main(void)
 {
-    char path[4096];
-    struct prim_error err;
-    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
-    if (prim_model_load(path, &model, &err) != 0)
-        FAIL("%s: %s", path, err.text);
+    model = prim_test_shipped_model();
     RUN(test_tables_match_lwlr);
     RUN(test_other_duration_not_tabulated);
     prim_model_unref(model);
