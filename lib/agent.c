@@ -174,6 +174,7 @@ sources_now(const struct prim_agent *a, const struct part *part, size_t n_source
 {
     const struct prim__runtime *rt = a->rt;
     double r = 0.0, theta = 0.0;
+    uint32_t turns = 0;
     for (size_t j = 0; j < n_sources; j++) {
         const double *z = a->net.follower[j], *before = a->net.follower[j > 0 ? j - 1 : 0];
         const double *delta = &rt->delta[j * PRIM__SIGNALS];
@@ -181,9 +182,17 @@ sources_now(const struct prim_agent *a, const struct part *part, size_t n_source
         if (j == 0 || z[0] != before[0] || z[1] != before[1]) {
             r = hypot(z[0], z[1]);
             theta = atan2(z[1], z[0]);
+            turns = prim__source_table_turns(theta);
         }
+        bool on_cycle = fabs(r - 1.0) <= PRIM__SOURCE_TABLE_CYCLE_BAND;
         for (size_t g = 0; g < part->n_spans; g++) {
             size_t first = part->span[g].first, n = part->span[g].n;
+            if (a->evaluator == PRIM_EVALUATOR_FAST && on_cycle) {
+                prim__source_table_eval_cycle(rt->table, j, turns,
+                                              &rt->delta_turns[j * PRIM__SIGNALS + first], n,
+                                              src[j] + first);
+                continue;
+            }
             if (a->evaluator == PRIM_EVALUATOR_FAST) {
                 prim__source_table_eval_delayed(rt->table, j, r, theta, delta + first, n,
                                                 src[j] + first);
@@ -204,12 +213,13 @@ sources_at(const struct prim_agent *a, const struct part *part, double phi,
            double src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
+    uint32_t turns = prim__source_table_turns(phi);
     for (size_t j = 0; j < rt->n_sources; j++)
         for (size_t g = 0; g < part->n_spans; g++) {
             size_t first = part->span[g].first;
-            prim__source_table_eval_delayed(rt->table, j, 1.0, phi,
-                                            &rt->delta[j * PRIM__SIGNALS + first], part->span[g].n,
-                                            src[j] + first);
+            prim__source_table_eval_cycle(rt->table, j, turns,
+                                          &rt->delta_turns[j * PRIM__SIGNALS + first],
+                                          part->span[g].n, src[j] + first);
         }
 }
 

@@ -14,6 +14,11 @@
 #include <stdint.h>
 #include <string.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#include <xmmintrin.h>
+#endif
+
 #include "evaluator.h"
 #include "private.h"
 
@@ -32,9 +37,15 @@
 _Static_assert((N_ANGLES & (N_ANGLES - 1)) == 0, "angles wrap by a mask");
 _Static_assert(N_RADII >= 2, "at least one radial cell");
 
+/* The cycle's row in turns: the top bits of an angle are its cell, the rest where in it. */
+#define ANGLE_BITS 10
+#define FRACTION_BITS (32 - ANGLE_BITS)
+_Static_assert(N_ANGLES == 1 << ANGLE_BITS, "the cell is an angle's top bits");
+
 struct prim__source_table {
     size_t n_sources;
-    float cell[][4]; /* n_sources * ROWS * N_ANGLES, layout above */
+    size_t cycle_row; /* the stored row of r = 1 */
+    float cell[][4];  /* n_sources * ROWS * N_ANGLES, layout above */
 };
 
 /*
@@ -108,6 +119,10 @@ prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
             catmull_rom_cubic(p, cell[m]);
         }
     }
+    /* r = 1 is a node (R_MIN + 12 DR): the cycle path reads the rows the general one does. */
+    double node = (1.0 - R_MIN) * INV_DR;
+    assert(fabs(node - round(node)) < 1e-9);
+    t->cycle_row = (size_t)lround(node) + 1;
     *out = t;
     return 0;
 }
@@ -159,8 +174,8 @@ prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, do
         return;
     }
 
-    /* The radius: its cell and weights, once. fmax(NaN, R_MIN) is R_MIN. */
-    double x = (fmin(fmax(r, R_MIN), R_MAX) - R_MIN) * INV_DR;
+    /* The radius: its cell and weights, once. A NaN radius is clamped to R_MIN. */
+    double x = ((r > R_MIN ? (r < R_MAX ? r : R_MAX) : R_MIN) - R_MIN) * INV_DR;
     size_t a = (size_t)x;
     if (a > N_RADII - 2)
         a = N_RADII - 2;
@@ -199,6 +214,60 @@ prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, do
         for (int q = 0; q < 4; q++)
             col[q] = c0 * p0[m][q] + c1 * p1[m][q] + c2 * p2[m][q] + c3 * p3[m][q];
         out[i] = horner(col, u);
+    }
+}
+
+uint32_t
+prim__source_table_turns(double angle_rad)
+{
+    double turns = angle_rad / PRIM_TAU;
+    turns -= floor(turns);
+    /* In [0, 1], 1 only by rounding: 2^32 wraps to 0, the same angle. */
+    return (uint32_t)(uint64_t)llround(turns * 0x1.0p32);
+}
+
+/* Where in its cell an angle in turns is, in [0, 1): exact in float (22 bits). */
+#define FRACTION_MASK ((1u << FRACTION_BITS) - 1)
+#define FRACTION_SCALE (1.0f / (float)(1u << FRACTION_BITS))
+
+/*
+ * The cycle path computes in float throughout, lane by lane the same operations in the same
+ * order with SSE2 as without, so both give the same bits: the cells are floats already, the
+ * fraction is exact, and float's rounding (3e-8 of a value) is far below the table's error.
+ */
+void
+prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,
+                              const uint32_t *delta, size_t n, double *out)
+{
+    assert(t != NULL && j < t->n_sources && (n == 0 || (delta != NULL && out != NULL)));
+    const float(*row)[4] = &t->cell[(j * ROWS + t->cycle_row) * N_ANGLES];
+    size_t i = 0;
+#if defined(__SSE2__)
+    /* Four angles at once: their cells' coefficients loaded whole and transposed, so that
+     * Horner runs on four lanes (about 10 instructions an angle instead of 22). */
+    const __m128i at = _mm_set1_epi32((int)theta), mask = _mm_set1_epi32((int)FRACTION_MASK);
+    const __m128 scale = _mm_set1_ps(FRACTION_SCALE);
+    for (; i + 4 <= n; i += 4) {
+        __m128i a = _mm_sub_epi32(at, _mm_loadu_si128((const __m128i *)&delta[i]));
+        __m128i cell = _mm_srli_epi32(a, FRACTION_BITS);
+        __m128 u = _mm_mul_ps(_mm_cvtepi32_ps(_mm_and_si128(a, mask)), scale);
+        __m128 c0 = _mm_loadu_ps(row[_mm_cvtsi128_si32(cell)]);
+        __m128 c1 = _mm_loadu_ps(row[_mm_cvtsi128_si32(_mm_shuffle_epi32(cell, 1))]);
+        __m128 c2 = _mm_loadu_ps(row[_mm_cvtsi128_si32(_mm_shuffle_epi32(cell, 2))]);
+        __m128 c3 = _mm_loadu_ps(row[_mm_cvtsi128_si32(_mm_shuffle_epi32(cell, 3))]);
+        _MM_TRANSPOSE4_PS(c0, c1, c2, c3); /* now c_q holds coefficient q of the four */
+        __m128 v = _mm_add_ps(c2, _mm_mul_ps(u, c3));
+        v = _mm_add_ps(c1, _mm_mul_ps(u, v));
+        v = _mm_add_ps(c0, _mm_mul_ps(u, v));
+        _mm_storeu_pd(&out[i], _mm_cvtps_pd(v));
+        _mm_storeu_pd(&out[i + 2], _mm_cvtps_pd(_mm_movehl_ps(v, v)));
+    }
+#endif
+    for (; i < n; i++) {
+        uint32_t a = theta - delta[i];
+        const float *c = row[a >> FRACTION_BITS];
+        float u = (float)(int32_t)(a & FRACTION_MASK) * FRACTION_SCALE;
+        out[i] = (double)(c[0] + u * (c[1] + u * (c[2] + u * c[3])));
     }
 }
 

@@ -38,6 +38,7 @@
 #define PRIM_EVALUATOR_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "prim.h"
 #include "svr.h"
@@ -84,6 +85,27 @@ size_t prim__source_table_bytes(const struct prim__source_table *t);
  */
 void prim__source_table_eval_delayed(const struct prim__source_table *t, size_t j, double r,
                                      double theta, const double *delta, size_t n, double *out);
+
+/* Radii this close to 1 are on the cycle: the general path too reads the r = 1 row alone
+ * within 1e-5 of a radial cell (2.5e-7), where followers stay (within 3e-8, hopf.h). */
+#define PRIM__SOURCE_TABLE_CYCLE_BAND 2.5e-7
+
+/*
+ * Angles as fractions of a turn in 0.32 fixed point: unsigned arithmetic wraps them round
+ * the circle for free, and a step of 2^-32 turn (1.5e-9 rad) is far below the table's error.
+ */
+uint32_t prim__source_table_turns(double angle_rad);
+
+/*
+ * Source j on the limit cycle (r = 1, where an agent's followers sit: hopf.h), at the
+ * angles theta - delta[i], all in turns (prim__source_table_turns), i < n, into out[i]. The
+ * same cubic of the same node row as prim__source_table_eval_delayed at r = 1, kept in
+ * double and indexed by integer arithmetic: about a third of the instructions an
+ * evaluation (agent.c calls it for every signal of every frame). Allocation-free, lock-free,
+ * thread-safe on a built table.
+ */
+void prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,
+                                   const uint32_t *delta, size_t n, double *out);
 
 /* One value of source j at the state (x, y) (tests, tools). */
 double prim__source_table_eval(const struct prim__source_table *t, size_t j, double x, double y);

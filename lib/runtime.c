@@ -143,8 +143,11 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
     rt->n_sources = model->n_sources;
     for (size_t j = 0; j < model->n_sources; j++)
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            rt->delta[j * PRIM__SIGNALS + i] =
-                PRIM_TAU * model->delays[i * model->n_sources + j] / (double)model->n_samples;
+        {
+            double d = PRIM_TAU * model->delays[i * model->n_sources + j] / (double)model->n_samples;
+            rt->delta[j * PRIM__SIGNALS + i] = d;
+            rt->delta_turns[j * PRIM__SIGNALS + i] = prim__source_table_turns(d);
+        }
     int rc = 0;
     for (int t = 1; rc == 0 && t < PRIM__ACTION_TYPES; t++)
         if (model->actions[t].present && model->actions[t].lwlr.n > 0)

@@ -11,6 +11,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "evaluator.h"
 #include "prim.h"
@@ -39,6 +40,8 @@ struct prim__runtime {
     /* delta_ij = 2 pi tau_ij / n_samples: the rotation of follower j's state that gives
      * source j delayed for signal i, [j * PRIM__SIGNALS + i] (source-major for the loops) */
     double delta[PRIM__RUNTIME_MAX_SOURCES * PRIM__SIGNALS];
+    uint32_t delta_turns[PRIM__RUNTIME_MAX_SOURCES * PRIM__SIGNALS]; /* the same, in turns
+                                                                      * (evaluator.h) */
     struct prim__action_range range[PRIM__ACTION_TYPES];
     /* What the hips travel in a gait cycle whose map is asked for length asked[k]: the
      * maps give the data's poses at a length, and the skeleton is the actors' mean, so

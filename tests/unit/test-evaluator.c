@@ -134,6 +134,39 @@ check_delayed(const struct prim__source_table *t, size_t j, uint64_t seed)
     }
 }
 
+/*
+ * The cycle path (angles in turns, float) is the general path at r = 1 to within float's
+ * rounding and the turns' step, and gives the same bits four angles at a time as one by one.
+ */
+static void
+check_cycle(const struct prim__source_table *t, size_t j, uint64_t seed)
+{
+    uint64_t rng = seed;
+    double delta[N_DELAYS], want[N_DELAYS], got[N_DELAYS], one;
+    uint32_t turns[N_DELAYS];
+    for (int trial = 0; trial < 200; trial++) {
+        double theta = -50.0 + 100.0 * prim_test_uniform(&rng);
+        for (int i = 0; i < N_DELAYS; i++) {
+            delta[i] = i % 5 == 0 ? 40.0 * (prim_test_uniform(&rng) - 0.5)
+                                  : PRIM_TAU * prim_test_uniform(&rng);
+            turns[i] = prim__source_table_turns(delta[i]);
+        }
+        prim__source_table_eval_delayed(t, j, 1.0, theta, delta, N_DELAYS, want);
+        uint32_t at = prim__source_table_turns(theta);
+        prim__source_table_eval_cycle(t, j, at, turns, N_DELAYS, got);
+        for (int i = 0; i < N_DELAYS; i++) {
+            ASSERT_NEAR(got[i], want[i], 1e-6);
+            prim__source_table_eval_cycle(t, j, at, &turns[i], 1, &one);
+            ASSERT(one == got[i]);
+        }
+    }
+    /* Whole turns away are the same angle; half a turn is pi. */
+    ASSERT(prim__source_table_turns(0.0) == 0 && prim__source_table_turns(PRIM_TAU) == 0);
+    ASSERT(prim__source_table_turns(-3.0 * PRIM_TAU) == 0);
+    ASSERT(prim__source_table_turns(PRIM_PI) == 0x80000000u);
+    ASSERT(prim__source_table_turns(-0.5 * PRIM_PI) == 0xC0000000u);
+}
+
 /* The seam at 0 = 2 pi, negative angles and nodes. */
 static void
 check_wrap(const struct prim__source_table *t, size_t j, const struct prim__svr *svr)
@@ -229,6 +262,7 @@ synthetic_case(size_t harmonics, double gamma)
     /* The SVR follows the source: the table is compared with something real. */
     ASSERT_NEAR(prim__source_table_eval(t, 0, cos(1.0), sin(1.0)), source(1.0), 0.01 * range);
     check_delayed(t, 0, 2);
+    check_cycle(t, 0, 3);
     check_wrap(t, 0, svr);
     check_clamp(t, 0);
     prim__source_table_free(t);
@@ -260,6 +294,7 @@ test_default_model(void)
                 prim__svr_gamma(model->svr[j]), prim__svr_sv_count(model->svr[j]), e, range);
         ASSERT(e < PRIM__SOURCE_TABLE_TOLERANCE);
         check_delayed(t, j, 200 + j);
+        check_cycle(t, j, 300 + j);
         check_wrap(t, j, model->svr[j]);
     }
     check_clamp(t, model->n_sources - 1);
