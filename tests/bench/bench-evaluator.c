@@ -4,9 +4,10 @@
  * models/default.json) builds the source table and prints its build time and size, then
  * nanoseconds per source value on an agent's per-frame workload (every source at the 51
  * delayed states of its follower, the model's own delays, a state near the cycle) by the
- * table (prim__source_table_eval_delayed) and by libsvm (prim__svr_predict on the rotated
- * states, rotations precomputed), best of --repeat runs (default 5), and the largest
- * difference between the two paths.
+ * table (prim__source_table_eval_delayed), by the table's cycle path at r = 1
+ * (prim__source_table_eval_cycle, angles in turns: where an agent's followers are) and by
+ * libsvm (prim__svr_predict on the rotated states, rotations precomputed), best of --repeat
+ * runs (default 5), and the largest difference between the table and libsvm.
  *
  *   build/tests/bench/bench-evaluator [--repeat N] [MODEL.json]
  */
@@ -72,9 +73,11 @@ main(int argc, char **argv)
     /* The model's delays as rotations: delta_ij = 2 pi tau_ij / n_samples. */
     double delta[PRIM__MODEL_MAX_SOURCES][N_DELAYS], cd[PRIM__MODEL_MAX_SOURCES][N_DELAYS];
     double sd[PRIM__MODEL_MAX_SOURCES][N_DELAYS];
+    uint32_t turns[PRIM__MODEL_MAX_SOURCES][N_DELAYS];
     for (size_t j = 0; j < n_src; j++) {
         for (size_t i = 0; i < N_DELAYS; i++) {
             delta[j][i] = PRIM_TAU * model->delays[i * n_src + j] / (double)model->n_samples;
+            turns[j][i] = prim__source_table_turns(delta[j][i]);
             cd[j][i] = cos(delta[j][i]);
             sd[j][i] = sin(delta[j][i]);
         }
@@ -83,7 +86,7 @@ main(int argc, char **argv)
     /* Frames: a state near the cycle, advancing by a 60 Hz step of the model's omega. */
     const int table_frames = 20000, svm_frames = 100;
     double out[N_DELAYS];
-    double table_s = HUGE_VAL, svm_s = HUGE_VAL, worst = 0.0;
+    double table_s = HUGE_VAL, cycle_s = HUGE_VAL, svm_s = HUGE_VAL, worst = 0.0;
     for (int rep = 0; rep < repeat; rep++) {
         uint64_t rng = 1;
         double theta = 0.0, t0 = prim_test_seconds(), acc = 0.0;
@@ -98,6 +101,20 @@ main(int argc, char **argv)
             }
         }
         table_s = fmin(table_s, prim_test_seconds() - t0);
+
+        theta = 0.0;
+        t0 = prim_test_seconds();
+        for (int f = 0; f < table_frames; f++) {
+            theta += model->omega_rad_s / 60.0;
+            if (theta >= PRIM_TAU)
+                theta -= PRIM_TAU;
+            uint32_t at = prim__source_table_turns(theta);
+            for (size_t j = 0; j < n_src; j++) {
+                prim__source_table_eval_cycle(table, j, at, turns[j], N_DELAYS, out);
+                acc += out[f % N_DELAYS];
+            }
+        }
+        cycle_s = fmin(cycle_s, prim_test_seconds() - t0);
 
         rng = 1;
         theta = 0.0;
@@ -133,12 +150,14 @@ main(int argc, char **argv)
     double evals_svm = (double)svm_frames * (double)n_src * N_DELAYS;
     printf("{\"model\": \"%s\", \"sources\": %zu, \"support_vectors\": %zu, "
            "\"table_bytes\": %zu, \"table_build_s\": %.3f, "
-           "\"table_ns_per_eval\": %.1f, \"libsvm_ns_per_eval\": %.0f, \"speedup\": %.0f, "
-           "\"frame_us_table\": %.2f, \"frame_us_libsvm\": %.0f, \"max_abs_diff\": %.2e, "
-           "\"runs\": %d}\n",
+           "\"table_ns_per_eval\": %.1f, \"cycle_ns_per_eval\": %.1f, "
+           "\"libsvm_ns_per_eval\": %.0f, \"speedup\": %.0f, "
+           "\"frame_us_table\": %.2f, \"frame_us_cycle\": %.2f, \"frame_us_libsvm\": %.0f, "
+           "\"max_abs_diff\": %.2e, \"runs\": %d}\n",
            path, n_src, n_sv, prim__source_table_bytes(table), build_s, 1e9 * table_s / evals_table,
-           1e9 * svm_s / evals_svm, (svm_s / evals_svm) / (table_s / evals_table),
-           1e6 * table_s / table_frames, 1e6 * svm_s / svm_frames, worst, repeat);
+           1e9 * cycle_s / evals_table, 1e9 * svm_s / evals_svm,
+           (svm_s / evals_svm) / (table_s / evals_table), 1e6 * table_s / table_frames,
+           1e6 * cycle_s / table_frames, 1e6 * svm_s / svm_frames, worst, repeat);
     prim__source_table_free(table);
     prim_model_unref(model);
     return sink == 12345.678 ? 3 : 0;
