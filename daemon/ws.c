@@ -24,7 +24,15 @@
 #include "ws.h"
 
 #define QUEUE_MAX 256             /* messages waiting for one viewer before it is closed */
-#define NOTSENT_LOWAT (16 * 1024) /* bytes the kernel may hold unsent for one socket */
+/*
+ * Bytes the kernel may hold unsent for one socket: at least NOTSENT_LOWAT, and two of the
+ * viewer's frames once those are bigger (a crowd's frame is 30 kB at 100 agents). Below one
+ * frame, every frame would go out in pieces, each a send, a copy into lws and a poll round;
+ * two frames are 33 ms at 60 Hz, still no hidden backlog.
+ */
+#define NOTSENT_LOWAT (16 * 1024)
+#define NOTSENT_FRAMES 2
+#define NOTSENT_MAX (1024 * 1024)
 
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
 
@@ -55,6 +63,7 @@ struct viewer {
     bool closing;
     enum lws_close_status close_status;
     char close_reason[64];
+    int notsent_lowat; /* TCP_NOTSENT_LOWAT as set on the socket */
 };
 
 struct ip_count {
@@ -154,6 +163,19 @@ close_after(struct viewer *v, enum lws_close_status status, const char *reason)
     lws_callback_on_writable(v->wsi);
 }
 
+/* Raises the socket's unsent allowance to NOTSENT_FRAMES frames of frame_len bytes. */
+static void
+fit_notsent_lowat(struct viewer *v, size_t frame_len)
+{
+    size_t want = NOTSENT_FRAMES * frame_len;
+    if (want <= (size_t)v->notsent_lowat || v->notsent_lowat >= NOTSENT_MAX)
+        return;
+    int lowat = want < NOTSENT_MAX ? (int)want : NOTSENT_MAX;
+    if (setsockopt(lws_get_socket_fd(v->wsi), IPPROTO_TCP, TCP_NOTSENT_LOWAT, &lowat,
+                   sizeof(lowat)) == 0)
+        v->notsent_lowat = lowat;
+}
+
 /* One write: the next queued message, else the newest frame if it is newer. -1 closes. */
 static int
 writeable(struct primd_ws *ws, struct viewer *v)
@@ -196,6 +218,8 @@ writeable(struct primd_ws *ws, struct viewer *v)
     } else {
         v->dropped_in_row = 0;
     }
+    size_t len = v->format == PRIMD_FORMAT_BINARY ? f->bin_len : f->json_len;
+    fit_notsent_lowat(v, len);
     int n = v->format == PRIMD_FORMAT_BINARY
                 ? lws_write(v->wsi, f->bin + PRIMD_PAD, f->bin_len, LWS_WRITE_BINARY)
                 : lws_write(v->wsi, f->json + PRIMD_PAD, f->json_len, LWS_WRITE_TEXT);
@@ -432,6 +456,7 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         }
         e->n++;
         v->wsi = wsi;
+        v->notsent_lowat = NOTSENT_LOWAT; /* as FILTER_NETWORK_CONNECTION set it */
         v->id = ++ws->next_id;
         v->tokens = 2.0 * ws->cfg->max_messages_per_s;
         v->tokens_at = primd_now();
@@ -478,8 +503,16 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
     }
 }
 
+/*
+ * Receive in 4 kB pieces (client messages are small); send each message to send() whole:
+ * with tx_packet_size 0, lws would cut it at the receive size, and a 30 kB frame would cost
+ * eight sends, the rest copied into lws, and as many poll rounds.
+ */
+#define RX_BUFFER 4096
+#define TX_PACKET_MAX (4u << 20)
+
 static const struct lws_protocols protocols[] = {
-    {"prim.v1", callback, sizeof(struct viewer), 4096, 0, NULL, 0},
+    {"prim.v1", callback, sizeof(struct viewer), RX_BUFFER, 0, NULL, TX_PACKET_MAX},
     {NULL, NULL, 0, 0, 0, NULL, 0},
 };
 
