@@ -2390,7 +2390,16 @@ int
 prim__demix_fit_weights_delays(const struct prim__demix_data *data, size_t n_sources,
                                const double *sources, double *delays, double *weights)
 {
-    if (!data || !data->x || !sources || !delays || !weights)
+    return prim__demix_fit_weights_delays_budget(data, n_sources, sources, FREE_FIT_ROUNDS, true,
+                                                 delays, weights);
+}
+
+int
+prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_t n_sources,
+                                      const double *sources, int rounds, bool thorough,
+                                      double *delays, double *weights)
+{
+    if (!data || !data->x || !sources || !delays || !weights || rounds <= 0)
         return PRIM_EINVAL;
     size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources;
     if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
@@ -2410,11 +2419,12 @@ prim__demix_fit_weights_delays(const struct prim__demix_data *data, size_t n_sou
     /* From zero weights the first delays step is a matching pursuit over the lag grid; then
      * weights and delays alternate, each round lowering the cost. */
     double cost = f.total;
-    for (int round = 0; round < FREE_FIT_ROUNDS; round++) {
+    for (int round = 0; round < rounds; round++) {
         fit_save(&f, f.S_prev, f.tau_prev, f.w_prev);
         double c;
         bool global = round == 0 || round % GRID_EVERY == 0;
-        if ((status = free_delays(&f, global, round == 0)) || (status = free_weights(&f, &c)))
+        if ((status = free_delays(&f, global, thorough && round == 0)) ||
+            (status = free_weights(&f, &c)))
             goto out;
         if (!(c <= cost)) {
             fit_restore(&f, f.S_prev, f.tau_prev, f.w_prev);

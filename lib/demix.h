@@ -83,6 +83,16 @@ int prim__demix_fit_weights_delays(const struct prim__demix_data *data, size_t n
                                    const double *sources, double *delays, double *weights);
 
 /*
+ * The same with a stated budget: at most `rounds` (> 0) rounds of delays then weights, the
+ * first a matching pursuit over the lag grid, once (thorough false) or once with each source
+ * first and once freely (thorough true, what prim__demix_fit_weights_delays does, with 20
+ * rounds). A smaller budget never gives a lower cost than the greedy first round's.
+ */
+int prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_t n_sources,
+                                          const double *sources, int rounds, bool thorough,
+                                          double *delays, double *weights);
+
+/*
  * Xhat from sources, delays and weights; shared_delays says which delay layout. xhat has
  * n_trials * n_signals * n_samples entries.
  */

@@ -636,6 +636,31 @@ curves_dump(const struct prim__curve c[PRIM__METHODS])
     return o;
 }
 
+/* How one grouping's curves were held out (train.c, quality_curves). */
+static json_t *
+curve_plan_dump(const struct prim__curve_plan *p, const char *group)
+{
+    char rule[160];
+    snprintf(rule, sizeof(rule),
+             strcmp(group, "take") == 0
+                 ? "the r-th take that gave actions, in training order, in fold r mod %zu"
+                 : "actor a, in order of first appearance, in fold a mod %zu",
+             p->folds);
+    return json_pack(
+        "{s:s, s:I, s:s, s:{s:s, s:{s:I, s:I}}, s:{s:s, s:I, s:I, s:{s:I, s:I}}, "
+        "s:{s:I, s:I, s:I, s:I, s:s, s:I, s:{s:I, s:I}}}",
+        "held_out", group, "folds", (json_int_t)p->folds, "fold_of", rule, "pca", "train_trials",
+        "all", "scored", "action1", (json_int_t)p->scored[0], "all", (json_int_t)p->scored[1],
+        "constrained", "train_trials", "all", "starts", (json_int_t)1, "iterations",
+        (json_int_t)p->shared_iterations, "scored", "action1",
+        (json_int_t)p->scored[0], "all", (json_int_t)p->scored[1], "anechoic", "train_trials",
+        (json_int_t)p->free_train, "starts", (json_int_t)1, "iterations",
+        (json_int_t)p->free_iterations, "scored_per_fold", (json_int_t)p->free_test,
+        "held_out_delays", "one matching pursuit over the lag grid, then weights and delays "
+        "alternately", "held_out_rounds", (json_int_t)p->free_rounds, "scored",
+        "action1", (json_int_t)p->scored_free[0], "all", (json_int_t)p->scored_free[1]);
+}
+
 static json_t *
 figures_dump(const struct prim__train_report *r)
 {
@@ -686,6 +711,10 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                 t->actor ? t->actor : "", "actions", counts);
         if (t->note[0])
             json_object_set_new(one, "note", json_string(t->note));
+        if (t->curve_fold_actor != SIZE_MAX)
+            json_object_set_new(one, "curve_folds",
+                                json_pack("{s:I, s:I}", "q", (json_int_t)t->curve_fold_actor,
+                                          "q_take", (json_int_t)t->curve_fold_take));
         json_array_append_new(takes, one);
     }
     static const char *const chosen_names[4] = {"action1", "action2", "action3", "all"};
@@ -744,16 +773,25 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                           (json_int_t)r->lwlr[ty].other_hand, "bandwidth",
                                           real_or_null(r->lwlr[ty].bandwidth), "loo_rmse",
                                           real_or_null(r->lwlr[ty].loo_rmse)));
+    char kind[640];
+    snprintf(kind, sizeof(kind),
+             "residual after each trial's means and non-periodic source are removed (Fig. 4); "
+             "curves held out by %zu folds of whole actors (q, q_centred) and by %zu folds of "
+             "whole takes (q_take, q_centred_take), each actor or take out exactly once "
+             "(takes[].curve_folds); PCA and shared delays scored on every held-out trial, free "
+             "delays on at most %zu evenly spaced ones a fold (curves); the chosen model with "
+             "each actor (q, cv) and each take (q_take, cv_take) left out alone",
+             r->curve_actor.folds, r->curve_take.folds, r->curve_actor.free_test);
     json_t *doc = json_pack(
-        "{s:I, s:o, s:s, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o}", "samples",
-        (json_int_t)r->n_samples, "takes", takes, "q_kind",
-        "residual after each trial's means and non-periodic source are removed (Fig. 4); "
-        "held out: 3 folds of whole actors for the curves; the chosen model with each actor "
-        "(q, cv) and each take (q_take, cv_take) left out",
-        "q", curves_dump(r->q), "q_centred", curves_dump(r->q_centred), "chosen", chosen,
-        "cv_kind", "leave one actor out", "cv", cv, "cv_take", cv_take, "svr", svr, "lwlr", lwlr,
-        "comfort_m",
-        real_or_null(r->comfort_m), "omega_rad_s", real_or_null(r->omega_rad_s));
+        "{s:I, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o}",
+        "samples", (json_int_t)r->n_samples, "takes", takes, "q_kind", kind, "curves",
+        json_pack("{s:o, s:o}", "q", curve_plan_dump(&r->curve_actor, "actor"), "q_take",
+                  curve_plan_dump(&r->curve_take, "take")),
+        "q", curves_dump(r->q), "q_centred", curves_dump(r->q_centred), "q_take",
+        curves_dump(r->q_take), "q_centred_take", curves_dump(r->q_centred_take), "chosen",
+        chosen, "cv_kind", "leave one actor out", "cv", cv, "cv_take", cv_take, "svr", svr,
+        "lwlr", lwlr, "comfort_m", real_or_null(r->comfort_m), "omega_rad_s",
+        real_or_null(r->omega_rad_s));
     if (doc != NULL)
         json_object_set_new(doc, "figures", figures_dump(r));
     if (doc != NULL && with_timing)

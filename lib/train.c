@@ -10,11 +10,12 @@
  *   action (demix.c) -> SVR maps from oscillator state to each source (svr.c) -> LWLR maps
  *   from step parameters to each action type's means and weights (lwlr.c) -> the model.
  *
- * Quality is measured on data the fit has not seen: every actor is left out in turn (Fig. 4
- * curves for PCA, unconstrained and constrained anechoic demixing at 1..8 sources, and the
- * chosen model). Everything runs in a fixed order with seeds derived from the options'
- * seed (the curves' folds on two threads, their sums taken in fold order), so the same
- * options give the same model, bit for bit.
+ * Quality is measured on data the fit has not seen: the Fig. 4 curves (PCA, unconstrained and
+ * constrained anechoic demixing at 1..8 sources) over folds of whole actors and, separately,
+ * of whole takes; the chosen model with every actor, and every take, left out alone.
+ * Everything runs in a fixed order with seeds derived from the options' seed (imports, SVR
+ * maps and folds on two threads, their results combined in take, source and fold order), so
+ * the same options give the same model, bit for bit.
  */
 #include <math.h>
 #include <pthread.h>
@@ -79,6 +80,65 @@ progress(struct trainer *tr, const char *stage, const char *detail, size_t done,
 {
     if (tr->opt->progress)
         tr->opt->progress(tr->opt->progress_ctx, stage, detail, done, total);
+}
+
+/* ---- Jobs on two threads ------------------------------------------------------------- */
+
+/*
+ * Imports, SVR maps and cross-validation folds are independent, so they run on up to
+ * CV_THREADS threads (the machines prim trains on have two cores). Each job writes only its
+ * own result; results are combined in job order afterwards, so nothing depends on which
+ * thread ran what.
+ */
+#define CV_THREADS 2
+
+struct parallel {
+    void (*job)(void *ctx, size_t i); /* runs job i; must not touch other jobs' results */
+    void *ctx;
+    size_t n, next;
+    pthread_mutex_t lock;
+};
+
+static void *
+parallel_worker(void *arg)
+{
+    struct parallel *p = arg;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        size_t i = p->next++;
+        pthread_mutex_unlock(&p->lock);
+        if (i >= p->n)
+            return NULL;
+        p->job(p->ctx, i);
+    }
+}
+
+static void
+run_parallel(size_t n, void (*job)(void *ctx, size_t i), void *ctx)
+{
+    struct parallel p = {job, ctx, n, 0, PTHREAD_MUTEX_INITIALIZER};
+    pthread_t threads[CV_THREADS];
+    size_t started = 0;
+    for (; started < CV_THREADS; started++)
+        if (pthread_create(&threads[started], NULL, parallel_worker, &p) != 0)
+            break;
+    if (started == 0)
+        parallel_worker(&p); /* no threads to be had: this one does it all */
+    for (size_t i = 0; i < started; i++)
+        pthread_join(threads[i], NULL);
+    pthread_mutex_destroy(&p.lock);
+}
+
+/* Progress from worker threads, one call at a time. */
+static pthread_mutex_t progress_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void
+progress_locked(struct trainer *tr, const char *stage, const char *detail, size_t done,
+                size_t total)
+{
+    pthread_mutex_lock(&progress_lock);
+    progress(tr, stage, detail, done, total);
+    pthread_mutex_unlock(&progress_lock);
 }
 
 /* ---- Import: takes to trials ---------------------------------------------------------- */
@@ -147,38 +207,77 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
     return 0;
 }
 
+/* One take read, retargeted and cut, on any thread; its trials are added in take order. */
+struct import_job {
+    struct prim_clip *clip; /* owned until add_trials */
+    struct prim__segmentation seg;
+    struct prim_error err;
+    int rc;
+};
+
+struct import_jobs {
+    struct trainer *tr;
+    struct import_job *jobs; /* [first, first + n) of the takes */
+    size_t first;
+};
+
+static void
+import_job_run(void *ctx, size_t i)
+{
+    struct import_jobs *ij = ctx;
+    struct import_job *job = &ij->jobs[i];
+    const struct prim_train_take *tk = &ij->tr->opt->takes[ij->first + i];
+    progress_locked(ij->tr, "import", tk->name ? tk->name : tk->path, ij->first + i,
+                    ij->tr->opt->n_takes);
+    struct prim_take *take = NULL;
+    job->rc = prim_take_load(tk->path, tk->asf, &take, &job->err);
+    if (job->rc == 0)
+        job->rc = prim_clip_from_take(take, &job->clip, &job->err);
+    if (job->rc == 0)
+        job->rc = prim__segment_clip(job->clip, &job->seg);
+    prim_take_free(take);
+}
+
+/* Takes are read IMPORT_BATCH at a time, so that only that many clips are held at once. */
+#define IMPORT_BATCH 16
+
 static int
 import_takes(struct trainer *tr)
 {
     const struct prim_train_options *opt = tr->opt;
-    for (size_t i = 0; i < opt->n_takes; i++) {
-        const struct prim_train_take *tk = &opt->takes[i];
-        struct prim__take_summary *sum = &tr->report->takes[i];
-        sum->name = tk->name ? tk->name : tk->path;
-        sum->actor = tk->actor ? tk->actor : "unknown";
-        progress(tr, "import", sum->name, i, opt->n_takes);
-        struct prim_take *take = NULL;
-        struct prim_clip *clip = NULL;
-        struct prim__segmentation seg = {0};
-        int rc = prim_take_load(tk->path, tk->asf, &take, tr->err);
-        if (rc == 0)
-            rc = prim_clip_from_take(take, &clip, tr->err);
-        if (rc == 0)
-            rc = prim__segment_clip(clip, &seg);
-        if (rc == 0 && seg.n_actions == 0)
-            snprintf(sum->note, sizeof(sum->note), "%s", seg.note);
-        if (rc == 0 && seg.n_actions > 0) {
-            rc = add_trials(tr, i, clip, &seg);
-            for (int j = 0; j < PRIM_JOINT_COUNT; j++)
-                for (int k = 0; k < 3; k++) {
-                    tr->offsets[j][k] += clip->offsets[j][k];
-                    tr->ends[j][k] += clip->ends[j][k];
-                }
-            tr->n_clips++;
+    struct import_job jobs[IMPORT_BATCH];
+    int rc = 0;
+    for (size_t first = 0; first < opt->n_takes; first += IMPORT_BATCH) {
+        size_t n = opt->n_takes - first < IMPORT_BATCH ? opt->n_takes - first : IMPORT_BATCH;
+        memset(jobs, 0, sizeof(jobs));
+        struct import_jobs ij = {tr, jobs, first};
+        run_parallel(n, import_job_run, &ij);
+        for (size_t b = 0; b < n; b++) {
+            size_t i = first + b;
+            struct import_job *job = &jobs[b];
+            const struct prim_train_take *tk = &opt->takes[i];
+            struct prim__take_summary *sum = &tr->report->takes[i];
+            sum->name = tk->name ? tk->name : tk->path;
+            sum->actor = tk->actor ? tk->actor : "unknown";
+            if (rc == 0 && job->rc != 0) {
+                rc = job->rc;
+                if (tr->err != NULL && (job->err.text[0] || job->err.path[0]))
+                    *tr->err = job->err;
+            }
+            if (rc == 0 && job->seg.n_actions == 0)
+                snprintf(sum->note, sizeof(sum->note), "%s", job->seg.note);
+            if (rc == 0 && job->seg.n_actions > 0) {
+                rc = add_trials(tr, i, job->clip, &job->seg);
+                for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+                    for (int k = 0; k < 3; k++) {
+                        tr->offsets[j][k] += job->clip->offsets[j][k];
+                        tr->ends[j][k] += job->clip->ends[j][k];
+                    }
+                tr->n_clips++;
+            }
+            prim__segmentation_fini(&job->seg);
+            prim_clip_free(job->clip);
         }
-        prim__segmentation_fini(&seg);
-        prim_clip_free(clip);
-        prim_take_free(take);
         if (rc != 0)
             return rc;
     }
@@ -496,55 +595,93 @@ stepwise_eval(const struct trainer *tr, const struct stepwise *m, enum grouping 
     return rc;
 }
 
-/* ---- Fig. 4: quality against the number of sources, actors held out ------------------ */
+/* ---- Fig. 4: quality against the number of sources, actors or takes held out -------- */
 
 /*
  * The curves refit 1 to 8 sources for three models and two trial sets in every fold, and
- * the unconstrained model's delays per trial are slow to fit, so they use CURVE_FOLDS folds
- * of whole actors (actor a in fold a mod CURVE_FOLDS; the chosen model below is checked
- * leaving out each actor alone), the unconstrained model learns from at most
- * CURVE_FREE_TRAIN of the training trials, and every method is scored on the same at most
- * CURVE_TEST trials of the held-out actors, evenly spaced through them.
+ * the free-delay model's per-trial delays are slow to fit (nine tenths of the curves' time),
+ * so both groupings use CURVE_FOLDS folds, every group held out exactly once: whole actors
+ * (actor a, in order of first appearance, in fold a mod CURVE_FOLDS; the chosen model below
+ * is checked leaving out each actor alone) and whole takes (the r-th take that gave actions,
+ * in the order given, in fold r mod CURVE_FOLDS; the chosen model leaves out each take
+ * alone). In a fold PCA and the shared-delay model learn from every training trial and are
+ * scored on every held-out one; the free-delay model learns from at most CURVE_FREE_TRAIN of
+ * the training trials and is scored on at most CURVE_TEST of the held-out ones, both evenly
+ * spaced, its held-out delays found by one matching pursuit then CURVE_FREE_ROUNDS rounds
+ * (not once more with each source first, as prim eval does). Before take folds were added it
+ * was 24 and 16 trials with the thorough pursuit: the curves took as long for actor folds
+ * alone as they now take for both, and its Q by actor folds was at most 0.016 higher (at one
+ * source; 0.006 from two on; the lighter pursuit alone costs it at most 0.002).
+ * The report says all of this (prim__curve_plan).
  */
 #define CURVE_FOLDS 3
-#define CURVE_TEST 16
-#define CURVE_FREE_TRAIN 24 /* trials the unconstrained model learns from, evenly spaced */
+#define CURVE_TEST 8          /* held-out trials the free-delay model is scored on, a fold */
+#define CURVE_FREE_TRAIN 12   /* trials the free-delay model learns from, a fold */
+#define CURVE_FREE_ROUNDS 20  /* rounds of its held-out delays and weights, at most */
 
 static const struct budget free_budget = {1, 6};
 
-static int
-curve_fold(const struct trainer *tr, enum prim__action_type type, size_t fold,
-           struct tally tally[PRIM__METHODS][PRIM__CURVE_K])
+/* The fold of every take (SIZE_MAX: it gave no action) for a grouping. */
+static void
+curve_folds_of(const struct trainer *tr, enum grouping g, size_t *fold)
 {
-    struct selection train = {0}, all_test = {0}, test = {0};
-    struct residual rtr = {0}, rte = {0};
+    size_t rank = 0;
+    for (size_t i = 0; i < tr->opt->n_takes; i++)
+        fold[i] = SIZE_MAX;
+    for (size_t i = 0; i < tr->n_trials; i++) {
+        const struct trial *t = &tr->trials[i];
+        if (fold[t->take] != SIZE_MAX)
+            continue;
+        fold[t->take] = g == BY_TAKE ? rank++ % CURVE_FOLDS : t->actor % CURVE_FOLDS;
+    }
+}
+
+/*
+ * One fold of the curves: the trials of a type (0: all) of the takes in fold `fold` held out
+ * (take_fold[take], curve_folds_of), tallied by method and source count. PCA and the
+ * shared-delay model are scored on every held-out trial, the free-delay model (whose delays
+ * are fitted trial by trial) on at most CURVE_TEST of them, evenly spaced; the trials scored
+ * are added to scored[0] (every one) and scored[1] (the free-delay model's).
+ */
+static int
+curve_fold(const struct trainer *tr, enum prim__action_type type, const size_t *take_fold,
+           size_t fold, uint64_t stage0, struct tally tally[PRIM__METHODS][PRIM__CURVE_K],
+           size_t scored[2])
+{
+    struct selection train = {0}, test = {0}, few = {0};
+    struct residual rtr = {0}, rte = {0}, rfew = {0};
     double *comp = NULL, *xhat = NULL, *w = NULL, *dl = NULL, *free_x = NULL;
     int rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &train);
     if (rc == 0)
-        rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &all_test);
-    if (rc == 0)
         rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &test);
+    if (rc == 0)
+        rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &few);
     if (rc != 0)
         goto out;
-    /* Split by fold: training keeps the other folds' actors. */
-    size_t n_train = 0, n_all = 0;
+    /* Split by fold: training keeps the other folds' actors (takes). */
+    size_t n_train = 0, n_test = 0;
     for (size_t i = 0; i < train.n; i++) {
         size_t t = train.idx[i];
-        if (tr->trials[t].actor % CURVE_FOLDS == fold)
-            all_test.idx[n_all++] = t;
+        if (take_fold[tr->trials[t].take] == fold)
+            test.idx[n_test++] = t;
         else
             train.idx[n_train++] = t;
     }
     train.n = n_train;
-    all_test.n = n_all;
-    test.n = 0;
-    for (size_t i = 0; i < CURVE_TEST && i < n_all; i++)
-        test.idx[test.n++] = all_test.idx[i * n_all / (n_all < CURVE_TEST ? n_all : CURVE_TEST)];
+    test.n = n_test;
+    few.n = 0;
+    size_t n_few = n_test < CURVE_TEST ? n_test : CURVE_TEST;
+    for (size_t i = 0; i < n_few; i++)
+        few.idx[few.n++] = test.idx[i * n_test / n_few];
     rc = residual_of(tr, &train, &rtr);
     if (rc == 0)
         rc = residual_of(tr, &test, &rte);
+    if (rc == 0)
+        rc = residual_of(tr, &few, &rfew);
     if (rc != 0 || test.n == 0 || train.n < 2)
         goto out;
+    scored[0] += test.n;
+    scored[1] += few.n;
     size_t len = PRIM__SIGNALS * tr->n, rows_tr = train.n * PRIM__SIGNALS;
     size_t rows_te = test.n * PRIM__SIGNALS;
     comp = prim__reallocarray(NULL, PRIM__CURVE_K, tr->n * sizeof(double));
@@ -556,41 +693,45 @@ curve_fold(const struct trainer *tr, enum prim__action_type type, size_t fold,
         rc = PRIM_ENOMEM;
         goto out;
     }
+    /* The unconstrained model learns from every (train.n / n_free)-th trial. */
+    size_t n_free = train.n < CURVE_FREE_TRAIN ? train.n : CURVE_FREE_TRAIN;
+    for (size_t i = 0; i < n_free; i++)
+        memcpy(&free_x[i * len], &rtr.r[(i * train.n / n_free) * len], len * sizeof(double));
     size_t kmax = PRIM__CURVE_K < tr->n ? PRIM__CURVE_K : tr->n;
     rc = prim__pca_fit(rtr.r, rows_tr, tr->n, kmax, comp);
     struct prim__demix_data dte = {test.n, PRIM__SIGNALS, tr->n, rte.r};
+    struct prim__demix_data dfew = {few.n, PRIM__SIGNALS, tr->n, rfew.r};
     for (size_t k = 1; rc == 0 && k <= kmax; k++) {
-        prim__pca_project(rte.r, rows_te, tr->n, k, comp, xhat);
         double e[PRIM__METHODS];
+        prim__pca_project(rte.r, rows_te, tr->n, k, comp, xhat);
         e[PRIM__METHOD_PCA] = sq_error(rte.r, xhat, test.n * len);
-        for (int shared = 0; rc == 0 && shared <= 1; shared++) {
-            struct prim__demix_model m = {0};
-            /* The unconstrained model learns from every (train.n / n_free)-th trial. */
-            size_t n_free = train.n < CURVE_FREE_TRAIN ? train.n : CURVE_FREE_TRAIN;
-            if (!shared)
-                for (size_t i = 0; i < n_free; i++)
-                    memcpy(&free_x[i * len], &rtr.r[(i * train.n / n_free) * len],
-                           len * sizeof(double));
-            rc = shared ? demix(tr, rtr.r, train.n, k, true, cv_budget,
-                                seed_for(tr, 10000 + 100 * fold + 10 * k + 1), &m)
-                        : demix(tr, free_x, n_free, k, false, free_budget,
-                                seed_for(tr, 10000 + 100 * fold + 10 * k), &m);
-            if (rc == 0 && shared)
-                rc = prim__demix_fit_weights(&dte, k, m.sources, m.delays, w);
-            else if (rc == 0)
-                rc = prim__demix_fit_weights_delays(&dte, k, m.sources, dl, w);
-            if (rc == 0) {
-                prim__demix_reconstruct(test.n, PRIM__SIGNALS, tr->n, k, m.sources,
-                                        shared ? m.delays : dl, shared, w, xhat);
-                e[shared ? PRIM__METHOD_CONSTRAINED : PRIM__METHOD_ANECHOIC] =
-                    sq_error(rte.r, xhat, test.n * len);
-            }
-            prim__demix_model_fini(&m);
+        struct prim__demix_model m = {0};
+        uint64_t stage = stage0 + 100 * fold + 10 * k;
+        rc = demix(tr, rtr.r, train.n, k, true, cv_budget, seed_for(tr, stage + 1), &m);
+        if (rc == 0)
+            rc = prim__demix_fit_weights(&dte, k, m.sources, m.delays, w);
+        if (rc == 0) {
+            prim__demix_reconstruct(test.n, PRIM__SIGNALS, tr->n, k, m.sources, m.delays, true,
+                                    w, xhat);
+            e[PRIM__METHOD_CONSTRAINED] = sq_error(rte.r, xhat, test.n * len);
         }
+        prim__demix_model_fini(&m);
+        if (rc == 0)
+            rc = demix(tr, free_x, n_free, k, false, free_budget, seed_for(tr, stage), &m);
+        if (rc == 0)
+            rc = prim__demix_fit_weights_delays_budget(&dfew, k, m.sources, CURVE_FREE_ROUNDS,
+                                                       false, dl, w);
+        if (rc == 0) {
+            prim__demix_reconstruct(few.n, PRIM__SIGNALS, tr->n, k, m.sources, dl, false, w,
+                                    xhat);
+            e[PRIM__METHOD_ANECHOIC] = sq_error(rfew.r, xhat, few.n * len);
+        }
+        prim__demix_model_fini(&m);
         for (int me = 0; rc == 0 && me < PRIM__METHODS; me++) {
+            const struct residual *on = me == PRIM__METHOD_ANECHOIC ? &rfew : &rte;
             tally[me][k - 1].err += e[me];
-            tally[me][k - 1].energy += rte.energy;
-            tally[me][k - 1].energy_centred += rte.energy_centred;
+            tally[me][k - 1].energy += on->energy;
+            tally[me][k - 1].energy_centred += on->energy_centred;
         }
     }
 out:
@@ -601,77 +742,25 @@ out:
     free(free_x);
     residual_fini(&rtr);
     residual_fini(&rte);
+    residual_fini(&rfew);
     free(train.idx);
-    free(all_test.idx);
     free(test.idx);
+    free(few.idx);
     return rc;
-}
-
-/*
- * Cross-validation folds are independent, so they run on up to CV_THREADS threads (the
- * machines prim trains on have two cores). Each job writes only its own result; results
- * are combined in job order afterwards, so nothing depends on which thread ran what.
- */
-#define CV_THREADS 2
-
-struct parallel {
-    void (*job)(void *ctx, size_t i); /* runs job i; must not touch other jobs' results */
-    void *ctx;
-    size_t n, next;
-    pthread_mutex_t lock;
-};
-
-static void *
-parallel_worker(void *arg)
-{
-    struct parallel *p = arg;
-    for (;;) {
-        pthread_mutex_lock(&p->lock);
-        size_t i = p->next++;
-        pthread_mutex_unlock(&p->lock);
-        if (i >= p->n)
-            return NULL;
-        p->job(p->ctx, i);
-    }
-}
-
-static void
-run_parallel(size_t n, void (*job)(void *ctx, size_t i), void *ctx)
-{
-    struct parallel p = {job, ctx, n, 0, PTHREAD_MUTEX_INITIALIZER};
-    pthread_t threads[CV_THREADS];
-    size_t started = 0;
-    for (; started < CV_THREADS; started++)
-        if (pthread_create(&threads[started], NULL, parallel_worker, &p) != 0)
-            break;
-    if (started == 0)
-        parallel_worker(&p); /* no threads to be had: this one does it all */
-    for (size_t i = 0; i < started; i++)
-        pthread_join(threads[i], NULL);
-    pthread_mutex_destroy(&p.lock);
-}
-
-/* Progress from worker threads, one call at a time. */
-static pthread_mutex_t progress_lock = PTHREAD_MUTEX_INITIALIZER;
-
-static void
-progress_locked(struct trainer *tr, const char *stage, const char *detail, size_t done,
-                size_t total)
-{
-    pthread_mutex_lock(&progress_lock);
-    progress(tr, stage, detail, done, total);
-    pthread_mutex_unlock(&progress_lock);
 }
 
 struct curve_job {
     enum prim__action_type type; /* 0: all actions */
+    enum grouping g;
     size_t fold;
     struct tally t[PRIM__METHODS][PRIM__CURVE_K];
+    size_t scored[2]; /* every method, the free-delay model */
     int rc;
 };
 
 struct curve_jobs {
     struct trainer *tr;
+    const size_t *take_fold[2]; /* by grouping: curve_folds_of */
     struct curve_job *jobs;
     size_t n;
 };
@@ -681,33 +770,28 @@ curve_job_run(void *ctx, size_t i)
 {
     struct curve_jobs *cj = ctx;
     struct curve_job *job = &cj->jobs[i];
-    job->rc = curve_fold(cj->tr, job->type, job->fold, job->t);
+    job->rc = curve_fold(cj->tr, job->type, cj->take_fold[job->g], job->fold,
+                         job->g == BY_TAKE ? 20000 : 10000, job->t, job->scored);
     char detail[64];
-    snprintf(detail, sizeof(detail), "Fig. 4 curves, fold %zu, %s", job->fold + 1,
+    snprintf(detail, sizeof(detail), "Fig. 4 curves, %s fold %zu, %s",
+             job->g == BY_TAKE ? "take" : "actor", job->fold + 1,
              job->type ? "steps" : "all actions");
     progress_locked(cj->tr, "cross-validation", detail, i + 1, cj->n);
 }
 
-static int
-quality_curves(struct trainer *tr)
+/* Q of the summed folds of one grouping into its curves. */
+static void
+curves_store(const struct curve_job *jobs, size_t n, enum grouping g, struct prim__curve *q,
+             struct prim__curve *q_centred, struct prim__curve_plan *plan)
 {
-    struct curve_job jobs[2 * CURVE_FOLDS];
-    memset(jobs, 0, sizeof(jobs));
-    for (size_t f = 0; f < CURVE_FOLDS; f++) {
-        jobs[2 * f].type = PRIM__ACTION_STEP;
-        jobs[2 * f].fold = f;
-        jobs[2 * f + 1].type = 0;
-        jobs[2 * f + 1].fold = f;
-    }
-    struct curve_jobs cj = {tr, jobs, 2 * CURVE_FOLDS};
-    run_parallel(cj.n, curve_job_run, &cj);
-
     struct tally t1[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
     struct tally ta[PRIM__METHODS][PRIM__CURVE_K] = {{{0}}};
-    for (size_t i = 0; i < cj.n; i++) {
-        if (jobs[i].rc != 0)
-            return jobs[i].rc;
+    for (size_t i = 0; i < n; i++) {
+        if (jobs[i].g != g)
+            continue;
         struct tally(*sum)[PRIM__CURVE_K] = jobs[i].type ? t1 : ta;
+        plan->scored[jobs[i].type ? 0 : 1] += jobs[i].scored[0];
+        plan->scored_free[jobs[i].type ? 0 : 1] += jobs[i].scored[1];
         for (int me = 0; me < PRIM__METHODS; me++)
             for (int k = 0; k < PRIM__CURVE_K; k++) {
                 sum[me][k].err += jobs[i].t[me][k].err;
@@ -717,11 +801,53 @@ quality_curves(struct trainer *tr)
     }
     for (int me = 0; me < PRIM__METHODS; me++)
         for (int k = 0; k < PRIM__CURVE_K; k++) {
-            tr->report->q[me].action1[k] = q_of(&t1[me][k], false);
-            tr->report->q[me].all[k] = q_of(&ta[me][k], false);
-            tr->report->q_centred[me].action1[k] = q_of(&t1[me][k], true);
-            tr->report->q_centred[me].all[k] = q_of(&ta[me][k], true);
+            q[me].action1[k] = q_of(&t1[me][k], false);
+            q[me].all[k] = q_of(&ta[me][k], false);
+            q_centred[me].action1[k] = q_of(&t1[me][k], true);
+            q_centred[me].all[k] = q_of(&ta[me][k], true);
         }
+}
+
+static int
+quality_curves(struct trainer *tr)
+{
+    struct prim__train_report *rep = tr->report;
+    size_t n_takes = tr->opt->n_takes;
+    size_t *take_fold = prim__calloc(2 * n_takes, sizeof(size_t));
+    if (take_fold == NULL)
+        return PRIM_ENOMEM;
+    curve_folds_of(tr, BY_ACTOR, take_fold);
+    curve_folds_of(tr, BY_TAKE, take_fold + n_takes);
+    for (size_t i = 0; i < n_takes; i++) {
+        rep->takes[i].curve_fold_actor = take_fold[i];
+        rep->takes[i].curve_fold_take = take_fold[n_takes + i];
+    }
+    /* Both groupings' folds in one pool, so two threads stay busy to the end. */
+    struct curve_job jobs[2 * 2 * CURVE_FOLDS];
+    memset(jobs, 0, sizeof(jobs));
+    size_t n = 0;
+    for (int g = BY_ACTOR; g <= BY_TAKE; g++)
+        for (size_t f = 0; f < CURVE_FOLDS; f++)
+            for (int all = 0; all <= 1; all++) {
+                jobs[n].type = all ? 0 : PRIM__ACTION_STEP;
+                jobs[n].g = (enum grouping)g;
+                jobs[n++].fold = f;
+            }
+    struct curve_jobs cj = {tr, {take_fold, take_fold + n_takes}, jobs, n};
+    run_parallel(cj.n, curve_job_run, &cj);
+    free(take_fold);
+    for (size_t i = 0; i < n; i++)
+        if (jobs[i].rc != 0)
+            return jobs[i].rc;
+    struct prim__curve_plan plan = {.folds = CURVE_FOLDS,
+                                    .free_test = CURVE_TEST,
+                                    .free_train = CURVE_FREE_TRAIN,
+                                    .free_rounds = CURVE_FREE_ROUNDS,
+                                    .free_iterations = free_budget.iterations,
+                                    .shared_iterations = cv_budget.iterations};
+    rep->curve_actor = rep->curve_take = plan;
+    curves_store(jobs, n, BY_ACTOR, rep->q, rep->q_centred, &rep->curve_actor);
+    curves_store(jobs, n, BY_TAKE, rep->q_take, rep->q_centred_take, &rep->curve_take);
     return 0;
 }
 
@@ -991,6 +1117,27 @@ chosen_train_q(struct trainer *tr, const struct stepwise *sw)
     return rc;
 }
 
+struct svr_job {
+    int rc;
+};
+
+struct svr_jobs {
+    struct trainer *tr;
+    const struct stepwise *sw;
+    struct prim_model *m;
+    struct svr_job *jobs;
+};
+
+static void
+svr_job_run(void *ctx, size_t j)
+{
+    struct svr_jobs *sj = ctx;
+    char detail[32];
+    snprintf(detail, sizeof(detail), "source %zu", j + 1);
+    progress_locked(sj->tr, "svr", detail, j, sj->sw->n_sources);
+    sj->jobs[j].rc = train_svr(sj->tr, &sj->sw->sources[j * sj->tr->n], j, &sj->m->svr[j]);
+}
+
 static int
 build_model(struct trainer *tr, struct prim_model *m)
 {
@@ -1008,11 +1155,13 @@ build_model(struct trainer *tr, struct prim_model *m)
     memcpy(m->delays, sw.delays, PRIM__SIGNALS * sw.n_sources * sizeof(double));
     tr->report->n_sources = sw.n_sources;
     rc = chosen_train_q(tr, &sw);
-    for (size_t j = 0; rc == 0 && j < sw.n_sources; j++) {
-        char detail[32];
-        snprintf(detail, sizeof(detail), "source %zu", j + 1);
-        progress(tr, "svr", detail, j, sw.n_sources);
-        rc = train_svr(tr, &sw.sources[j * tr->n], j, &m->svr[j]);
+    if (rc == 0) {
+        /* libsvm training is reentrant (svr.c), and each map writes only its own slots. */
+        struct svr_job jobs[PRIM__MODEL_MAX_SOURCES] = {{0}};
+        struct svr_jobs sj = {tr, &sw, m, jobs};
+        run_parallel(sw.n_sources, svr_job_run, &sj);
+        for (size_t j = 0; rc == 0 && j < sw.n_sources; j++)
+            rc = jobs[j].rc;
     }
     for (int t = 1; rc == 0 && t < PRIM__ACTION_TYPES; t++) {
         progress(tr, "lwlr", prim__action_name((enum prim__action_type)t), (size_t)t - 1,

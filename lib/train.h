@@ -28,6 +28,22 @@ struct prim__take_summary {
     const char *actor;
     size_t counts[PRIM__ACTION_TYPES];   /* action instances by type */
     char note[256];                      /* why it gave nothing, or empty */
+    /* The Fig. 4 curves' fold holding this take out: by actor (q), by take (q_take);
+     * SIZE_MAX for a take that gave no action. */
+    size_t curve_fold_actor, curve_fold_take;
+};
+
+/* How the Fig. 4 curves were held out, for the report to say exactly what was done. */
+struct prim__curve_plan {
+    size_t folds;          /* whole actors (q) or whole takes (q_take), each out exactly once */
+    size_t free_test;      /* held-out trials the free-delay model is scored on a fold, at most
+                            * (evenly spaced); PCA and shared delays are scored on all */
+    size_t free_train;     /* training trials the free-delay model learns from, at most */
+    int free_rounds;       /* rounds of its held-out delays and weights (one pursuit), at most */
+    int free_iterations;   /* its iterations (one start, the principal components) */
+    int shared_iterations; /* the shared-delay model's (one start, the principal components) */
+    size_t scored[2];      /* trials PCA and shared delays were scored on: action1, all */
+    size_t scored_free[2]; /* trials the free-delay model was scored on: action1, all */
 };
 
 /* One cross-validation fold of the chosen model: an actor or a take held out. */
@@ -81,8 +97,11 @@ struct prim__figures {
 struct prim__train_report {
     size_t n_samples, n_takes;
     struct prim__take_summary *takes;    /* owned, n_takes */
-    struct prim__curve q[PRIM__METHODS];         /* Fig. 4 kind: residual after m and s0 */
-    struct prim__curve q_centred[PRIM__METHODS]; /* on the whole centred trajectories */
+    /* Fig. 4 kind, residual after m and s0; whole actors held out (q) and whole takes (q_take) */
+    struct prim__curve q[PRIM__METHODS], q_take[PRIM__METHODS];
+    /* the same on the whole centred trajectories */
+    struct prim__curve q_centred[PRIM__METHODS], q_centred_take[PRIM__METHODS];
+    struct prim__curve_plan curve_actor, curve_take;
     struct prim__chosen chosen[4];       /* action1, action2, action3, all */
     size_t n_folds;
     struct prim__fold *folds;            /* owned: each actor out */

@@ -3,7 +3,9 @@
  * plots.c - `prim train --plots DIR`: the paper's Fig. 4 to 7 drawn from the training
  * report, as SVG files a person can open in a browser:
  *   fig4-quality.svg   Q against the number of sources (PCA, anechoic, constrained), for
- *                      normal steps and all actions, held out
+ *                      normal steps and all actions, whole actors held out (report "q")
+ *   fig4-quality-take.svg  the same, whole takes held out (report "q_take"; not written for
+ *                      a report without it)
  *   fig5-sources.svg   the periodic sources over one period, and s0 = cos(phi / 2)
  *   fig6-weights.svg   per joint, the weight magnitudes of s0 and of source 1 in each action
  *                      of one take
@@ -124,12 +126,19 @@ polyline(FILE *f, const struct axes *a, json_t *ys, double x0, double dx, const 
     }
 }
 
+/* One grouping's curves: key "q" (whole actors held out) or "q_take" (whole takes). */
 static int
-fig4(const char *dir, json_t *report)
+fig4(const char *dir, json_t *report, const char *key)
 {
-    json_t *q = json_object_get(report, "q");
-    FILE *f = svg_open(dir, "fig4-quality.svg",
-                       "Fig. 4: approximation quality Q (held out, residual after m and s0)");
+    bool by_take = strcmp(key, "q_take") == 0;
+    json_t *q = json_object_get(report, key);
+    if (q == NULL && by_take)
+        return 0;
+    FILE *f = svg_open(dir, by_take ? "fig4-quality-take.svg" : "fig4-quality.svg",
+                       by_take ? "Fig. 4: approximation quality Q (whole takes held out, "
+                                 "residual after m and s0)"
+                               : "Fig. 4: approximation quality Q (whole actors held out, "
+                                 "residual after m and s0)");
     if (f == NULL)
         return 1;
     /* The lowest Q drawn decides the scale; it is at least 0.5 below 1 so curves separate. */
@@ -167,7 +176,7 @@ fig4(const char *dir, json_t *report)
     const char *which[] = {"action1", "all"};
     for (int s = 0; s < 2; s++) {
         json_t *c = json_object_get(chosen, which[s]);
-        json_t *k = json_object_get(c, "periodic"), *qv = json_object_get(c, "q");
+        json_t *k = json_object_get(c, "periodic"), *qv = json_object_get(c, key);
         if (json_is_integer(k) && json_is_number(qv))
             fprintf(f, "<circle cx='%.2f' cy='%.2f' r='7' fill='none' stroke='#d62728' "
                        "stroke-width='2'/>\n",
@@ -356,11 +365,12 @@ prim_tool_plots(const char *report_text, const char *dir)
         return 1;
     }
     mkdir(dir, 0777);
-    int rc = fig4(dir, report) | fig5(dir, report) | fig6(dir, report) | fig7(dir, report);
+    int rc = fig4(dir, report, "q") | fig4(dir, report, "q_take") | fig5(dir, report) |
+             fig6(dir, report) | fig7(dir, report);
     json_decref(report);
     if (rc == 0)
-        fprintf(stderr, "prim: train: wrote %s/fig4-quality.svg, fig5-sources.svg, "
-                        "fig6-weights.svg, fig7-lwlr.svg\n",
+        fprintf(stderr, "prim: train: wrote %s/fig4-quality.svg, fig4-quality-take.svg, "
+                        "fig5-sources.svg, fig6-weights.svg, fig7-lwlr.svg\n",
                 dir);
     return rc ? 1 : 0;
 }

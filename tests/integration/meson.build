@@ -29,6 +29,10 @@ test('proto-examples', debian_python,
   args: [files('proto-examples.py'), meson.project_source_root()],
   suite: 'integration', env: test_env, timeout: 60)
 
+test('model-report', debian_python,
+  args: [files('model-report.py'), meson.project_source_root()],
+  suite: 'integration', env: test_env, timeout: 60)
+
 test('primd', debian_python,
   args: [files('primd-test.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'primd'],

@@ -468,6 +468,24 @@ test_held_out(void)
             q_free, q_shared, truth_quality(&jit));
     ASSERT(q_free > 0.99);
     ASSERT(q_free > q_shared);
+    /* The stated budget: the default is 20 rounds from the thorough pursuit, bit for bit;
+     * the single pursuit (the training curves') does nearly as well on these trials. */
+    double *tau2 = calloc(njw, sizeof(double)), *wj2 = calloc(njw, sizeof(double));
+    ASSERT(tau2 && wj2);
+    ASSERT_EQ(prim__demix_fit_weights_delays(&dj, 3, truth_src, tau, wj), 0);
+    ASSERT_EQ(prim__demix_fit_weights_delays_budget(&dj, 3, truth_src, 20, true, tau2, wj2), 0);
+    ASSERT(memcmp(tau, tau2, njw * sizeof(double)) == 0);
+    ASSERT(memcmp(wj, wj2, njw * sizeof(double)) == 0);
+    ASSERT_EQ(prim__demix_fit_weights_delays_budget(&dj, 3, truth_src, 20, false, tau2, wj2), 0);
+    prim__demix_reconstruct(jit.R, jit.I, N, 3, truth_src, tau2, false, wj2, xj);
+    double q_quick = prim__quality(jit.x, xj, jit.R * jit.I * N);
+    fprintf(stderr, "   the same, one matching pursuit then 20 rounds: Q %.6f\n", q_quick);
+    ASSERT(q_quick > q_shared);
+    ASSERT(q_quick > q_free - 0.01);
+    ASSERT_EQ(prim__demix_fit_weights_delays_budget(&dj, 3, truth_src, 0, false, tau2, wj2),
+              PRIM_EINVAL);
+    free(tau2);
+    free(wj2);
     free(tau);
     free(wj);
     free(xj);

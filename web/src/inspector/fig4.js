@@ -1,7 +1,9 @@
 // Fig. 4: Q against the number of periodic sources for PCA and for anechoic demixing with free
 // and with shared delays, for the normal steps (action 1) and for all actions. The top row is
 // the paper's kind (held out, on what is left after the means and s0), with the chosen model and
-// the paper's values marked; the bottom row is the same on the whole centred trajectories.
+// the paper's values marked; the bottom row is the same on the whole centred trajectories. Solid
+// lines hold whole actors out (q, q_centred), dashed ones whole takes (q_take, q_centred_take;
+// reports written before take folds have none, and then only the solid lines are drawn).
 import { NUMBERED } from './actions.js';
 import { reveal } from './dom.js';
 import { percent } from './format.js';
@@ -18,20 +20,27 @@ const PANELS = [
   ['all', 'x2', 'y2'],
 ];
 
-function curves(q, set, xaxis, yaxis, first) {
+const GROUPINGS = {
+  actor: { suffix: '', held: 'actors held out', dash: 'solid' },
+  take: { suffix: ', takes held out', held: 'takes held out', dash: 'dash' },
+};
+
+function curves(q, set, xaxis, yaxis, first, grouping = 'actor') {
+  if (!q) return [];
+  const g = GROUPINGS[grouping];
   return METHODS.map(([method, name]) => ({
     type: 'scatter',
     mode: 'lines+markers',
-    name,
-    legendgroup: method,
+    name: name + g.suffix,
+    legendgroup: method + g.suffix,
     showlegend: first,
     x: q[method][set].map((_, i) => i + 1),
     y: q[method][set],
     xaxis,
     yaxis,
-    line: { color: COLORS[method], width: 2 },
+    line: { color: COLORS[method], width: 2, dash: g.dash },
     marker: { size: 6 },
-    hovertemplate: `${name}<br>%{x} + 1 sources: Q = %{y:.1%}<extra></extra>`,
+    hovertemplate: `${name}, ${g.held}<br>%{x} + 1 sources: Q = %{y:.1%}<extra></extra>`,
   }));
 }
 
@@ -101,10 +110,14 @@ export async function drawFig4(report) {
   reveal('fig4', `Curves: ${report.q_kind}.`);
   const held = PANELS.flatMap(([set, xaxis, yaxis], i) => [
     ...curves(report.q, set, xaxis, yaxis, i === 0),
+    ...curves(report.q_take, set, xaxis, yaxis, i === 0, 'take'),
     paperMarker(set, xaxis, yaxis, i === 0),
     chosenMarker(report.chosen[set], xaxis, yaxis, i === 0),
   ]);
-  const centred = PANELS.flatMap(([set, xaxis, yaxis], i) => curves(report.q_centred, set, xaxis, yaxis, i === 0));
+  const centred = PANELS.flatMap(([set, xaxis, yaxis], i) => [
+    ...curves(report.q_centred, set, xaxis, yaxis, i === 0),
+    ...curves(report.q_centred_take, set, xaxis, yaxis, i === 0, 'take'),
+  ]);
   const drawn = await Promise.all([
     draw(document.getElementById('fig4-plot'), held, layout(held, 'Held out, residual after the means and s0 (the paper’s kind)')),
     draw(

@@ -1,0 +1,73 @@
+# SPDX-License-Identifier: MIT
+#
+# The shipped model's training report holds what DESIGN.md's `prim train --report` promises for
+# Fig. 4, held out both ways: q and q_centred by folds of whole actors, q_take and
+# q_centred_take by folds of whole takes, each an array of Q at 1..8 sources for every method
+# and set; `curves` says how, and every take that gave actions is out in exactly one fold of
+# each grouping (takes[].curve_folds), all takes of an actor in the same actor fold.
+# Usage: model-report.py SOURCE_ROOT
+import json
+import math
+import sys
+
+root = sys.argv[1]
+report = json.load(open(f"{root}/models/default.json"))["report"]
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+
+
+for key in ("q", "q_centred", "q_take", "q_centred_take"):
+    for method in ("pca", "anechoic", "constrained"):
+        for subset in ("action1", "all"):
+            v = report.get(key, {}).get(method, {}).get(subset)
+            check(isinstance(v, list) and len(v) == 8, f"{key}.{method}.{subset}: 8 values")
+            if isinstance(v, list):
+                check(all(isinstance(x, float) and math.isfinite(x) and x <= 1.0 for x in v),
+                      f"{key}.{method}.{subset}: finite Q <= 1")
+                # PCA with more components never fits worse on the same trials.
+                if method == "pca":
+                    check(all(b >= a - 1e-12 for a, b in zip(v, v[1:])),
+                          f"{key}.pca.{subset}: rising with k")
+
+curves = report.get("curves", {})
+cut = [t for t in report["takes"] if sum(t["actions"].values()) > 0]
+instances = {"action1": sum(t["actions"]["step"] for t in cut),
+             "all": sum(sum(t["actions"].values()) for t in cut)}
+for key, held in (("q", "actor"), ("q_take", "take")):
+    plan = curves.get(key, {})
+    check(plan.get("held_out") == held, f"curves.{key}.held_out is {held}")
+    folds = plan.get("folds", 0)
+    check(isinstance(folds, int) and folds >= 2, f"curves.{key}.folds >= 2")
+    seen = [t.get("curve_folds", {}).get(key) for t in cut]
+    check(all(isinstance(f, int) and 0 <= f < folds for f in seen),
+          f"takes[].curve_folds.{key}: every take with actions in one of {folds} folds")
+    check(sorted(set(seen)) == list(range(folds)), f"curves.{key}: no empty fold")
+    # Every held-out trial is scored by PCA and shared delays, so each exactly once.
+    for method in ("pca", "constrained"):
+        scored = plan.get(method, {}).get("scored", {})
+        check(scored == instances, f"curves.{key}.{method}.scored == {instances}, got {scored}")
+    free = plan.get("anechoic", {})
+    per = free.get("scored_per_fold", 0)
+    for subset in ("action1", "all"):
+        n = free.get("scored", {}).get(subset, -1)
+        check(0 < n <= per * folds, f"curves.{key}.anechoic.scored.{subset} in 1..{per * folds}")
+
+actor_fold = {}
+for t in cut:
+    f = t.get("curve_folds", {}).get("q")
+    check(actor_fold.setdefault(t["actor"], f) == f, f"{t['actor']}: one actor fold")
+check(all(t.get("curve_folds") is None for t in report["takes"] if t not in cut),
+      "takes without actions are in no fold")
+check("take" in report.get("q_kind", "") and "actor" in report.get("q_kind", ""),
+      "q_kind names both groupings")
+
+for f in failures:
+    print(f"FAIL: {f}", file=sys.stderr)
+if not failures:
+    print("models/default.json: Fig. 4 curves by actor and by take folds, as described",
+          file=sys.stderr)
+sys.exit(1 if failures else 0)
