@@ -29,6 +29,7 @@
  * action with zero weights); a new goal starts from it through the same blend.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -65,9 +66,11 @@ struct slot {
     size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
     double drift_rad; /* the way its hips travel, against the heading */
-    double mean[PRIM__SIGNALS];
-    double w0[PRIM__SIGNALS];
-    double w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
+    /* Mixed in double, kept in float: every frame reads them, and at thousands of agents
+     * their memory costs more than their arithmetic (float's 6e-8 is 1e-8 rad here). */
+    float mean[PRIM__SIGNALS];
+    float w0[PRIM__SIGNALS];
+    float w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
 };
 
 /* A slot filled for a planned action, kept for copies that will commit that action. */
@@ -231,10 +234,10 @@ periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
     for (size_t g = 0; g < part->n_spans; g++) {
         size_t first = part->span[g].first, last = first + part->span[g].n;
         for (size_t i = first; i < last; i++)
-            out[i] = s->mean[i];
+            out[i] = (double)s->mean[i];
         for (size_t j = 0; j < n_sources; j++)
             for (size_t i = first; i < last; i++)
-                out[i] += s->w[j][i] * src[j][i];
+                out[i] += (double)s->w[j][i] * src[j][i];
     }
 }
 
@@ -264,7 +267,7 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
         double s0 = cos(0.5 * phi);
         for (size_t g = 0; g < part->n_spans; g++)
             for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
-                sig[i] += s->w0[i] * s0;
+                sig[i] += (double)s->w0[i] * s0;
         return;
     }
     double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
@@ -275,7 +278,7 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
     for (size_t g = 0; g < part->n_spans; g++)
         for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
             sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
-                     ((alpha - 1.0) * from->w0[i] + alpha * to->w0[i]) * s0;
+                     ((alpha - 1.0) * (double)from->w0[i] + alpha * (double)to->w0[i]) * s0;
 }
 
 /*
@@ -459,10 +462,10 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
     s->duration_s = p->duration_s;
     s->height_m = p->height_m;
     for (size_t i = 0; i < PRIM__SIGNALS; i++) {
-        s->mean[i] = y[i];
-        s->w0[i] = y[PRIM__SIGNALS + i];
+        s->mean[i] = (float)y[i];
+        s->w0[i] = (float)y[PRIM__SIGNALS + i];
         for (size_t j = 0; j < am->n_sources; j++)
-            s->w[j][i] = y[2 * PRIM__SIGNALS + i * am->n_sources + j];
+            s->w[j][i] = (float)y[2 * PRIM__SIGNALS + i * am->n_sources + j];
     }
 }
 
@@ -495,7 +498,7 @@ hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struc
     double s0 = cos(0.5 * phi);
     struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
-        held.mean[i] = (sig[i] + from->w0[i] * s0);
+        held.mean[i] = (float)(sig[i] + (double)from->w0[i] * s0);
     *s = held;
 }
 
@@ -549,7 +552,7 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
         periodic_part(s, &legs, s->n_sources, src, sig);
         for (size_t g = 0; g < legs.n_spans; g++)
             for (size_t i = legs.span[g].first; i < legs.span[g].first + legs.span[g].n; i++)
-                sig[i] += s->w0[i] * cos(0.5 * phi);
+                sig[i] += (double)s->w0[i] * cos(0.5 * phi);
         signals_to_pose(&legs, sig, 0.0, rot);
         forward_kinematics(a->model, &legs, rot, wr, pos);
         lowest_sole(a->model, wr, pos, soles);
@@ -743,7 +746,7 @@ plan_reach(struct prim_agent *a)
         sources_at(a, &whole, phi, src);
         periodic_part(s, &whole, s->n_sources, src, sig);
         for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            sig[i] += s->w0[i] * cos(0.5 * phi);
+            sig[i] += (double)s->w0[i] * cos(0.5 * phi);
         signals_to_pose(&whole, sig, a->heading, rot);
         forward_kinematics(m, &whole, rot, wr, pos);
         int low = lowest_sole(m, wr, pos, soles);
@@ -1130,6 +1133,23 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     agent->approach_miss = 0.0;
     replan(agent);
     return 0;
+}
+
+/* Touches the memory the next step reads first, a cache line at a time. */
+static void
+prefetch_span(const void *p, size_t bytes)
+{
+    for (size_t o = 0; o < bytes; o += 64)
+        __builtin_prefetch((const char *)p + o);
+}
+
+void
+prim_agent_prefetch(const struct prim_agent *a)
+{
+    const struct slot *s = &a->slot[a->cur];
+    prefetch_span(a, offsetof(struct prim_agent, slot));
+    prefetch_span(s, offsetof(struct slot, w) + s->n_sources * sizeof(s->w[0]));
+    prefetch_span(a->sig, sizeof(a->sig) + sizeof(a->sig_rate));
 }
 
 int

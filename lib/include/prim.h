@@ -375,6 +375,13 @@ int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
  */
 int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
 
+/*
+ * A hint, nothing else: starts loading what prim_agent_step() reads first for this agent,
+ * so that a caller stepping many agents in turn can call it for the next one before
+ * stepping this one, and the next one's memory arrives while this one computes.
+ */
+void prim_agent_prefetch(const struct prim_agent *agent);
+
 /* The plan: up to max actions into out; returns how many there are in all. */
 size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
 
