@@ -1,13 +1,15 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * primload.c - `primload [--url URL] [--sessions N] [--agents M] [--seconds S]
- * [--format json|binary] [--pid PID] [--seed N] [--height H] [--msg-rate R]`: a load generator
- * for primd's WebSocket stream (proto/README.md).
+ * [--format json|binary] [--pid PID] [--seed N] [--height H] [--msg-rate R] [--threads T]`: a
+ * load generator for primd's WebSocket stream (proto/README.md).
  *
  * N connections each create a session of their own (`hello` without `session`), spawn M agents
  * at random places within 20 m of the origin and send each a goal 2 to 8 m away at height H;
  * an agent the server says `reached` for gets a new goal from where it now stands (taken to be
- * its last target: it stops within the model's comfort distance of it). Requests keep to a
+ * its last target: it stops within the model's comfort distance of it). Each agent draws its
+ * spawn point and goals from a random stream of its own, seeded by --seed, its connection and
+ * its index, so a seed gives the same walks whatever T and the timing. Requests keep to a
  * client-side token bucket of R a second, bursts of 2R, below primd's default budget of 50
  * and 100, so the load never meets `rate_limited`.
  *
@@ -23,17 +25,29 @@
  * At the end each connection says `bye` and the server closes it (1000). primd accepts 32
  * connections from one address by default: more sessions need its --max-connections-per-ip.
  *
- * One thread, one libwebsockets context: every callback, and the 10 ms timer that paces
- * requests, prints progress and ends the run, run in lws_service(). The report is JSON on
- * stdout, progress on stderr. Exit 0 after a run, 1 when a connection fails or a hello is
- * refused, 2 on bad arguments.
+ * The connections are split over T client threads (--threads, contiguous ranges of them), each
+ * with a libwebsockets context of its own (lws is built with LWS_MAX_SMP=1: a context is used
+ * from its thread only), whose lws_service() runs its callbacks and its 10 ms timer that paces
+ * its requests; thread 0 is the main thread, and its timer also moves the run through its
+ * phases, prints progress and ends it, for all. So a busy thread delays only its own
+ * connections' arrival stamps, and T = 1 is one thread serving every connection. A connection
+ * and its counters belong to its thread; what the threads share is atomic: the phase (written
+ * by thread 0, or by any thread that fails; the window's times are written before it turns
+ * RUNNING), the counts of welcomed and closed connections, the exit status, and the per-thread
+ * totals that progress reads. The histograms and totals are merged after every thread has been
+ * joined. SIGINT and SIGTERM are blocked in the other threads, so the main thread takes them.
+ *
+ * The report is JSON on stdout, progress on stderr. Exit 0 after a run, 1 when a connection
+ * fails or a hello is refused, 2 on bad arguments.
  */
 #include <errno.h>
 #include <inttypes.h>
 #include <jansson.h>
 #include <libwebsockets.h>
 #include <math.h>
+#include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -58,6 +72,8 @@
 #define BIN_MAGIC 0x314D5250u /* "PRM1" */
 #define TX_MAX 512            /* longest request */
 #define RX_CHUNK (64 * 1024)  /* lws rx buffer: frames come in chunks of this */
+#define THREADS_MAX 16        /* --threads at most */
+#define ERRORS_MAX 32         /* distinct error codes counted, "other" included */
 
 enum load_format { LOAD_JSON, LOAD_BINARY };
 
@@ -90,15 +106,18 @@ struct load_options {
     uint64_t seed;
     double height_m;       /* target height, m */
     double msg_rate_per_s; /* requests a second a connection, > 0 */
+    size_t threads;        /* client threads, 1..THREADS_MAX, at most sessions */
 };
 
 struct load_agent {
     double x_m, z_m; /* where it is taken to stand: spawn point, then its last target */
+    uint64_t rng;    /* its random stream: spawn point, heading, goals */
     bool queued;     /* in its connection's goal ring */
 };
 
 struct conn {
     struct load *load;
+    struct load_thread *thread; /* the one thread that serves it */
     struct lws *wsi;
     size_t index;
     enum conn_state state;
@@ -141,6 +160,11 @@ struct error_count {
     uint64_t n;
 };
 
+struct error_table {
+    struct error_count e[ERRORS_MAX];
+    size_t n;
+};
+
 struct proc_sample {
     bool ok;
     uint64_t cpu_ticks; /* utime + stime */
@@ -148,22 +172,35 @@ struct proc_sample {
     double at_s;
 };
 
-struct load {
-    struct load_options opt;
+/* A client thread: its context and timer, and the totals of its connections. The _Atomic
+ * totals have one writer, the thread, and are read by thread 0's progress line. */
+struct load_thread {
+    struct load *load;
+    size_t index;
+    pthread_t tid; /* not for thread 0, the main thread */
+    bool started;  /* tid is a thread to join */
     struct lws_context *ctx;
     lws_sorted_usec_list_t tick;
-    struct conn *conns; /* [opt.sessions] */
-    enum load_phase phase;
-    int exit_code;
-    double started_s, t0_s, t_end_s, stop_s, close_deadline_s, next_progress_s;
-    size_t welcomed, closed, lost;
-    uint64_t frames_total, frames_at_progress, gaps_total;
-    uint64_t goals_sent, spawns_sent, reached;
-    struct error_count errors[32];
-    size_t n_errors;
-    struct proc_sample proc_start, proc_end;
-    uint64_t rng;
+    size_t first, n_conns; /* its connections: load->conns[first .. first + n_conns) */
+    _Atomic uint64_t frames, gaps, goals_sent, reached;
+    uint64_t spawns_sent, lost;
+    struct error_table errors;
     unsigned char tx[LWS_PRE + TX_MAX];
+};
+
+struct load {
+    struct load_options opt;
+    struct conn *conns;             /* [opt.sessions] */
+    struct load_thread *threads;    /* [opt.threads] */
+    _Atomic int phase;              /* enum load_phase; DONE is final */
+    _Atomic int exit_code;          /* the first failure's, 0 if none */
+    atomic_size_t welcomed, closed; /* connections */
+    double started_s;               /* written before the threads start */
+    double t0_s, t_end_s;           /* written by thread 0 before phase turns RUNNING */
+    /* thread 0's alone, until the threads are joined */
+    double stop_s, close_deadline_s, next_progress_s;
+    uint64_t frames_at_progress;
+    struct proc_sample proc_start, proc_end;
 };
 
 static volatile sig_atomic_t interrupted;
@@ -200,36 +237,83 @@ on_signal(int sig)
     interrupted = 1;
 }
 
+/* The agent's own stream: the seed mixed with (connection, agent) by splitmix64's finaliser,
+ * one state per pair (both are below 2^32). */
+static uint64_t
+rng_seed(uint64_t seed, size_t conn, size_t agent)
+{
+    uint64_t key = (uint64_t)conn << 32 | (uint64_t)agent;
+    return seed ^ rng_next(&key);
+}
+
+static enum load_phase
+load_phase(const struct load *load)
+{
+    return (enum load_phase)atomic_load_explicit(&load->phase, memory_order_acquire);
+}
+
+/* From one phase to the next, unless a failure has ended the run meanwhile. */
+static void
+load_advance(struct load *load, enum load_phase from, enum load_phase to)
+{
+    int expected = (int)from;
+    atomic_compare_exchange_strong_explicit(&load->phase, &expected, (int)to, memory_order_acq_rel,
+                                            memory_order_acquire);
+}
+
+/* From any thread. */
 static void
 fail(struct load *load, int code)
 {
-    if (load->exit_code == 0)
-        load->exit_code = code;
-    load->phase = PHASE_DONE;
+    int expected = 0;
+    atomic_compare_exchange_strong(&load->exit_code, &expected, code);
+    atomic_store_explicit(&load->phase, PHASE_DONE, memory_order_release);
+}
+
+/* A total of the calling thread's own: one writer, so no read-modify-write is needed. */
+static void
+bump(_Atomic uint64_t *total, uint64_t n)
+{
+    atomic_store_explicit(total, atomic_load_explicit(total, memory_order_relaxed) + n,
+                          memory_order_relaxed);
+}
+
+/* The threads' totals so far, from any thread. */
+static void
+load_totals(struct load *load, uint64_t *frames, uint64_t *gaps, uint64_t *goals, uint64_t *reached)
+{
+    *frames = *gaps = *goals = *reached = 0;
+    for (size_t i = 0; i < load->opt.threads; i++) {
+        struct load_thread *t = &load->threads[i];
+        *frames += atomic_load_explicit(&t->frames, memory_order_relaxed);
+        *gaps += atomic_load_explicit(&t->gaps, memory_order_relaxed);
+        *goals += atomic_load_explicit(&t->goals_sent, memory_order_relaxed);
+        *reached += atomic_load_explicit(&t->reached, memory_order_relaxed);
+    }
 }
 
 /* Codes beyond the table's room, or too long for it, are counted together as "other". */
 static void
-count_error(struct load *load, const char *code)
+count_error(struct error_table *table, const char *code, uint64_t n)
 {
-    size_t room = sizeof(load->errors) / sizeof(load->errors[0]);
-    if (strlen(code) >= sizeof(load->errors[0].code))
+    if (strlen(code) >= sizeof(table->e[0].code))
         code = "other";
-    for (size_t i = 0; i < load->n_errors; i++) {
-        if (strcmp(load->errors[i].code, code) == 0) {
-            load->errors[i].n++;
-            return;
+    for (;;) {
+        for (size_t i = 0; i < table->n; i++) {
+            if (strcmp(table->e[i].code, code) == 0) {
+                table->e[i].n += n;
+                return;
+            }
         }
-    }
-    if (load->n_errors == room - 1 && strcmp(code, "other") != 0)
+        if (table->n < ERRORS_MAX - 1 || strcmp(code, "other") == 0)
+            break;
         code = "other"; /* the last slot is kept for it */
-    if (load->n_errors == room) {
-        load->errors[room - 1].n++;
-        return;
     }
-    struct error_count *e = &load->errors[load->n_errors++];
+    if (table->n == ERRORS_MAX) /* only when "other" is not in it: cannot happen */
+        return;
+    struct error_count *e = &table->e[table->n++];
     snprintf(e->code, sizeof(e->code), "%s", code);
-    e->n = 1;
+    e->n = n;
 }
 
 /* ---- /proc figures of the daemon ---- */
@@ -283,7 +367,7 @@ conn_pending(const struct conn *c)
         return !c->hello_sent;
     if (c->state != CONN_JOINED || c->bye_sent)
         return false;
-    if (load->phase == PHASE_CLOSING)
+    if (load_phase(load) == PHASE_CLOSING)
         return true; /* bye */
     return c->goal_len > 0 || c->next_spawn < load->opt.agents;
 }
@@ -302,12 +386,12 @@ conn_queue_goal(struct conn *c, size_t agent)
 
 /* A goal 2 to 8 m from where the agent stands, turned back towards the field if it wandered. */
 static void
-next_goal(struct load *load, struct load_agent *a, double *x_m, double *z_m)
+next_goal(struct load_agent *a, double *x_m, double *z_m)
 {
-    double d = LOAD_GOAL_MIN_M + (LOAD_GOAL_MAX_M - LOAD_GOAL_MIN_M) * rng_unit(&load->rng);
-    double angle = 2.0 * LOAD_PI * rng_unit(&load->rng);
+    double d = LOAD_GOAL_MIN_M + (LOAD_GOAL_MAX_M - LOAD_GOAL_MIN_M) * rng_unit(&a->rng);
+    double angle = 2.0 * LOAD_PI * rng_unit(&a->rng);
     if (hypot(a->x_m, a->z_m) > LOAD_FIELD_M)
-        angle = atan2(-a->x_m, -a->z_m) + (rng_unit(&load->rng) - 0.5) * LOAD_PI;
+        angle = atan2(-a->x_m, -a->z_m) + (rng_unit(&a->rng) - 0.5) * LOAD_PI;
     *x_m = a->x_m + d * sin(angle);
     *z_m = a->z_m + d * cos(angle);
 }
@@ -324,7 +408,7 @@ conn_next_request(struct conn *c, char *out, size_t cap)
         c->hello_sent = true;
     } else if (c->state != CONN_JOINED || c->bye_sent) {
         return 0;
-    } else if (load->phase == PHASE_CLOSING) {
+    } else if (load_phase(load) == PHASE_CLOSING) {
         n = snprintf(out, cap, "{\"type\":\"bye\"}");
         c->bye_sent = true;
     } else if (c->goal_len > 0) {
@@ -334,25 +418,25 @@ conn_next_request(struct conn *c, char *out, size_t cap)
         struct load_agent *a = &c->agents[i];
         a->queued = false;
         double x, z;
-        next_goal(load, a, &x, &z);
+        next_goal(a, &x, &z);
         a->x_m = x;
         a->z_m = z;
         n = snprintf(out, cap, "{\"type\":\"goal\",\"id\":\"a%zu\",\"target\":[%.4f,%.4f,%.4f]}", i,
                      x, load->opt.height_m, z);
-        load->goals_sent++;
+        bump(&c->thread->goals_sent, 1);
     } else if (c->next_spawn < load->opt.agents) {
         size_t i = c->next_spawn++;
         struct load_agent *a = &c->agents[i];
-        double r = LOAD_FIELD_M * sqrt(rng_unit(&load->rng)); /* uniform over the disc */
-        double angle = 2.0 * LOAD_PI * rng_unit(&load->rng);
-        double heading = LOAD_PI * (2.0 * rng_unit(&load->rng) - 1.0);
+        double r = LOAD_FIELD_M * sqrt(rng_unit(&a->rng)); /* uniform over the disc */
+        double angle = 2.0 * LOAD_PI * rng_unit(&a->rng);
+        double heading = LOAD_PI * (2.0 * rng_unit(&a->rng) - 1.0);
         a->x_m = r * sin(angle);
         a->z_m = r * cos(angle);
         n = snprintf(out, cap,
                      "{\"type\":\"spawn\",\"id\":\"a%zu\",\"position\":[%.4f,%.4f],"
                      "\"heading_rad\":%.4f}",
                      i, a->x_m, a->z_m, heading);
-        load->spawns_sent++;
+        c->thread->spawns_sent++;
     }
     return n > 0 && (size_t)n < cap ? (size_t)n : 0;
 }
@@ -372,17 +456,17 @@ on_frame(struct conn *c, uint32_t seq)
 {
     struct load *load = c->load;
     double now = now_s();
-    bool in_window = load->phase == PHASE_RUNNING && now < load->t_end_s;
+    bool in_window = load_phase(load) == PHASE_RUNNING && now < load->t_end_s;
     if (in_window) {
         c->frames++;
-        load->frames_total++;
+        bump(&c->thread->frames, 1);
         if (c->have_seq) {
             uint32_t step = seq - c->last_seq; /* modulo 2^32, as the binary seq */
             if (step == 0 || step > UINT32_MAX / 2) {
                 c->stale++; /* a repeat or a step back: not expected from primd */
             } else {
                 c->gaps += step - 1;
-                load->gaps_total += step - 1;
+                bump(&c->thread->gaps, step - 1);
             }
         }
         if (c->have_arrival) {
@@ -475,7 +559,7 @@ on_message(struct conn *c, const json_t *msg)
             return;
         c->state = CONN_JOINED;
         c->rate_hz = json_number_value(json_object_get(msg, "rate_hz"));
-        load->welcomed++;
+        atomic_fetch_add(&load->welcomed, 1); /* releases rate_hz to start_window() */
         lws_callback_on_writable(c->wsi);
     } else if (strcmp(type, "spawned") == 0) {
         if (agent_index(load, json_string_value(json_object_get(msg, "id")), &agent)) {
@@ -483,14 +567,14 @@ on_message(struct conn *c, const json_t *msg)
             lws_callback_on_writable(c->wsi);
         }
     } else if (strcmp(type, "reached") == 0) {
-        load->reached++;
+        bump(&c->thread->reached, 1);
         if (agent_index(load, json_string_value(json_object_get(msg, "id")), &agent)) {
             conn_queue_goal(c, agent);
             lws_callback_on_writable(c->wsi);
         }
     } else if (strcmp(type, "error") == 0) {
         const char *code = json_string_value(json_object_get(msg, "code"));
-        count_error(load, code != NULL ? code : "(none)");
+        count_error(&c->thread->errors, code != NULL ? code : "(none)", 1);
         if (c->state != CONN_JOINED) {
             const char *text = json_string_value(json_object_get(msg, "message"));
             fprintf(stderr, "primload: connection %zu: hello refused: %s: %s\n", c->index,
@@ -634,8 +718,8 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
             break;
         c->state = CONN_CLOSED;
         c->wsi = NULL;
-        load->closed++;
-        if (load->phase == PHASE_DONE)
+        atomic_fetch_add(&load->closed, 1);
+        if (load_phase(load) == PHASE_DONE)
             break; /* one failure is enough to tell, and the rest are its consequence */
         fprintf(stderr, "primload: connection %zu to %s failed: %s%s\n", c->index, load->opt.url,
                 in != NULL ? (const char *)in : "no reason given", limit_hint(c));
@@ -662,11 +746,11 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         conn_refill(c, now_s());
         if (c->tokens < 1.0)
             break; /* the timer asks again once the bucket has refilled */
-        char *out = (char *)load->tx + LWS_PRE;
-        size_t n = conn_next_request(c, out, TX_MAX);
+        unsigned char *tx = c->thread->tx;
+        size_t n = conn_next_request(c, (char *)tx + LWS_PRE, TX_MAX);
         if (n == 0)
             break;
-        if (lws_write(wsi, load->tx + LWS_PRE, n, LWS_WRITE_TEXT) < (int)n)
+        if (lws_write(wsi, tx + LWS_PRE, n, LWS_WRITE_TEXT) < (int)n)
             return -1;
         c->tokens -= 1.0;
         if (c->tokens >= 1.0 && conn_pending(c))
@@ -686,13 +770,14 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
             break;
         c->state = CONN_CLOSED;
         c->wsi = NULL;
-        load->closed++;
-        if (load->phase == PHASE_CONNECTING) {
+        atomic_fetch_add(&load->closed, 1);
+        enum load_phase phase = load_phase(load);
+        if (phase == PHASE_CONNECTING) {
             fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",
                     c->index, c->close_code, limit_hint(c));
             fail(load, 1);
-        } else if (load->phase == PHASE_RUNNING) {
-            load->lost++;
+        } else if (phase == PHASE_RUNNING) {
+            c->thread->lost++;
             fprintf(stderr, "primload: connection %zu closed by the server (code %d)\n", c->index,
                     c->close_code);
         }
@@ -704,10 +789,10 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
     return 0;
 }
 
+/* Thread 0's: the last welcome is in (welcomed, acquired, releases every rate_hz). */
 static void
 start_window(struct load *load, double now)
 {
-    load->phase = PHASE_RUNNING;
     load->t0_s = now;
     load->t_end_s = now + load->opt.seconds;
     load->next_progress_s = now + 1.0;
@@ -716,32 +801,82 @@ start_window(struct load *load, double now)
     double expected = 0.0;
     for (size_t i = 0; i < load->opt.sessions; i++)
         expected += load->conns[i].rate_hz;
+    load_advance(load, PHASE_CONNECTING, PHASE_RUNNING); /* releases t0_s and t_end_s */
     fprintf(stderr, "primload: connected %zu/%zu in %.2f s, expecting %.0f frames/s\n",
-            load->welcomed, load->opt.sessions, now - load->started_s, expected);
+            atomic_load(&load->welcomed), load->opt.sessions, now - load->started_s, expected);
 }
 
+/* Thread 0's: its own connections say bye at once, the others' at their threads' next tick. */
 static void
-stop_window(struct load *load, double now)
+stop_window(struct load_thread *t, double now)
 {
+    struct load *load = t->load;
     load->stop_s = now < load->t_end_s ? now : load->t_end_s;
     if (load->opt.pid > 0)
         load->proc_end = proc_sample(load->opt.pid);
-    load->phase = PHASE_CLOSING;
     load->close_deadline_s = now + LOAD_CLOSE_TIMEOUT_S;
-    for (size_t i = 0; i < load->opt.sessions; i++) {
+    load_advance(load, PHASE_RUNNING, PHASE_CLOSING);
+    for (size_t i = t->first; i < t->first + t->n_conns; i++) {
         struct conn *c = &load->conns[i];
         if (c->state == CONN_JOINED)
             lws_callback_on_writable(c->wsi);
     }
 }
 
+/* Thread 0's: the phases of the run, for every thread. */
+static void
+lead(struct load_thread *t, double now)
+{
+    struct load *load = t->load;
+    size_t sessions = load->opt.sessions;
+    size_t closed = atomic_load(&load->closed);
+    switch (load_phase(load)) {
+    case PHASE_CONNECTING: {
+        size_t welcomed = atomic_load(&load->welcomed);
+        if (interrupted) {
+            fprintf(stderr, "primload: interrupted while connecting\n");
+            fail(load, 1);
+        } else if (welcomed == sessions) {
+            start_window(load, now);
+        } else if (now - load->started_s > LOAD_CONNECT_TIMEOUT_S) {
+            fprintf(stderr, "primload: only %zu/%zu sessions welcomed after %d s\n", welcomed,
+                    sessions, LOAD_CONNECT_TIMEOUT_S);
+            fail(load, 1);
+        }
+        break;
+    }
+    case PHASE_RUNNING:
+        if (now >= load->next_progress_s) {
+            uint64_t frames, gaps, goals, reached;
+            load_totals(load, &frames, &gaps, &goals, &reached);
+            fprintf(stderr,
+                    "primload: %2.0f s: %" PRIu64 " frames/s, gaps %" PRIu64 ", goals %" PRIu64
+                    ", reached %" PRIu64 ", connections %zu/%zu\n",
+                    load->next_progress_s - load->t0_s, frames - load->frames_at_progress, gaps,
+                    goals, reached, sessions - closed, sessions);
+            load->frames_at_progress = frames;
+            load->next_progress_s += 1.0;
+        }
+        if (now >= load->t_end_s || interrupted || closed == sessions)
+            stop_window(t, now);
+        break;
+    case PHASE_CLOSING:
+        if (closed == sessions || now >= load->close_deadline_s)
+            load_advance(load, PHASE_CLOSING, PHASE_DONE);
+        break;
+    case PHASE_DONE:
+        break;
+    }
+}
+
 static void
 on_tick(lws_sorted_usec_list_t *sul)
 {
-    struct load *load = lws_container_of(sul, struct load, tick);
+    struct load_thread *t = lws_container_of(sul, struct load_thread, tick);
+    struct load *load = t->load;
     double now = now_s();
 
-    for (size_t i = 0; i < load->opt.sessions; i++) {
+    for (size_t i = t->first; i < t->first + t->n_conns; i++) {
         struct conn *c = &load->conns[i];
         if (c->state != CONN_OPEN && c->state != CONN_JOINED)
             continue;
@@ -749,45 +884,11 @@ on_tick(lws_sorted_usec_list_t *sul)
         if (c->tokens >= 1.0 && conn_pending(c))
             lws_callback_on_writable(c->wsi);
     }
-
-    switch (load->phase) {
-    case PHASE_CONNECTING:
-        if (interrupted) {
-            fprintf(stderr, "primload: interrupted while connecting\n");
-            fail(load, 1);
-        } else if (load->welcomed == load->opt.sessions) {
-            start_window(load, now);
-        } else if (now - load->started_s > LOAD_CONNECT_TIMEOUT_S) {
-            fprintf(stderr, "primload: only %zu/%zu sessions welcomed after %d s\n", load->welcomed,
-                    load->opt.sessions, LOAD_CONNECT_TIMEOUT_S);
-            fail(load, 1);
-        }
-        break;
-    case PHASE_RUNNING:
-        if (now >= load->next_progress_s) {
-            fprintf(stderr,
-                    "primload: %2.0f s: %" PRIu64 " frames/s, gaps %" PRIu64 ", goals %" PRIu64
-                    ", reached %" PRIu64 ", connections %zu/%zu\n",
-                    load->next_progress_s - load->t0_s,
-                    load->frames_total - load->frames_at_progress, load->gaps_total,
-                    load->goals_sent, load->reached, load->opt.sessions - load->closed,
-                    load->opt.sessions);
-            load->frames_at_progress = load->frames_total;
-            load->next_progress_s += 1.0;
-        }
-        if (now >= load->t_end_s || interrupted || load->closed == load->opt.sessions)
-            stop_window(load, now);
-        break;
-    case PHASE_CLOSING:
-        if (load->closed == load->opt.sessions || now >= load->close_deadline_s)
-            load->phase = PHASE_DONE;
-        break;
-    case PHASE_DONE:
-        break;
-    }
+    if (t->index == 0)
+        lead(t, now);
     /* also when done: the timer runs before lws_service() polls, and its next expiry is what
      * bounds that poll, so without it the loop would notice only after lws's idle limit */
-    lws_sul_schedule(load->ctx, 0, &load->tick, on_tick, LOAD_TICK_US);
+    lws_sul_schedule(t->ctx, 0, &t->tick, on_tick, LOAD_TICK_US);
 }
 
 static void
@@ -824,6 +925,7 @@ hist_quantile(const uint64_t *hist, uint64_t total, double q, double lo, double 
     return hi;
 }
 
+/* After every thread has been joined. */
 static json_t *
 report(const struct load *load)
 {
@@ -860,10 +962,21 @@ report(const struct load *load)
     }
     double window_s = load->stop_s - load->t0_s;
 
+    uint64_t spawns = 0, goals = 0, reached = 0, lost = 0;
+    struct error_table all_errors = {.n = 0};
+    for (size_t i = 0; i < opt->threads; i++) {
+        const struct load_thread *t = &load->threads[i];
+        spawns += t->spawns_sent;
+        goals += atomic_load(&t->goals_sent);
+        reached += atomic_load(&t->reached);
+        lost += t->lost;
+        for (size_t k = 0; k < t->errors.n; k++)
+            count_error(&all_errors, t->errors.e[k].code, t->errors.e[k].n);
+    }
     json_t *errors = json_object();
-    for (size_t i = 0; i < load->n_errors; i++)
-        json_object_set_new(errors, load->errors[i].code,
-                            json_integer((json_int_t)load->errors[i].n));
+    for (size_t i = 0; i < all_errors.n; i++)
+        json_object_set_new(errors, all_errors.e[i].code,
+                            json_integer((json_int_t)all_errors.e[i].n));
 
     json_t *r = json_object();
     json_object_set_new(r, "url", json_string(opt->url));
@@ -873,6 +986,7 @@ report(const struct load *load)
     json_object_set_new(r, "measured_s", json_real(round3(window_s)));
     json_object_set_new(r, "format", json_string(opt->format == LOAD_BINARY ? "binary" : "json"));
     json_object_set_new(r, "seed", json_integer((json_int_t)opt->seed));
+    json_object_set_new(r, "threads", json_integer((json_int_t)opt->threads));
     json_object_set_new(r, "frames_received", json_integer((json_int_t)frames));
     json_object_set_new(r, "frames_per_s",
                         json_real(round3(window_s > 0 ? (double)frames / window_s : 0.0)));
@@ -888,12 +1002,12 @@ report(const struct load *load)
     json_object_set_new(r, "interval_ms", iv);
     json_object_set_new(r, "per_viewer_p99_ms_max", json_real(round3(worst_p99)));
     json_object_set_new(r, "errors", errors);
-    json_object_set_new(r, "spawns_sent", json_integer((json_int_t)load->spawns_sent));
-    json_object_set_new(r, "goals_sent", json_integer((json_int_t)load->goals_sent));
-    json_object_set_new(r, "reached", json_integer((json_int_t)load->reached));
+    json_object_set_new(r, "spawns_sent", json_integer((json_int_t)spawns));
+    json_object_set_new(r, "goals_sent", json_integer((json_int_t)goals));
+    json_object_set_new(r, "reached", json_integer((json_int_t)reached));
     json_object_set_new(r, "stale_frames", json_integer((json_int_t)stale));
     json_object_set_new(r, "bad_frames", json_integer((json_int_t)bad));
-    json_object_set_new(r, "connections_lost", json_integer((json_int_t)load->lost));
+    json_object_set_new(r, "connections_lost", json_integer((json_int_t)lost));
     if (opt->pid > 0) {
         json_t *d = json_object();
         const struct proc_sample *a = &load->proc_start, *b = &load->proc_end;
@@ -921,7 +1035,7 @@ usage(FILE *to)
 {
     fprintf(to, "Usage: primload [--url ws://HOST:PORT/PATH] [--sessions N] [--agents M]\n"
                 "                [--seconds S] [--format json|binary] [--pid PID] [--seed N]\n"
-                "                [--height H] [--msg-rate R]\n"
+                "                [--height H] [--msg-rate R] [--threads T]\n"
                 "Loads primd with N sessions of M walking agents and reports, as JSON on stdout,\n"
                 "the frames received, the seq gaps and the intervals between frames.\n"
                 "  --url URL       WebSocket stream, default ws://127.0.0.1:8081/v1/stream\n"
@@ -933,6 +1047,8 @@ usage(FILE *to)
                 "  --seed N        random seed, default from the clock\n"
                 "  --height H      goal height, metres, default 0.27\n"
                 "  --msg-rate R    requests a second per connection (bursts of 2R), default 40\n"
+                "  --threads T     client threads the connections are split over, 1..16 (at most\n"
+                "                  N), default 2, or the number of online CPUs if fewer\n"
                 "Exit status: 0 ok, 1 connection failure, 2 bad arguments.\n");
 }
 
@@ -1010,6 +1126,7 @@ parse_args(int argc, char **argv, struct load_options *opt)
                 INT64_MAX,
         .height_m = 0.27,
         .msg_rate_per_s = 40.0,
+        .threads = 0, /* the default, once the CPUs are known */
     };
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i];
@@ -1073,10 +1190,14 @@ parse_args(int argc, char **argv, struct load_options *opt)
         } else if (strcmp(name, "--msg-rate") == 0) {
             ok = parse_number(value, 0.1, 10000.0, &opt->msg_rate_per_s);
             expected = "a number of requests a second 0.1..10000";
+        } else if (strcmp(name, "--threads") == 0) {
+            ok = parse_u64(value, 1, THREADS_MAX, &u);
+            opt->threads = (size_t)u;
+            expected = "an integer 1..16";
         } else {
             fprintf(stderr,
                     "primload: unknown option '%s'; expected one of --url, --sessions, --agents, "
-                    "--seconds, --format, --pid, --seed, --height, --msg-rate\n",
+                    "--seconds, --format, --pid, --seed, --height, --msg-rate, --threads\n",
                     name);
             return 2;
         }
@@ -1089,6 +1210,12 @@ parse_args(int argc, char **argv, struct load_options *opt)
         fprintf(stderr, "primload: --url: expected a URL ws://HOST[:PORT][/PATH]\n");
         return 2;
     }
+    if (opt->threads == 0) {
+        long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+        opt->threads = cpus >= 1 && cpus < 2 ? (size_t)cpus : 2;
+    }
+    if (opt->threads > opt->sessions)
+        opt->threads = opt->sessions;
     if (opt->pid > 0 && !proc_sample(opt->pid).ok) {
         fprintf(stderr, "primload: --pid %ld: expected a running process (cannot read /proc/%ld)\n",
                 opt->pid, opt->pid);
@@ -1103,6 +1230,48 @@ static const struct lws_protocols protocols[] = {
     {.name = "prim.v1", .callback = callback, .rx_buffer_size = RX_CHUNK},
     {.name = NULL},
 };
+
+/* Connects the thread's connections and serves them, in its own context, until the run is
+ * done. */
+static void
+thread_run(struct load_thread *t)
+{
+    struct load *load = t->load;
+    const struct load_options *opt = &load->opt;
+    for (size_t i = t->first; i < t->first + t->n_conns && load_phase(load) != PHASE_DONE; i++) {
+        struct conn *c = &load->conns[i];
+        struct lws_client_connect_info ci;
+        memset(&ci, 0, sizeof(ci));
+        ci.context = t->ctx;
+        ci.address = opt->host;
+        ci.port = opt->port;
+        ci.path = opt->path;
+        ci.host = opt->host;
+        ci.origin = opt->host;
+        ci.protocol = "prim.v1";
+        ci.opaque_user_data = c;
+        ci.pwsi = &c->wsi;
+        if (lws_client_connect_via_info(&ci) == NULL && c->state != CONN_CLOSED) {
+            fprintf(stderr, "primload: connection %zu to %s failed\n", i, opt->url);
+            fail(load, 1);
+        }
+    }
+    if (load_phase(load) != PHASE_DONE)
+        lws_sul_schedule(t->ctx, 0, &t->tick, on_tick, LOAD_TICK_US);
+    while (load_phase(load) != PHASE_DONE) {
+        if (lws_service(t->ctx, 0) < 0) {
+            fprintf(stderr, "primload: thread %zu: lws_service() failed\n", t->index);
+            fail(load, 1);
+        }
+    }
+}
+
+static void *
+thread_main(void *arg)
+{
+    thread_run(arg);
+    return NULL;
+}
 
 int
 main(int argc, char **argv)
@@ -1119,12 +1288,29 @@ main(int argc, char **argv)
     }
     status = 1;
     const struct load_options *opt = &load->opt;
-    load->rng = opt->seed;
+    atomic_init(&load->phase, PHASE_CONNECTING);
+    atomic_init(&load->exit_code, 0);
+    atomic_init(&load->welcomed, 0);
+    atomic_init(&load->closed, 0);
 
     load->conns = calloc(opt->sessions, sizeof(*load->conns));
-    if (load->conns == NULL) {
+    load->threads = calloc(opt->threads, sizeof(*load->threads));
+    if (load->conns == NULL || load->threads == NULL) {
         fprintf(stderr, "primload: out of memory\n");
-        goto out_load;
+        goto out_conns;
+    }
+    for (size_t k = 0; k < opt->threads; k++) {
+        struct load_thread *t = &load->threads[k];
+        t->load = load;
+        t->index = k;
+        t->first = k * opt->sessions / opt->threads;
+        t->n_conns = (k + 1) * opt->sessions / opt->threads - t->first;
+        atomic_init(&t->frames, 0);
+        atomic_init(&t->gaps, 0);
+        atomic_init(&t->goals_sent, 0);
+        atomic_init(&t->reached, 0);
+        for (size_t i = t->first; i < t->first + t->n_conns; i++)
+            load->conns[i].thread = t;
     }
     for (size_t i = 0; i < opt->sessions; i++) {
         struct conn *c = &load->conns[i];
@@ -1137,6 +1323,8 @@ main(int argc, char **argv)
             fprintf(stderr, "primload: out of memory\n");
             goto out_conns;
         }
+        for (size_t k = 0; k < opt->agents; k++)
+            c->agents[k].rng = rng_seed(opt->seed, i, k);
     }
 
     struct sigaction sa = {.sa_handler = on_signal};
@@ -1146,68 +1334,74 @@ main(int argc, char **argv)
     signal(SIGPIPE, SIG_IGN);
 
     lws_set_log_level(LLL_ERR, log_emit);
-    struct lws_context_creation_info info;
-    memset(&info, 0, sizeof(info));
-    info.port = CONTEXT_PORT_NO_LISTEN;
-    info.protocols = protocols;
-    info.gid = (gid_t)-1;
-    info.uid = (uid_t)-1;
-    info.pt_serv_buf_size = RX_CHUNK;
-    info.max_http_header_pool = (unsigned short)(opt->sessions < 1024 ? opt->sessions : 1024);
-    load->ctx = lws_create_context(&info);
-    if (load->ctx == NULL) {
-        fprintf(stderr, "primload: cannot create the libwebsockets context\n");
-        goto out_conns;
+    for (size_t k = 0; k < opt->threads; k++) {
+        struct load_thread *t = &load->threads[k];
+        struct lws_context_creation_info info;
+        memset(&info, 0, sizeof(info));
+        info.port = CONTEXT_PORT_NO_LISTEN;
+        info.protocols = protocols;
+        info.gid = (gid_t)-1;
+        info.uid = (uid_t)-1;
+        info.pt_serv_buf_size = RX_CHUNK;
+        info.max_http_header_pool = (unsigned short)(t->n_conns < 1024 ? t->n_conns : 1024);
+        t->ctx = lws_create_context(&info);
+        if (t->ctx == NULL) {
+            fprintf(stderr, "primload: cannot create the libwebsockets context\n");
+            goto out_contexts;
+        }
     }
 
     load->started_s = now_s();
-    for (size_t i = 0; i < opt->sessions && load->phase != PHASE_DONE; i++) {
-        struct conn *c = &load->conns[i];
-        c->tokens = 2.0 * opt->msg_rate_per_s;
-        c->tokens_at = load->started_s;
-        struct lws_client_connect_info ci;
-        memset(&ci, 0, sizeof(ci));
-        ci.context = load->ctx;
-        ci.address = opt->host;
-        ci.port = opt->port;
-        ci.path = opt->path;
-        ci.host = opt->host;
-        ci.origin = opt->host;
-        ci.protocol = "prim.v1";
-        ci.opaque_user_data = c;
-        ci.pwsi = &c->wsi;
-        if (lws_client_connect_via_info(&ci) == NULL && c->state != CONN_CLOSED) {
-            fprintf(stderr, "primload: connection %zu to %s failed\n", i, opt->url);
-            fail(load, 1);
-        }
+    for (size_t i = 0; i < opt->sessions; i++) {
+        load->conns[i].tokens = 2.0 * opt->msg_rate_per_s;
+        load->conns[i].tokens_at = load->started_s;
     }
-    if (load->phase != PHASE_DONE)
-        lws_sul_schedule(load->ctx, 0, &load->tick, on_tick, LOAD_TICK_US);
-    while (load->phase != PHASE_DONE)
-        if (lws_service(load->ctx, 0) < 0)
+    /* the signals go to the main thread, the one that reads interrupted */
+    sigset_t block, old;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &block, &old);
+    for (size_t k = 1; k < opt->threads; k++) {
+        struct load_thread *t = &load->threads[k];
+        int err = pthread_create(&t->tid, NULL, thread_main, t);
+        if (err != 0) {
+            fprintf(stderr, "primload: cannot start thread %zu: %s\n", k, strerror(err));
+            fail(load, 1);
             break;
+        }
+        t->started = true;
+    }
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    thread_run(&load->threads[0]);
+    for (size_t k = 1; k < opt->threads; k++)
+        if (load->threads[k].started)
+            pthread_join(load->threads[k].tid, NULL);
 
-    if (load->exit_code == 0) {
+    if (atomic_load(&load->exit_code) == 0) {
         json_t *r = report(load);
         if (r == NULL || json_dumpf(r, stdout, JSON_INDENT(2) | JSON_REAL_PRECISION(6)) != 0) {
             fprintf(stderr, "primload: cannot write the report\n");
-            load->exit_code = 1;
+            atomic_store(&load->exit_code, 1);
         } else {
             fputc('\n', stdout);
         }
         json_decref(r);
     }
-    status = load->exit_code;
-    lws_context_destroy(load->ctx);
+    status = atomic_load(&load->exit_code);
+out_contexts:
+    for (size_t k = 0; k < opt->threads; k++)
+        if (load->threads[k].ctx != NULL)
+            lws_context_destroy(load->threads[k].ctx);
 out_conns:
-    for (size_t i = 0; i < opt->sessions; i++) {
+    for (size_t i = 0; load->conns != NULL && i < opt->sessions; i++) {
         free(load->conns[i].agents);
         free(load->conns[i].goal_ring);
         free(load->conns[i].hist);
         free(load->conns[i].rx);
     }
     free(load->conns);
-out_load:
+    free(load->threads);
     free(load);
     return status;
 }
