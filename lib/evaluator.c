@@ -112,7 +112,7 @@ prim__source_table_build(struct prim__svr *const *svr, size_t n_sources,
     for (size_t row = 0; row < n_sources * ROWS; row++) {
         float(*cell)[4] = &t->cell[row * N_ANGLES];
         for (size_t m = 0; m < N_ANGLES; m++)
-            v[m] = cell[m][0];
+            v[m] = (double)cell[m][0];
         for (size_t m = 0; m < N_ANGLES; m++) {
             double p[4] = {v[(m - 1) & (N_ANGLES - 1)], v[m], v[(m + 1) & (N_ANGLES - 1)],
                            v[(m + 2) & (N_ANGLES - 1)]};
