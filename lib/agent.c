@@ -170,21 +170,26 @@ static const struct part legs = {
     {PRIM_JOINT_HIPS, PRIM_JOINT_L_HIP, PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_HIP,
      PRIM_JOINT_R_KNEE, PRIM_JOINT_R_ANKLE}};
 
-/* Source values of the current network state: src[j][i] = s_j(t - tau_ij), i in part. */
+/*
+ * Source values of the current network state: src[j][i] = s_j(t - tau_ij), i in part. phi:
+ * the leader's phase, its state's angle (prim__hopf_phase).
+ */
 static void
-sources_now(const struct prim_agent *a, const struct part *part, size_t n_sources,
+sources_now(const struct prim_agent *a, const struct part *part, size_t n_sources, double phi,
             double src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
+    const double *leader = a->net.leader;
     double r = 0.0, theta = 0.0;
     uint32_t turns = 0;
     for (size_t j = 0; j < n_sources; j++) {
         const double *z = a->net.follower[j], *before = a->net.follower[j > 0 ? j - 1 : 0];
         const double *delta = &rt->delta[j * PRIM__SIGNALS];
-        /* Followers on the leader (where they stay: hopf.c) share one polar state. */
+        /* Followers on the leader (where they stay: hopf.c) share its polar state, whose
+         * angle is phi, already known. */
         if (j == 0 || z[0] != before[0] || z[1] != before[1]) {
-            r = hypot(z[0], z[1]);
-            theta = atan2(z[1], z[0]);
+            r = sqrt(z[0] * z[0] + z[1] * z[1]);
+            theta = z[0] == leader[0] && z[1] == leader[1] ? phi : atan2(z[1], z[0]);
             turns = prim__source_table_turns(theta);
         }
         bool on_cycle = fabs(r - 1.0) <= PRIM__SOURCE_TABLE_CYCLE_BAND;
@@ -262,7 +267,7 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
     }
     if (from == NULL) {
         const struct slot *s = &a->slot[a->cur];
-        sources_now(a, part, s->n_sources, src);
+        sources_now(a, part, s->n_sources, phi, src);
         periodic_part(s, part, s->n_sources, src, sig);
         double s0 = cos(0.5 * phi);
         for (size_t g = 0; g < part->n_spans; g++)
@@ -272,7 +277,8 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
     }
     double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
-    sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, src);
+    sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, phi,
+                src);
     periodic_part(from, part, from->n_sources, src, sig);
     periodic_part(to, part, to->n_sources, src, x);
     for (size_t g = 0; g < part->n_spans; g++)
