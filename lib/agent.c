@@ -955,17 +955,19 @@ reach_blend(const struct prim_agent *a, double phi)
 /*
  * How much foot f holds the body, 0 to 1: full on the floor (its lowest sole point within
  * CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when it swings
- * forward (relative to the hips, along the heading) faster than SWING_SPEED_M_S.
+ * forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster than
+ * SWING_SPEED_M_S.
  */
 static double
-contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y)
+contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y,
+               const double ahead[2])
 {
     int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
     double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
     double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
     if (a->placed) {
-        double forward = (sin(a->heading) * (soles[p][0] - a->soles_prev[p][0]) +
-                          cos(a->heading) * (soles[p][2] - a->soles_prev[p][2])) /
+        double forward = (ahead[0] * (soles[p][0] - a->soles_prev[p][0]) +
+                          ahead[1] * (soles[p][2] - a->soles_prev[p][2])) /
                          dt;
         w *= fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
     }
@@ -985,11 +987,11 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
            double wr[PRIM_JOINT_COUNT * 4], const double pos[PRIM_JOINT_COUNT * 3])
 {
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
-    double w[2], sum = 0.0;
+    double w[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
     int point[2];
     for (int f = 0; f < 2; f++) {
         point[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
-        w[f] = contact_weight(a, dt, soles, f, floor_y);
+        w[f] = contact_weight(a, dt, soles, f, floor_y, ahead);
         sum += w[f];
     }
     if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
