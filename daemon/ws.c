@@ -505,8 +505,8 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
 
 /*
  * Receive in 4 kB pieces (client messages are small); send each message to send() whole:
- * with tx_packet_size 0, lws would cut it at the receive size, and a 30 kB frame would cost
- * eight sends, the rest copied into lws, and as many poll rounds.
+ * with tx_packet_size 0, lws cuts every send at the receive size, copies the rest into its
+ * own buffer and sends it piece by piece over further poll rounds.
  */
 #define RX_BUFFER 4096
 #define TX_PACKET_MAX (4u << 20)
