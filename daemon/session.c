@@ -39,7 +39,8 @@ struct primd_session {
     pthread_mutex_t lock;
     struct command *commands, *commands_tail;
     struct primd_outbound *outbox, *outbox_tail;
-    struct primd_frame *latest;
+    struct primd_frame *latest; /* the newest released frame */
+    struct primd_frame *ready;  /* the frame made ahead, released at its due time */
     bool closing;
 
     /* The worker's alone. */
@@ -255,8 +256,12 @@ lag_observed(struct primd_counters *c, double lag_s)
     c->lag_sum_s += lag_s;
 }
 
-/* Tick number seq: commands, agents, the frame. dt: the time since the tick before. */
-static void
+/*
+ * Tick `number`: commands, agents, the frame, which is released at its due time. dt: the
+ * time since the tick before. True when the service thread must be woken now: the frame is
+ * already due (the tick was late) or there are messages to deliver.
+ */
+static bool
 tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
 {
     pthread_mutex_lock(&ss->lock);
@@ -295,7 +300,7 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     struct primd_frame *frame = calloc(1, sizeof(*frame));
     size_t jl = 0, bl = 0;
     uint32_t seq = (uint32_t)number;
-    double t = (double)number / ss->rate_hz;
+    double t = (double)number / ss->rate_hz, due = ss->t0_s + t;
     bool want_json = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_JSON], __ATOMIC_RELAXED) > 0;
     bool want_bin = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_BINARY], __ATOMIC_RELAXED) > 0;
     char *json = want_json ? primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, &jl) : NULL;
@@ -313,9 +318,14 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
                 memcpy(frame->bin + PRIMD_PAD, bin, bl);
             frame->json_len = jl;
             frame->bin_len = bl;
+            frame->due_s = due;
             pthread_mutex_lock(&ss->lock);
-            struct primd_frame *old = ss->latest;
-            ss->latest = frame;
+            struct primd_frame *old = NULL;
+            if (ss->ready != NULL) { /* not released in time: it is overdue, and goes now */
+                old = ss->latest;
+                ss->latest = ss->ready;
+            }
+            ss->ready = frame;
             pthread_mutex_unlock(&ss->lock);
             primd_frame_unref(old);
             frame = NULL;
@@ -330,6 +340,10 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     free(json);
     free(bin);
     lag_observed(&ss->owner->counters, lag_s);
+    pthread_mutex_lock(&ss->lock);
+    bool messages = ss->outbox != NULL;
+    pthread_mutex_unlock(&ss->lock);
+    return messages || primd_now() >= due;
 }
 
 static void
@@ -351,6 +365,7 @@ session_free(struct primd_session *ss)
         o = next;
     }
     primd_frame_unref(ss->latest);
+    primd_frame_unref(ss->ready);
     prim_model_unref(ss->model);
     pthread_mutex_destroy(&ss->lock);
     free(ss);
@@ -406,29 +421,35 @@ worker_main(void *arg)
             break;
 
         double now = primd_now(), next = now + 0.005; /* new sessions are seen within 5 ms */
-        bool ticked = false;
+        bool wake = false;
         for (size_t i = 0; i < n_mine; i++) {
             struct primd_session *ss = mine[i];
-            double period = 1.0 / ss->rate_hz, due = ss->t0_s + (double)ss->tick * period;
-            if (now >= due) {
-                /* Ticks missed are skipped, not made up: this one is the latest due, and the
-                 * agents step over the whole time since the last. */
-                uint64_t made = (uint64_t)((now - ss->t0_s) / period);
+            /* A tick is made half a period before its frame is due (the frame waits for its
+             * time in ss->ready), so that a tick that starts late or runs long still has its
+             * frame out on time: the arrivals keep the period however busy the worker. */
+            double period = 1.0 / ss->rate_hz, lead = 0.5 * period;
+            double start = ss->t0_s + (double)ss->tick * period - lead;
+            if (now >= start) {
+                /* Ticks missed are skipped, not made up: this one is the latest whose start
+                 * has come, and the agents step over the whole time since the last. */
+                uint64_t made = (uint64_t)((now + lead - ss->t0_s) / period);
                 if (made < ss->tick)
                     made = ss->tick;
                 if (made > ss->tick)
                     __atomic_add_fetch(&s->counters.tick_overruns, made - ss->tick,
                                        __ATOMIC_RELAXED);
                 double dt = (double)(made - ss->tick + 1) * period;
-                tick(ss, made, dt > 1.0 ? 1.0 : dt, now - due);
+                /* The first frame also wakes it: no release was scheduled for it yet. */
+                bool first = ss->tick == 0;
+                if (tick(ss, made, dt > 1.0 ? 1.0 : dt, now - start) || first)
+                    wake = true;
                 ss->tick = made + 1;
-                ticked = true;
-                due = ss->t0_s + (double)ss->tick * period;
+                start = ss->t0_s + (double)ss->tick * period - lead;
             }
-            if (due < next)
-                next = due;
+            if (start < next)
+                next = start;
         }
-        if (ticked)
+        if (wake)
             s->wake(s->wake_ctx);
         double wait = next - primd_now();
         if (wait > 0.0) {
@@ -635,6 +656,36 @@ primd_session_take_outbox(struct primd_session *ss)
     ss->outbox = ss->outbox_tail = NULL;
     pthread_mutex_unlock(&ss->lock);
     return o;
+}
+
+double
+primd_sessions_release(struct primd_sessions *s, double now_s)
+{
+    double soon = now_s + PRIMD_RELEASE_EARLY_S, next = now_s + 1.0;
+    pthread_mutex_lock(&s->lock);
+    for (size_t i = 0; i < s->cfg->max_sessions; i++) {
+        struct primd_session *ss = s->table[i];
+        if (ss == NULL)
+            continue;
+        struct primd_frame *old = NULL;
+        pthread_mutex_lock(&ss->lock);
+        if (ss->ready != NULL && ss->ready->due_s <= soon) {
+            old = ss->latest;
+            ss->latest = ss->ready;
+            ss->ready = NULL;
+        }
+        pthread_mutex_unlock(&ss->lock);
+        primd_frame_unref(old);
+        /* Its next frame's due time, t0 + k period, the first after soon. */
+        double period = 1.0 / ss->rate_hz;
+        double due = ss->t0_s + ceil((soon - ss->t0_s) / period) * period;
+        if (due <= soon)
+            due += period;
+        if (due < next)
+            next = due;
+    }
+    pthread_mutex_unlock(&s->lock);
+    return next;
 }
 
 void

@@ -5,16 +5,21 @@
  * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
  * absolute deadlines at its rate on one worker thread (sessions are sharded over the
  * workers): it applies the commands the service thread queued (spawn, goal, despawn; at most
- * 8 a tick, in order, so a burst is spread over ticks), steps every agent, encodes one frame
- * in both formats and publishes it, then wakes the service thread through the wake callback
- * (lws_cancel_service). Ticks it cannot make in time are skipped and counted, never drifting.
+ * 8 a tick, in order, so a burst is spread over ticks), steps every agent and encodes one
+ * frame, in the formats its viewers read. A tick is made half a period before its frame is
+ * due; the frame waits, ready, and the service thread releases it at its due time (its timer
+ * set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
+ * a busy machine) still has its frame out on time. The worker wakes the service thread
+ * through the wake callback (lws_cancel_service) when it has messages for it, or a frame
+ * already due. Ticks it cannot make in time are skipped and counted, never drifting.
  * The sessions of a worker tick at phases of their own within the period (the k-th at k
- * times the golden ratio of it), so that their ticks do not queue behind each other. Replies and events go into the session's outbox,
- * addressed to one viewer or to all; the service thread delivers them.
+ * times the golden ratio of it), so that their ticks do not queue behind each other.
+ * Replies and events go into the session's outbox, addressed to one viewer or to all; the
+ * service thread delivers them.
  *
- * Threads: the session's lock guards its command queue, outbox, latest frame and closing
- * flag; its agents belong to its worker alone. The registry (struct primd_sessions) has a
- * lock of its own for the table of sessions.
+ * Threads: the session's lock guards its command queue, outbox, ready and latest frames and
+ * closing flag; its agents belong to its worker alone. The registry (struct
+ * primd_sessions) has a lock of its own for the table of sessions.
  */
 #ifndef PRIMD_SESSION_H
 #define PRIMD_SESSION_H
@@ -34,6 +39,7 @@
 struct primd_frame {
     int refs;
     uint32_t seq;
+    double due_s; /* when it is released to the viewers (primd_now's clock) */
     unsigned char *json, *bin; /* each PRIMD_PAD + len bytes; NULL when no viewer reads it */
     size_t json_len, bin_len;
 };
@@ -110,6 +116,15 @@ struct primd_frame *primd_session_frame(struct primd_session *ss);
 
 /* Takes the outbox (a list, oldest first; the caller frees each entry). */
 struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
+
+/*
+ * Service thread, on each wake: every frame made ahead whose due time is within
+ * PRIMD_RELEASE_EARLY_S of now_s becomes its session's newest. Returns when the next frame
+ * of any session is due (within a second): the service thread's timer is set for it, and
+ * a worker that makes a frame later than that wakes the service thread itself.
+ */
+#define PRIMD_RELEASE_EARLY_S 0.0001
+double primd_sessions_release(struct primd_sessions *s, double now_s);
 
 /* Service thread, on each wake: closes sessions whose linger is over. */
 void primd_sessions_expire(struct primd_sessions *s, double now_s);

@@ -8,9 +8,11 @@
  * is writeable it gets the next message, else the session's newest frame if that is newer.
  * So a slow viewer loses frames, never delays anyone, and never holds more than one; one
  * that has lost max_dropped_frames in a row, or lets its queue grow past QUEUE_MAX, is
- * closed. Sockets get TCP_NOTSENT_LOWAT so that the kernel keeps little unsent.
+ * closed. Sockets get TCP_NOTSENT_LOWAT so that the kernel keeps little unsent. Frames are
+ * released at their due times by a timerfd in the service loop (session.h).
  */
 #include <arpa/inet.h>
+#include <errno.h>
 #include <libwebsockets.h>
 #include <math.h>
 #include <netinet/in.h>
@@ -19,11 +21,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/timerfd.h>
+#include <unistd.h>
 
 #include "proto.h"
 #include "ws.h"
 
 #define QUEUE_MAX 256             /* messages waiting for one viewer before it is closed */
+#define MESSAGES_PER_WRITE 16     /* sent in one writeable callback at most */
 /*
  * Bytes the kernel may hold unsent for one socket: at least NOTSENT_LOWAT, and two of the
  * viewer's frames once those are bigger (a crowd's frame is 30 kB at 100 agents). Below one
@@ -80,6 +85,7 @@ struct primd_ws {
     struct ip_count *ips;
     size_t n_ips;
     bool stop;
+    int release_timer; /* a timerfd in the service loop: the next frame's due time */
     struct primd_ws_counters counters;
 };
 
@@ -176,11 +182,21 @@ fit_notsent_lowat(struct viewer *v, size_t frame_len)
         v->notsent_lowat = lowat;
 }
 
-/* One write: the next queued message, else the newest frame if it is newer. -1 closes. */
+/*
+ * Queued messages, as many as the socket takes (up to MESSAGES_PER_WRITE), then the newest
+ * frame if it is newer and the queue is empty. -1 closes. A tick can answer a viewer 8
+ * commands, and a message each writeable callback would hold its frames back for as many
+ * poll rounds.
+ */
 static int
 writeable(struct primd_ws *ws, struct viewer *v)
 {
-    if (v->queue != NULL) {
+    int sent = 0;
+    for (; v->queue != NULL; sent++) {
+        if (sent == MESSAGES_PER_WRITE || (sent > 0 && lws_send_pipe_choked(v->wsi))) {
+            lws_callback_on_writable(v->wsi);
+            return 0;
+        }
         struct primd_outbound *o = v->queue;
         v->queue = o->next;
         if (v->queue == NULL)
@@ -195,6 +211,8 @@ writeable(struct primd_ws *ws, struct viewer *v)
             v->closing = true;
             v->close_status = LWS_CLOSE_STATUS_POLICY_VIOLATION;
         }
+    }
+    if (sent > 0 && lws_send_pipe_choked(v->wsi)) {
         lws_callback_on_writable(v->wsi);
         return 0;
     }
@@ -388,9 +406,19 @@ deliver_session(struct primd_session *ss, void *ctx)
     }
 }
 
+/* Sets the release timer for monotonic time at_s. */
+static void
+arm_release_timer(struct primd_ws *ws, double at_s)
+{
+    struct itimerspec it = {{0, 0}, {(time_t)at_s, (long)((at_s - floor(at_s)) * 1e9)}};
+    timerfd_settime(ws->release_timer, TFD_TIMER_ABSTIME, &it, NULL);
+}
+
+/* A wake (a worker's, or the release timer's): frames due go out, and messages. */
 static void
 woken(struct primd_ws *ws)
 {
+    arm_release_timer(ws, primd_sessions_release(ws->sessions, primd_now()));
     primd_sessions_each(ws->sessions, deliver_session, ws);
     for (struct viewer *v = ws->viewers; v != NULL; v = v->next) {
         if (v->session == NULL || v->closing)
@@ -498,6 +526,13 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         if (ws != NULL)
             woken(ws);
         return 0;
+    case LWS_CALLBACK_RAW_RX_FILE: { /* the release timer: the one file adopted */
+        uint64_t expirations;
+        if (read(ws->release_timer, &expirations, sizeof(expirations)) < 0 && errno != EAGAIN)
+            return -1;
+        woken(ws);
+        return 0;
+    }
     default:
         return 0;
     }
@@ -547,6 +582,17 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     if (ws->ctx == NULL) {
         snprintf(err, 256, "cannot listen for WebSocket connections on %s:%d", cfg->bind_address,
                  cfg->ws_port);
+        free(ws);
+        return -1;
+    }
+    /* The release timer is served by lws's own poll: lws's timers have 1 ms resolution. */
+    ws->release_timer = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
+    lws_sock_file_fd_type fd = {.filefd = ws->release_timer};
+    if (ws->release_timer < 0 ||
+        lws_adopt_descriptor_vhost(lws_get_vhost_by_name(ws->ctx, "default"),
+                                   LWS_ADOPT_RAW_FILE_DESC, fd, protocols[0].name, NULL) == NULL) {
+        snprintf(err, 256, "cannot make the frame release timer: %s", strerror(errno));
+        lws_context_destroy(ws->ctx);
         free(ws);
         return -1;
     }
