@@ -135,15 +135,19 @@ metrics(struct daemon *d)
             (unsigned long long)__atomic_load_n(&w->errors[i], __ATOMIC_RELAXED));
     static const char *const le[PRIMD_LAG_BUCKETS] = {"0.0005", "0.001", "0.002", "0.005", "0.01",
                                                       "0.02",   "0.05",  "0.1",   "0.25",  "+Inf"};
-    PUT("# TYPE primd_tick_lag_seconds histogram\n");
-    uint64_t cumulative = 0;
-    for (int b = 0; b < PRIMD_LAG_BUCKETS; b++) {
-        cumulative += __atomic_load_n(&c->lag_buckets[b], __ATOMIC_RELAXED);
-        PUT("primd_tick_lag_seconds_bucket{le=\"%s\"} %llu\n", le[b],
-            (unsigned long long)cumulative);
+    const struct primd_lag_histogram *hist[2] = {&c->tick_lag, &c->release_lag};
+    static const char *const name[2] = {"primd_tick_lag_seconds",
+                                        "primd_frame_release_lag_seconds"};
+    for (int k = 0; k < 2; k++) {
+        PUT("# TYPE %s histogram\n", name[k]);
+        uint64_t cumulative = 0;
+        for (int b = 0; b < PRIMD_LAG_BUCKETS; b++) {
+            cumulative += __atomic_load_n(&hist[k]->buckets[b], __ATOMIC_RELAXED);
+            PUT("%s_bucket{le=\"%s\"} %llu\n", name[k], le[b], (unsigned long long)cumulative);
+        }
+        PUT("%s_sum %.6f\n%s_count %llu\n", name[k], hist[k]->sum_s, name[k],
+            (unsigned long long)__atomic_load_n(&hist[k]->count, __ATOMIC_RELAXED));
     }
-    PUT("primd_tick_lag_seconds_sum %.6f\nprimd_tick_lag_seconds_count %llu\n", c->lag_sum_s,
-        (unsigned long long)__atomic_load_n(&c->lag_count, __ATOMIC_RELAXED));
 #undef PUT
     if (len >= cap) { /* cannot happen with 24 codes; say so rather than truncate */
         free(out);

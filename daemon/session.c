@@ -243,17 +243,17 @@ do_despawn(struct primd_session *ss, const struct command *c)
 }
 
 static void
-lag_observed(struct primd_counters *c, double lag_s)
+lag_observed(struct primd_lag_histogram *h, double lag_s)
 {
     static const double edges[PRIMD_LAG_BUCKETS - 1] = {0.0005, 0.001, 0.002, 0.005, 0.01,
                                                         0.02,   0.05,  0.1,   0.25};
     int b = 0;
     while (b < PRIMD_LAG_BUCKETS - 1 && lag_s > edges[b])
         b++;
-    __atomic_add_fetch(&c->lag_buckets[b], 1, __ATOMIC_RELAXED);
-    __atomic_add_fetch(&c->lag_count, 1, __ATOMIC_RELAXED);
+    __atomic_add_fetch(&h->buckets[b], 1, __ATOMIC_RELAXED);
+    __atomic_add_fetch(&h->count, 1, __ATOMIC_RELAXED);
     /* A double sum without a lock: one writer per worker, a torn read costs a sample. */
-    c->lag_sum_s += lag_s;
+    h->sum_s += lag_s;
 }
 
 /*
@@ -339,7 +339,7 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     }
     free(json);
     free(bin);
-    lag_observed(&ss->owner->counters, lag_s);
+    lag_observed(&ss->owner->counters.tick_lag, lag_s);
     pthread_mutex_lock(&ss->lock);
     bool messages = ss->outbox != NULL;
     pthread_mutex_unlock(&ss->lock);
@@ -670,6 +670,7 @@ primd_sessions_release(struct primd_sessions *s, double now_s)
         struct primd_frame *old = NULL;
         pthread_mutex_lock(&ss->lock);
         if (ss->ready != NULL && ss->ready->due_s <= soon) {
+            lag_observed(&s->counters.release_lag, fmax(0.0, now_s - ss->ready->due_s));
             old = ss->latest;
             ss->latest = ss->ready;
             ss->ready = NULL;

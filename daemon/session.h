@@ -39,7 +39,7 @@
 struct primd_frame {
     int refs;
     uint32_t seq;
-    double due_s; /* when it is released to the viewers (primd_now's clock) */
+    double due_s;              /* when it is released to the viewers (primd_now's clock) */
     unsigned char *json, *bin; /* each PRIMD_PAD + len bytes; NULL when no viewer reads it */
     size_t json_len, bin_len;
 };
@@ -61,14 +61,20 @@ struct primd_outbound *primd_outbound_new(uint64_t viewer, char *text);
 
 struct primd_session;
 
-/* Counters for /metrics, updated atomically. The lag buckets end at 0.5, 1, 2, 5, 10, 20,
- * 50, 100, 250 ms and beyond. */
+/* A histogram of lateness for /metrics; its buckets end at 0.5, 1, 2, 5, 10, 20, 50, 100,
+ * 250 ms and beyond. */
 #define PRIMD_LAG_BUCKETS 10
+struct primd_lag_histogram {
+    uint64_t buckets[PRIMD_LAG_BUCKETS];
+    double sum_s;
+    uint64_t count;
+};
+
+/* Counters for /metrics (proto/README.md), updated atomically. */
 struct primd_counters {
     uint64_t frames_published, tick_overruns, agents;
-    uint64_t lag_buckets[PRIMD_LAG_BUCKETS]; /* tick lag histogram (proto/README.md) */
-    double lag_sum_s;
-    uint64_t lag_count;
+    struct primd_lag_histogram tick_lag;    /* workers: tick start after its deadline */
+    struct primd_lag_histogram release_lag; /* service thread: frame release after its due time */
 };
 
 struct primd_sessions {

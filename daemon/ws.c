@@ -27,8 +27,8 @@
 #include "proto.h"
 #include "ws.h"
 
-#define QUEUE_MAX 256             /* messages waiting for one viewer before it is closed */
-#define MESSAGES_PER_WRITE 16     /* sent in one writeable callback at most */
+#define QUEUE_MAX 256         /* messages waiting for one viewer before it is closed */
+#define MESSAGES_PER_WRITE 16 /* sent in one writeable callback at most */
 /*
  * Bytes the kernel may hold unsent for one socket: at least NOTSENT_LOWAT, and two of the
  * viewer's frames once those are bigger (a crowd's frame is 30 kB at 100 agents). Below one

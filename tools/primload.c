@@ -13,7 +13,9 @@
  * client-side token bucket of R a second, bursts of 2R, below primd's default budget of 50
  * and 100, so the load never meets `rate_limited`.
  *
- * The measurement window opens when the last `welcome` arrives and lasts S seconds. In it each
+ * The ramp runs from the last `welcome` until every agent has been spawned and sent its first
+ * goal; the measurement window opens then, when the whole load is on, and lasts S seconds.
+ * The ramp's length, frames and gaps are reported on their own ("ramp"). In the window each
  * connection (a viewer) counts the frames it gets, the seqs it never saw (a jump from s to
  * s + k is k - 1 gaps) and the interval between consecutive frames' arrival (CLOCK_MONOTONIC,
  * taken when a frame's last byte is in), into a histogram of 0.1 ms bins up to 1 s, the last bin
@@ -62,8 +64,11 @@
 #define LOAD_GOAL_MAX_M 8.0
 #define LOAD_TICK_US 10000        /* timer period: pacing, progress, phases */
 #define LOAD_CONNECT_TIMEOUT_S 10 /* every session welcomed by then, or exit 1 */
-#define LOAD_CLOSE_TIMEOUT_S 2.0  /* after bye, how long to wait for the server's close */
-#define HIST_BINS 10000           /* 0.1 ms bins from 0 to 1 s; the last also holds longer */
+/* Every agent walking by then, or exit 1: this plus twice the time the request budget needs
+ * for the spawns and first goals. */
+#define LOAD_RAMP_SLACK_S 10.0
+#define LOAD_CLOSE_TIMEOUT_S 2.0 /* after bye, how long to wait for the server's close */
+#define HIST_BINS 10000          /* 0.1 ms bins from 0 to 1 s; the last also holds longer */
 #define HIST_BIN_MS 0.1
 #define HEAD_MAX 256          /* bytes of a text message scanned before deciding its fate */
 #define RX_MAX (16u << 20)    /* largest text message reassembled */
@@ -79,6 +84,7 @@ enum load_format { LOAD_JSON, LOAD_BINARY };
 
 enum load_phase {
     PHASE_CONNECTING, /* waiting for every welcome */
+    PHASE_RAMPING,    /* spawns and first goals going out */
     PHASE_RUNNING,    /* the measurement window */
     PHASE_CLOSING,    /* bye sent, waiting for the closes */
     PHASE_DONE,
@@ -113,6 +119,7 @@ struct load_agent {
     double x_m, z_m; /* where it is taken to stand: spawn point, then its last target */
     uint64_t rng;    /* its random stream: spawn point, heading, goals */
     bool queued;     /* in its connection's goal ring */
+    bool walking;    /* its first goal is sent */
 };
 
 struct conn {
@@ -142,6 +149,8 @@ struct conn {
     unsigned char bin_rec[2];
     int bin_rec_have; /* bytes of the next record's id_length in so far, 0..2 */
     bool bin_bad;
+
+    uint64_t ramp_frames, ramp_gaps; /* in the ramp */
 
     /* Counters of the window. */
     bool have_seq;
@@ -195,7 +204,9 @@ struct load {
     _Atomic int phase;              /* enum load_phase; DONE is final */
     _Atomic int exit_code;          /* the first failure's, 0 if none */
     atomic_size_t welcomed, closed; /* connections */
+    atomic_size_t walking;          /* agents sent their first goal */
     double started_s;               /* written before the threads start */
+    double ramp_t0_s, ramp_end_s;   /* written by thread 0 before phase turns RAMPING */
     double t0_s, t_end_s;           /* written by thread 0 before phase turns RUNNING */
     /* thread 0's alone, until the threads are joined */
     double stop_s, close_deadline_s, next_progress_s;
@@ -417,6 +428,10 @@ conn_next_request(struct conn *c, char *out, size_t cap)
         c->goal_len--;
         struct load_agent *a = &c->agents[i];
         a->queued = false;
+        if (!a->walking) {
+            a->walking = true;
+            atomic_fetch_add(&load->walking, 1);
+        }
         double x, z;
         next_goal(a, &x, &z);
         a->x_m = x;
@@ -456,8 +471,13 @@ on_frame(struct conn *c, uint32_t seq)
 {
     struct load *load = c->load;
     double now = now_s();
-    bool in_window = load_phase(load) == PHASE_RUNNING && now < load->t_end_s;
-    if (in_window) {
+    enum load_phase phase = load_phase(load);
+    if (phase == PHASE_RAMPING) {
+        c->ramp_frames++;
+        uint32_t step = seq - c->last_seq;
+        if (c->have_seq && step > 1 && step <= UINT32_MAX / 2)
+            c->ramp_gaps += step - 1;
+    } else if (phase == PHASE_RUNNING && now < load->t_end_s) {
         c->frames++;
         bump(&c->thread->frames, 1);
         if (c->have_seq) {
@@ -776,6 +796,10 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
             fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",
                     c->index, c->close_code, limit_hint(c));
             fail(load, 1);
+        } else if (phase == PHASE_RAMPING) {
+            fprintf(stderr, "primload: connection %zu closed before its agents walked (code %d)\n",
+                    c->index, c->close_code);
+            fail(load, 1);
         } else if (phase == PHASE_RUNNING) {
             c->thread->lost++;
             fprintf(stderr, "primload: connection %zu closed by the server (code %d)\n", c->index,
@@ -791,6 +815,19 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
 
 /* Thread 0's: the last welcome is in (welcomed, acquired, releases every rate_hz). */
 static void
+start_ramp(struct load *load, double now)
+{
+    load->ramp_t0_s = now;
+    load->ramp_end_s =
+        now + LOAD_RAMP_SLACK_S + 2.0 * (2.0 * (double)load->opt.agents) / load->opt.msg_rate_per_s;
+    load->next_progress_s = now + 1.0;
+    load_advance(load, PHASE_CONNECTING, PHASE_RAMPING);
+    fprintf(stderr, "primload: connected %zu/%zu in %.2f s; spawning\n",
+            atomic_load(&load->welcomed), load->opt.sessions, now - load->started_s);
+}
+
+/* Thread 0's: every agent has its first goal (walking, acquired). */
+static void
 start_window(struct load *load, double now)
 {
     load->t0_s = now;
@@ -801,9 +838,9 @@ start_window(struct load *load, double now)
     double expected = 0.0;
     for (size_t i = 0; i < load->opt.sessions; i++)
         expected += load->conns[i].rate_hz;
-    load_advance(load, PHASE_CONNECTING, PHASE_RUNNING); /* releases t0_s and t_end_s */
-    fprintf(stderr, "primload: connected %zu/%zu in %.2f s, expecting %.0f frames/s\n",
-            atomic_load(&load->welcomed), load->opt.sessions, now - load->started_s, expected);
+    load_advance(load, PHASE_RAMPING, PHASE_RUNNING); /* releases t0_s and t_end_s */
+    fprintf(stderr, "primload: every agent walking after %.2f s; measuring, %.0f frames/s due\n",
+            now - load->ramp_t0_s, expected);
 }
 
 /* Thread 0's: its own connections say bye at once, the others' at their threads' next tick. */
@@ -837,11 +874,28 @@ lead(struct load_thread *t, double now)
             fprintf(stderr, "primload: interrupted while connecting\n");
             fail(load, 1);
         } else if (welcomed == sessions) {
-            start_window(load, now);
+            start_ramp(load, now);
         } else if (now - load->started_s > LOAD_CONNECT_TIMEOUT_S) {
             fprintf(stderr, "primload: only %zu/%zu sessions welcomed after %d s\n", welcomed,
                     sessions, LOAD_CONNECT_TIMEOUT_S);
             fail(load, 1);
+        }
+        break;
+    }
+    case PHASE_RAMPING: {
+        size_t walking = atomic_load(&load->walking), agents = sessions * load->opt.agents;
+        if (interrupted) {
+            fprintf(stderr, "primload: interrupted while spawning\n");
+            fail(load, 1);
+        } else if (walking == agents) {
+            start_window(load, now);
+        } else if (now > load->ramp_end_s) {
+            fprintf(stderr, "primload: only %zu/%zu agents spawned and walking after %.0f s\n",
+                    walking, agents, now - load->ramp_t0_s);
+            fail(load, 1);
+        } else if (now >= load->next_progress_s) {
+            fprintf(stderr, "primload: spawning: %zu/%zu agents walking\n", walking, agents);
+            load->next_progress_s += 1.0;
         }
         break;
     }
@@ -936,12 +990,15 @@ report(const struct load *load)
         free(one);
         return NULL;
     }
-    uint64_t frames = 0, gaps = 0, stale = 0, bad = 0, intervals = 0;
+    uint64_t frames = 0, gaps = 0, stale = 0, bad = 0, intervals = 0, ramp_frames = 0,
+             ramp_gaps = 0;
     double expected = 0.0, lo = 0.0, hi = 0.0, worst_p99 = 0.0;
     for (size_t i = 0; i < opt->sessions; i++) {
         const struct conn *c = &load->conns[i];
         frames += c->frames;
         gaps += c->gaps;
+        ramp_frames += c->ramp_frames;
+        ramp_gaps += c->ramp_gaps;
         stale += c->stale;
         bad += c->bad_frames;
         expected += c->rate_hz;
@@ -1001,6 +1058,11 @@ report(const struct load *load)
     json_object_set_new(iv, "max", json_real(round3(hi)));
     json_object_set_new(r, "interval_ms", iv);
     json_object_set_new(r, "per_viewer_p99_ms_max", json_real(round3(worst_p99)));
+    json_t *ramp = json_object();
+    json_object_set_new(ramp, "seconds", json_real(round3(load->t0_s - load->ramp_t0_s)));
+    json_object_set_new(ramp, "frames", json_integer((json_int_t)ramp_frames));
+    json_object_set_new(ramp, "gaps", json_integer((json_int_t)ramp_gaps));
+    json_object_set_new(r, "ramp", ramp);
     json_object_set_new(r, "errors", errors);
     json_object_set_new(r, "spawns_sent", json_integer((json_int_t)spawns));
     json_object_set_new(r, "goals_sent", json_integer((json_int_t)goals));
@@ -1041,7 +1103,7 @@ usage(FILE *to)
                 "  --url URL       WebSocket stream, default ws://127.0.0.1:8081/v1/stream\n"
                 "  --sessions N    connections, each its own session, default 10\n"
                 "  --agents M      agents per session, default 10\n"
-                "  --seconds S     measurement window after the last welcome, default 10\n"
+                "  --seconds S     measurement window once every agent walks, default 10\n"
                 "  --format F      frames as json or binary, default binary\n"
                 "  --pid PID       primd's process: its CPU and memory go in the report\n"
                 "  --seed N        random seed, default from the clock\n"

@@ -324,6 +324,11 @@ async def test_http(d):
     status, ctype, body = d.get("/metrics")
     check(status == 200 and "primd_sessions" in body and "primd_frames_sent_total" in body
           and "primd_tick_lag_seconds_bucket" in body, "/metrics names its metrics")
+    values = dict(line.rsplit(" ", 1) for line in body.splitlines() if not line.startswith("#"))
+    released = int(values.get("primd_frame_release_lag_seconds_count", "0"))
+    check(released > 0 and
+          int(values.get('primd_frame_release_lag_seconds_bucket{le="+Inf"}', "-1")) == released,
+          f"/metrics: frames released on their due time, counted ({released})")
     status, ctype, body = d.get("/v1/model")
     m = json.loads(body)
     check(len(m.get("skeleton", {}).get("joints", [])) == 17 and m.get("comfort_m", 0) > 0,
