@@ -274,14 +274,13 @@ skeleton_joints(const struct prim_model *model)
     json_t *joints = json_array();
     for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
         int p = prim_joint_parent(j);
-        json_t *joint =
-            json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
-                      p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
-                      offsets[j][0], offsets[j][1], offsets[j][2]);
+        json_t *joint = json_pack("{s:s, s:o, s:[f, f, f]}", "name", prim_joint_name(j), "parent",
+                                  p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                                  offsets[j][0], offsets[j][1], offsets[j][2]);
         /* A leaf's bone has no child joint to end at: a renderer needs its length. */
         if (!has_child[j])
-            json_object_set_new(joint, "end", json_pack("[f, f, f]", ends[j][0], ends[j][1],
-                                                        ends[j][2]));
+            json_object_set_new(joint, "end",
+                                json_pack("[f, f, f]", ends[j][0], ends[j][1], ends[j][2]));
         json_array_append_new(joints, joint);
     }
     return joints;
@@ -299,13 +298,13 @@ char *
 primd_encode_model(const struct prim_model *model, const char *path)
 {
     double range[2], typical = prim_model_reach_height_m(model, range);
-    return dump_with_req(
-        json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}, s:o}", "format", "prim-model",
-                  "version", 1, "path", path, "skeleton", "joints", skeleton_joints(model),
-                  "comfort_m", prim_model_comfort_m(model), "reach_height_m", "typical", typical,
-                  "min", range[0], "max", range[1], "provenance",
-                  stored_json(prim_model_provenance_json(model))),
-        "");
+    return dump_with_req(json_pack("{s:s, s:i, s:s, s:{s:o}, s:f, s:{s:f, s:f, s:f}, s:o}",
+                                   "format", "prim-model", "version", 1, "path", path, "skeleton",
+                                   "joints", skeleton_joints(model), "comfort_m",
+                                   prim_model_comfort_m(model), "reach_height_m", "typical",
+                                   typical, "min", range[0], "max", range[1], "provenance",
+                                   stored_json(prim_model_provenance_json(model))),
+                         "");
 }
 
 char *
@@ -366,9 +365,9 @@ f32(double v)
 
 char *
 primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
-                        size_t *len)
+                        size_t pad, size_t *len)
 {
-    struct text out = {malloc(1024 + n * 900), 0, 1024 + n * 900, false};
+    struct text out = {malloc(pad + 1024 + n * 900), pad, pad + 1024 + n * 900, false};
     if (out.s == NULL)
         return NULL;
     put(&out, "{\"type\":\"frame\",\"seq\":%u,\"t\":%.17g,\"agents\":[", seq, t);
@@ -387,7 +386,7 @@ primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *
         free(out.s);
         return NULL;
     }
-    *len = out.len;
+    *len = out.len - pad;
     return out.s;
 }
 
@@ -420,12 +419,12 @@ action_code(const char *action)
 
 unsigned char *
 primd_encode_frame_binary(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
-                          size_t *len)
+                          size_t pad, size_t *len)
 {
     size_t size = 24;
     for (size_t i = 0; i < n; i++)
         size += 4 + ((strlen(agents[i].id) + 3) & ~(size_t)3) + 4 * (1 + 3 + 4 * PRIM_JOINT_COUNT);
-    unsigned char *buf = calloc(1, size), *p = buf;
+    unsigned char *buf = calloc(1, pad + size), *p = buf + pad;
     if (buf == NULL)
         return NULL;
     p = put_u32(p, 0x314D5250u); /* "PRM1" */

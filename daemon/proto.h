@@ -74,11 +74,12 @@ struct primd_agent_frame {
     struct prim_pose pose;
 };
 
-/* A frame as JSON text, and in the binary layout of proto/README.md (*len bytes). */
+/* A frame as JSON text, and in the binary layout of proto/README.md: *len bytes that start
+ * pad bytes into the buffer returned (room for the WebSocket header in front). */
 char *primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents,
-                              size_t n, size_t *len);
+                              size_t n, size_t pad, size_t *len);
 unsigned char *primd_encode_frame_binary(uint32_t seq, double t,
                                          const struct primd_agent_frame *agents, size_t n,
-                                         size_t *len);
+                                         size_t pad, size_t *len);
 
 #endif /* PRIMD_PROTO_H */

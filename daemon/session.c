@@ -303,42 +303,33 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     double t = (double)number / ss->rate_hz, due = ss->t0_s + t;
     bool want_json = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_JSON], __ATOMIC_RELAXED) > 0;
     bool want_bin = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_BINARY], __ATOMIC_RELAXED) > 0;
-    char *json = want_json ? primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, &jl) : NULL;
+    char *json = want_json
+                     ? primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, PRIMD_PAD, &jl)
+                     : NULL;
     unsigned char *bin =
-        want_bin ? primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, &bl) : NULL;
+        want_bin ? primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, PRIMD_PAD, &bl)
+                 : NULL;
     if (frame != NULL && (json != NULL || !want_json) && (bin != NULL || !want_bin)) {
-        frame->refs = 1;
-        frame->seq = seq;
-        frame->json = want_json ? malloc(PRIMD_PAD + jl) : NULL;
-        frame->bin = want_bin ? malloc(PRIMD_PAD + bl) : NULL;
-        if ((frame->json != NULL || !want_json) && (frame->bin != NULL || !want_bin)) {
-            if (want_json)
-                memcpy(frame->json + PRIMD_PAD, json, jl);
-            if (want_bin)
-                memcpy(frame->bin + PRIMD_PAD, bin, bl);
-            frame->json_len = jl;
-            frame->bin_len = bl;
-            frame->due_s = due;
-            pthread_mutex_lock(&ss->lock);
-            struct primd_frame *old = NULL;
-            if (ss->ready != NULL) { /* not released in time: it is overdue, and goes now */
-                old = ss->latest;
-                ss->latest = ss->ready;
-            }
-            ss->ready = frame;
-            pthread_mutex_unlock(&ss->lock);
-            primd_frame_unref(old);
-            frame = NULL;
-            __atomic_add_fetch(&ss->owner->counters.frames_published, 1, __ATOMIC_RELAXED);
+        *frame = (struct primd_frame){.refs = 1, .seq = seq, .due_s = due};
+        frame->json = (unsigned char *)json;
+        frame->bin = bin;
+        frame->json_len = jl;
+        frame->bin_len = bl;
+        pthread_mutex_lock(&ss->lock);
+        struct primd_frame *old = NULL;
+        if (ss->ready != NULL) { /* not released in time: it is overdue, and goes now */
+            old = ss->latest;
+            ss->latest = ss->ready;
         }
-    }
-    if (frame != NULL) { /* out of memory: this tick publishes nothing */
-        free(frame->json);
-        free(frame->bin);
+        ss->ready = frame;
+        pthread_mutex_unlock(&ss->lock);
+        primd_frame_unref(old);
+        __atomic_add_fetch(&ss->owner->counters.frames_published, 1, __ATOMIC_RELAXED);
+    } else { /* out of memory: this tick publishes nothing */
         free(frame);
+        free(json);
+        free(bin);
     }
-    free(json);
-    free(bin);
     lag_observed(&ss->owner->counters.tick_lag, lag_s);
     pthread_mutex_lock(&ss->lock);
     bool messages = ss->outbox != NULL;
