@@ -1,12 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * primload.c - `primload [--url URL] [--sessions N] [--agents M] [--seconds S]
- * [--format json|binary] [--pid PID] [--seed N] [--height H] [--msg-rate R] [--threads T]`: a
- * load generator for primd's WebSocket stream (proto/README.md).
+ * [--format json|binary] [--pid PID] [--seed N] [--height H] [--msg-rate R] [--threads T]
+ * [--rate HZ]`: a load generator for primd's WebSocket stream (proto/README.md).
  *
- * N connections each create a session of their own (`hello` without `session`), spawn M agents
- * at random places within 20 m of the origin and send each a goal 2 to 8 m away at height H;
- * an agent the server says `reached` for gets a new goal from where it now stands (taken to be
+ * N connections each create a session of their own (`hello` without `session`, at the server's
+ * rate or at --rate HZ), spawn M agents at random places within 20 m of the origin and send
+ * each a goal 2 to 8 m away at height H; an agent the server says `reached` for gets a new goal from where it now stands (taken to be
  * its last target: it stops within the model's comfort distance of it). Each agent draws its
  * spawn point and goals from a random stream of its own, seeded by --seed, its connection and
  * its index, so a seed gives the same walks whatever T and the timing. Requests keep to a
@@ -113,6 +113,7 @@ struct load_options {
     double height_m;       /* target height, m */
     double msg_rate_per_s; /* requests a second a connection, > 0 */
     size_t threads;        /* client threads, 1..THREADS_MAX, at most sessions */
+    double rate_hz;        /* the sessions' tick rate asked in hello; 0: the server's */
 };
 
 struct load_agent {
@@ -414,8 +415,11 @@ conn_next_request(struct conn *c, char *out, size_t cap)
     struct load *load = c->load;
     int n = 0;
     if (c->state == CONN_OPEN && !c->hello_sent) {
-        n = snprintf(out, cap, "{\"type\":\"hello\",\"req\":%zu,\"format\":\"%s\"}", c->index,
-                     load->opt.format == LOAD_BINARY ? "binary" : "json");
+        char rate[32] = "";
+        if (load->opt.rate_hz > 0.0)
+            snprintf(rate, sizeof(rate), ",\"rate_hz\":%g", load->opt.rate_hz);
+        n = snprintf(out, cap, "{\"type\":\"hello\",\"req\":%zu,\"format\":\"%s\"%s}", c->index,
+                     load->opt.format == LOAD_BINARY ? "binary" : "json", rate);
         c->hello_sent = true;
     } else if (c->state != CONN_JOINED || c->bye_sent) {
         return 0;
@@ -1097,7 +1101,7 @@ usage(FILE *to)
 {
     fprintf(to, "Usage: primload [--url ws://HOST:PORT/PATH] [--sessions N] [--agents M]\n"
                 "                [--seconds S] [--format json|binary] [--pid PID] [--seed N]\n"
-                "                [--height H] [--msg-rate R] [--threads T]\n"
+                "                [--height H] [--msg-rate R] [--threads T] [--rate HZ]\n"
                 "Loads primd with N sessions of M walking agents and reports, as JSON on stdout,\n"
                 "the frames received, the seq gaps and the intervals between frames.\n"
                 "  --url URL       WebSocket stream, default ws://127.0.0.1:8081/v1/stream\n"
@@ -1111,6 +1115,7 @@ usage(FILE *to)
                 "  --msg-rate R    requests a second per connection (bursts of 2R), default 40\n"
                 "  --threads T     client threads the connections are split over, 1..16 (at most\n"
                 "                  N), default 2, or the number of online CPUs if fewer\n"
+                "  --rate HZ       the sessions' tick rate, 30..240, default the server's\n"
                 "Exit status: 0 ok, 1 connection failure, 2 bad arguments.\n");
 }
 
@@ -1252,6 +1257,9 @@ parse_args(int argc, char **argv, struct load_options *opt)
         } else if (strcmp(name, "--msg-rate") == 0) {
             ok = parse_number(value, 0.1, 10000.0, &opt->msg_rate_per_s);
             expected = "a number of requests a second 0.1..10000";
+        } else if (strcmp(name, "--rate") == 0) {
+            ok = parse_number(value, 30.0, 240.0, &opt->rate_hz);
+            expected = "a rate in Hz, 30..240";
         } else if (strcmp(name, "--threads") == 0) {
             ok = parse_u64(value, 1, THREADS_MAX, &u);
             opt->threads = (size_t)u;
@@ -1259,7 +1267,7 @@ parse_args(int argc, char **argv, struct load_options *opt)
         } else {
             fprintf(stderr,
                     "primload: unknown option '%s'; expected one of --url, --sessions, --agents, "
-                    "--seconds, --format, --pid, --seed, --height, --msg-rate, --threads\n",
+                    "--seconds, --format, --pid, --seed, --height, --msg-rate, --threads, --rate\n",
                     name);
             return 2;
         }
