@@ -5,13 +5,13 @@
  * [--rate HZ]`: a load generator for primd's WebSocket stream (proto/README.md).
  *
  * N connections each create a session of their own (`hello` without `session`, at the server's
- * rate or at --rate HZ), spawn M agents at random places within 20 m of the origin and send
- * each a goal 2 to 8 m away at height H; an agent the server says `reached` for gets a new goal from where it now stands (taken to be
- * its last target: it stops within the model's comfort distance of it). Each agent draws its
- * spawn point and goals from a random stream of its own, seeded by --seed, its connection and
- * its index, so a seed gives the same walks whatever T and the timing. Requests keep to a
- * client-side token bucket of R a second, bursts of 2R, below primd's default budget of 50
- * and 100, so the load never meets `rate_limited`.
+ * rate or at --rate HZ), spawn M agents at random places within 20 m of the origin and send each a
+ * goal 2 to 8 m away at height H; an agent the server says `reached` for gets a new goal from
+ * where it now stands (taken to be its last target: it stops within the model's comfort distance
+ * of it). Each agent draws its spawn point and goals from a random stream of its own, seeded by
+ * --seed, its connection and its index, so a seed gives the same walks whatever T and the timing.
+ * Requests keep to a client-side token bucket of R a second, bursts of 2R, below primd's default
+ * budget of 50 and 100, so the load never meets `rate_limited`.
  *
  * The ramp runs from the last `welcome` until every agent has been spawned and sent its first
  * goal; the measurement window opens then, when the whole load is on, and lasts S seconds.
