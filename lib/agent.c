@@ -79,13 +79,21 @@ struct prefilled {
     struct slot s;
 };
 
+/*
+ * What a frame reads or writes comes first, up to slot: at thousands of agents a frame
+ * begins in cache misses, one a line, so these fields share as few lines as they can, and
+ * prim_agent_prefetch() asks for them all at once.
+ */
 struct prim_agent {
     struct prim_model *model; /* a reference */
     const struct prim__runtime *rt;
     enum prim_evaluator evaluator;
+    unsigned events;
+    bool predicting; /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    double last_dt;  /* s: the step the copies run ahead at, the caller's own */
+
     struct prim__hopf_network net;
     double phase_prev;
-    struct slot slot[3]; /* previous, current, next: rotated at each transition */
     int prev, cur, next; /* indices into slot */
     bool have_prev, next_committed;
 
@@ -93,39 +101,39 @@ struct prim_agent {
     double goal[3];
 
     double heading0, turn; /* heading at the action's start and its turn, rad */
-    double action_root[2]; /* hips (x, z) where the action began */
     double heading;
     double root[3];
     /* The feet: each one on the floor keeps its lowest sole point (foot * 2 + 0 heel, 1 toe)
      * where it was put down. */
     bool locked[2];
+    bool placed; /* soles_prev is set */
     int lock_point[2];
     double lock_xz[2][2];
     double soles_prev[4][3]; /* the sole points relative to the hips, the frame before */
-    bool placed;             /* soles_prev is set */
     double foot_shift[2][2]; /* (x, z) the legs move each foot from the pose's place */
+
+    double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
+                             * make it up over the adaptive step, the feet held */
+    double approach_dir[2]; /* the way they do, towards the goal */
+    double root_shift;      /* m: how much of approach_miss the hips have made up */
+    double lock_shift[2];   /* root_shift when each foot was put down */
 
     /* The reach: the arm is drawn to the target, fully at phase reach_phase, where the
      * primitives alone would have left the hand reach_miss from it. */
     double reach_phase, reach_miss;
     bool reach_active;
 
-    double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */
     bool smoothed;
+    double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */
 
+    /* A frame reads the used rows of the slots it blends, the rest only at transitions. */
+    struct slot slot[3];   /* previous, current, next: rotated at each transition */
+    double action_root[2]; /* hips (x, z) where the action began */
     struct prim__planned plan[PRIM__PLAN_MAX];
     size_t n_plan;
-    unsigned events;
-    bool predicting;        /* a copy run ahead by calibrate(): no calibration, no reach planning */
-    double last_dt;         /* s: the step the copies run ahead at, the caller's own */
-    bool adapt_planned;     /* the adaptive step's length is fixed (set with the cycle before) */
-    size_t extra_cycles;    /* gait cycles to add to the plan: 1 while replanning because the
-                             * last could not reach */
-    double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
-                             * make it up over the adaptive step, the feet held */
-    double approach_dir[2]; /* the way they do, towards the goal */
-    double root_shift;      /* m: how much of approach_miss the hips have made up */
-    double lock_shift[2];   /* root_shift when each foot was put down */
+    bool adapt_planned;  /* the adaptive step's length is fixed (set with the cycle before) */
+    size_t extra_cycles; /* gait cycles to add to the plan: 1 while replanning because the
+                          * last could not reach */
 
     /* A copy's: the slots of the actions after the one calibrated, borrowed. */
     const struct prefilled *prefilled;
@@ -1151,13 +1159,17 @@ prefetch_span(const void *p, size_t bytes)
         __builtin_prefetch((const char *)p + o);
 }
 
+/*
+ * The fields before slot, and the current slot's rows up to the model's source count: its
+ * own count would be a second miss, on a line nobody has asked for yet, before the rows
+ * could be (4 % slower at 5000 agents).
+ */
 void
 prim_agent_prefetch(const struct prim_agent *a)
 {
     const struct slot *s = &a->slot[a->cur];
     prefetch_span(a, offsetof(struct prim_agent, slot));
-    prefetch_span(s, offsetof(struct slot, w) + s->n_sources * sizeof(s->w[0]));
-    prefetch_span(a->sig, sizeof(a->sig) + sizeof(a->sig_rate));
+    prefetch_span(s, offsetof(struct slot, w) + a->rt->n_sources * sizeof(s->w[0]));
 }
 
 int
