@@ -543,13 +543,15 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char **code)
     ss->model = prim_model_ref(s->model);
     ss->worker = slot % (size_t)s->cfg->workers;
     /*
-     * The first tick within a period, at a phase of its own: the k-th session of a worker at
-     * k times the golden ratio (mod 1) of the period, so that however many there are, their
-     * ticks stay spread over it rather than queueing behind each other (which would show as
-     * jitter in every frame's interval).
+     * The first tick within a period, at a phase of its own: the session in table slot n at
+     * n times the golden ratio (mod 1) of the period, so that however many there are, their
+     * ticks on each worker (slots w, w + W, w + 2W: steps of W times the ratio, as evenly
+     * spread) and their frames' releases, which the one service thread writes out, stay
+     * spread over it rather than queueing behind each other (which would show as jitter in
+     * every frame's interval). Counted per worker, the k-th sessions of all workers met.
      */
     double period = 1.0 / rate_hz, golden = 0.6180339887498949;
-    double k = (double)(slot / (size_t)s->cfg->workers), phase = fmod(k * golden, 1.0) * period;
+    double phase = fmod((double)slot * golden, 1.0) * period;
     ss->t0_s += fmod(phase - fmod(ss->t0_s, period) + period, period);
     s->table[slot] = ss;
     s->n++;

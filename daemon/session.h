@@ -12,8 +12,9 @@
  * a busy machine) still has its frame out on time. The worker wakes the service thread
  * through the wake callback (lws_cancel_service) when it has messages for it, or a frame
  * already due. Ticks it cannot make in time are skipped and counted, never drifting.
- * The sessions of a worker tick at phases of their own within the period (the k-th at k
- * times the golden ratio of it), so that their ticks do not queue behind each other.
+ * Sessions tick at phases of their own within the period (the one in table slot n at n
+ * times the golden ratio of it), so that their ticks and releases do not queue behind each
+ * other.
  * Replies and events go into the session's outbox, addressed to one viewer or to all; the
  * service thread delivers them.
  *
