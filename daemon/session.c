@@ -257,9 +257,10 @@ lag_observed(struct primd_lag_histogram *h, double lag_s)
 }
 
 /*
- * Tick `number`: commands, agents, the frame, which is released at its due time. dt: the
- * time since the tick before. True when the service thread must be woken now: the frame is
- * already due (the tick was late) or there are messages to deliver.
+ * Tick `number`: commands, agents, the frame, which is released at its due time with the
+ * messages the tick made (they come before it, as the protocol's order wants). dt: the time
+ * since the tick before. True when the service thread must be woken now: the frame is
+ * already due (the tick was late).
  */
 static bool
 tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
@@ -331,10 +332,7 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
         free(bin);
     }
     lag_observed(&ss->owner->counters.tick_lag, lag_s);
-    pthread_mutex_lock(&ss->lock);
-    bool messages = ss->outbox != NULL;
-    pthread_mutex_unlock(&ss->lock);
-    return messages || primd_now() >= due;
+    return primd_now() >= due;
 }
 
 static void
