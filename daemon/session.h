@@ -9,15 +9,13 @@
  * frame, in the formats its viewers read. A tick is made half a period before its frame is
  * due; the frame waits, ready, and the service thread releases it at its due time (its timer
  * set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
- * a busy machine) still has its frame out on time. The tick's replies and events go out at
- * that wake too, before the frame; the worker wakes the service thread itself, through the
- * wake callback (lws_cancel_service), only for a session's first frame or one already due.
- * Ticks it cannot make in time are skipped and counted, never drifting.
- * Sessions tick at phases of their own within the period (the one in table slot n at n
- * times the golden ratio of it), so that their ticks and releases do not queue behind each
- * other.
- * Replies and events go into the session's outbox, addressed to one viewer or to all; the
- * service thread delivers them.
+ * a busy machine) still has its frame out on time. The tick's replies and events go into
+ * the session's outbox, addressed to one viewer or to all, and the service thread delivers
+ * them at that wake, before the frame. The worker wakes the service thread itself, through
+ * the wake callback (lws_cancel_service), only for a session's first frame or one already
+ * due. Ticks it cannot make in time are skipped and counted, never drifting. Sessions tick
+ * at phases of their own within the period (the one in table slot n at n times the golden
+ * ratio of it), so that their ticks and releases do not queue behind each other.
  *
  * Threads: the session's lock guards its command queue, outbox, ready and latest frames and
  * closing flag; its agents belong to its worker alone. The registry (struct
@@ -132,8 +130,8 @@ struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
  * a worker that makes a frame later than that wakes the service thread itself.
  *
  * Frames due within 1 ms go out together, one wake for several sessions: each wake costs a
- * poll() over every socket, a quarter of the service thread's time when every session had
- * a wake of its own (50x100: the thread at 25 % of a core, 17 % with the 1 ms). The phases
+ * poll() over every socket, about a quarter of the service thread's time when every session
+ * had a wake of its own (50x100: the thread at 26 % of a core, 17 % with the 1 ms). The phases
  * repeat every period, so a session's frames still go out at the same offset each tick.
  */
 #define PRIMD_RELEASE_EARLY_S 0.001
