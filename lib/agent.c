@@ -254,6 +254,20 @@ periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
     }
 }
 
+/* Eq. 1 for one slot alone on the cycle at phase phi, s0 = cos(phi / 2) (for poses computed
+ * ahead: holds, the slot's travel, the reach's path). */
+static void
+slot_signals_at(const struct prim_agent *a, const struct slot *s, const struct part *part,
+                double phi, double sig[PRIM__SIGNALS])
+{
+    double src[MAX_SOURCES][PRIM__SIGNALS], s0 = cos(0.5 * phi);
+    sources_at(a, part, phi, src);
+    periodic_part(s, part, s->n_sources, src, sig);
+    for (size_t g = 0; g < part->n_spans; g++)
+        for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
+            sig[i] += (double)s->w0[i] * s0;
+}
+
 /*
  * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
  * from the network's state: only the sources the actions in play mix are evaluated.
@@ -506,13 +520,11 @@ fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot
 static void
 hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struct slot *s)
 {
-    double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
-    sources_at(a, &whole, phi, src);
-    periodic_part(from, &whole, from->n_sources, src, sig);
-    double s0 = cos(0.5 * phi);
+    double sig[PRIM__SIGNALS];
+    slot_signals_at(a, from, &whole, phi, sig);
     struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
-        held.mean[i] = (float)(sig[i] + (double)from->w0[i] * s0);
+        held.mean[i] = (float)sig[i];
     *s = held;
 }
 
@@ -559,14 +571,10 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
     double root[2] = {0.0, 0.0}, anchor[2] = {0.0, 0.0};
     int held = -1;
     for (int n = 0; n <= N; n++) {
-        double phi = PRIM_TAU * n / N, src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+        double phi = PRIM_TAU * n / N, sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3];
-        sources_at(a, &legs, phi, src);
-        periodic_part(s, &legs, s->n_sources, src, sig);
-        for (size_t g = 0; g < legs.n_spans; g++)
-            for (size_t i = legs.span[g].first; i < legs.span[g].first + legs.span[g].n; i++)
-                sig[i] += (double)s->w0[i] * cos(0.5 * phi);
+        slot_signals_at(a, s, &legs, phi, sig);
         signals_to_pose(&legs, sig, 0.0, rot);
         forward_kinematics(a->model, &legs, rot, wr, pos);
         lowest_sole(a->model, wr, pos, soles);
@@ -754,13 +762,10 @@ plan_reach(struct prim_agent *a)
     for (int n = 0; n < N; n++) {
         /* The hand is drawn to the target over the reach's middle half, never in a snap. */
         double phi = PRIM_TAU * (0.25 + 0.5 * (n + 0.5) / N);
-        double src[MAX_SOURCES][PRIM__SIGNALS], sig[PRIM__SIGNALS];
+        double sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
-        sources_at(a, &whole, phi, src);
-        periodic_part(s, &whole, s->n_sources, src, sig);
-        for (size_t i = 0; i < PRIM__SIGNALS; i++)
-            sig[i] += (double)s->w0[i] * cos(0.5 * phi);
+        slot_signals_at(a, s, &whole, phi, sig);
         signals_to_pose(&whole, sig, a->heading, rot);
         forward_kinematics(m, &whole, rot, wr, pos);
         int low = lowest_sole(m, wr, pos, soles);
