@@ -290,8 +290,8 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
     for (size_t i = 0; i < ss->n_agents; i++) {
         struct primd_agent_frame *f = &ss->scratch[i];
         f->id = ss->agents[i].id;
-        if (i + 1 < ss->n_agents) /* its memory arrives while this one steps: 8 % faster */
-            prim_agent_prefetch(ss->agents[i + 1].agent);
+        prim_agent_prefetch(i + 1 < ss->n_agents ? ss->agents[i + 1].agent : NULL,
+                            i + 2 < ss->n_agents ? ss->agents[i + 2].agent : NULL);
         prim_agent_step(ss->agents[i].agent, dt, &f->pose);
         if (f->pose.events & PRIM_EVENT_REACHED)
             post_text(ss, 0, primd_encode_simple("reached", f->id, ""));

@@ -81,8 +81,8 @@ run_slice(void *arg)
     for (size_t f = 0; f < s->frames; f++) {
         for (size_t i = 0; i < s->n; i++) {
             struct bench_agent *a = &s->agents[i];
-            if (i + 1 < s->n) /* as primd does */
-                prim_agent_prefetch(s->agents[i + 1].agent);
+            prim_agent_prefetch(i + 1 < s->n ? s->agents[i + 1].agent : NULL, /* as primd does */
+                                i + 2 < s->n ? s->agents[i + 2].agent : NULL);
             int rc = prim_agent_step(a->agent, 1.0 / BENCH_RATE_HZ, &pose);
             if (rc == 0 && (pose.events & PRIM_EVENT_REACHED)) {
                 s->reaches++;

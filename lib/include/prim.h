@@ -376,11 +376,13 @@ int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
 int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
 
 /*
- * A hint, nothing else: starts loading what prim_agent_step() reads first for this agent,
- * so that a caller stepping many agents in turn can call it for the next one before
- * stepping this one, and the next one's memory arrives while this one computes.
+ * A hint, nothing else, for a caller stepping many agents in turn: before stepping agent i,
+ * call it with agents i + 1 and i + 2 (NULL past the last), and their memory arrives while
+ * agent i computes. It loads in two stages, as one agent's memory cannot be asked for at
+ * once: the agent two ahead gets its own fields, which say where its action's weights are,
+ * and the next one, whose fields came with the call before, gets those weights.
  */
-void prim_agent_prefetch(const struct prim_agent *agent);
+void prim_agent_prefetch(const struct prim_agent *next, const struct prim_agent *after_next);
 
 /* The plan: up to max actions into out; returns how many there are in all. */
 size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
