@@ -161,13 +161,19 @@ send_error(struct primd_ws *ws, struct viewer *v, const char *code, const char *
     enqueue(ws, v, primd_outbound_new(v->id, primd_encode_error(code, message, req)));
 }
 
-/* Closes v once its queue is sent. */
+/*
+ * Closes v once its queue is sent, or drops its socket CLOSE_GRACE_S later: the close frame
+ * waits for the socket to take it, which one that stopped reading never does (it would stay
+ * open, its session held, until the hang-up for silence, or for ever while it sends).
+ */
+#define CLOSE_GRACE_S 2
 static void
 close_after(struct viewer *v, enum lws_close_status status, const char *reason)
 {
     v->closing = true;
     v->close_status = status;
     snprintf(v->close_reason, sizeof(v->close_reason), "%s", reason);
+    lws_set_timeout(v->wsi, PENDING_TIMEOUT_CLOSE_SEND, CLOSE_GRACE_S);
     lws_callback_on_writable(v->wsi);
 }
 

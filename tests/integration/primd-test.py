@@ -291,28 +291,49 @@ async def test_errors(d):
     print(f"errors: {len(cases) + 7} cases, rate limited {limited} of 300")
 
 
-async def test_slow_viewer(d):
-    """A viewer that stops reading costs a reading one nothing."""
-    fast = await connect(d)
-    w = await reply(fast, {"type": "hello"})
-    for i in range(20):
-        await send(fast, {"type": "spawn", "id": f"a{i}", "position": [i, 0]})
-        await send(fast, {"type": "goal", "id": f"a{i}", "target": [i, 0.3, 50]})
-    slow = await connect(d, max_queue=1, read_limit=2 ** 10)
-    await send(slow, {"type": "hello", "session": w["session"]})
-    seqs, start = [], time.time()
-    while time.time() - start < 4:
-        m = json.loads(await asyncio.wait_for(fast.recv(), 5))
-        if m.get("type") == "frame":
-            seqs.append(m["seq"])
-    gaps = sum(1 for x, y in zip(seqs, seqs[1:]) if y != x + 1)
-    # A viewer that blocked the others would cost most frames; a tick the machine's load
-    # makes the server skip costs one, so up to 2 % of them are the load's, not the viewer's.
-    check(len(seqs) > 216 and gaps <= 0.02 * len(seqs),
-          f"with a non-reading viewer: {len(seqs)} frames in 4 s, {gaps} gaps")
-    print(f"slow viewer: the reading one got {len(seqs)} frames in 4 s, {gaps} gaps")
-    await fast.close()
-    slow.transport.abort()
+def metric(d, name):
+    for line in d.get("/metrics")[2].splitlines():
+        if line.startswith(name + " "):
+            return float(line.split()[1])
+    return None
+
+
+async def test_slow_viewer():
+    """A viewer that stops reading costs a reading one nothing, and is dropped."""
+    d = Daemon("slow", "--model", MODEL, "--max-dropped-frames", "60")
+    try:
+        fast = await connect(d)
+        w = await reply(fast, {"type": "hello"})
+        for i in range(20):
+            await send(fast, {"type": "spawn", "id": f"a{i}", "position": [i, 0]})
+            await send(fast, {"type": "goal", "id": f"a{i}", "target": [i, 0.3, 50]})
+        slow = await connect(d, max_queue=1, read_limit=2 ** 10)
+        await send(slow, {"type": "hello", "session": w["session"]})
+        seqs, start = [], time.time()
+        while time.time() - start < 4:
+            m = json.loads(await asyncio.wait_for(fast.recv(), 5))
+            if m.get("type") == "frame":
+                seqs.append(m["seq"])
+        gaps = sum(1 for x, y in zip(seqs, seqs[1:]) if y != x + 1)
+        # A viewer that blocked the others would cost most frames; a tick the machine's load
+        # makes the server skip costs one, so up to 2 % of them are the load's, not the viewer's.
+        check(len(seqs) > 216 and gaps <= 0.02 * len(seqs),
+              f"with a non-reading viewer: {len(seqs)} frames in 4 s, {gaps} gaps")
+        print(f"slow viewer: the reading one got {len(seqs)} frames in 4 s, {gaps} gaps")
+        # 60 frames lost in a row: too_slow, and its socket is dropped although it never reads
+        # the close (2 s of grace), leaving one viewer.
+        end = time.time() + 10
+        while time.time() < end and not (metric(d, 'primd_errors_total{code="too_slow"}') == 1
+                                         and metric(d, "primd_viewers") == 1):
+            await asyncio.sleep(0.2)
+        check(metric(d, 'primd_errors_total{code="too_slow"}') == 1,
+              "a viewer that stops reading is closed as too_slow")
+        check(metric(d, "primd_viewers") == 1,
+              f"the non-reading viewer is dropped: {metric(d, 'primd_viewers')} viewers left")
+        await fast.close()
+        slow.transport.abort()
+    finally:
+        d.stop()
 
 
 async def test_http(d):
@@ -492,11 +513,11 @@ async def main():
     try:
         await test_walk(d)
         await test_errors(d)
-        await test_slow_viewer(d)
         await test_http(d)
     finally:
         rc = d.stop()
         check(rc == 0, f"primd drains and exits 0 on SIGTERM, got {rc}")
+    await test_slow_viewer()
     await test_token()
     await test_limits()
     await test_silence()
