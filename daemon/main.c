@@ -145,7 +145,8 @@ metrics(struct daemon *d)
             cumulative += __atomic_load_n(&hist[k]->buckets[b], __ATOMIC_RELAXED);
             PUT("%s_bucket{le=\"%s\"} %llu\n", name[k], le[b], (unsigned long long)cumulative);
         }
-        PUT("%s_sum %.6f\n%s_count %llu\n", name[k], hist[k]->sum_s, name[k],
+        PUT("%s_sum %.6f\n%s_count %llu\n", name[k],
+            1e-9 * (double)__atomic_load_n(&hist[k]->sum_ns, __ATOMIC_RELAXED), name[k],
             (unsigned long long)__atomic_load_n(&hist[k]->count, __ATOMIC_RELAXED));
     }
 #undef PUT

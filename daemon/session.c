@@ -252,8 +252,7 @@ lag_observed(struct primd_lag_histogram *h, double lag_s)
         b++;
     __atomic_add_fetch(&h->buckets[b], 1, __ATOMIC_RELAXED);
     __atomic_add_fetch(&h->count, 1, __ATOMIC_RELAXED);
-    /* A double sum without a lock: one writer per worker, a torn read costs a sample. */
-    h->sum_s += lag_s;
+    __atomic_add_fetch(&h->sum_ns, (uint64_t)llround(lag_s * 1e9), __ATOMIC_RELAXED);
 }
 
 /*

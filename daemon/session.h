@@ -66,7 +66,7 @@ struct primd_session;
 #define PRIMD_LAG_BUCKETS 10
 struct primd_lag_histogram {
     uint64_t buckets[PRIMD_LAG_BUCKETS];
-    double sum_s;
+    uint64_t sum_ns; /* in integer nanoseconds, so that the workers add to it atomically */
     uint64_t count;
 };
 
