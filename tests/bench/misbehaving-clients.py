@@ -38,7 +38,7 @@ WRONG = [
     '{"type": "spawn", "id": "x", "position": [1e6, 0]}',
     '{"type": "spawn", "id": "x", "position": [1e999, 0]}',
     '{"type": "goal", "id": "nobody", "target": [0, 1, 1]}',
-    '{"type": "goal", "id": "g", "target": [0, 5.0, 2]}',
+    '{"type": "goal", "id": "c", "target": [0, 5.0, 2]}',
 ]
 
 
@@ -98,43 +98,36 @@ async def stalled(url, agents, end, tally):
     ws.transport.abort()
 
 
-async def flooder(url, rate, end, tally):
-    ws = await connect(url, tally)
-    await hello(ws)
-    await ws.send(json.dumps({"type": "spawn", "id": "f", "position": [0, 0]}))
-    reader = asyncio.ensure_future(read_all(ws, tally))
-    period = 1.0 / rate
-    try:
-        while time.time() < end and not reader.done():
-            x = random.uniform(-5, 5)
-            await ws.send(json.dumps({"type": "goal", "id": "f", "target": [x, 0.3, 4]}))
-            tally.sent += 1
-            await asyncio.sleep(period)
-    except websockets.ConnectionClosed:
-        pass
-    await ws.close()
-    await reader
+def goals():
+    while True:
+        yield json.dumps({"type": "goal", "id": "c", "target": [random.uniform(-5, 5), 0.3, 4]})
 
 
-async def garbage(url, rate, end, tally):
-    period = 1.0 / rate
+def wrong_messages():
+    n = 0
+    while True:
+        n += 1
+        if n % 200 == 0:
+            yield json.dumps({"type": "bye", "pad": "x" * 200000})
+        elif n % 3 == 0:
+            yield os.urandom(random.randint(1, 300))
+        else:
+            yield random.choice(WRONG)
+
+
+async def paced(url, rate, end, tally, messages):
+    """Joins a session of one agent and sends the next of messages at rate a second, reading
+    the answers, until the end; comes back when primd closes it."""
     while time.time() < end:
         ws = await connect(url, tally)
         await hello(ws)
-        await ws.send(json.dumps({"type": "spawn", "id": "g", "position": [0, 0]}))
+        await ws.send(json.dumps({"type": "spawn", "id": "c", "position": [0, 0]}))
         reader = asyncio.ensure_future(read_all(ws, tally))
         try:
-            n = 0
             while time.time() < end and not reader.done():
-                n += 1
-                if n % 200 == 0:
-                    await ws.send(json.dumps({"type": "bye", "pad": "x" * 200000}))
-                elif n % 3 == 0:
-                    await ws.send(os.urandom(random.randint(1, 300)))
-                else:
-                    await ws.send(random.choice(WRONG))
+                await ws.send(next(messages))
                 tally.sent += 1
-                await asyncio.sleep(period)
+                await asyncio.sleep(1.0 / rate)
         except websockets.ConnectionClosed:
             pass
         await ws.close()
@@ -155,8 +148,9 @@ async def main():
     end = time.time() + a.seconds
     kinds = {"stalled": Tally(), "flooders": Tally(), "garbage": Tally()}
     jobs = [stalled(a.url, a.agents, end, kinds["stalled"]) for _ in range(a.stalled)]
-    jobs += [flooder(a.url, a.rate, end, kinds["flooders"]) for _ in range(a.flooders)]
-    jobs += [garbage(a.url, a.rate, end, kinds["garbage"]) for _ in range(a.garbage)]
+    jobs += [paced(a.url, a.rate, end, kinds["flooders"], goals()) for _ in range(a.flooders)]
+    jobs += [paced(a.url, a.rate, end, kinds["garbage"], wrong_messages())
+             for _ in range(a.garbage)]
     await asyncio.gather(*jobs)
     report = {k: t.report() for k, t in kinds.items()}
     print(json.dumps(report, indent=2))
