@@ -154,9 +154,12 @@ async def main():
     await asyncio.gather(*jobs)
     report = {k: t.report() for k, t in kinds.items()}
     print(json.dumps(report, indent=2))
+    # What primd should have said: closed the stalled ones, answered the others with errors.
+    answered = {"stalled": sum(n for c, n in kinds["stalled"].closes.items() if c != "still open"),
+                "flooders": kinds["flooders"].errors["rate_limited"],
+                "garbage": sum(kinds["garbage"].errors.values())}
     missing = [k for k, n in (("stalled", a.stalled), ("flooders", a.flooders),
-                              ("garbage", a.garbage))
-               if n > 0 and not kinds[k].errors and not kinds[k].closes]
+                              ("garbage", a.garbage)) if n > 0 and answered[k] == 0]
     if missing:
         print("misbehaving-clients: primd said nothing to", ", ".join(missing))
         return 1
