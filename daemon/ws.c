@@ -600,6 +600,8 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
         lws_adopt_descriptor_vhost(lws_get_vhost_by_name(ws->ctx, "default"),
                                    LWS_ADOPT_RAW_FILE_DESC, fd, protocols[0].name, NULL) == NULL) {
         snprintf(err, 256, "cannot make the frame release timer: %s", strerror(errno));
+        if (ws->release_timer >= 0)
+            close(ws->release_timer);
         lws_context_destroy(ws->ctx);
         free(ws);
         return -1;
