@@ -127,6 +127,8 @@ metrics(struct daemon *d)
         (unsigned long long)__atomic_load_n(&w->frames_sent, __ATOMIC_RELAXED));
     PUT("# TYPE primd_frames_dropped_total counter\nprimd_frames_dropped_total %llu\n",
         (unsigned long long)__atomic_load_n(&w->frames_dropped, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_read_pauses_total counter\nprimd_read_pauses_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->read_pauses, __ATOMIC_RELAXED));
     PUT("# TYPE primd_tick_overruns_total counter\nprimd_tick_overruns_total %llu\n",
         (unsigned long long)__atomic_load_n(&c->tick_overruns, __ATOMIC_RELAXED));
     PUT("# TYPE primd_errors_total counter\n");

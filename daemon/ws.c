@@ -40,6 +40,8 @@
 #define NOTSENT_LOWAT (16 * 1024)
 #define NOTSENT_FRAMES 2
 #define NOTSENT_MAX (1024 * 1024)
+#define READ_PAUSE_S 0.25 /* a connection over its message budget is not read for this long */
+#define READ_DRAIN_S 0.01 /* then what waited is read, with no pause, for this long */
 
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
 
@@ -66,6 +68,8 @@ struct viewer {
     size_t rx_len;
     double tokens, tokens_at; /* message rate limit: a token bucket */
     double limited_at;        /* when rate_limited was last said */
+    bool paused;              /* over its budget: not read until READ_PAUSE_S is up */
+    double resumed_at;        /* when its last pause ended */
     char ip[64];
     bool closing;
     enum lws_close_status close_status;
@@ -304,24 +308,50 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
                                                     v->format, primd_session_model(ss), r->req)));
 }
 
+/*
+ * A connection over its budget is not read for READ_PAUSE_S. A message read alone costs the
+ * service thread a wake, dearer than the message (some 40 us here), so a flooder is read a
+ * few times a second in bulk: after a pause, what waited in its socket is read in
+ * back-to-back service rounds, within READ_DRAIN_S, and mostly dropped; then it pauses again.
+ */
 static void
-message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t len)
+pause_reading(struct primd_ws *ws, struct viewer *v, double now)
 {
-    /* The rate limit: a bucket of 2 s of messages, refilled at the allowed rate. */
+    if (v->paused || now - v->resumed_at < READ_DRAIN_S)
+        return;
+    v->paused = true;
+    lws_rx_flow_control(v->wsi, 0);
+    lws_set_timer_usecs(v->wsi, (lws_usec_t)(READ_PAUSE_S * 1e6));
+    __atomic_add_fetch(&ws->counters.read_pauses, 1, __ATOMIC_RELAXED);
+}
+
+/*
+ * The rate limit, a bucket of 2 s of messages refilled at the allowed rate: false when the
+ * message is to be dropped (said at most once a second, counted always).
+ */
+static bool
+within_budget(struct primd_ws *ws, struct viewer *v)
+{
     double now = primd_now(), rate = ws->cfg->max_messages_per_s;
     v->tokens = fmin(2.0 * rate, v->tokens + (now - v->tokens_at) * rate);
     v->tokens_at = now;
-    if (v->tokens < 1.0) { /* dropped; said at most once a second */
-        if (now - v->limited_at >= 1.0) {
-            v->limited_at = now;
-            send_error(ws, v, "rate_limited", "more messages a second than this server takes", "");
-        } else {
-            count_error(ws, "rate_limited");
-        }
-        return;
+    if (v->tokens >= 1.0) {
+        v->tokens -= 1.0;
+        return true;
     }
-    v->tokens -= 1.0;
+    if (now - v->limited_at >= 1.0) {
+        v->limited_at = now;
+        send_error(ws, v, "rate_limited", "more messages a second than this server takes", "");
+    } else {
+        count_error(ws, "rate_limited");
+    }
+    pause_reading(ws, v, now);
+    return false;
+}
 
+static void
+message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t len)
+{
     struct primd_request r;
     struct primd_refusal why;
     if (!primd_decode((const char *)text, len, &r, &why)) {
@@ -371,10 +401,12 @@ receive(struct primd_ws *ws, struct viewer *v, const void *in, size_t len)
     v->rx_len += len;
     if (!lws_is_final_fragment(v->wsi) || lws_remaining_packet_payload(v->wsi) > 0)
         return 0;
-    if (lws_frame_is_binary(v->wsi))
-        send_error(ws, v, "bad_json", "expected a text message", "");
-    else
-        message(ws, v, v->rx, v->rx_len);
+    if (within_budget(ws, v)) {
+        if (lws_frame_is_binary(v->wsi))
+            send_error(ws, v, "bad_json", "expected a text message", "");
+        else
+            message(ws, v, v->rx, v->rx_len);
+    }
     v->rx_len = 0;
     return 0;
 }
@@ -508,6 +540,13 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         return receive(ws, v, in, len);
     case LWS_CALLBACK_SERVER_WRITEABLE:
         return writeable(ws, v);
+    case LWS_CALLBACK_TIMER: /* a pause_reading() is up */
+        if (v != NULL && v->paused) {
+            v->paused = false;
+            v->resumed_at = primd_now();
+            lws_rx_flow_control(wsi, 1);
+        }
+        return 0;
     case LWS_CALLBACK_CLOSED:
         if (v == NULL || v->wsi == NULL)
             return 0;

@@ -20,7 +20,8 @@ struct primd_ws;
 struct primd_ws_counters {
     uint64_t viewers, connections;
     uint64_t frames_sent, frames_dropped;
-    uint64_t errors[24]; /* by primd_ws_error_codes[] */
+    uint64_t read_pauses; /* connections over their message budget, not read for a while */
+    uint64_t errors[24];  /* by primd_ws_error_codes[] */
 };
 
 extern const char *const primd_ws_error_codes[24]; /* NULL-terminated */

@@ -13,6 +13,7 @@ client which stops reading costs a reading one nothing; the HTTP endpoints; a re
 a bad model file (the old one stays) and with a good one; and the drain on SIGTERM.
 """
 import asyncio
+import collections
 import json
 import math
 import os
@@ -268,19 +269,31 @@ async def test_errors(d):
     r = await reply(e, {"type": "hello", "rate_hz": 1000})
     check(r.get("code") == "out_of_range", f"rate 1000: {r}")
     await reply(e, {"type": "hello"})
+    # A flood, text and binary: each message is answered or dropped, and only once; binary
+    # messages spend the budget too; the connection is left unread for a while, not woken
+    # for every message.
+    dropped_name, pauses_name = 'primd_errors_total{code="rate_limited"}', "primd_read_pauses_total"
+    dropped_before, pauses_before = metric(d, dropped_name), metric(d, pauses_name) or 0
     for i in range(300):
         await send(e, {"type": "despawn", "id": "nobody"})
-    limited = 0
-    end = time.time() + 5
-    while time.time() < end:
-        m = json.loads(await asyncio.wait_for(e.recv(), 5))
-        if m.get("code") == "rate_limited":
-            limited += 1
-        if m.get("type") == "error" and m.get("code") == "unknown_agent":
-            pass
-        if limited and time.time() > end - 4:
-            break
-    check(limited > 0, "a flood of 300 messages is rate limited")
+        await e.send(b"\x00 not text")
+    answered = collections.Counter()
+    quiet_until = time.time() + 2.0
+    while time.time() < quiet_until:
+        try:
+            m = json.loads(await asyncio.wait_for(e.recv(), 1.0))
+        except asyncio.TimeoutError:
+            continue
+        if m.get("type") == "error":
+            answered[m["code"]] += 1
+            quiet_until = time.time() + 1.0
+    dropped = metric(d, dropped_name) - dropped_before
+    limited = answered["rate_limited"]
+    check(limited > 0, f"a flood of 600 messages is rate limited: {dict(answered)}")
+    check(answered["unknown_agent"] + answered["bad_json"] + dropped == 600,
+          f"600 flooding messages each answered or dropped once: {dict(answered)}, {dropped} dropped")
+    check(answered["bad_json"] < 300, f"binary messages spend the budget: {dict(answered)}")
+    check((metric(d, pauses_name) or 0) > pauses_before, "a flooding connection is left unread")
     await e.close()
     big = await connect(d)
     await reply(big, {"type": "hello"})
@@ -288,7 +301,7 @@ async def test_errors(d):
     code = await closed(big)
     check(code == 1009, f"a 200 kB message closes with 1009, got {code}")
     await c.close()
-    print(f"errors: {len(cases) + 7} cases, rate limited {limited} of 300")
+    print(f"errors: {len(cases) + 7} cases; a flood of 600: {dict(answered)}, {dropped:.0f} dropped")
 
 
 def metric(d, name):
