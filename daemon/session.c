@@ -46,13 +46,15 @@ struct primd_session {
     /* The worker's alone. */
     struct agent_slot *agents;
     size_t n_agents, cap_agents;
-    uint64_t tick; /* the next tick's number: ticks made or skipped so far */
-    double t0_s;   /* monotonic time of tick 0 */
+    uint64_t tick;       /* the next tick's number: ticks made or skipped so far */
+    double t0_s;         /* monotonic time of tick 0 */
+    uint64_t joins_seen; /* n_joins at its last tick */
     struct primd_agent_frame *scratch;
 
     /* The service thread's alone (the counts are atomic: the worker and HTTP read them). */
     size_t n_viewers;
     size_t n_format[2];   /* viewers by enum primd_format */
+    uint64_t n_joins;     /* viewers that came, ever */
     double empty_since_s; /* < 0 while watched */
 };
 
@@ -427,9 +429,13 @@ worker_main(void *arg)
                     __atomic_add_fetch(&s->counters.tick_overruns, made - ss->tick,
                                        __ATOMIC_RELAXED);
                 double dt = (double)(made - ss->tick + 1) * period;
-                /* The first frame also wakes it: no release was scheduled for it yet. */
-                bool first = ss->tick == 0;
-                if (tick(ss, made, dt > 1.0 ? 1.0 : dt, now - start) || first)
+                /* The first frame since a viewer came (the session's first, often) also
+                 * wakes it: the session may have had no viewer at the last release, and
+                 * no release is scheduled for a session nobody watches. */
+                uint64_t joins = __atomic_load_n(&ss->n_joins, __ATOMIC_RELAXED);
+                bool unscheduled = joins != ss->joins_seen;
+                ss->joins_seen = joins;
+                if (tick(ss, made, dt > 1.0 ? 1.0 : dt, now - start) || unscheduled)
                     wake = true;
                 ss->tick = made + 1;
                 start = ss->t0_s + (double)ss->tick * period - lead;
@@ -590,6 +596,7 @@ void
 primd_session_viewer_joined(struct primd_session *ss, enum primd_format format)
 {
     __atomic_store_n(&ss->n_viewers, ss->n_viewers + 1, __ATOMIC_RELAXED);
+    __atomic_store_n(&ss->n_joins, ss->n_joins + 1, __ATOMIC_RELAXED);
     __atomic_store_n(&ss->n_format[format], ss->n_format[format] + 1, __ATOMIC_RELAXED);
     ss->empty_since_s = -1.0;
 }
@@ -655,7 +662,7 @@ primd_sessions_release(struct primd_sessions *s, double now_s)
     pthread_mutex_lock(&s->lock);
     for (size_t i = 0; i < s->cfg->max_sessions; i++) {
         struct primd_session *ss = s->table[i];
-        if (ss == NULL)
+        if (ss == NULL || ss->n_viewers == 0)
             continue;
         struct primd_frame *old = NULL;
         pthread_mutex_lock(&ss->lock);

@@ -127,7 +127,9 @@ struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
  * Service thread, on each wake: every frame made ahead whose due time is within
  * PRIMD_RELEASE_EARLY_S of now_s becomes its session's newest. Returns when the next frame
  * of any session is due (within a second): the service thread's timer is set for it, and
- * a worker that makes a frame later than that wakes the service thread itself.
+ * a worker that makes a frame later than that wakes the service thread itself. Sessions
+ * nobody watches are left out (their worker replaces each frame with the next): a lingering
+ * session costs no wakes, and its first frame after a viewer comes is the worker's to wake.
  *
  * Frames due within 1 ms go out together, one wake for several sessions: each wake costs a
  * poll() over every socket, about a quarter of the service thread's time when every session

@@ -221,6 +221,32 @@ async def test_walk(d):
     await b.close()
 
 
+async def test_rejoin(d):
+    """A viewer back in a session after a while with none (it lingers) gets its frames at
+    once and at the session's rate: no release is scheduled for a session nobody watches."""
+    a = await connect(d)
+    session = (await reply(a, {"type": "hello"}))["session"]
+    await send(a, {"type": "bye"})
+    await closed(a)
+    await asyncio.sleep(0.5)
+    c = await connect(d)
+    w = await reply(c, {"type": "hello", "session": session})
+    check(w.get("session") == session, f"back in the lingering session: {w}")
+    welcomed, arrivals = time.time(), []
+    while time.time() - welcomed < 1.0:
+        m = json.loads(await asyncio.wait_for(c.recv(), 5))
+        if m["type"] == "frame":
+            arrivals.append(time.time())
+    first = arrivals[0] - welcomed if arrivals else math.inf
+    longest = max((y - x for x, y in zip(arrivals, arrivals[1:])), default=math.inf)
+    check(first < 0.25 and len(arrivals) >= 40 and longest < 0.15,
+          f"back in the session: first frame after {first:.3f} s, {len(arrivals)} in 1 s, "
+          f"longest interval {longest:.3f} s")
+    print(f"rejoin: first frame after {1e3 * first:.0f} ms, {len(arrivals)} frames in 1 s, "
+          f"longest interval {1e3 * longest:.0f} ms")
+    await c.close()
+
+
 async def test_errors(d):
     c = await connect(d)
     r = await reply(c, {"type": "spawn", "id": "x", "position": [0, 0]})
@@ -525,6 +551,7 @@ async def main():
     d = Daemon("primd", "--model", MODEL)
     try:
         await test_walk(d)
+        await test_rejoin(d)
         await test_errors(d)
         await test_http(d)
     finally:
