@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "number.h"
 #include "proto.h"
 
 #define PRIM_PI_VALUE 3.14159265358979323846
@@ -328,6 +329,23 @@ struct text {
     bool failed;
 };
 
+/* Room for need more bytes and a NUL; false (and failed) when memory runs out. */
+static bool
+reserve(struct text *t, size_t need)
+{
+    if (t->cap - t->len > need)
+        return true;
+    size_t cap = 2 * t->cap + need + 64;
+    char *s = realloc(t->s, cap);
+    if (s == NULL) {
+        t->failed = true;
+        return false;
+    }
+    t->s = s;
+    t->cap = cap;
+    return true;
+}
+
 static void
 put(struct text *t, const char *fmt, ...)
 {
@@ -346,40 +364,56 @@ put(struct text *t, const char *fmt, ...)
             t->len += (size_t)n;
             return;
         }
-        size_t cap = 2 * t->cap + (size_t)n + 64;
-        char *s = realloc(t->s, cap);
-        if (s == NULL) {
-            t->failed = true;
+        if (!reserve(t, (size_t)n))
             return;
-        }
-        t->s = s;
-        t->cap = cap;
     }
 }
 
-static double
-f32(double v)
+/* Appends s as it is (put without the printf, for the frames' punctuation). */
+static void
+put_str(struct text *t, const char *s)
 {
-    return (double)(float)v;
+    size_t n = strlen(s);
+    if (!t->failed && reserve(t, n)) {
+        memcpy(t->s + t->len, s, n + 1);
+        t->len += n;
+    }
+}
+
+/* n numbers: the float32 values the binary frame carries, so both formats say the same. */
+static void
+put_f32s(struct text *t, const double *v, size_t n)
+{
+    if (t->failed || !reserve(t, n * (PRIMD_F32_TEXT_MAX + 1)))
+        return;
+    for (size_t i = 0; i < n; i++) {
+        if (i > 0)
+            t->s[t->len++] = ',';
+        t->len += primd_format_f32(t->s + t->len, (float)v[i]);
+    }
 }
 
 char *
 primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
                         size_t pad, size_t *len)
 {
-    struct text out = {malloc(pad + 1024 + n * 900), pad, pad + 1024 + n * 900, false};
+    struct text out = {malloc(pad + 1024 + n * 1600), pad, pad + 1024 + n * 1600, false};
     if (out.s == NULL)
         return NULL;
     put(&out, "{\"type\":\"frame\",\"seq\":%u,\"t\":%.17g,\"agents\":[", seq, t);
     for (size_t i = 0; i < n; i++) {
         const struct prim_pose *p = &agents[i].pose;
-        /* The float32 values the binary frame carries, so both formats say the same. */
-        put(&out, "%s{\"id\":\"%s\",\"root\":[%.9g,%.9g,%.9g],\"rot\":[", i ? "," : "",
-            agents[i].id, f32(p->root[0]), f32(p->root[1]), f32(p->root[2]));
-        for (int j = 0; j < PRIM_JOINT_COUNT; j++)
-            put(&out, "%s[%.9g,%.9g,%.9g,%.9g]", j ? "," : "", f32(p->rot[j][0]), f32(p->rot[j][1]),
-                f32(p->rot[j][2]), f32(p->rot[j][3]));
-        put(&out, "],\"action\":\"%s\",\"phase\":%.9g}", p->action, f32(p->phase));
+        put(&out, "%s{\"id\":\"%s\",\"root\":[", i ? "," : "", agents[i].id);
+        put_f32s(&out, p->root, 3);
+        put_str(&out, "],\"rot\":[");
+        for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
+            put_str(&out, j ? ",[" : "[");
+            put_f32s(&out, p->rot[j], 4);
+            put_str(&out, "]");
+        }
+        put(&out, "],\"action\":\"%s\",\"phase\":", p->action);
+        put_f32s(&out, &p->phase, 1);
+        put_str(&out, "}");
     }
     put(&out, "]}");
     if (out.failed) {

@@ -48,6 +48,14 @@ test_config = executable('test-config', 'unit/test-config.c',
 )
 test('config', test_config, suite: 'unit', env: test_env, timeout: 60)
 
+# The daemon's float32 numbers for JSON frames (daemon/number.c).
+test_number = executable('test-number', 'unit/test-number.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: primd_dep,
+)
+test('number', test_number, suite: 'unit', env: test_env, timeout: 120)
+
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
