@@ -16,3 +16,8 @@ executable('bench-evaluator', 'bench-evaluator.c',
   dependencies: libprim_dep,
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
 )
+executable('bench-frames', 'bench-frames.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: primd_dep,
+)
