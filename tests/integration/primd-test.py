@@ -432,7 +432,7 @@ async def test_token():
 
 async def test_limits():
     d = Daemon("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
-               "http://ok.example")
+               "http://ok.example", "--max-agents", "3")
     try:
         kept = [await connect(d, origin="http://ok.example") for _ in range(3)]
         try:
@@ -452,6 +452,22 @@ async def test_limits():
         c = await connect(d, origin="http://ok.example")
         r = await reply(c, {"type": "hello"})
         check(r.get("type") == "welcome", f"an allowed Origin after the others closed: {r}")
+
+        # The server's agents, whatever their sessions: 3 at most.
+        for i in range(3):
+            r = await reply(c, {"type": "spawn", "id": f"a{i}", "position": [i, 0]})
+            check(r.get("type") == "spawned", f"agent {i + 1} of the server's 3: {r}")
+        r = await reply(c, {"type": "spawn", "id": "a3", "position": [3, 0]})
+        check(r.get("code") == "too_many_agents", f"a 4th agent in the session: {r}")
+        other = await connect(d, origin="http://ok.example")
+        await reply(other, {"type": "hello"})
+        r = await reply(other, {"type": "spawn", "id": "b", "position": [0, 5]})
+        check(r.get("code") == "too_many_agents" and "server" in r.get("message", ""),
+              f"a 4th agent in another session: {r}")
+        await reply(c, {"type": "despawn", "id": "a0"})
+        r = await reply(other, {"type": "spawn", "id": "b", "position": [0, 5]})
+        check(r.get("type") == "spawned", f"once one is despawned, another session's: {r}")
+        await other.close()
         await c.close()
     finally:
         check(d.stop() == 0, "limits daemon drains")
