@@ -160,15 +160,6 @@ do_spawn(struct primd_session *ss, const struct command *c)
                    c->req.req);
         return;
     }
-    /* A place among the server's agents, taken before the agent is made (every worker spawns)
-     * and given back if making it fails. */
-    uint64_t *all = &ss->owner->counters.agents;
-    if (__atomic_add_fetch(all, 1, __ATOMIC_RELAXED) > cfg->max_agents) {
-        __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
-        post_error(ss, c->viewer, "too_many_agents", "the server has as many agents as it may",
-                   c->req.req);
-        return;
-    }
     if (ss->n_agents == ss->cap_agents) {
         size_t cap = ss->cap_agents ? 2 * ss->cap_agents : 8;
         struct agent_slot *a = realloc(ss->agents, cap * sizeof(*a));
@@ -178,7 +169,6 @@ do_spawn(struct primd_session *ss, const struct command *c)
         if (f != NULL)
             ss->scratch = f;
         if (a == NULL || f == NULL) {
-            __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
             post_error(ss, c->viewer, "internal", "out of memory", c->req.req);
             return;
         }
@@ -186,6 +176,15 @@ do_spawn(struct primd_session *ss, const struct command *c)
     }
     struct prim_agent_options opt = {c->req.position[0], c->req.position[1], c->req.heading_rad,
                                      PRIM_EVALUATOR_FAST};
+    /* A place among the server's agents, taken before the agent is made (every worker spawns)
+     * and given back if making it fails. */
+    uint64_t *all = &ss->owner->counters.agents;
+    if (__atomic_add_fetch(all, 1, __ATOMIC_RELAXED) > cfg->max_agents) {
+        __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
+        post_error(ss, c->viewer, "too_many_agents", "the server has as many agents as it may",
+                   c->req.req);
+        return;
+    }
     struct agent_slot *slot = &ss->agents[ss->n_agents];
     if (prim_agent_new(ss->model, &opt, &slot->agent) != 0) {
         __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
