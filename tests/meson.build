@@ -56,6 +56,14 @@ test_number = executable('test-number', 'unit/test-number.c',
 )
 test('number', test_number, suite: 'unit', env: test_env, timeout: 120)
 
+# primload's WebSocket client framing (tools/wsclient.c).
+test_wsclient = executable('test-wsclient', 'unit/test-wsclient.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: wsclient_dep,
+)
+test('wsclient', test_wsclient, suite: 'unit', env: test_env, timeout: 60)
+
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.

@@ -27,6 +27,11 @@
  * At the end each connection says `bye` and the server closes it (1000). primd accepts 32
  * connections from one address by default: more sessions need its --max-connections-per-ip.
  *
+ * The connections are libwebsockets RAW sockets that speak WebSocket through wsclient.c. With
+ * lws 4.1's own client, which parses a payload byte at a time, primload took 55 % of a core at
+ * 50 x 100 binary (89 MB/s), 43 % in user space, from the primd it measured on the same
+ * machine; this way it takes 21 %, 6 % in user space.
+ *
  * The connections are split over T client threads (--threads, contiguous ranges of them), each
  * with a libwebsockets context of its own (lws is built with LWS_MAX_SMP=1: a context is used
  * from its thread only), whose lws_service() runs its callbacks and its 10 ms timer that paces
@@ -55,8 +60,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "wsclient.h"
 
 #define LOAD_PI 3.14159265358979323846
 #define LOAD_FIELD_M 20.0   /* agents start within this radius of the origin */
@@ -76,6 +84,8 @@
 #define BIN_RECORD_FIXED 292  /* a binary agent record without its padded id, bytes */
 #define BIN_MAGIC 0x314D5250u /* "PRM1" */
 #define TX_MAX 512            /* longest request */
+#define TX_BUF 2048           /* a request framed, or the handshake's GET */
+#define MASK_POOL 1024        /* random bytes drawn at once for the frames' masks */
 #define RX_CHUNK (64 * 1024)  /* lws rx buffer: frames come in chunks of this */
 #define THREADS_MAX 16        /* --threads at most */
 #define ERRORS_MAX 32         /* distinct error codes counted, "other" included */
@@ -129,6 +139,12 @@ struct conn {
     struct lws *wsi;
     size_t index;
     enum conn_state state;
+    struct ws_client ws; /* the WebSocket framing over the RAW connection */
+    bool upgrade_sent;   /* the handshake's GET is out */
+    bool close_due;      /* the server's close is to be answered */
+    bool pong_due;       /* a ping is to be answered with pong[0 .. pong_len) */
+    unsigned char pong[WS_CLIENT_CONTROL_MAX];
+    size_t pong_len;
     bool hello_sent, bye_sent;
     double rate_hz; /* from welcome, Hz */
     size_t next_spawn;
@@ -195,7 +211,10 @@ struct load_thread {
     _Atomic uint64_t frames, gaps, goals_sent, reached;
     uint64_t spawns_sent, lost;
     struct error_table errors;
-    unsigned char tx[LWS_PRE + TX_MAX];
+    char request[TX_MAX];
+    unsigned char tx[LWS_PRE + TX_BUF];
+    unsigned char masks[MASK_POOL]; /* from getrandom(); masks_used of them spent */
+    size_t masks_used;
 };
 
 struct load {
@@ -716,6 +735,129 @@ rx_binary(struct conn *c, const unsigned char *p, size_t len, bool final)
     c->bin_bad = false;
 }
 
+/* ---- the WebSocket connection ---- */
+
+/* Fills p with n bytes from the kernel's random source; -1 if it has none. */
+static int
+random_bytes(unsigned char *p, size_t n)
+{
+    while (n > 0) {
+        ssize_t got = getrandom(p, n, 0);
+        if (got < 0 && errno != EINTR)
+            return -1;
+        if (got > 0) {
+            p += got;
+            n -= (size_t)got;
+        }
+    }
+    return 0;
+}
+
+/* A frame's mask: four unpredictable bytes (RFC 6455 5.3), from the thread's pool. */
+static int
+next_mask(struct load_thread *t, unsigned char mask[4])
+{
+    if (t->masks_used + 4 > MASK_POOL) {
+        if (random_bytes(t->masks, MASK_POOL) < 0)
+            return -1;
+        t->masks_used = 0;
+    }
+    memcpy(mask, t->masks + t->masks_used, 4);
+    t->masks_used += 4;
+    return 0;
+}
+
+static void
+ws_opened(void *user)
+{
+    struct conn *c = user;
+    c->state = CONN_OPEN;
+    lws_callback_on_writable(c->wsi);
+}
+
+static void
+ws_data(void *user, bool binary, bool first, bool final, const unsigned char *p, size_t n)
+{
+    struct conn *c = user;
+    if (first)
+        c->rx_binary = binary;
+    if (c->rx_binary)
+        rx_binary(c, p, n, final);
+    else
+        rx_text(c, p, n, final);
+}
+
+static void
+ws_pinged(void *user, const unsigned char *p, size_t n)
+{
+    struct conn *c = user;
+    memcpy(c->pong, p, n);
+    c->pong_len = n;
+    c->pong_due = true;
+    lws_callback_on_writable(c->wsi);
+}
+
+/* The server's close: answered with its code, then the server closes the socket. */
+static void
+ws_closed(void *user, int code)
+{
+    struct conn *c = user;
+    c->close_code = code;
+    c->close_due = true;
+    lws_callback_on_writable(c->wsi);
+}
+
+static const struct ws_client_events conn_events = {ws_opened, ws_data, ws_pinged, ws_closed};
+
+/* Writes what the connection has to send next, the most urgent first: the handshake's GET,
+ * the answer to the server's close, a pong, then a request if the budget allows. Returns -1
+ * if the connection is to be closed. */
+static int
+conn_write(struct conn *c)
+{
+    struct load_thread *t = c->thread;
+    const struct load_options *opt = &c->load->opt;
+    unsigned char *tx = t->tx + LWS_PRE, mask[4];
+    size_t n;
+    if (!c->upgrade_sent) {
+        unsigned char key[WS_CLIENT_KEY_BYTES];
+        if (random_bytes(key, sizeof(key)) < 0)
+            return -1;
+        n = ws_client_start(&c->ws, key, opt->host, opt->port, opt->path, opt->host, "prim.v1",
+                            (char *)tx, TX_BUF);
+        c->upgrade_sent = true;
+    } else if (c->close_due) {
+        unsigned char code[2] = {(unsigned char)(c->close_code >> 8), (unsigned char)c->close_code};
+        if (next_mask(t, mask) < 0)
+            return -1;
+        n = ws_client_frame(tx, TX_BUF, WS_OP_CLOSE, code, c->close_code == 1005 ? 0 : 2, mask);
+        c->close_due = false;
+    } else if (c->ws.state != WS_CLIENT_OPEN) {
+        return 0;
+    } else if (c->pong_due) {
+        if (next_mask(t, mask) < 0)
+            return -1;
+        n = ws_client_frame(tx, TX_BUF, WS_OP_PONG, c->pong, c->pong_len, mask);
+        c->pong_due = false;
+    } else {
+        conn_refill(c, now_s());
+        if (c->tokens < 1.0)
+            return 0; /* the timer asks again once the bucket has refilled */
+        size_t len = conn_next_request(c, t->request, TX_MAX);
+        if (len == 0)
+            return 0;
+        if (next_mask(t, mask) < 0)
+            return -1;
+        n = ws_client_frame(tx, TX_BUF, WS_OP_TEXT, t->request, len, mask);
+        c->tokens -= 1.0;
+    }
+    if (n == 0 || lws_write(c->wsi, tx, n, LWS_WRITE_RAW) < (int)n)
+        return -1;
+    if (c->ws.state == WS_CLIENT_OPEN && (c->pong_due || (c->tokens >= 1.0 && conn_pending(c))))
+        lws_callback_on_writable(c->wsi);
+    return 0;
+}
+
 /* ---- libwebsockets ---- */
 
 /* What a refusal of the 33rd connection most likely means. */
@@ -727,6 +869,8 @@ limit_hint(const struct conn *c)
                           : "";
 }
 
+/* The connections are lws RAW sockets: lws connects, polls, reads and writes, and wsclient.c
+ * speaks WebSocket over them. */
 static int
 callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len)
 {
@@ -750,53 +894,37 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         fail(load, 1);
         break;
 
-    case LWS_CALLBACK_CLIENT_ESTABLISHED:
-        c->state = CONN_OPEN;
+    case LWS_CALLBACK_RAW_CONNECTED:
         lws_callback_on_writable(wsi);
         break;
 
-    case LWS_CALLBACK_CLIENT_RECEIVE: {
-        bool first = lws_is_first_fragment(wsi), final = lws_is_final_fragment(wsi);
-        if (first)
-            c->rx_binary = lws_frame_is_binary(wsi);
-        if (c->rx_binary)
-            rx_binary(c, in, len, final);
-        else
-            rx_text(c, in, len, final);
-        break;
-    }
-
-    case LWS_CALLBACK_CLIENT_WRITEABLE: {
-        conn_refill(c, now_s());
-        if (c->tokens < 1.0)
-            break; /* the timer asks again once the bucket has refilled */
-        unsigned char *tx = c->thread->tx;
-        size_t n = conn_next_request(c, (char *)tx + LWS_PRE, TX_MAX);
-        if (n == 0)
-            break;
-        if (lws_write(wsi, tx + LWS_PRE, n, LWS_WRITE_TEXT) < (int)n)
+    case LWS_CALLBACK_RAW_RX:
+        if (ws_client_receive(&c->ws, in, len, &conn_events, c) < 0) {
+            fprintf(stderr, "primload: connection %zu: %s%s\n", c->index, c->ws.error,
+                    c->state == CONN_CONNECTING ? limit_hint(c) : "");
             return -1;
-        c->tokens -= 1.0;
-        if (c->tokens >= 1.0 && conn_pending(c))
-            lws_callback_on_writable(wsi);
-        break;
-    }
-
-    case LWS_CALLBACK_WS_PEER_INITIATED_CLOSE:
-        if (len >= 2) {
-            const unsigned char *b = in;
-            c->close_code = b[0] << 8 | b[1];
         }
         break;
 
-    case LWS_CALLBACK_CLIENT_CLOSED:
+    case LWS_CALLBACK_RAW_WRITEABLE:
+        return conn_write(c);
+
+    case LWS_CALLBACK_RAW_CLOSE:
         if (c->state == CONN_CLOSED)
             break;
         c->state = CONN_CLOSED;
         c->wsi = NULL;
         atomic_fetch_add(&load->closed, 1);
         enum load_phase phase = load_phase(load);
-        if (phase == PHASE_CONNECTING) {
+        if (c->ws.state == WS_CLIENT_FAILED && phase < PHASE_RUNNING) {
+            fail(load, 1); /* why is said already */
+        } else if (c->ws.state == WS_CLIENT_HANDSHAKE && phase == PHASE_CONNECTING) {
+            fprintf(stderr,
+                    "primload: connection %zu: the server closed it without answering the "
+                    "handshake (is the path right, and is the Origin %s allowed?)\n",
+                    c->index, load->opt.host);
+            fail(load, 1);
+        } else if (phase == PHASE_CONNECTING) {
             fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",
                     c->index, c->close_code, limit_hint(c));
             fail(load, 1);
@@ -1315,10 +1443,9 @@ thread_run(struct load_thread *t)
         ci.context = t->ctx;
         ci.address = opt->host;
         ci.port = opt->port;
-        ci.path = opt->path;
         ci.host = opt->host;
-        ci.origin = opt->host;
-        ci.protocol = "prim.v1";
+        ci.method = "RAW";
+        ci.local_protocol_name = "prim.v1";
         ci.opaque_user_data = c;
         ci.pwsi = &c->wsi;
         if (lws_client_connect_via_info(&ci) == NULL && c->state != CONN_CLOSED) {
@@ -1378,6 +1505,7 @@ main(int argc, char **argv)
         atomic_init(&t->frames, 0);
         atomic_init(&t->gaps, 0);
         atomic_init(&t->goals_sent, 0);
+        t->masks_used = MASK_POOL; /* drawn at the first frame */
         atomic_init(&t->reached, 0);
         for (size_t i = t->first; i < t->first + t->n_conns; i++)
             load->conns[i].thread = t;

@@ -41,3 +41,7 @@ test('primd', debian_python,
 test('systemd', find_program('systemd.sh'),
   args: [primd_exe, meson.project_source_root(), meson.current_build_dir() / 'systemd'],
   suite: 'integration', env: test_env, timeout: 60)
+
+test('primload', debian_python,
+  args: [files('primload-test.py'), primd_exe, primload_exe, meson.current_build_dir() / 'primload'],
+  suite: 'integration', env: test_env, timeout: 120)

@@ -1,0 +1,119 @@
+#!/usr/bin/python3
+# SPDX-License-Identifier: MIT
+"""primload against a real primd on 127.0.0.1 with ephemeral ports.
+
+Usage: primload-test.py PRIMD PRIMLOAD OUT_DIR
+
+A short run in each frame format must deliver every frame due, in order, none malformed, with
+goals sent and no error; a primd that refuses the handshake (an Origin not allowed) or the
+connection (over its limit per address) must make primload exit 1 saying why.
+"""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+PRIMD, PRIMLOAD, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
+SECONDS = 2
+failures = []
+
+
+def check(ok, what):
+    if not ok:
+        failures.append(what)
+        print("FAIL:", what, flush=True)
+    return ok
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def start_primd(name, *extra):
+    http, ws = free_port(), free_port()
+    os.makedirs(OUT, exist_ok=True)
+    log = open(os.path.join(OUT, name + ".log"), "w")
+    proc = subprocess.Popen([PRIMD, "--http-port", str(http), "--ws-port", str(ws), *extra],
+                            stdout=log, stderr=subprocess.STDOUT)
+    deadline = time.time() + 20
+    while time.time() < deadline:
+        try:
+            urllib.request.urlopen(f"http://127.0.0.1:{http}/healthz", timeout=2).read()
+            return proc, f"ws://127.0.0.1:{ws}/v1/stream"
+        except OSError:
+            if proc.poll() is not None:
+                break
+            time.sleep(0.1)
+    raise RuntimeError(f"primd did not come up; see {log.name}")
+
+
+def stop_primd(proc):
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=10)
+
+
+def primload(url, *extra):
+    return subprocess.run([PRIMLOAD, "--url", url, "--seconds", str(SECONDS), "--seed", "3",
+                           *extra], capture_output=True, text=True, timeout=60)
+
+
+def test_runs(url):
+    for fmt in ("binary", "json"):
+        run = primload(url, "--sessions", "3", "--agents", "4", "--format", fmt)
+        if not check(run.returncode == 0, f"{fmt}: primload exits 0 (got {run.returncode}: "
+                     f"{run.stderr.strip()[-300:]})"):
+            continue
+        r = json.loads(run.stdout)
+        due = r["expected_frames_per_s"] * r["measured_s"]
+        print(f"{fmt}: {r['frames_received']} frames of {due:.0f} due, gaps {r['gaps']}, "
+              f"p99 {r['interval_ms']['p99']} ms, goals {r['goals_sent']}")
+        check(r["expected_frames_per_s"] == 180, f"{fmt}: 3 sessions at 60 Hz are due")
+        check(r["frames_received"] >= 0.95 * due, f"{fmt}: the frames due arrive")
+        check(r["gaps"] == 0 and r["stale_frames"] == 0, f"{fmt}: frames in order, none missed")
+        check(r["bad_frames"] == 0, f"{fmt}: no frame is malformed")
+        check(r["goals_sent"] >= 12 and r["spawns_sent"] == 12, f"{fmt}: agents spawned, walking")
+        check(r["errors"] == {} and r["connections_lost"] == 0, f"{fmt}: no error, none lost")
+        check(0 < r["interval_ms"]["p50"] < 25, f"{fmt}: frames come about every 16.7 ms")
+
+
+def test_refusals():
+    proc, url = start_primd("primload-origin", "--origin", "http://example.org")
+    try:
+        run = primload(url, "--sessions", "1", "--agents", "1")
+        check(run.returncode == 1, f"refused Origin: exit 1 (got {run.returncode})")
+        check("without answering the handshake" in run.stderr, "refused Origin: says the "
+              f"handshake went unanswered: {run.stderr.strip()[-300:]}")
+    finally:
+        stop_primd(proc)
+    proc, url = start_primd("primload-limit", "--max-connections-per-ip", "2")
+    try:
+        run = primload(url, "--sessions", "3", "--agents", "1")
+        check(run.returncode == 1, f"over the connection limit: exit 1 (got {run.returncode})")
+        check("connection 2" in run.stderr, "over the connection limit: names the connection: "
+              f"{run.stderr.strip()[-300:]}")
+    finally:
+        stop_primd(proc)
+
+
+def main():
+    proc, url = start_primd("primload")
+    try:
+        test_runs(url)
+    finally:
+        stop_primd(proc)
+    test_refusals()
+    if failures:
+        print(f"{len(failures)} check(s) failed")
+        return 1
+    print("all checks passed")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
