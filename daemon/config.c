@@ -98,6 +98,8 @@ static const struct opt opts[] = {
      10000, CHECK_NONE, "RATE", "messages per second a client may send (bursts of twice that)"},
     {"max-sessions", NULL, "max_sessions", OPT_SIZE, FIELD(max_sessions), 1, 100000, CHECK_NONE,
      "N", "live sessions"},
+    {"max-sessions-per-ip", NULL, "max_sessions_per_ip", OPT_SIZE, FIELD(max_sessions_per_ip), 1,
+     100000, CHECK_NONE, "N", "live sessions created from one address, lingering ones included"},
     {"max-agents", NULL, "max_agents", OPT_SIZE, FIELD(max_agents), 1, 10000000, CHECK_NONE, "N",
      "agents of all sessions together"},
     {"max-agents-per-session", NULL, "max_agents_per_session", OPT_SIZE,
@@ -190,6 +192,7 @@ primd_config_defaults(struct primd_config *c)
     c->max_message_bytes = 65536;
     c->max_messages_per_s = 50;
     c->max_sessions = 256;
+    c->max_sessions_per_ip = 64;
     c->max_agents = 10000;
     c->max_agents_per_session = 1000;
     c->max_viewers_per_session = 16;

@@ -33,6 +33,7 @@ struct primd_config {
     size_t max_message_bytes;       /* bytes, largest inbound WebSocket message */
     double max_messages_per_s;      /* per connection, token bucket of burst 2x this */
     size_t max_sessions;            /* live sessions in the daemon */
+    size_t max_sessions_per_ip;     /* live sessions created from one address, lingering ones too */
     size_t max_agents;              /* agents of all sessions together */
     size_t max_agents_per_session;  /* agents spawned in one session */
     size_t max_viewers_per_session; /* connections watching one session */

@@ -35,6 +35,7 @@ struct primd_session {
     struct prim_model *model; /* a reference: its agents' model */
     struct primd_sessions *owner;
     double created_s;
+    char creator[64]; /* the address whose hello made it, as ws.c reads it */
 
     pthread_mutex_t lock;
     struct command *commands, *commands_tail;
@@ -522,27 +523,40 @@ primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model)
 }
 
 struct primd_session *
-primd_session_create(struct primd_sessions *s, int rate_hz, const char **code)
+primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator, const char **code,
+                     const char **message)
 {
     struct primd_session *ss = calloc(1, sizeof(*ss));
     if (ss == NULL) {
         *code = "internal";
+        *message = "no memory for another session";
         return NULL;
     }
+    snprintf(ss->creator, sizeof(ss->creator), "%s", creator);
     pthread_mutex_init(&ss->lock, NULL);
     ss->rate_hz = rate_hz;
     ss->owner = s;
     ss->empty_since_s = -1.0;
     ss->created_s = ss->t0_s = primd_now();
     pthread_mutex_lock(&s->lock);
-    size_t slot = 0;
-    while (slot < s->cfg->max_sessions && s->table[slot] != NULL)
-        slot++;
-    if (slot == s->cfg->max_sessions) {
+    /* A client that reconnects and says hello without its session makes a new one each time,
+     * and each lingers: without a share per address a few such clients fill the table. */
+    size_t slot = s->cfg->max_sessions, of_creator = 0;
+    for (size_t i = 0; i < s->cfg->max_sessions; i++) {
+        if (s->table[i] == NULL)
+            slot = slot < i ? slot : i;
+        else if (strcmp(s->table[i]->creator, creator) == 0)
+            of_creator++;
+    }
+    if (slot == s->cfg->max_sessions || of_creator >= s->cfg->max_sessions_per_ip) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_destroy(&ss->lock);
         free(ss);
         *code = "too_many_sessions";
+        *message = slot == s->cfg->max_sessions
+                       ? "the server has as many sessions as it may"
+                       : "your address has as many sessions as it may (a session lingers after "
+                         "its last viewer leaves: rejoin it by its id)";
         return NULL;
     }
     /* The id: node prefix and 64 random bits (a load balancer routes by the prefix). */

@@ -97,9 +97,11 @@ void primd_sessions_stop(struct primd_sessions *s);
 /* The model new sessions get (a reference is taken); the old one's users keep theirs. */
 void primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model);
 
-/* A new session (its id with the node prefix), or NULL: *code says why ("too_many_sessions"). */
+/* A new session (its id with the node prefix) made by a hello from address creator, or NULL:
+ * *code and *message say why ("too_many_sessions": the server's limit or the address's). */
 struct primd_session *primd_session_create(struct primd_sessions *s, int rate_hz,
-                                           const char **code);
+                                           const char *creator, const char **code,
+                                           const char **message);
 /* The session of that id, or NULL. */
 struct primd_session *primd_session_find(struct primd_sessions *s, const char *id);
 

@@ -291,10 +291,11 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
             return;
         }
     } else {
-        const char *code = NULL;
-        ss = primd_session_create(ws->sessions, r->rate_hz ? r->rate_hz : cfg->rate_hz, &code);
+        const char *code = NULL, *message = NULL;
+        ss = primd_session_create(ws->sessions, r->rate_hz ? r->rate_hz : cfg->rate_hz, v->ip,
+                                  &code, &message);
         if (ss == NULL) {
-            send_error(ws, v, code, "no room for another session", r->req);
+            send_error(ws, v, code, message, r->req);
             return;
         }
     }

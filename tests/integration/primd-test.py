@@ -432,7 +432,7 @@ async def test_token():
 
 async def test_limits():
     d = Daemon("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
-               "http://ok.example", "--max-agents", "3")
+               "http://ok.example", "--max-agents", "3", "--max-sessions-per-ip", "2")
     try:
         kept = [await connect(d, origin="http://ok.example") for _ in range(3)]
         try:
@@ -450,8 +450,9 @@ async def test_limits():
         except websockets.InvalidHandshake:
             pass
         c = await connect(d, origin="http://ok.example")
-        r = await reply(c, {"type": "hello"})
-        check(r.get("type") == "welcome", f"an allowed Origin after the others closed: {r}")
+        welcome = await reply(c, {"type": "hello"})
+        check(welcome.get("type") == "welcome",
+              f"an allowed Origin after the others closed: {welcome}")
 
         # The server's agents, whatever their sessions: 3 at most.
         for i in range(3):
@@ -467,7 +468,21 @@ async def test_limits():
         await reply(c, {"type": "despawn", "id": "a0"})
         r = await reply(other, {"type": "spawn", "id": "b", "position": [0, 5]})
         check(r.get("type") == "spawned", f"once one is despawned, another session's: {r}")
+
+        # The sessions one address made, lingering ones too: 2 at most; rejoining is not new.
+        third = await connect(d, origin="http://ok.example")
+        r = await reply(third, {"type": "hello"})
+        check(r.get("code") == "too_many_sessions" and "address" in r.get("message", ""),
+              f"a 3rd session from one address: {r}")
+        r = await reply(third, {"type": "hello", "session": welcome["session"]})
+        check(r.get("type") == "welcome", f"joining one of its sessions instead: {r}")
+        await third.close()
         await other.close()
+        await asyncio.sleep(2.5)  # --linger 2: other's session is gone, c's still watched
+        again = await connect(d, origin="http://ok.example")
+        r = await reply(again, {"type": "hello"})
+        check(r.get("type") == "welcome", f"a session once a lingering one closed: {r}")
+        await again.close()
         await c.close()
     finally:
         check(d.stop() == 0, "limits daemon drains")

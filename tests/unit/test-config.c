@@ -104,6 +104,7 @@ test_defaults(void)
     ASSERT_EQ(c.max_message_bytes, 65536);
     ASSERT_NEAR(c.max_messages_per_s, 50, 0);
     ASSERT_EQ(c.max_sessions, 256);
+    ASSERT_EQ(c.max_sessions_per_ip, 64);
     ASSERT_EQ(c.max_agents, 10000);
     ASSERT_EQ(c.max_agents_per_session, 1000);
     ASSERT_EQ(c.max_viewers_per_session, 16);
@@ -145,14 +146,14 @@ test_flags(void)
 {
     struct primd_config c;
     char err[512];
-    int rc =
-        load(&c, err, "--http-port", "9000", "--ws-port=9001", "--bind", "::", "--model=/m.json",
-             "--web-root", "/w", "--rate", "120", "--workers=1", "--node", "eu-1.a_b",
-             "--max-message-bytes", "2048", "--max-messages-per-s=2.5", "--max-sessions", "3",
-             "--max-agents", "33", "--max-agents-per-session=4", "--max-viewers-per-session", "5",
-             "--max-connections-per-ip=6", "--ping-after", "1.5", "--hangup-after=2.5", "--linger",
-             "0", "--max-dropped-frames=7", "--origin", "http://a.example",
-             "--origin=https://[::1]:8443", "--token", "s3cr3t.-_~+/=", "--verbose", NULL);
+    int rc = load(&c, err, "--http-port", "9000", "--ws-port=9001", "--bind",
+                  "::", "--model=/m.json", "--web-root", "/w", "--rate", "120", "--workers=1",
+                  "--node", "eu-1.a_b", "--max-message-bytes", "2048", "--max-messages-per-s=2.5",
+                  "--max-sessions", "3", "--max-sessions-per-ip=2", "--max-agents", "33",
+                  "--max-agents-per-session=4", "--max-viewers-per-session", "5",
+                  "--max-connections-per-ip=6", "--ping-after", "1.5", "--hangup-after=2.5",
+                  "--linger", "0", "--max-dropped-frames=7", "--origin", "http://a.example",
+                  "--origin=https://[::1]:8443", "--token", "s3cr3t.-_~+/=", "--verbose", NULL);
     if (rc != 0)
         FAIL("load: %s", err);
     ASSERT_EQ(c.http_port, 9000);
@@ -166,6 +167,7 @@ test_flags(void)
     ASSERT_EQ(c.max_message_bytes, 2048);
     ASSERT_NEAR(c.max_messages_per_s, 2.5, 0);
     ASSERT_EQ(c.max_sessions, 3);
+    ASSERT_EQ(c.max_sessions_per_ip, 2);
     ASSERT_EQ(c.max_agents, 33);
     ASSERT_EQ(c.max_agents_per_session, 4);
     ASSERT_EQ(c.max_viewers_per_session, 5);
@@ -235,6 +237,7 @@ test_file_then_flags(void)
                                  "  \"max_message_bytes\": 4096,\n"
                                  "  \"max_messages_per_s\": 10,\n"
                                  "  \"max_sessions\": 8,\n"
+                                 "  \"max_sessions_per_ip\": 7,\n"
                                  "  \"max_agents\": 88,\n"
                                  "  \"max_agents_per_session\": 9,\n"
                                  "  \"max_viewers_per_session\": 10,\n"
@@ -265,6 +268,7 @@ test_file_then_flags(void)
     ASSERT_EQ(c.max_message_bytes, 4096);
     ASSERT_NEAR(c.max_messages_per_s, 10, 0);
     ASSERT_EQ(c.max_sessions, 8);
+    ASSERT_EQ(c.max_sessions_per_ip, 7);
     ASSERT_EQ(c.max_agents, 88);
     ASSERT_EQ(c.max_agents_per_session, 9);
     ASSERT_EQ(c.max_viewers_per_session, 10);
@@ -492,6 +496,7 @@ test_help(void)
                            "--max-message-bytes BYTES",
                            "--max-messages-per-s RATE",
                            "--max-sessions N",
+                           "--max-sessions-per-ip N",
                            "--max-agents N",
                            "--max-agents-per-session N",
                            "--max-viewers-per-session N",
@@ -556,6 +561,7 @@ test_json(void)
     ASSERT(json_is_real(json_object_get(root, "max_messages_per_s")));
     ASSERT_NEAR(json_real_value(json_object_get(root, "max_messages_per_s")), 12.25, 0);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_sessions")), 256);
+    ASSERT_EQ(json_integer_value(json_object_get(root, "max_sessions_per_ip")), 64);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_agents")), 10000);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_agents_per_session")), 1000);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_viewers_per_session")), 16);
@@ -570,7 +576,7 @@ test_json(void)
     ASSERT(json_is_true(json_object_get(root, "token_set")));
     ASSERT(json_object_get(root, "token") == NULL);
     ASSERT(json_is_true(json_object_get(root, "verbose")));
-    ASSERT_EQ(json_object_size(root), 23);
+    ASSERT_EQ(json_object_size(root), 24);
 
     /* Without the two informational keys, the dump is a config file giving the same dump. */
     json_object_del(root, "config_path");
