@@ -3,7 +3,7 @@
 """Clients that misbehave, for measuring what they cost the others (run beside primload).
 
 Usage: misbehaving-clients.py [--url URL] [--seconds S] [--stalled N] [--flooders N]
-                              [--garbage N] [--agents M] [--rate R]
+                              [--garbage N] [--agents M] [--rate R] [--source ADDR]
 
 Three kinds, each on connections of its own, for S seconds:
   stalled   makes a session of M walking agents, then stops reading: its frames pile up in
@@ -14,6 +14,8 @@ Three kinds, each on connections of its own, for S seconds:
   garbage   send R messages a second that are wrong (not JSON, binary, wrong types,
             unknown types and agents, numbers out of range, 200 kB): each should get an
             error, the big one a close with 1009, after which it comes back.
+They connect from --source (default 127.0.0.2, another loopback address than primload's):
+primd counts connections and sessions per address, as it would for clients elsewhere.
 Prints a JSON report: what each kind sent, the error codes and close codes it got back.
 Exit 1 when a kind got nothing of what primd should have said (the abuse did not reach it).
 """
@@ -54,8 +56,12 @@ class Tally:
                 "errors": dict(self.errors), "closes": {str(k): v for k, v in self.closes.items()}}
 
 
+SOURCE = None  # --source
+
+
 async def connect(url, tally, **kw):
-    ws = await websockets.connect(url, subprotocols=["prim.v1"], max_size=2 ** 24, **kw)
+    ws = await websockets.connect(url, subprotocols=["prim.v1"], max_size=2 ** 24,
+                                  local_addr=(SOURCE, 0), **kw)
     tally.connections += 1
     return ws
 
@@ -72,18 +78,24 @@ async def read_all(ws, tally):
     return ws.close_code
 
 
-async def hello(ws, msg=None):
-    await ws.send(json.dumps(msg or {"type": "hello"}))
+async def hello(ws, tally):
+    """True once welcomed; False, the error counted, when primd refuses (too_many_sessions)."""
+    await ws.send(json.dumps({"type": "hello"}))
     while True:
         m = json.loads(await ws.recv())
         if m.get("type") == "welcome":
-            return m
+            return True
+        if m.get("type") == "error":
+            tally.errors[m.get("code", "?")] += 1
+            await ws.close()
+            return False
 
 
 async def stalled(url, agents, end, tally):
     ws = await connect(url, tally, max_queue=1, read_limit=2 ** 10)
     ws.transport.get_extra_info("socket").setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
-    await hello(ws)
+    if not await hello(ws, tally):
+        return
     for i in range(agents):  # at 40 messages a second, within primd's default budget
         await ws.send(json.dumps({"type": "spawn", "id": f"s{i}", "position": [i % 10, i // 10]}))
         await ws.send(json.dumps({"type": "goal", "id": f"s{i}", "target": [i % 10, 0.3, 60]}))
@@ -120,7 +132,9 @@ async def paced(url, rate, end, tally, messages):
     the answers, until the end; comes back when primd closes it."""
     while time.time() < end:
         ws = await connect(url, tally)
-        await hello(ws)
+        if not await hello(ws, tally):
+            await asyncio.sleep(0.5)
+            continue
         await ws.send(json.dumps({"type": "spawn", "id": "c", "position": [0, 0]}))
         reader = asyncio.ensure_future(read_all(ws, tally))
         try:
@@ -144,7 +158,10 @@ async def main():
     p.add_argument("--agents", type=int, default=20, help="each stalled client's")
     p.add_argument("--rate", type=float, default=500, help="messages a second, each flooder "
                    "and garbage client")
+    p.add_argument("--source", default="127.0.0.2", help="local address to connect from")
     a = p.parse_args()
+    global SOURCE
+    SOURCE = a.source
     end = time.time() + a.seconds
     kinds = {"stalled": Tally(), "flooders": Tally(), "garbage": Tally()}
     jobs = [stalled(a.url, a.agents, end, kinds["stalled"]) for _ in range(a.stalled)]
