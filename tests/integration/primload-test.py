@@ -5,7 +5,8 @@
 Usage: primload-test.py PRIMD PRIMLOAD OUT_DIR
 
 A short run in each frame format must deliver every frame due, in order, none malformed, with
-goals sent and no error; a primd that refuses the handshake (an Origin not allowed) or the
+goals sent and no error; a primd that pings after a second of silence must get its pongs (or
+it hangs up); a primd that refuses the handshake (an Origin not allowed) or the
 connection (over its limit per address) must make primload exit 1 saying why.
 """
 import json
@@ -58,8 +59,8 @@ def stop_primd(proc):
     proc.wait(timeout=10)
 
 
-def primload(url, *extra):
-    return subprocess.run([PRIMLOAD, "--url", url, "--seconds", str(SECONDS), "--seed", "3",
+def primload(url, *extra, seconds=SECONDS):
+    return subprocess.run([PRIMLOAD, "--url", url, "--seconds", str(seconds), "--seed", "3",
                            *extra], capture_output=True, text=True, timeout=60)
 
 
@@ -80,6 +81,19 @@ def test_runs(url):
         check(r["goals_sent"] >= 12 and r["spawns_sent"] == 12, f"{fmt}: agents spawned, walking")
         check(r["errors"] == {} and r["connections_lost"] == 0, f"{fmt}: no error, none lost")
         check(0 < r["interval_ms"]["p50"] < 25, f"{fmt}: frames come about every 16.7 ms")
+
+
+def test_pongs():
+    proc, url = start_primd("primload-ping", "--ping-after", "1", "--hangup-after", "2")
+    try:
+        # One agent walking 2 to 8 m: its connection is silent for seconds between goals.
+        run = primload(url, "--sessions", "1", "--agents", "1", seconds=5)
+        if check(run.returncode == 0, f"pinged: primload exits 0 (got {run.returncode})"):
+            r = json.loads(run.stdout)
+            check(r["connections_lost"] == 0 and r["gaps"] == 0,
+                  f"pinged after 1 s of silence, hung up after 2: the connection stays: {r}")
+    finally:
+        stop_primd(proc)
 
 
 def test_refusals():
@@ -107,6 +121,7 @@ def main():
         test_runs(url)
     finally:
         stop_primd(proc)
+    test_pongs()
     test_refusals()
     if failures:
         print(f"{len(failures)} check(s) failed")
