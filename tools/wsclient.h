@@ -5,9 +5,10 @@
  * parsed as they stream in, and masked frames to send.
  *
  * primload needs it because libwebsockets 4.1's own client parser walks every payload byte
- * through its state machine: at 50 sessions of 100 agents that was three quarters of a core,
- * on the same two cores as the primd being measured. Here a payload is handed on in the pieces
- * the socket delivered, and lws still connects, polls, reads and writes (a RAW connection).
+ * through its state machine: at 50 sessions of 100 agents that was 55 to 74 % of a core (two
+ * runs), on the same two cores as the primd being measured. Here a payload is handed on in
+ * the pieces the socket delivered, and lws still connects, polls, reads and writes (a RAW
+ * connection).
  *
  * What a server may send and this accepts: unmasked frames without RSV bits (no extension is
  * asked for), text and binary messages in one frame or fragmented, control frames of at most
