@@ -29,22 +29,10 @@ import urllib.request
 
 import websockets
 
+from checks import check, failures, free_port
+
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
-failures = []
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-        print("FAIL:", what, flush=True)
-    return ok
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class Daemon:

@@ -12,28 +12,15 @@ connection (over its limit per address) must make primload exit 1 saying why.
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
 import urllib.request
 
+from checks import check, failures, free_port
+
 PRIMD, PRIMLOAD, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 SECONDS = 2
-failures = []
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-        print("FAIL:", what, flush=True)
-    return ok
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def start_primd(name, *extra):
