@@ -56,7 +56,7 @@ class Tally:
                 "errors": dict(self.errors), "closes": {str(k): v for k, v in self.closes.items()}}
 
 
-SOURCE = None  # --source
+SOURCE = "127.0.0.2"  # --source
 
 
 async def connect(url, tally, **kw):
@@ -149,6 +149,7 @@ async def paced(url, rate, end, tally, messages):
 
 
 async def main():
+    global SOURCE
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--url", default="ws://127.0.0.1:8081/v1/stream")
     p.add_argument("--seconds", type=float, default=30)
@@ -158,9 +159,8 @@ async def main():
     p.add_argument("--agents", type=int, default=20, help="each stalled client's")
     p.add_argument("--rate", type=float, default=500, help="messages a second, each flooder "
                    "and garbage client")
-    p.add_argument("--source", default="127.0.0.2", help="local address to connect from")
+    p.add_argument("--source", default=SOURCE, help="local address to connect from")
     a = p.parse_args()
-    global SOURCE
     SOURCE = a.source
     end = time.time() + a.seconds
     kinds = {"stalled": Tally(), "flooders": Tally(), "garbage": Tally()}
