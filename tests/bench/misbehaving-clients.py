@@ -26,6 +26,7 @@ import json
 import os
 import random
 import socket
+import sys
 import time
 
 import websockets
@@ -178,7 +179,7 @@ async def main():
     missing = [k for k, n in (("stalled", a.stalled), ("flooders", a.flooders),
                               ("garbage", a.garbage)) if n > 0 and answered[k] == 0]
     if missing:
-        print("misbehaving-clients: primd said nothing to", ", ".join(missing))
+        print("misbehaving-clients: primd said nothing to", ", ".join(missing), file=sys.stderr)
         return 1
     return 0
 
