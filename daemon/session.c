@@ -342,7 +342,8 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
         free(json);
         free(bin);
     }
-    lag_observed(&ss->owner->counters.tick_lag, lag_s);
+    if (__atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED) > 0)
+        lag_observed(&ss->owner->counters.tick_lag, lag_s); /* unwatched ones wait by design */
     return primd_now() >= due;
 }
 
@@ -450,7 +451,10 @@ worker_main(void *arg)
                 ss->tick = made + 1;
                 start = ss->t0_s + (double)ss->tick * period - lead;
             }
-            if (start < next)
+            /* A session nobody watches ticks at the worker's next wake, whatever woke it
+             * (its 5 ms look for new sessions, at the latest): its frames go to nobody, and
+             * a wake of its own each tick cost more than the tick (64 of them: 96 ms/s). */
+            if (start < next && __atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED) > 0)
                 next = start;
         }
         if (wake)
