@@ -45,6 +45,7 @@ test_config = executable('test-config', 'unit/test-config.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: primd_dep,
+  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
 )
 test('config', test_config, suite: 'unit', env: test_env, timeout: 60)
 

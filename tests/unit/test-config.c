@@ -5,7 +5,8 @@
  * flags over it, wherever --config stands; each kind of bad input refused with -1, the struct
  * left alone and one line naming the flag, or the file and the line of the offending key;
  * --help printing every option and returning 1; and the JSON dump parsing back through
- * jansson with the values it was made from, the token never in it.
+ * jansson with the values it was made from, the token never in it; and daemon/primd.md's example
+ * file naming every key and loading as it stands.
  */
 #include <jansson.h>
 #include <stdarg.h>
@@ -619,6 +620,51 @@ test_json(void)
     free(text);
 }
 
+/* The example file in daemon/primd.md names every key the dump has and loads as it stands. */
+static void
+test_manual_example(void)
+{
+    char path[4096];
+    snprintf(path, sizeof(path), "%s/daemon/primd.md", PRIM_SOURCE_ROOT);
+    FILE *f = fopen(path, "r");
+    ASSERT(f != NULL);
+    static char manual[1 << 17];
+    size_t n = fread(manual, 1, sizeof(manual) - 1, f);
+    fclose(f);
+    manual[n] = '\0';
+    char *start = strstr(manual, "```json\n"), *end = start ? strstr(start, "\n```") : NULL;
+    ASSERT(start != NULL && end != NULL);
+    start += strlen("```json\n");
+    *end = '\0';
+    json_error_t jerr;
+    json_t *example = json_loads(start, 0, &jerr);
+    if (example == NULL)
+        FAIL("%s: the example: %s", path, jerr.text);
+
+    struct primd_config c;
+    char err[512];
+    int rc = load(&c, err, "--config", write_tmp(start), NULL);
+    if (rc != 0)
+        FAIL("load: %s", err);
+    char *text = primd_config_json(&c);
+    json_t *dump = json_loads(text, 0, NULL);
+    ASSERT(dump != NULL);
+    json_object_del(dump, "config_path"); /* informational, not file keys */
+    json_object_del(dump, "token_set");
+    const char *key;
+    json_t *value;
+    json_object_foreach(dump, key, value)
+    {
+        if (json_object_get(example, key) == NULL)
+            FAIL("%s: the example has no \"%s\"", path, key);
+    }
+    ASSERT(json_object_get(example, "token") != NULL);
+    ASSERT_EQ(json_object_size(example), json_object_size(dump) + 1);
+    json_decref(dump);
+    json_decref(example);
+    free(text);
+}
+
 int
 main(void)
 {
@@ -630,5 +676,6 @@ main(void)
     RUN(test_bad_flags);
     RUN(test_help);
     RUN(test_json);
+    RUN(test_manual_example);
     return 0;
 }
