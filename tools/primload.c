@@ -620,8 +620,13 @@ on_message(struct conn *c, const json_t *msg)
         count_error(&c->thread->errors, code != NULL ? code : "(none)", 1);
         if (c->state != CONN_JOINED) {
             const char *text = json_string_value(json_object_get(msg, "message"));
-            fprintf(stderr, "primload: connection %zu: hello refused: %s: %s\n", c->index,
-                    code != NULL ? code : "(no code)", text != NULL ? text : "");
+            bool per_address = text != NULL && strstr(text, "your address") != NULL;
+            fprintf(stderr, "primload: connection %zu: hello refused: %s: %s%s\n", c->index,
+                    code != NULL ? code : "(no code)", text != NULL ? text : "",
+                    per_address ? " (primd keeps 64 sessions from one address by default, the "
+                                  "last runs' lingering ones included: raise its "
+                                  "--max-sessions-per-ip)"
+                                : "");
             fail(load, 1);
         }
     }

@@ -6,8 +6,8 @@ Usage: primload-test.py PRIMD PRIMLOAD OUT_DIR
 
 A short run in each frame format must deliver every frame due, in order, none malformed, with
 goals sent and no error; a primd that pings after a second of silence must get its pongs (or
-it hangs up); a primd that refuses the handshake (an Origin not allowed) or the
-connection (over its limit per address) must make primload exit 1 saying why.
+it hangs up); a primd that refuses the handshake (an Origin not allowed), a session
+or a connection (over its limits per address) must make primload exit 1 saying why.
 """
 import json
 import os
@@ -90,6 +90,14 @@ def test_refusals():
         check(run.returncode == 1, f"refused Origin: exit 1 (got {run.returncode})")
         check("without answering the handshake" in run.stderr, "refused Origin: says the "
               f"handshake went unanswered: {run.stderr.strip()[-300:]}")
+    finally:
+        stop_primd(proc)
+    proc, url = start_primd("primload-sessions", "--max-sessions-per-ip", "2")
+    try:
+        run = primload(url, "--sessions", "3", "--agents", "1")
+        check(run.returncode == 1, f"over the sessions per address: exit 1 (got {run.returncode})")
+        check("--max-sessions-per-ip" in run.stderr, "over the sessions per address: names the "
+              f"flag: {run.stderr.strip()[-300:]}")
     finally:
         stop_primd(proc)
     proc, url = start_primd("primload-limit", "--max-connections-per-ip", "2")
