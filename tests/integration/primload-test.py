@@ -83,31 +83,24 @@ def test_pongs():
         stop_primd(proc)
 
 
+def expect_refused(what, primd_flags, sessions, says):
+    """primload against a primd started with primd_flags: exit 1, and stderr that says `says`."""
+    proc, url = start_primd("primload-" + primd_flags[0].lstrip("-"), *primd_flags)
+    try:
+        run = primload(url, "--sessions", str(sessions), "--agents", "1")
+        check(run.returncode == 1, f"{what}: exit 1 (got {run.returncode})")
+        check(says in run.stderr, f"{what}: says \"{says}\": {run.stderr.strip()[-300:]}")
+    finally:
+        stop_primd(proc)
+
+
 def test_refusals():
-    proc, url = start_primd("primload-origin", "--origin", "http://example.org")
-    try:
-        run = primload(url, "--sessions", "1", "--agents", "1")
-        check(run.returncode == 1, f"refused Origin: exit 1 (got {run.returncode})")
-        check("without answering the handshake" in run.stderr, "refused Origin: says the "
-              f"handshake went unanswered: {run.stderr.strip()[-300:]}")
-    finally:
-        stop_primd(proc)
-    proc, url = start_primd("primload-sessions", "--max-sessions-per-ip", "2")
-    try:
-        run = primload(url, "--sessions", "3", "--agents", "1")
-        check(run.returncode == 1, f"over the sessions per address: exit 1 (got {run.returncode})")
-        check("--max-sessions-per-ip" in run.stderr, "over the sessions per address: names the "
-              f"flag: {run.stderr.strip()[-300:]}")
-    finally:
-        stop_primd(proc)
-    proc, url = start_primd("primload-limit", "--max-connections-per-ip", "2")
-    try:
-        run = primload(url, "--sessions", "3", "--agents", "1")
-        check(run.returncode == 1, f"over the connection limit: exit 1 (got {run.returncode})")
-        check("connection 2" in run.stderr, "over the connection limit: names the connection: "
-              f"{run.stderr.strip()[-300:]}")
-    finally:
-        stop_primd(proc)
+    expect_refused("an Origin not allowed", ["--origin", "http://example.org"], 1,
+                   "without answering the handshake")
+    expect_refused("over the sessions per address", ["--max-sessions-per-ip", "2"], 3,
+                   "--max-sessions-per-ip")
+    expect_refused("over the connections per address", ["--max-connections-per-ip", "2"], 3,
+                   "connection 2")
 
 
 def main():
