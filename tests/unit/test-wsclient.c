@@ -310,16 +310,22 @@ test_bad_frames(void)
     const char *ok = "HTTP/1.1 101 OK\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
                      "Sec-WebSocket-Accept: {accept}\r\nSec-WebSocket-Protocol: prim.v1\r\n\r\n";
     unsigned char f[300], ping[126];
-    expect_failure(ok, (const unsigned char *)"\x81\x81xxxxy", 7, "masked");
+    /* a text frame masked as a client sends it: a server's may not be */
+    const unsigned char mask[4] = {0x12, 0x34, 0x56, 0x78};
+    expect_failure(ok, f, ws_client_frame(f, sizeof(f), WS_OP_TEXT, "y", 1, mask), "masked");
+    /* one-byte text frames with RSV1 set, then with the reserved opcodes 0x3 and 0xb */
     expect_failure(ok, (const unsigned char *)"\xc1\x01x", 3, "RSV");
     expect_failure(ok, (const unsigned char *)"\x83\x01x", 3, "opcode");
     expect_failure(ok, (const unsigned char *)"\x8b\x00", 2, "opcode");
+    /* a ping without FIN; a final continuation with nothing to continue; a text message
+     * begun while another still waits for its final fragment; a close with a 1-byte code */
     expect_failure(ok, (const unsigned char *)"\x09\x00", 2, "fragmented");
     expect_failure(ok, (const unsigned char *)"\x80\x01x", 3, "no message to continue");
     expect_failure(ok, (const unsigned char *)"\x01\x01x\x81\x01y", 6, "final fragment");
     expect_failure(ok, (const unsigned char *)"\x88\x01x", 3, "1 byte");
     memset(ping, 'p', sizeof(ping));
     expect_failure(ok, f, server_frame(f, true, WS_OP_PING, ping, sizeof(ping)), "125 bytes");
+    /* a binary frame whose 64-bit length has its top bit set */
     expect_failure(ok, (const unsigned char *)"\x82\x7f\x80\0\0\0\0\0\0\0", 10, "top bit");
 }
 
