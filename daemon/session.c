@@ -372,10 +372,53 @@ session_free(struct primd_session *ss)
     free(ss);
 }
 
-struct worker_arg {
+/* Sessions nobody watches tick at least this often: they wake their worker for nothing else. */
+#define UNWATCHED_TICK_S 0.005
+
+/*
+ * A worker sleeps until its next watched session's tick, or until it is poked: by a viewer
+ * joining one of its sessions (a new session's first viewer, or a lingering one's), or by
+ * the registry stopping. With no session it sleeps until then, so an idle primd takes no
+ * CPU; a lingering (unwatched) session keeps it waking every UNWATCHED_TICK_S, which is also
+ * when it sees that session close.
+ */
+struct primd_worker {
     struct primd_sessions *s;
     size_t index;
+    pthread_t thread;
+    pthread_mutex_t lock;
+    pthread_cond_t poke; /* on CLOCK_MONOTONIC, primd_now()'s clock */
+    bool poked;
 };
+
+static void
+poke(struct primd_worker *w)
+{
+    pthread_mutex_lock(&w->lock);
+    w->poked = true;
+    pthread_cond_signal(&w->poke);
+    pthread_mutex_unlock(&w->lock);
+}
+
+/* Until monotonic time until_s (INFINITY: for ever) or a poke, whichever comes first. */
+static void
+worker_sleep(struct primd_worker *w, double until_s)
+{
+    struct timespec ts = {0, 0};
+    if (isfinite(until_s)) {
+        ts.tv_sec = (time_t)until_s;
+        ts.tv_nsec = (long)((until_s - (double)ts.tv_sec) * 1e9);
+    }
+    pthread_mutex_lock(&w->lock);
+    while (!w->poked) {
+        if (!isfinite(until_s))
+            pthread_cond_wait(&w->poke, &w->lock);
+        else if (pthread_cond_timedwait(&w->poke, &w->lock, &ts) == ETIMEDOUT)
+            break;
+    }
+    w->poked = false;
+    pthread_mutex_unlock(&w->lock);
+}
 
 /*
  * A worker: its shard of the sessions, each ticked when due. The registry lock is held only
@@ -385,13 +428,12 @@ struct worker_arg {
 static void *
 worker_main(void *arg)
 {
-    struct worker_arg wa = *(struct worker_arg *)arg;
-    free(arg);
-    struct primd_sessions *s = wa.s;
+    struct primd_worker *w = arg;
+    struct primd_sessions *s = w->s;
     struct primd_session **mine = calloc(s->cfg->max_sessions, sizeof(*mine));
     struct primd_session **closed = calloc(s->cfg->max_sessions, sizeof(*closed));
     if (mine == NULL || closed == NULL) {
-        fprintf(stderr, "primd: worker %zu: out of memory\n", wa.index);
+        fprintf(stderr, "primd: worker %zu: out of memory\n", w->index);
         free(mine);
         free(closed);
         return NULL;
@@ -402,7 +444,7 @@ worker_main(void *arg)
         bool stopping = s->stopping;
         for (size_t i = 0; i < s->cfg->max_sessions && !stopping; i++) {
             struct primd_session *ss = s->table[i];
-            if (ss == NULL || ss->worker != wa.index)
+            if (ss == NULL || ss->worker != w->index)
                 continue;
             pthread_mutex_lock(&ss->lock);
             bool closing = ss->closing;
@@ -421,8 +463,8 @@ worker_main(void *arg)
         if (stopping)
             break;
 
-        double now = primd_now(), next = now + 0.005; /* new sessions are seen within 5 ms */
-        bool wake = false;
+        double now = primd_now(), next = INFINITY;
+        bool wake = false, unwatched = false;
         for (size_t i = 0; i < n_mine; i++) {
             struct primd_session *ss = mine[i];
             /* A tick is made half a period before its frame is due (the frame waits for its
@@ -452,19 +494,18 @@ worker_main(void *arg)
                 start = ss->t0_s + (double)ss->tick * period - lead;
             }
             /* A session nobody watches ticks at the worker's next wake, whatever woke it
-             * (its 5 ms look for new sessions, at the latest): its frames go to nobody, and
-             * a wake of its own each tick cost more than the tick (64 of them: 96 ms/s). */
-            if (start < next && __atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED) > 0)
+             * (UNWATCHED_TICK_S at the latest): its frames go to nobody, and a wake of its
+             * own each tick cost more than the tick (64 of them: 96 ms/s). */
+            if (__atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED) == 0)
+                unwatched = true;
+            else if (start < next)
                 next = start;
         }
         if (wake)
             s->wake(s->wake_ctx);
-        double wait = next - primd_now();
-        if (wait > 0.0) {
-            struct timespec ts = {(time_t)wait, (long)((wait - (double)(time_t)wait) * 1e9)};
-            while (nanosleep(&ts, &ts) != 0 && errno == EINTR)
-                ;
-        }
+        if (unwatched)
+            next = fmin(next, now + UNWATCHED_TICK_S);
+        worker_sleep(w, next);
     }
     free(mine);
     free(closed);
@@ -487,16 +528,20 @@ primd_sessions_start(struct primd_sessions *s, const struct primd_config *cfg,
     s->model = prim_model_ref(model);
     s->wake = wake;
     s->wake_ctx = wake_ctx;
-    for (int w = 0; w < cfg->workers; w++) {
-        struct worker_arg *wa = malloc(sizeof(*wa));
-        if (wa == NULL)
-            return -1;
-        wa->s = s;
-        wa->index = (size_t)w;
-        if (pthread_create(&s->workers[w], NULL, worker_main, wa) != 0)
-            return -1;
+    pthread_condattr_t monotonic;
+    pthread_condattr_init(&monotonic);
+    pthread_condattr_setclock(&monotonic, CLOCK_MONOTONIC);
+    int rc = 0;
+    for (int i = 0; i < cfg->workers && rc == 0; i++) {
+        struct primd_worker *w = &s->workers[i];
+        w->s = s;
+        w->index = (size_t)i;
+        pthread_mutex_init(&w->lock, NULL);
+        pthread_cond_init(&w->poke, &monotonic);
+        rc = pthread_create(&w->thread, NULL, worker_main, w) == 0 ? 0 : -1;
     }
-    return 0;
+    pthread_condattr_destroy(&monotonic);
+    return rc;
 }
 
 void
@@ -505,8 +550,13 @@ primd_sessions_stop(struct primd_sessions *s)
     pthread_mutex_lock(&s->lock);
     s->stopping = true;
     pthread_mutex_unlock(&s->lock);
-    for (int w = 0; w < s->cfg->workers; w++)
-        pthread_join(s->workers[w], NULL);
+    for (int i = 0; i < s->cfg->workers; i++)
+        poke(&s->workers[i]);
+    for (int i = 0; i < s->cfg->workers; i++) {
+        pthread_join(s->workers[i].thread, NULL);
+        pthread_cond_destroy(&s->workers[i].poke);
+        pthread_mutex_destroy(&s->workers[i].lock);
+    }
     for (size_t i = 0; i < s->cfg->max_sessions; i++)
         if (s->table[i] != NULL)
             session_free(s->table[i]);
@@ -626,6 +676,7 @@ primd_session_viewer_joined(struct primd_session *ss, enum primd_format format)
     __atomic_store_n(&ss->n_joins, ss->n_joins + 1, __ATOMIC_RELAXED);
     __atomic_store_n(&ss->n_format[format], ss->n_format[format] + 1, __ATOMIC_RELAXED);
     ss->empty_since_s = -1.0;
+    poke(&ss->owner->workers[ss->worker]); /* a new session, or one lingering: due on time */
 }
 
 void

@@ -77,6 +77,8 @@ struct primd_counters {
     struct primd_lag_histogram release_lag; /* service thread: frame release after its due time */
 };
 
+struct primd_worker;
+
 struct primd_sessions {
     const struct primd_config *cfg;
     pthread_mutex_t lock;
@@ -85,7 +87,7 @@ struct primd_sessions {
     struct prim_model *model; /* for new sessions; swapped by a reload */
     void (*wake)(void *ctx);  /* wakes the service thread; any thread */
     void *wake_ctx;
-    pthread_t *workers;
+    struct primd_worker *workers; /* cfg->workers of them (session.c) */
     bool stopping;
     struct primd_counters counters;
 };
