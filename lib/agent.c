@@ -184,7 +184,7 @@ static const struct part legs = {
  */
 static void
 sources_now(const struct prim_agent *a, const struct part *part, size_t n_sources, double phi,
-            double src[MAX_SOURCES][PRIM__SIGNALS])
+            float src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     const double *leader = a->net.leader;
@@ -209,16 +209,18 @@ sources_now(const struct prim_agent *a, const struct part *part, size_t n_source
                                               src[j] + first);
                 continue;
             }
+            double v[PRIM__SIGNALS];
             if (a->evaluator == PRIM_EVALUATOR_FAST) {
-                prim__source_table_eval_delayed(rt->table, j, r, theta, delta + first, n,
-                                                src[j] + first);
-                continue;
+                prim__source_table_eval_delayed(rt->table, j, r, theta, delta + first, n, v);
+            } else {
+                for (size_t i = 0; i < n; i++) {
+                    double c = cos(delta[first + i]), s = sin(delta[first + i]);
+                    v[i] = prim__svr_predict(a->model->svr[j], c * z[0] + s * z[1],
+                                             -s * z[0] + c * z[1]);
+                }
             }
-            for (size_t i = first; i < first + n; i++) {
-                double c = cos(delta[i]), s = sin(delta[i]);
-                src[j][i] =
-                    prim__svr_predict(a->model->svr[j], c * z[0] + s * z[1], -s * z[0] + c * z[1]);
-            }
+            for (size_t i = 0; i < n; i++)
+                src[j][first + i] = (float)v[i];
         }
     }
 }
@@ -226,7 +228,7 @@ sources_now(const struct prim_agent *a, const struct part *part, size_t n_source
 /* Sources on the cycle at phase phi (for poses computed ahead: holds, the reach's path). */
 static void
 sources_at(const struct prim_agent *a, const struct part *part, double phi,
-           double src[MAX_SOURCES][PRIM__SIGNALS])
+           float src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     uint32_t turns = prim__source_table_turns(phi);
@@ -239,18 +241,42 @@ sources_at(const struct prim_agent *a, const struct part *part, double phi,
         }
 }
 
-/* Eq. 1 for one slot without s0: m + sum_j w_j s_j. */
+/* GCC's and Clang's vectors: SSE2 on x86-64, NEON on arm64, the same arithmetic per lane. */
+typedef float float4 __attribute__((vector_size(16)));
+typedef double double2 __attribute__((vector_size(16)));
+
+static inline float4
+load4(const float *p)
+{
+    float4 v;
+    memcpy(&v, p, sizeof(v));
+    return v;
+}
+
+/*
+ * Eq. 1 for one slot without s0: m + sum_j w_j s_j, in float four signals at a time: the
+ * weights are kept in float and the sources evaluated in float, and the sum's rounding
+ * (1e-7 rad) is far below the sources' own error.
+ */
 static void
 periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
-              double src[MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
+              float src[MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
 {
     for (size_t g = 0; g < part->n_spans; g++) {
-        size_t first = part->span[g].first, last = first + part->span[g].n;
-        for (size_t i = first; i < last; i++)
-            out[i] = (double)s->mean[i];
-        for (size_t j = 0; j < n_sources; j++)
-            for (size_t i = first; i < last; i++)
-                out[i] += (double)s->w[j][i] * src[j][i];
+        size_t i = part->span[g].first, last = i + part->span[g].n;
+        for (; i + 4 <= last; i += 4) {
+            float4 sum = load4(&s->mean[i]);
+            for (size_t j = 0; j < n_sources; j++)
+                sum += load4(&s->w[j][i]) * load4(&src[j][i]);
+            for (int k = 0; k < 4; k++)
+                out[i + k] = (double)sum[k];
+        }
+        for (; i < last; i++) {
+            float sum = s->mean[i];
+            for (size_t j = 0; j < n_sources; j++)
+                sum += s->w[j][i] * src[j][i];
+            out[i] = (double)sum;
+        }
     }
 }
 
@@ -260,7 +286,8 @@ static void
 slot_signals_at(const struct prim_agent *a, const struct slot *s, const struct part *part,
                 double phi, double sig[PRIM__SIGNALS])
 {
-    double src[MAX_SOURCES][PRIM__SIGNALS], s0 = cos(0.5 * phi);
+    float src[MAX_SOURCES][PRIM__SIGNALS];
+    double s0 = cos(0.5 * phi);
     sources_at(a, part, phi, src);
     periodic_part(s, part, s->n_sources, src, sig);
     for (size_t g = 0; g < part->n_spans; g++)
@@ -276,7 +303,7 @@ static void
 signals_now(const struct prim_agent *a, const struct part *part, double phi,
             double sig[PRIM__SIGNALS])
 {
-    double src[MAX_SOURCES][PRIM__SIGNALS];
+    float src[MAX_SOURCES][PRIM__SIGNALS];
     const struct slot *from = NULL, *to = NULL;
     double signed_phi = phi;
     if (phi >= PRIM_TAU - BETA && a->next_committed) {
@@ -324,8 +351,9 @@ expmap_to_quat(double q[4], const double v[3])
         prim__quat_from_expmap(q, v);
         return;
     }
-    /* (-1)^k / (2k + 1)! and (-1)^k / (2k)!, k = 10 .. 1 */
-    static const double coef[10][2] = {
+    /* (-1)^k / (2k + 1)! and (-1)^k / (2k)!, k = 10 .. 1: the two series side by side, as
+     * the two lanes of one vector */
+    static const double2 coef[10] = {
         {1.0 / 51090942171709440000.0, 1.0 / 2432902008176640000.0},
         {-1.0 / 121645100408832000.0, -1.0 / 6402373705728000.0},
         {1.0 / 355687428096000.0, 1.0 / 20922789888000.0},
@@ -337,16 +365,14 @@ expmap_to_quat(double q[4], const double v[3])
         {1.0 / 120.0, 1.0 / 24.0},
         {-1.0 / 6.0, -1.0 / 2.0},
     };
-    double s = 0.0, c = 0.0;
-    for (int k = 0; k < 10; k++) {
-        s = (s + coef[k][0]) * u;
-        c = (c + coef[k][1]) * u;
-    }
-    double half_sinc = 0.5 * (s + 1.0); /* sin(x) / |v| */
+    double2 sc = {0.0, 0.0}, uu = {u, u};
+    for (int k = 0; k < 10; k++)
+        sc = (sc + coef[k]) * uu;
+    double half_sinc = 0.5 * (sc[0] + 1.0); /* sin(x) / |v| */
     q[0] = v[0] * half_sinc;
     q[1] = v[1] * half_sinc;
     q[2] = v[2] * half_sinc;
-    q[3] = c + 1.0;
+    q[3] = sc[1] + 1.0;
 }
 
 /* The part's local rotations from its signals, the hips turned to heading psi_rad (as
@@ -1215,11 +1241,14 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
     double soles[4][3];
     signals_to_pose(part, sig, a->heading, rot);
-    forward_kinematics(m, part, rot, wr, pos);
+    /* World poses are read by the feet, and by the reach's arm and spine: outside the reach
+     * the legs' 7 joints are all that is needed of the 17. */
+    bool reaching = a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH;
+    forward_kinematics(m, reaching ? part : &legs, rot, wr, pos);
     lowest_sole(m, wr, pos, soles);
     place_body(a, dt, soles, rot, wr, pos);
 
-    if (a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH) {
+    if (reaching) {
         double palm[3], want[3], b = reach_blend(a, phi);
         double target[3] = {a->goal[0] - a->root[0], a->goal[1] - a->root[1],
                             a->goal[2] - a->root[2]};

@@ -237,7 +237,7 @@ prim__source_table_turns(double angle_rad)
  */
 void
 prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,
-                              const uint32_t *delta, size_t n, double *out)
+                              const uint32_t *delta, size_t n, float *out)
 {
     assert(t != NULL && j < t->n_sources && (n == 0 || (delta != NULL && out != NULL)));
     const float(*row)[4] = &t->cell[(j * ROWS + t->cycle_row) * N_ANGLES];
@@ -258,16 +258,14 @@ prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint
         _MM_TRANSPOSE4_PS(c0, c1, c2, c3); /* now c_q holds coefficient q of the four */
         __m128 v = _mm_add_ps(c2, _mm_mul_ps(u, c3));
         v = _mm_add_ps(c1, _mm_mul_ps(u, v));
-        v = _mm_add_ps(c0, _mm_mul_ps(u, v));
-        _mm_storeu_pd(&out[i], _mm_cvtps_pd(v));
-        _mm_storeu_pd(&out[i + 2], _mm_cvtps_pd(_mm_movehl_ps(v, v)));
+        _mm_storeu_ps(&out[i], _mm_add_ps(c0, _mm_mul_ps(u, v)));
     }
 #endif
     for (; i < n; i++) {
         uint32_t a = theta - delta[i];
         const float *c = row[a >> FRACTION_BITS];
         float u = (float)(int32_t)(a & FRACTION_MASK) * FRACTION_SCALE;
-        out[i] = (double)(c[0] + u * (c[1] + u * (c[2] + u * c[3])));
+        out[i] = c[0] + u * (c[1] + u * (c[2] + u * c[3]));
     }
 }
 

@@ -101,13 +101,14 @@ uint32_t prim__source_table_turns(double angle_rad);
 /*
  * Source j on the limit cycle (r = 1, where an agent's followers sit: hopf.h), at the
  * angles theta - delta[i], all in turns (prim__source_table_turns), i < n, into out[i]. The
- * same cubic of the same node row as prim__source_table_eval_delayed at r = 1, kept in
- * double and indexed by integer arithmetic: about a third of the instructions an
- * evaluation (agent.c calls it for every signal of every frame). Allocation-free, lock-free,
- * thread-safe on a built table.
+ * same cubic of the same node row as prim__source_table_eval_delayed at r = 1, evaluated in
+ * float (as the table is kept: its values' rounding, 6e-8 of them, is far below its error)
+ * and indexed by integer arithmetic: about a third of the instructions an evaluation
+ * (agent.c calls it for every signal of every frame, and mixes the sources in float too).
+ * Allocation-free, lock-free, thread-safe on a built table.
  */
 void prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,
-                                   const uint32_t *delta, size_t n, double *out);
+                                   const uint32_t *delta, size_t n, float *out);
 
 /* One value of source j at the state (x, y) (tests, tools). */
 double prim__source_table_eval(const struct prim__source_table *t, size_t j, double x, double y);

@@ -86,6 +86,7 @@ main(int argc, char **argv)
     /* Frames: a state near the cycle, advancing by a 60 Hz step of the model's omega. */
     const int table_frames = 20000, svm_frames = 100;
     double out[N_DELAYS];
+    float on_cycle[N_DELAYS];
     double table_s = HUGE_VAL, cycle_s = HUGE_VAL, svm_s = HUGE_VAL, worst = 0.0;
     for (int rep = 0; rep < repeat; rep++) {
         uint64_t rng = 1;
@@ -110,8 +111,8 @@ main(int argc, char **argv)
                 theta -= PRIM_TAU;
             uint32_t at = prim__source_table_turns(theta);
             for (size_t j = 0; j < n_src; j++) {
-                prim__source_table_eval_cycle(table, j, at, turns[j], N_DELAYS, out);
-                acc += out[f % N_DELAYS];
+                prim__source_table_eval_cycle(table, j, at, turns[j], N_DELAYS, on_cycle);
+                acc += (double)on_cycle[f % N_DELAYS];
             }
         }
         cycle_s = fmin(cycle_s, prim_test_seconds() - t0);

@@ -142,7 +142,8 @@ static void
 check_cycle(const struct prim__source_table *t, size_t j, uint64_t seed)
 {
     uint64_t rng = seed;
-    double delta[N_DELAYS], want[N_DELAYS], got[N_DELAYS], one;
+    double delta[N_DELAYS], want[N_DELAYS];
+    float got[N_DELAYS], one;
     uint32_t turns[N_DELAYS];
     for (int trial = 0; trial < 200; trial++) {
         double theta = -50.0 + 100.0 * prim_test_uniform(&rng);
@@ -155,7 +156,7 @@ check_cycle(const struct prim__source_table *t, size_t j, uint64_t seed)
         uint32_t at = prim__source_table_turns(theta);
         prim__source_table_eval_cycle(t, j, at, turns, N_DELAYS, got);
         for (int i = 0; i < N_DELAYS; i++) {
-            ASSERT_NEAR(got[i], want[i], 1e-6);
+            ASSERT_NEAR((double)got[i], want[i], 1e-6);
             prim__source_table_eval_cycle(t, j, at, &turns[i], 1, &one);
             ASSERT(one == got[i]);
         }
