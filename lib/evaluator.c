@@ -18,6 +18,10 @@
 #include <emmintrin.h>
 #include <xmmintrin.h>
 #endif
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define HAVE_AVX2_PATH 1 /* built for any x86-64, taken where the CPU has AVX2 */
+#endif
 
 #include "evaluator.h"
 #include "private.h"
@@ -230,10 +234,47 @@ prim__source_table_turns(double angle_rad)
 #define FRACTION_MASK ((1u << FRACTION_BITS) - 1)
 #define FRACTION_SCALE (1.0f / (float)(1u << FRACTION_BITS))
 
+#if HAVE_AVX2_PATH
+/*
+ * Eight angles at once, as the SSE2 loop below takes four: the cells of angles k and k + 4
+ * share a register, one in each half, so that the four-by-four transpose, which works within
+ * halves, leaves coefficient q of all eight in order. Multiplies and adds apart (no FMA):
+ * the same bits as the other paths. Returns the angles done.
+ */
+__attribute__((target("avx2"))) static size_t
+eval_cycle_avx2(const float (*row)[4], uint32_t theta, const uint32_t *delta, size_t n, float *out)
+{
+    const __m256i at = _mm256_set1_epi32((int)theta), mask = _mm256_set1_epi32((int)FRACTION_MASK);
+    const __m256 scale = _mm256_set1_ps(FRACTION_SCALE);
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        __m256i a = _mm256_sub_epi32(at, _mm256_loadu_si256((const __m256i *)&delta[i]));
+        __m256 u = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(a, mask)), scale);
+        uint32_t cell[8];
+        _mm256_storeu_si256((__m256i *)cell, _mm256_srli_epi32(a, FRACTION_BITS));
+        __m256 c[4];
+        for (int k = 0; k < 4; k++)
+            c[k] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(row[cell[k]])),
+                                        _mm_loadu_ps(row[cell[k + 4]]), 1);
+        __m256 lo01 = _mm256_unpacklo_ps(c[0], c[1]), lo23 = _mm256_unpacklo_ps(c[2], c[3]);
+        __m256 hi01 = _mm256_unpackhi_ps(c[0], c[1]), hi23 = _mm256_unpackhi_ps(c[2], c[3]);
+        __m256 c0 = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(1, 0, 1, 0));
+        __m256 c1 = _mm256_shuffle_ps(lo01, lo23, _MM_SHUFFLE(3, 2, 3, 2));
+        __m256 c2 = _mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(1, 0, 1, 0));
+        __m256 c3 = _mm256_shuffle_ps(hi01, hi23, _MM_SHUFFLE(3, 2, 3, 2));
+        __m256 v = _mm256_add_ps(c2, _mm256_mul_ps(u, c3));
+        v = _mm256_add_ps(c1, _mm256_mul_ps(u, v));
+        _mm256_storeu_ps(&out[i], _mm256_add_ps(c0, _mm256_mul_ps(u, v)));
+    }
+    return i;
+}
+#endif
+
 /*
  * The cycle path computes in float throughout, lane by lane the same operations in the same
- * order with SSE2 as without, so both give the same bits: the cells are floats already, the
- * fraction is exact, and float's rounding (3e-8 of a value) is far below the table's error.
+ * order with AVX2, with SSE2 and without, so all give the same bits: the cells are floats
+ * already, the fraction is exact, and float's rounding (3e-8 of a value) is far below the
+ * table's error.
  */
 void
 prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,
@@ -242,6 +283,10 @@ prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint
     assert(t != NULL && j < t->n_sources && (n == 0 || (delta != NULL && out != NULL)));
     const float(*row)[4] = &t->cell[(j * ROWS + t->cycle_row) * N_ANGLES];
     size_t i = 0;
+#if HAVE_AVX2_PATH
+    if (__builtin_cpu_supports("avx2"))
+        i = eval_cycle_avx2(row, theta, delta, n, out);
+#endif
 #if defined(__SSE2__)
     /* Four angles at once: their cells' coefficients loaded whole and transposed, so that
      * Horner runs on four lanes (about 10 instructions an angle instead of 22). */

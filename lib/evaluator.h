@@ -21,7 +21,8 @@
  * cubic in angle by Horner (in double); on a radial node, where an agent's followers are,
  * one cell and three multiply-adds; about 5.5 ns an evaluation against libsvm's 5 us. On
  * the cycle itself, prim__source_table_eval_cycle reads that row with the angles in
- * fixed-point turns, four at a time: 0.9 ns against 8.1 ns off it (bench-evaluator).
+ * fixed-point turns, eight at a time where the CPU has AVX2 (four with SSE2 alone): 0.6 ns
+ * against 8.9 ns off it (bench-evaluator, with AVX2).
  * Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as h^3.
  * Linear in radius would not do: the maps are not flat in r between the training radii
  * (the fit bends there), and linear interpolation left 1e-3 on the default model at these

@@ -136,7 +136,9 @@ check_delayed(const struct prim__source_table *t, size_t j, uint64_t seed)
 
 /*
  * The cycle path (angles in turns, float) is the general path at r = 1 to within float's
- * rounding and the turns' step, and gives the same bits four angles at a time as one by one.
+ * rounding and the turns' step, and gives the same bits eight angles at a time (AVX2), four
+ * (SSE2) and one by one: the trials take each count of angles up to N_DELAYS in turn, so
+ * that every path and every remainder is taken.
  */
 static void
 check_cycle(const struct prim__source_table *t, size_t j, uint64_t seed)
@@ -152,10 +154,11 @@ check_cycle(const struct prim__source_table *t, size_t j, uint64_t seed)
                                   : PRIM_TAU * prim_test_uniform(&rng);
             turns[i] = prim__source_table_turns(delta[i]);
         }
-        prim__source_table_eval_delayed(t, j, 1.0, theta, delta, N_DELAYS, want);
+        int n = 1 + trial % N_DELAYS;
+        prim__source_table_eval_delayed(t, j, 1.0, theta, delta, (size_t)n, want);
         uint32_t at = prim__source_table_turns(theta);
-        prim__source_table_eval_cycle(t, j, at, turns, N_DELAYS, got);
-        for (int i = 0; i < N_DELAYS; i++) {
+        prim__source_table_eval_cycle(t, j, at, turns, (size_t)n, got);
+        for (int i = 0; i < n; i++) {
             ASSERT_NEAR((double)got[i], want[i], 1e-6);
             prim__source_table_eval_cycle(t, j, at, &turns[i], 1, &one);
             ASSERT(one == got[i]);
