@@ -234,7 +234,7 @@ prim__source_table_turns(double angle_rad)
 #define FRACTION_MASK ((1u << FRACTION_BITS) - 1)
 #define FRACTION_SCALE (1.0f / (float)(1u << FRACTION_BITS))
 
-#if HAVE_AVX2_PATH
+#ifdef HAVE_AVX2_PATH
 /*
  * Eight angles at once, as the SSE2 loop below takes four: the cells of angles k and k + 4
  * share a register, one in each half, so that the four-by-four transpose, which works within
@@ -283,7 +283,7 @@ prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint
     assert(t != NULL && j < t->n_sources && (n == 0 || (delta != NULL && out != NULL)));
     const float(*row)[4] = &t->cell[(j * ROWS + t->cycle_row) * N_ANGLES];
     size_t i = 0;
-#if HAVE_AVX2_PATH
+#ifdef HAVE_AVX2_PATH
     if (__builtin_cpu_supports("avx2"))
         i = eval_cycle_avx2(row, theta, delta, n, out);
 #endif
