@@ -105,6 +105,12 @@ prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_
     memcpy(ends_m, model->ends, sizeof(model->ends));
 }
 
+void
+prim_model_heels(const struct prim_model *model, double heels_m[2][3])
+{
+    memcpy(heels_m, model->heels, sizeof(model->heels));
+}
+
 /* ---- Saving --------------------------------------------------------------------------- */
 
 static json_t *
@@ -158,16 +164,27 @@ text_or_null(const char *json_text)
     return v ? v : json_null();
 }
 
+/* 0 for the left ankle, 1 for the right, -1 for any other joint: the joints with a heel. */
+static int
+ankle_foot(int joint)
+{
+    return joint == PRIM_JOINT_L_ANKLE ? 0 : joint == PRIM_JOINT_R_ANKLE ? 1 : -1;
+}
+
 static json_t *
 model_dump(const struct prim_model *m)
 {
     json_t *joints = json_array();
     for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
         int p = prim_joint_parent(j);
-        json_array_append_new(
-            joints, json_pack("{s:s, s:o, s:o, s:o}", "name", prim_joint_name(j), "parent",
-                              p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
-                              numbers(m->offsets[j], 3), "end", numbers(m->ends[j], 3)));
+        json_t *joint =
+            json_pack("{s:s, s:o, s:o, s:o}", "name", prim_joint_name(j), "parent",
+                      p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                      numbers(m->offsets[j], 3), "end", numbers(m->ends[j], 3));
+        int foot = ankle_foot(j);
+        if (foot >= 0)
+            json_object_set_new(joint, "heel", numbers(m->heels[foot], 3));
+        json_array_append_new(joints, joint);
     }
     json_t *sources = json_array();
     for (size_t j = 0; j < m->n_sources; j++)
@@ -356,6 +373,10 @@ load_skeleton(const struct where *w, json_t *doc, struct prim_model *m)
         rc = get_numbers(w, jt, parent, "offset", 3, -10, 10, m->offsets[j], NULL);
         if (rc == 0)
             rc = get_numbers(w, jt, parent, "end", 3, -10, 10, m->ends[j], NULL);
+        /* Models before the heel was learned have none: their heel is the ankle itself. */
+        int foot = ankle_foot(j);
+        if (rc == 0 && foot >= 0 && json_object_get(jt, "heel") != NULL)
+            rc = get_numbers(w, jt, parent, "heel", 3, -1, 1, m->heels[foot], NULL);
         if (rc != 0)
             return rc;
     }

@@ -61,6 +61,9 @@ struct prim_model {
     size_t n_samples;         /* samples per action instance the sources were learned on */
     double offsets[PRIM_JOINT_COUNT][3]; /* metres: the training actors' mean skeleton */
     double ends[PRIM_JOINT_COUNT][3];
+    double heels[2][3];       /* metres: the left and the right heel in their ankle's frame,
+                               * where the foot meets the floor under the ankle standing flat
+                               * (the data's mean); the toe is the ankle's end */
     double omega_rad_s;       /* the leading oscillator's frequency: 2 pi / mean cycle */
     size_t n_sources;         /* periodic sources, <= PRIM__MODEL_MAX_SOURCES */
     double *sources;          /* owned, n_sources * n_samples, each of unit norm */

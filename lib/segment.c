@@ -237,6 +237,8 @@ struct seg {
     double *psi;            /* n: unwrapped heading, rad */
     double *floor;          /* n: floor height, m */
     double *tmp;            /* 2 n scratch */
+    double heel_local[2][3]; /* each foot's heel in its ankle's frame (heels()) */
+    size_t heel_frames[2];
     unsigned char *contact; /* 2 series of n: foot in contact */
     unsigned char *flags;   /* 2 n scratch */
     struct swing *swings;
@@ -477,6 +479,8 @@ heels(struct seg *s)
         else
             for (int k = 0; k < 3; k++)
                 local[k] /= (double)count;
+        memcpy(s->heel_local[foot], local, sizeof(local));
+        s->heel_frames[foot] = count < 5 ? 0 : count;
         for (size_t f = 0; f < n; f++) {
             double w[3];
             prim__quat_rotate(w, &s->ankle_rot[(f * 2 + (size_t)foot) * 4], local);
@@ -1148,6 +1152,8 @@ prim__segment_clip(const struct prim_clip *clip, struct prim__segmentation *out)
         goto done;
     }
     heels(&s);
+    memcpy(res.heel_m, s.heel_local, sizeof(res.heel_m));
+    memcpy(res.heel_frames, s.heel_frames, sizeof(res.heel_frames));
     body(&s);
     if (!upright(&s)) {
         snprintf(res.note, sizeof(res.note),

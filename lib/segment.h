@@ -54,6 +54,10 @@ struct prim__segmentation {
     double floor_m;               /* floor height the contacts were measured against: the
                                    * median of the floor track, which follows the feet's
                                    * low points over time (capture floors tilt) */
+    double heel_m[2][3];          /* each foot's heel (left, right) in its ankle's frame:
+                                   * where the foot meets the floor under the ankle when it
+                                   * stands flat, the mean over the frames it does */
+    size_t heel_frames[2];        /* those frames; 0: no flat stance seen, heel_m is 0 */
     char note[256];               /* when n_actions is 0: why the take could not be cut;
                                    * otherwise empty, or what was left out (running cycles,
                                    * stepping in place) */

@@ -72,6 +72,9 @@ struct trainer {
     const char **actors;      /* borrowed names, n_actors */
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3]; /* summed, then mean */
     size_t n_clips;
+    double heel_sum[3];  /* the left heel in its ankle's frame, the right one's mirrored: summed
+                          * over the flat-stance frames of every take */
+    size_t heel_frames;
     struct prim__train_report *report;
 };
 
@@ -274,6 +277,13 @@ import_takes(struct trainer *tr)
                         tr->ends[j][k] += job->clip->ends[j][k];
                     }
                 tr->n_clips++;
+                for (int foot = 0; foot < 2; foot++) {
+                    size_t frames = job->seg.heel_frames[foot];
+                    for (int k = 0; k < 3; k++)
+                        tr->heel_sum[k] += (foot == 1 && k == 0 ? -1.0 : 1.0) *
+                                           job->seg.heel_m[foot][k] * (double)frames;
+                    tr->heel_frames += frames;
+                }
             }
             prim__segmentation_fini(&job->seg);
             prim_clip_free(job->clip);
@@ -1212,6 +1222,12 @@ build_model(struct trainer *tr, struct prim_model *m)
                 0.5 * (tr->offsets[j][k] + sign * tr->offsets[o][k]) / (double)tr->n_clips;
             m->ends[j][k] = 0.5 * (tr->ends[j][k] + sign * tr->ends[o][k]) / (double)tr->n_clips;
         }
+    }
+    /* The heels, as symmetric; with no flat stance in any take, the ankles themselves. */
+    for (int k = 0; k < 3; k++) {
+        double mean = tr->heel_frames > 0 ? tr->heel_sum[k] / (double)tr->heel_frames : 0.0;
+        m->heels[0][k] = mean;
+        m->heels[1][k] = k == 0 ? -mean : mean;
     }
 
     /* PCA components of every training residual, for prim eval's fair comparison. */

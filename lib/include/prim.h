@@ -397,6 +397,14 @@ double prim_agent_reach_miss(const struct prim_agent *agent);
 void prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
                          double ends_m[PRIM_JOINT_COUNT][3]);
 
+/*
+ * Where each foot meets the floor: the heel of the left (heels_m[0]) and the right foot, in
+ * metres in its ankle joint's frame; the toe is the ankle's bone end. The heel is the point
+ * under the ankle when the foot stands flat, learned from the data (a model trained before
+ * heels were learned gives the ankle itself, 0).
+ */
+void prim_model_heels(const struct prim_model *model, double heels_m[2][3]);
+
 /* The stance-to-target distance of the reach, learned from the data (m). */
 double prim_model_comfort_m(const struct prim_model *model);
 

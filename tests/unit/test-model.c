@@ -27,6 +27,11 @@ make_model(void)
         m->offsets[j][1] = j ? 0.1 * j : 0.0;
         m->ends[j][2] = 0.05;
     }
+    const double heel[3] = {-0.003, -0.06, 0.03};
+    for (int k = 0; k < 3; k++) {
+        m->heels[0][k] = heel[k];
+        m->heels[1][k] = k == 0 ? -heel[k] : heel[k];
+    }
     m->omega_rad_s = 5.5;
     m->n_sources = J;
     m->sources = prim__calloc(J * N, sizeof(double));
@@ -109,6 +114,11 @@ test_round_trip(void)
         ASSERT_NEAR(y1[i], y2[i], 0);
     ASSERT_NEAR(back->comfort_m, 0.55, 0);
     ASSERT_NEAR(back->offsets[3][1], m->offsets[3][1], 0);
+    double heels[2][3];
+    prim_model_heels(back, heels);
+    for (int f = 0; f < 2; f++)
+        for (int k = 0; k < 3; k++)
+            ASSERT_NEAR(heels[f][k], m->heels[f][k], 0);
 
     /* Saved again, the loaded model is the same file, byte for byte. */
     char again[sizeof(path) + 4];
@@ -214,7 +224,52 @@ test_default_model_loads(void)
         FAIL("%s: %s", err.path, err.text);
     ASSERT(m->n_sources >= 3);
     ASSERT(m->actions[PRIM__ACTION_STEP].present);
+    /* The heel learned from the data: under the ankle and behind the toe, as on a foot. */
+    double heels[2][3];
+    prim_model_heels(m, heels);
+    for (int f = 0; f < 2; f++) {
+        int ankle = f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
+        ASSERT(heels[f][1] < -0.03 && heels[f][1] > -0.12);
+        ASSERT(heels[f][2] < m->ends[ankle][2]);
+    }
+    ASSERT_NEAR(heels[0][0], -heels[1][0], 1e-12);
     prim_model_unref(m);
+}
+
+/* A model written before heels were learned loads, its heels the ankles themselves. */
+static void
+test_model_without_heels(void)
+{
+    char path[] = "/tmp/prim-test-model-XXXXXX";
+    int fd = mkstemp(path);
+    ASSERT(fd >= 0);
+    close(fd);
+    struct prim_model *m = make_model();
+    struct prim_error err = {0};
+    ASSERT_EQ(prim__model_save(m, path, &err), 0);
+    size_t len;
+    char *text = slurp(path, &len);
+    /* Every "heel": [...] member gone, with the comma before it, as in the files before. */
+    for (char *h; (h = strstr(text, "\"heel\"")) != NULL;) {
+        char *comma = h, *end = strchr(h, ']');
+        while (comma > text && *comma != ',')
+            comma--;
+        ASSERT(*comma == ',' && end != NULL);
+        memmove(comma, end + 1, strlen(end + 1) + 1);
+    }
+    ASSERT(strstr(text, "heel") == NULL);
+    struct prim_model *old = NULL;
+    if (prim__model_parse(path, text, strlen(text), &old, &err) != 0)
+        FAIL("%s: %s", err.path, err.text);
+    double heels[2][3];
+    prim_model_heels(old, heels);
+    for (int f = 0; f < 2; f++)
+        for (int k = 0; k < 3; k++)
+            ASSERT_NEAR(heels[f][k], 0.0, 0);
+    prim_model_unref(old);
+    prim_model_unref(m);
+    free(text);
+    unlink(path);
 }
 
 int
@@ -223,5 +278,6 @@ main(void)
     RUN(test_round_trip);
     RUN(test_bad_files);
     RUN(test_default_model_loads);
+    RUN(test_model_without_heels);
     return 0;
 }
