@@ -15,10 +15,12 @@
  *  4. A critically damped follower smooths the signals (a non-periodic action rebuilt from
  *     periodic sources rings near its ends); exponential maps to quaternions; the hips
  *     turned to the heading, which swings towards the goal over each gait cycle.
- *  5. The feet (place_body): each foot on the floor keeps the point it was put down on; the
- *     root goes where those points say, at the height that puts them on the floor, and the
- *     legs bend by IK to take up the rest, to keep every foot above the floor and a
- *     swinging one clear of it.
+ *  5. The feet (place_body): a foot meets the floor at its heel (learned from the data) and
+ *     its toe; each of them on the floor keeps the place it was put down at (heel strike,
+ *     foot flat, heel off, toe off as the pose rolls the foot). The root moves as those
+ *     points say, at the height that puts them on the floor, and the legs bend by IK to
+ *     take up the rest: a flat foot turns with its two points, a foot let go springs back
+ *     to the pose's swing, every foot stays above the floor and a swinging one clear of it.
  *  6. In the reach, the arm (and the spine, for a target beyond it) is drawn onto the
  *     target by two-bone IK, fully at the moment the primitives bring the hand closest.
  * Weights come from the LWLR map of each action at the step length the planner gave it
@@ -46,11 +48,16 @@
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
+#define LEG_REACH 0.995         /* a leg on the floor stretches no further than this of its length */
+#define SETTLE_S 0.1            /* s: the hips settle to where the feet say this fast */
+#define POINT_BAND_M 0.01       /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
 #define CALIBRATION_STEPS 4     /* predictions at most per calibration */
 #define CALIBRATION_TOL_M 0.03  /* one this close is kept: the hips make up the rest */
 /* A reach calibrated to begin this much too far adds a cycle; less, the hips make it up. */
 #define CALIBRATION_SLACK_M 0.05
+/* One too near by up to this, where no shorter step is in the data, the hips hold back. */
+#define CALIBRATION_HOLD_M 0.1
 #define SMOOTH_HZ 10.0  /* the signals' smoothing, Hz */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
 #define PALM_M 0.08     /* the hand is its palm, this far along the wrist's bone */
@@ -103,20 +110,27 @@ struct prim_agent {
     double heading0, turn; /* heading at the action's start and its turn, rad */
     double heading;
     double root[3];
-    /* The feet: each one on the floor keeps its lowest sole point (foot * 2 + 0 heel, 1 toe)
-     * where it was put down. */
-    bool locked[2];
+    /* The feet: each sole point (foot * 2 + 0 heel, 1 toe) on the floor keeps the place it
+     * was put down at. */
     bool placed; /* soles_prev is set */
-    int lock_point[2];
-    double lock_xz[2][2];
-    double soles_prev[4][3]; /* the sole points relative to the hips, the frame before */
-    double foot_shift[2][2]; /* (x, z) the legs move each foot from the pose's place */
+    bool locked[4];
+    double lock_xz[4][2];     /* world (x, z) */
+    double lock_offset[4][2]; /* where it was shown then, less where the pose put it, plus
+                               * the hips' approach shift then: what the root leaves out */
+    double said_root[4][2];   /* (x, z) where each held point put the hips, the frame before */
+    double foot_w[2];         /* how much each foot held the body, the frame before */
+    double soles_prev[4][3];  /* the sole points relative to the hips, the frame before */
+    /* What the legs add to each foot's pose: (x, z) of the ankle and a turn about the
+     * vertical through it (rad), and their rates. A foot with a point on the floor is
+     * placed by them; a foot let go returns to the pose's swing as a critically damped
+     * spring from where and how fast it was moving, so without a jump in velocity. */
+    double foot_shift[2][3];
+    double foot_shift_rate[2][3];
 
     double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
                              * make it up over the adaptive step, the feet held */
     double approach_dir[2]; /* the way they do, towards the goal */
     double root_shift;      /* m: how much of approach_miss the hips have made up */
-    double lock_shift[2];   /* root_shift when each foot was put down */
 
     /* The reach: the arm is drawn to the target, fully at phase reach_phase, where the
      * primitives alone would have left the hand reach_miss from it. */
@@ -418,8 +432,8 @@ sole_point(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT *
            const double pos[PRIM_JOINT_COUNT * 3], int p, double out[3])
 {
     int ankle = p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
-    const double *end = m->ends[ankle];
-    double v[3] = {p % 2 ? end[0] : 0.0, end[1], p % 2 ? end[2] : 0.0}, w[3];
+    const double *v = p % 2 ? m->ends[ankle] : m->heels[p / 2];
+    double w[3];
     prim__quat_rotate(w, &world_rot[ankle * 4], v);
     for (int k = 0; k < 3; k++)
         out[k] = pos[ankle * 3 + k] + w[k];
@@ -452,6 +466,25 @@ lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT 
             low = p;
     }
     return low;
+}
+
+/* A sole point on the floor, the lowest of them (0 if none is). */
+static int
+held_point(const struct prim_agent *a)
+{
+    int held = 0;
+    for (int p = 1; p < 4; p++)
+        if (a->locked[p] && (!a->locked[held] || a->soles_prev[p][1] < a->soles_prev[held][1]))
+            held = p;
+    return held;
+}
+
+/* Where locked point p, at `sole` relative to the hips, puts the hips: axis 0 x, 1 z. */
+static double
+root_from(const struct prim_agent *a, int p, const double sole[3], int axis)
+{
+    return a->lock_xz[p][axis] - a->lock_offset[p][axis] - sole[axis == 0 ? 0 : 2] +
+           a->root_shift * a->approach_dir[axis];
 }
 
 /*
@@ -671,8 +704,12 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     for (int it = 0; it < CALIBRATION_STEPS; it++) {
         if (it == 0) /* err: how much further the hips should go; the table's slope first */
             q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m);
-        else if (it == 1)
+        else if (it == 1) {
             q.length_m = prim__runtime_asked_length(a->rt, p->type, p->length_m + err[0]);
+            /* The table beyond the map's end: a step of the miss itself, inwards. */
+            if (fmin(fmax(q.length_m, r->input_lo[0]), r->input_hi[0]) == asked[0])
+                q.length_m = asked[0] + err[0];
+        }
         else if (fabs(err[1] - err[0]) > 1e-4)
             q.length_m = asked[1] - err[1] * (asked[1] - asked[0]) / (err[1] - err[0]);
         else
@@ -758,8 +795,12 @@ commit_next(struct prim_agent *a)
                 a->extra_cycles = 0;
                 fill_slot(a, &a->plan[0], next);
             } else {
+                /* Too near even at the shortest cycle: the adaptive step is calibrated on
+                 * its own when it comes. */
+                if (miss < -CALIBRATION_SLACK_M && last_cycle)
+                    a->adapt_planned = false;
                 double d = horizontal_distance(a->root, a->goal);
-                a->approach_miss = fmax(-CALIBRATION_SLACK_M, fmin(CALIBRATION_SLACK_M, miss));
+                a->approach_miss = fmax(-CALIBRATION_HOLD_M, fmin(CALIBRATION_SLACK_M, miss));
                 a->approach_dir[0] = d > 1e-6 ? (a->goal[0] - a->root[0]) / d : 0.0;
                 a->approach_dir[1] = d > 1e-6 ? (a->goal[2] - a->root[2]) / d : 0.0;
             }
@@ -798,9 +839,9 @@ plan_reach(struct prim_agent *a)
         palm_point(m, wr, pos, palm);
         /* The body over the foot that holds it now, its lowest point on the floor (the reach
          * is made standing). */
-        int f = a->locked[0] ? 0 : 1, p = a->lock_point[f];
-        double world[3] = {a->lock_xz[f][0] - soles[p][0] + palm[0], palm[1] - soles[low][1],
-                           a->lock_xz[f][1] - soles[p][2] + palm[2]};
+        int p = held_point(a);
+        double world[3] = {root_from(a, p, soles[p], 0) + palm[0], palm[1] - soles[low][1],
+                           root_from(a, p, soles[p], 1) + palm[2]};
         double d = sqrt((world[0] - a->goal[0]) * (world[0] - a->goal[0]) +
                         (world[1] - a->goal[1]) * (world[1] - a->goal[1]) +
                         (world[2] - a->goal[2]) * (world[2] - a->goal[2]));
@@ -1013,13 +1054,81 @@ contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f,
     return w;
 }
 
+/* A critically damped spring of time constant tau_s from (x, v) towards 0, over dt. */
+static void
+spring_to_rest(double *x, double *v, double tau_s, double dt)
+{
+    double w = 1.0 / tau_s, e = exp(-w * dt), c = *v + w * *x;
+    *x = (*x + c * dt) * e;
+    *v = (*v - w * c * dt) * e;
+}
+
+static void
+rotate_y(double out[3], double angle_rad, const double v[3])
+{
+    double c = cos(angle_rad), s = sin(angle_rad);
+    out[0] = c * v[0] + s * v[2];
+    out[1] = v[1];
+    out[2] = -s * v[0] + c * v[2];
+}
+
 /*
- * The root from the feet (prim_agent_step, step 5): each foot on the floor keeps its
- * lowest sole point where it was put down; the hips go where those points, seen from the
- * pose, say, weighted by how much each foot holds the body, at the height that puts them on
- * the floor; then each leg bends to take up what is left, so no foot on the floor moves (a
- * foot let go returns to the pose's swing over RELEASE_S), no foot goes below the floor,
- * and a foot swinging forward stays clear of it.
+ * What the leg adds to foot f's pose this frame (foot_shift): with a point held, the turn
+ * and the move that keep the held points where they were put down; else the return to the
+ * pose's swing.
+ */
+static void
+hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
+          const double pos[PRIM_JOINT_COUNT * 3], const double point_w[4])
+{
+    int heel = 2 * f, toe = heel + 1;
+    const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
+    double *fs = a->foot_shift[f], *rate = a->foot_shift_rate[f], was[3];
+    memcpy(was, fs, sizeof(was));
+    if (a->locked[heel] || a->locked[toe]) {
+        /* Flat: turned so that heel-to-toe points as the locks do; else the turn the
+         * foot had is let go. Then moved so that the held points are where they were
+         * put down, as much as each holds the foot. */
+        if (a->locked[heel] && a->locked[toe]) {
+            double pose_dir =
+                atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
+            double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
+                                    a->lock_xz[toe][1] - a->lock_xz[heel][1]);
+            fs[2] = remainder(lock_dir - pose_dir, PRIM_TAU);
+        } else {
+            spring_to_rest(&fs[2], &rate[2], RELEASE_S, dt);
+        }
+        double mx = 0.0, mz = 0.0, mw = 0.0;
+        for (int p = heel; p <= toe; p++) {
+            if (!a->locked[p])
+                continue;
+            double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
+            rotate_y(turned, fs[2], arm);
+            mx += point_w[p] * (a->lock_xz[p][0] - a->root[0] - ankle[0] - turned[0]);
+            mz += point_w[p] * (a->lock_xz[p][1] - a->root[2] - ankle[2] - turned[2]);
+            mw += point_w[p];
+        }
+        fs[0] = mx / mw;
+        fs[1] = mz / mw;
+        for (int k = 0; k < 3; k++)
+            rate[k] = (fs[k] - was[k]) / dt;
+    } else {
+        for (int k = 0; k < 3; k++)
+            spring_to_rest(&fs[k], &rate[k], RELEASE_S, dt);
+    }
+}
+
+/*
+ * The root from the feet (prim_agent_step, step 5). A sole point of a foot on the floor
+ * (within POINT_BAND_M of the foot's lower point) is held where it was put down: the heel
+ * from heel strike, both from foot flat, the toe alone from heel off to toe off. The hips
+ * go where the held points, seen from the pose, say, weighted by how much each foot holds
+ * the body and each point its foot, at the height that puts the feet on the floor. Then the
+ * legs take up what is left: each foot with a point held is moved (and, flat, turned about
+ * the vertical) so that its points are where they were put down and it stands on the floor
+ * as much as it holds the body; a foot let go returns to the pose's swing (spring_to_rest);
+ * no foot goes below the floor, and a foot swinging forward stays clear of it. Every
+ * weight is smooth in the pose, so nothing moves in a jump when a contact begins or ends.
  */
 static void
 place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_JOINT_COUNT * 4],
@@ -1027,16 +1136,22 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
 {
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
     double w[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
-    int point[2];
+    int lower[2];
     for (int f = 0; f < 2; f++) {
-        point[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+        lower[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
         w[f] = contact_weight(a, dt, soles, f, floor_y, ahead);
         sum += w[f];
     }
     if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
-        int f = soles[point[0]][1] < soles[point[1]][1] ? 0 : 1;
+        int f = soles[lower[0]][1] < soles[lower[1]][1] ? 0 : 1;
         w[f] = 1.0;
         sum = 1.0;
+    }
+    /* How much each point holds its foot: the lower fully, the other less as it rises. */
+    double point_w[4];
+    for (int p = 0; p < 4; p++) {
+        double u = (soles[p][1] - soles[lower[p / 2]][1]) / POINT_BAND_M;
+        point_w[p] = w[p / 2] == 0.0 || u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
     }
     /*
      * What calibration left over is made up by the hips over the adaptive step, the feet
@@ -1049,57 +1164,125 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         double u = type == PRIM__ACTION_REACH ? 1.0 : a->phase_prev / PRIM_TAU;
         shift = a->approach_miss * u * u * (3.0 - 2.0 * u);
     }
-    /* A foot put down, or rolling onto another point, is held where it is now. */
+    /*
+     * The hips move as the points held before this frame say they moved: each foot as much
+     * as it holds the body, each point its foot; and they settle, over SETTLE_S, to where
+     * those points say they are. So a change of weights (a foot put down or lifted) moves
+     * them smoothly, never in a jump. Their height, that which puts the feet on the floor,
+     * the same way.
+     */
+    a->root_shift = shift;
+    double move_x = 0.0, move_z = 0.0, at_x = 0.0, at_z = 0.0, held = 0.0;
     for (int f = 0; f < 2; f++) {
-        if (w[f] > 0.0 && (!a->locked[f] || a->lock_point[f] != point[f])) {
-            a->locked[f] = true;
-            a->lock_point[f] = point[f];
-            a->lock_xz[f][0] = a->root[0] + soles[point[f]][0];
-            a->lock_xz[f][1] = a->root[2] + soles[point[f]][2];
-            a->lock_shift[f] = a->root_shift;
-        } else if (w[f] == 0.0) {
-            a->locked[f] = false;
+        double fx = 0.0, fz = 0.0, ax = 0.0, az = 0.0, fw = 0.0;
+        for (int p = 2 * f; p < 2 * f + 2; p++) {
+            if (point_w[p] == 0.0)
+                a->locked[p] = false;
+            if (!a->locked[p])
+                continue;
+            double said[2] = {root_from(a, p, soles[p], 0), root_from(a, p, soles[p], 1)};
+            fx += point_w[p] * (said[0] - a->said_root[p][0]);
+            fz += point_w[p] * (said[1] - a->said_root[p][1]);
+            ax += point_w[p] * said[0];
+            az += point_w[p] * said[1];
+            fw += point_w[p];
+            memcpy(a->said_root[p], said, sizeof(said));
+        }
+        if (fw > 0.0) {
+            move_x += w[f] * fx / fw;
+            move_z += w[f] * fz / fw;
+            at_x += w[f] * ax / fw;
+            at_z += w[f] * az / fw;
+            held += w[f];
         }
     }
-    a->root_shift = shift;
-    double x = 0.0, z = 0.0, y = 0.0;
-    for (int f = 0; f < 2; f++) {
-        if (w[f] == 0.0)
-            continue;
-        x += w[f] * (a->lock_xz[f][0] - a->lock_shift[f] * a->approach_dir[0] - soles[point[f]][0]);
-        z += w[f] * (a->lock_xz[f][1] - a->lock_shift[f] * a->approach_dir[1] - soles[point[f]][2]);
-        y += w[f] * soles[point[f]][1];
+    if (held > 0.0) {
+        double settle = 1.0 - exp(-dt / SETTLE_S);
+        a->root[0] += move_x / held;
+        a->root[2] += move_z / held;
+        a->root[0] += (at_x / held - a->root[0]) * settle;
+        a->root[2] += (at_z / held - a->root[2]) * settle;
     }
-    a->root[0] = x / sum + shift * a->approach_dir[0];
-    a->root[1] = -y / sum;
-    a->root[2] = z / sum + shift * a->approach_dir[1];
+    double on_floor = 0.0, moved = 0.0, held_before = 0.0;
+    for (int f = 0; f < 2; f++) {
+        double low = fmin(soles[2 * f][1], soles[2 * f + 1][1]);
+        on_floor -= w[f] * low / sum;
+        if (a->placed) {
+            moved -= a->foot_w[f] * (low - fmin(a->soles_prev[2 * f][1], a->soles_prev[2 * f + 1][1]));
+            held_before += a->foot_w[f];
+        }
+        a->foot_w[f] = w[f];
+    }
+    if (held_before > 0.0)
+        a->root[1] += moved / held_before + (on_floor - a->root[1] - moved / held_before) *
+                                                (1.0 - exp(-dt / SETTLE_S));
+    else
+        a->root[1] = on_floor;
+    for (int f = 0; f < 2; f++)
+        hold_foot(a, f, dt, soles, pos, point_w);
+    for (int p = 0; p < 4; p++) {
+        if (point_w[p] == 0.0 || a->locked[p])
+            continue;
+        const double *ankle = &pos[(p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
+        const double *fs = a->foot_shift[p / 2];
+        double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
+        rotate_y(turned, fs[2], arm);
+        double shown[2] = {ankle[0] + fs[0] + turned[0], ankle[2] + fs[1] + turned[2]};
+        a->locked[p] = true;
+        for (int k = 0; k < 2; k++) {
+            a->lock_xz[p][k] = a->root[2 * k] + shown[k];
+            a->lock_offset[p][k] = shown[k] - soles[p][2 * k] + shift * a->approach_dir[k];
+            a->said_root[p][k] = a->root[2 * k];
+        }
+    }
     a->placed = true;
     memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
     if (a->predicting) /* the legs bend for the pose alone: a copy run ahead needs the root */
         return;
 
+    double want[2][3]; /* each ankle's place, world */
+    double drop = 0.0; /* m: the hips are lowered so that every foot on the floor is reached */
     for (int f = 0; f < 2; f++) {
-        int p = point[f], hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
-        double move[3] = {0.0, 0.0, 0.0};
-        if (w[f] > 0.0) { /* held: exactly where it was put down */
-            a->foot_shift[f][0] = a->lock_xz[f][0] - (a->root[0] + soles[p][0]);
-            a->foot_shift[f][1] = a->lock_xz[f][1] - (a->root[2] + soles[p][2]);
-        } else { /* let go: the leg returns to the pose's own swing, smoothly */
-            double fade = exp(-dt / RELEASE_S);
-            a->foot_shift[f][0] *= fade;
-            a->foot_shift[f][1] *= fade;
-        }
-        move[0] = a->foot_shift[f][0];
-        move[2] = a->foot_shift[f][1];
-        double height = a->root[1] + soles[p][1];
+        int hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
+        const double *ankle = &pos[(hip + 2) * 3], *fs = a->foot_shift[f];
+        /* On the floor as much as the foot holds the body; never under it; clear of it
+         * when it swings. */
+        double height = a->root[1] + soles[lower[f]][1], lift = -w[f] * height;
         double clear = w[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
-        if (height < clear)
-            move[1] = clear - height;
-        if (fabs(move[0]) + fabs(move[1]) + fabs(move[2]) < 1e-6)
-            continue;
+        if (height + lift < clear)
+            lift = clear - height;
+        want[f][0] = a->root[0] + ankle[0] + fs[0];
+        want[f][1] = a->root[1] + ankle[1] + lift;
+        want[f][2] = a->root[2] + ankle[2] + fs[1];
+        if (w[f] > 0.0) {
+            const double *top = &pos[hip * 3];
+            double leg = LEG_REACH * (norm3(a->model->offsets[hip + 1]) +
+                                      norm3(a->model->offsets[hip + 2]));
+            double dx = want[f][0] - (a->root[0] + top[0]), dz = want[f][2] - (a->root[2] + top[2]);
+            double below = a->root[1] + top[1] - want[f][1], reach = leg * leg - dx * dx - dz * dz;
+            if (reach > 0.0 && below > sqrt(reach))
+                drop = fmax(drop, below - sqrt(reach));
+        }
+    }
+    a->root[1] -= drop;
+    for (int f = 0; f < 2; f++) {
+        int hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
         const double *ankle = &pos[(hip + 2) * 3];
-        double want[3] = {ankle[0] + move[0], ankle[1] + move[1], ankle[2] + move[2]};
-        limb_ik(rot, wr, pos, hip, ankle, want, true);
+        const double *fs = a->foot_shift[f];
+        double target[3];
+        for (int k = 0; k < 3; k++)
+            target[k] = want[f][k] - a->root[k];
+        if (fabs(target[0] - ankle[0]) + fabs(target[1] - ankle[1]) + fabs(target[2] - ankle[2]) +
+                fabs(fs[2]) <
+            1e-6)
+            continue;
+        if (fs[2] != 0.0) {
+            double turn[4], q[4];
+            prim__quat_from_axis_angle(turn, (const double[3]){0.0, 1.0, 0.0}, fs[2]);
+            prim__quat_mul(q, turn, &wr[(hip + 2) * 4]);
+            memcpy(&wr[(hip + 2) * 4], q, sizeof(q));
+        }
+        limb_ik(rot, wr, pos, hip, ankle, target, true);
     }
 }
 

@@ -58,6 +58,12 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
             double hi = HEADROOM * (standing ? fmin(step->length_hi_m, start->length_hi_m)
                                              : step->length_hi_m);
             double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
+            /* ... and no more than the shortest cycles the maps can travel fit. */
+            const double *st = rt->travel[PRIM__ACTION_STEP], *sst = rt->travel[PRIM__ACTION_START];
+            double shortest = fmax(st[0], standing ? sst[0] : 0.0);
+            double c_max = shortest > 0.0 ? floor((walk_m - a_lo) / shortest) : HUGE_VAL;
+            if (c_max >= 1.0 && c_min > c_max)
+                c_min = c_max;
             size_t c = (c_min < 1.0 ? 1 : (size_t)c_min) + extra_cycles;
             if (c > PRIM__PLAN_MAX)
                 c = PRIM__PLAN_MAX;

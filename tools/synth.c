@@ -54,6 +54,7 @@ struct synth_args {
 struct synth_run {
     struct prim_model *model;
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3];
+    double heels[2][3]; /* in each ankle's frame */
     double target0[3], target[3]; /* first and final goal */
     struct prim_plan_action *planned;
     size_t n_planned;
@@ -414,8 +415,7 @@ measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
     double lowest = 0.0;
     for (int s = 0; s < 2; s++) {
         int j = ankles[s];
-        double heel[3] = {0.0, run->ends[j][1], 0.0};
-        const double *sole[2] = {heel, run->ends[j]};
+        const double *sole[2] = {run->heels[s], run->ends[j]};
         for (int pt = 0; pt < 2; pt++) {
             bool in = false;
             double start[3] = {0.0, 0.0, 0.0};
@@ -621,6 +621,7 @@ prim_tool_synth(int argc, char **argv)
     if (rc != 0)
         return prim_tool_report(rc, &err);
     prim_model_skeleton(run.model, run.offsets, run.ends);
+    prim_model_heels(run.model, run.heels);
     if (a.have_target) {
         memcpy(run.target, a.target, sizeof(run.target));
     } else {

@@ -46,7 +46,7 @@ step_dur = model["actions"]["step"]["duration_s"]
 # is a pop, not a movement. Durations are measured in whole frames: one frame of slack.
 COMFORT_TOL_M = 0.03
 HAND_TOL_M = 0.03
-SKATE_M = 0.02
+SKATE_M = 0.01  # a heel or toe on the floor slides less than this (the data's heel, not the ankle)
 PENETRATION_M = 0.005
 SPEED_RAD_S = 20.0
 ADAPT_DIFF_M = 0.10
@@ -81,8 +81,8 @@ def bounds(name, m):
     check(m["floor_penetration_m"] < PENETRATION_M,
           f"{name}: floor penetration {m['floor_penetration_m']:.4f} m >= {PENETRATION_M}")
     c = m["contact_frames"]
-    check(c["l_heel"] + c["l_toe"] > 0 and c["r_heel"] + c["r_toe"] > 0,
-          f"{name}: a foot never touches the floor (contact frames {c}): foot skate means nothing")
+    check(min(c.values()) > 0,
+          f"{name}: a heel or toe never touches the floor (contact frames {c}): foot skate means little")
     check(m["max_joint_speed_rad_s"] < SPEED_RAD_S,
           f"{name}: {m['max_joint_step_joint']} turns at {m['max_joint_speed_rad_s']:.1f} rad/s "
           f"(frame {m['max_joint_step_frame']}) >= {SPEED_RAD_S}")

@@ -93,9 +93,14 @@ test_sweep(void)
             double hi = rt.range[PRIM__ACTION_STEP].length_hi_m;
             if (standing)
                 hi = fmin(hi, rt.range[PRIM__ACTION_START].length_hi_m);
+            /* Cycles beyond the data's long ones only where one more of the shortest
+             * cycles the maps travel would not fit. */
+            double shortest = fmax(rt.travel[PRIM__ACTION_STEP][0],
+                                   standing ? rt.travel[PRIM__ACTION_START][0] : 0.0);
+            bool crowded = (double)(cycles + 1) * shortest + a_lo > walk;
             for (size_t i = 0; i + 2 < n; i++) {
                 ASSERT(i == 0 || p[i].type == PRIM__ACTION_STEP);
-                ASSERT(p[i].length_m > 0.0 && p[i].length_m <= hi + 1e-9);
+                ASSERT(p[i].length_m > 0.0 && (p[i].length_m <= hi + 1e-9 || crowded));
                 ASSERT(p[i].duration_s >= 0.9 && p[i].duration_s <= 1.6);
             }
             ASSERT(p[n - 2].length_m >= a_lo - 1e-12 && p[n - 2].length_m <= a_hi + 1e-12);
