@@ -48,12 +48,12 @@
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
-#define LEG_REACH 0.995         /* a leg on the floor stretches no further than this of its length */
-#define SETTLE_S 0.1            /* s: the hips settle to where the feet say this fast */
-#define POINT_BAND_M 0.01       /* a sole point this far above its foot's lower one is off the floor */
-#define RELEASE_S 0.06          /* s: a foot let go returns to the pose's swing this fast */
-#define CALIBRATION_STEPS 4     /* predictions at most per calibration */
-#define CALIBRATION_TOL_M 0.03  /* one this close is kept: the hips make up the rest */
+#define LEG_REACH 0.995     /* a leg on the floor stretches no further than this of its length */
+#define SETTLE_S 0.1        /* s: the hips settle to where the feet say this fast */
+#define POINT_BAND_M 0.01   /* a sole point this far above its foot's lower one is off the floor */
+#define RELEASE_S 0.06      /* s: a foot let go returns to the pose's swing this fast */
+#define CALIBRATION_STEPS 4 /* predictions at most per calibration */
+#define CALIBRATION_TOL_M 0.03 /* one this close is kept: the hips make up the rest */
 /* A reach calibrated to begin this much too far adds a cycle; less, the hips make it up. */
 #define CALIBRATION_SLACK_M 0.05
 /* One too near by up to this, where no shorter step is in the data, the hips hold back. */
@@ -709,8 +709,7 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
             /* The table beyond the map's end: a step of the miss itself, inwards. */
             if (fmin(fmax(q.length_m, r->input_lo[0]), r->input_hi[0]) == asked[0])
                 q.length_m = asked[0] + err[0];
-        }
-        else if (fabs(err[1] - err[0]) > 1e-4)
+        } else if (fabs(err[1] - err[0]) > 1e-4)
             q.length_m = asked[1] - err[1] * (asked[1] - asked[0]) / (err[1] - err[0]);
         else
             break;
@@ -1054,19 +1053,19 @@ contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f,
     return w;
 }
 
-/* A critically damped spring of time constant tau_s from (x, v) towards 0, over dt. */
+/* A critically damped spring of rate w (1/s) from (x, v) towards 0, over dt; e = exp(-w dt). */
 static void
-spring_to_rest(double *x, double *v, double tau_s, double dt)
+spring_to_rest(double *x, double *v, double w, double e, double dt)
 {
-    double w = 1.0 / tau_s, e = exp(-w * dt), c = *v + w * *x;
+    double c = *v + w * *x;
     *x = (*x + c * dt) * e;
     *v = (*v - w * c * dt) * e;
 }
 
+/* v turned about the vertical by the angle whose cosine and sine are c and s. */
 static void
-rotate_y(double out[3], double angle_rad, const double v[3])
+rotate_y(double out[3], double c, double s, const double v[3])
 {
-    double c = cos(angle_rad), s = sin(angle_rad);
     out[0] = c * v[0] + s * v[2];
     out[1] = v[1];
     out[2] = -s * v[0] + c * v[2];
@@ -1084,26 +1083,27 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
     int heel = 2 * f, toe = heel + 1;
     const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
     double *fs = a->foot_shift[f], *rate = a->foot_shift_rate[f], was[3];
+    double spring = 1.0 / RELEASE_S,
+           fade = a->locked[heel] && a->locked[toe] ? 0.0 : exp(-dt * spring);
     memcpy(was, fs, sizeof(was));
     if (a->locked[heel] || a->locked[toe]) {
         /* Flat: turned so that heel-to-toe points as the locks do; else the turn the
          * foot had is let go. Then moved so that the held points are where they were
          * put down, as much as each holds the foot. */
         if (a->locked[heel] && a->locked[toe]) {
-            double pose_dir =
-                atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
+            double pose_dir = atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
             double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
                                     a->lock_xz[toe][1] - a->lock_xz[heel][1]);
             fs[2] = remainder(lock_dir - pose_dir, PRIM_TAU);
         } else {
-            spring_to_rest(&fs[2], &rate[2], RELEASE_S, dt);
+            spring_to_rest(&fs[2], &rate[2], spring, fade, dt);
         }
-        double mx = 0.0, mz = 0.0, mw = 0.0;
+        double c = cos(fs[2]), sn = sin(fs[2]), mx = 0.0, mz = 0.0, mw = 0.0;
         for (int p = heel; p <= toe; p++) {
             if (!a->locked[p])
                 continue;
             double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
-            rotate_y(turned, fs[2], arm);
+            rotate_y(turned, c, sn, arm);
             mx += point_w[p] * (a->lock_xz[p][0] - a->root[0] - ankle[0] - turned[0]);
             mz += point_w[p] * (a->lock_xz[p][1] - a->root[2] - ankle[2] - turned[2]);
             mw += point_w[p];
@@ -1114,7 +1114,7 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
             rate[k] = (fs[k] - was[k]) / dt;
     } else {
         for (int k = 0; k < 3; k++)
-            spring_to_rest(&fs[k], &rate[k], RELEASE_S, dt);
+            spring_to_rest(&fs[k], &rate[k], spring, fade, dt);
     }
 }
 
@@ -1196,8 +1196,8 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
             held += w[f];
         }
     }
+    double settle = 1.0 - exp(-dt / SETTLE_S);
     if (held > 0.0) {
-        double settle = 1.0 - exp(-dt / SETTLE_S);
         a->root[0] += move_x / held;
         a->root[2] += move_z / held;
         a->root[0] += (at_x / held - a->root[0]) * settle;
@@ -1208,14 +1208,14 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         double low = fmin(soles[2 * f][1], soles[2 * f + 1][1]);
         on_floor -= w[f] * low / sum;
         if (a->placed) {
-            moved -= a->foot_w[f] * (low - fmin(a->soles_prev[2 * f][1], a->soles_prev[2 * f + 1][1]));
+            moved -=
+                a->foot_w[f] * (low - fmin(a->soles_prev[2 * f][1], a->soles_prev[2 * f + 1][1]));
             held_before += a->foot_w[f];
         }
         a->foot_w[f] = w[f];
     }
     if (held_before > 0.0)
-        a->root[1] += moved / held_before + (on_floor - a->root[1] - moved / held_before) *
-                                                (1.0 - exp(-dt / SETTLE_S));
+        a->root[1] += moved / held_before + (on_floor - a->root[1] - moved / held_before) * settle;
     else
         a->root[1] = on_floor;
     for (int f = 0; f < 2; f++)
@@ -1226,7 +1226,7 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         const double *ankle = &pos[(p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
         const double *fs = a->foot_shift[p / 2];
         double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
-        rotate_y(turned, fs[2], arm);
+        rotate_y(turned, cos(fs[2]), sin(fs[2]), arm);
         double shown[2] = {ankle[0] + fs[0] + turned[0], ankle[2] + fs[1] + turned[2]};
         a->locked[p] = true;
         for (int k = 0; k < 2; k++) {
@@ -1256,8 +1256,8 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         want[f][2] = a->root[2] + ankle[2] + fs[1];
         if (w[f] > 0.0) {
             const double *top = &pos[hip * 3];
-            double leg = LEG_REACH * (norm3(a->model->offsets[hip + 1]) +
-                                      norm3(a->model->offsets[hip + 2]));
+            double leg =
+                LEG_REACH * (norm3(a->model->offsets[hip + 1]) + norm3(a->model->offsets[hip + 2]));
             double dx = want[f][0] - (a->root[0] + top[0]), dz = want[f][2] - (a->root[2] + top[2]);
             double below = a->root[1] + top[1] - want[f][1], reach = leg * leg - dx * dx - dz * dz;
             if (reach > 0.0 && below > sqrt(reach))

@@ -177,10 +177,9 @@ model_dump(const struct prim_model *m)
     json_t *joints = json_array();
     for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
         int p = prim_joint_parent(j);
-        json_t *joint =
-            json_pack("{s:s, s:o, s:o, s:o}", "name", prim_joint_name(j), "parent",
-                      p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
-                      numbers(m->offsets[j], 3), "end", numbers(m->ends[j], 3));
+        json_t *joint = json_pack("{s:s, s:o, s:o, s:o}", "name", prim_joint_name(j), "parent",
+                                  p < 0 ? json_null() : json_string(prim_joint_name(p)), "offset",
+                                  numbers(m->offsets[j], 3), "end", numbers(m->ends[j], 3));
         int foot = ankle_foot(j);
         if (foot >= 0)
             json_object_set_new(joint, "heel", numbers(m->heels[foot], 3));

@@ -11,8 +11,8 @@
  * and the gait cycles before them as long as the last. As many cycles are inserted as keep
  * every length within 90 % of the data's 90th percentile (far goals; the margin lets the
  * agent lengthen the last when it calibrates it), but never more than the shortest cycle
- * the maps travel leaves room for (then fewer, longer cycles), the adaptive step within the travel its
- * map can give; a walk too short for one cycle is a single adaptive step (near goals); one
+ * the maps travel leaves room for (then fewer, longer cycles), the adaptive step within the travel
+ * its map can give; a walk too short for one cycle is a single adaptive step (near goals); one
  * shorter than half the shortest adaptive step is reached for without stepping. Lengths
  * are the hips' travel; the runtime's tables say what to ask the maps for. The agent
  * replans at every gait cycle from where the hips really are, so a moved goal inserts or

@@ -72,8 +72,8 @@ struct trainer {
     const char **actors;      /* borrowed names, n_actors */
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3]; /* summed, then mean */
     size_t n_clips;
-    double heel_sum[3];  /* the left heel in its ankle's frame, the right one's mirrored: summed
-                          * over the flat-stance frames of every take */
+    double heel_sum[3]; /* the left heel in its ankle's frame, the right one's mirrored: summed
+                         * over the flat-stance frames of every take */
     size_t heel_frames;
     struct prim__train_report *report;
 };

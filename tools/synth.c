@@ -54,7 +54,7 @@ struct synth_args {
 struct synth_run {
     struct prim_model *model;
     double offsets[PRIM_JOINT_COUNT][3], ends[PRIM_JOINT_COUNT][3];
-    double heels[2][3]; /* in each ankle's frame */
+    double heels[2][3];           /* in each ankle's frame */
     double target0[3], target[3]; /* first and final goal */
     struct prim_plan_action *planned;
     size_t n_planned;

@@ -81,16 +81,25 @@ slurp(const char *path, size_t *len)
     return text;
 }
 
-static void
-test_round_trip(void)
+/* make_model(), saved to a new temporary file whose name is written into path. */
+static struct prim_model *
+saved_model(char path[])
 {
-    char path[] = "/tmp/prim-test-model-XXXXXX";
     int fd = mkstemp(path);
     ASSERT(fd >= 0);
     close(fd);
     struct prim_model *m = make_model();
     struct prim_error err = {0};
     ASSERT_EQ(prim__model_save(m, path, &err), 0);
+    return m;
+}
+
+static void
+test_round_trip(void)
+{
+    char path[] = "/tmp/prim-test-model-XXXXXX";
+    struct prim_model *m = saved_model(path);
+    struct prim_error err = {0};
     struct prim_model *back = NULL;
     int rc = prim_model_load(path, &back, &err);
     if (rc != 0)
@@ -241,12 +250,8 @@ static void
 test_model_without_heels(void)
 {
     char path[] = "/tmp/prim-test-model-XXXXXX";
-    int fd = mkstemp(path);
-    ASSERT(fd >= 0);
-    close(fd);
-    struct prim_model *m = make_model();
+    struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
-    ASSERT_EQ(prim__model_save(m, path, &err), 0);
     size_t len;
     char *text = slurp(path, &len);
     /* Every "heel": [...] member gone, with the comma before it, as in the files before. */
