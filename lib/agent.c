@@ -48,10 +48,16 @@
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
-#define LEG_REACH 0.995     /* a leg on the floor stretches no further than this of its length */
-#define SETTLE_S 0.1        /* s: the hips settle to where the feet say this fast */
+#define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
+#define SETTLE_S 0.1    /* s: the hips settle to where the feet say this fast */
+/* The data holds a foot from where more than this share of its instances has it down (fully
+ * where all do): a share in between is instances that disagree (starts of one or two swings). */
+#define DATA_HOLD_LO 0.45
+#define HOLD_REACH_M 0.08   /* the data holds a foot the legs keep within this of the pose's */
+#define DROP_MAX_M 0.05     /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.01   /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.06      /* s: a foot let go returns to the pose's swing this fast */
+#define KEEP_PLAN_RAD 0.5   /* a replan keeps the plan's cycles for a goal this near ahead */
 #define CALIBRATION_STEPS 4 /* predictions at most per calibration */
 #define CALIBRATION_TOL_M 0.03 /* one this close is kept: the hips make up the rest */
 /* A reach calibrated to begin this much too far adds a cycle; less, the hips make it up. */
@@ -72,7 +78,9 @@ struct slot {
     int type;         /* enum prim__action_type, or STAND */
     size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
-    double drift_rad; /* the way its hips travel, against the heading */
+    double drift_rad;      /* the way its hips travel, against the heading */
+    const double *contact; /* the model's: each foot on the floor by sample, in the data; or
+                            * NULL (a held pose, or a model without it) */
     /* Mixed in double, kept in float: every frame reads them, and at thousands of agents
      * their memory costs more than their arithmetic (float's 6e-8 is 1e-8 rad here). */
     float mean[PRIM__SIGNALS];
@@ -310,6 +318,27 @@ slot_signals_at(const struct prim_agent *a, const struct slot *s, const struct p
 }
 
 /*
+ * The slots Eq. 2 blends at phase phi: the current one (to) alone, from NULL; or the current
+ * into the next over [2 pi - beta, 2 pi), the previous into the current over [0, beta).
+ * Returns phi counted from the transition (negative before it).
+ */
+static double
+blend_window(const struct prim_agent *a, double phi, const struct slot **from,
+             const struct slot **to)
+{
+    *from = NULL;
+    *to = &a->slot[a->cur];
+    if (phi >= PRIM_TAU - BETA && a->next_committed) {
+        *from = *to;
+        *to = &a->slot[a->next];
+        return phi - PRIM_TAU;
+    }
+    if (phi < BETA && a->have_prev)
+        *from = &a->slot[a->prev];
+    return phi;
+}
+
+/*
  * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
  * from the network's state: only the sources the actions in play mix are evaluated.
  */
@@ -318,16 +347,8 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
             double sig[PRIM__SIGNALS])
 {
     float src[MAX_SOURCES][PRIM__SIGNALS];
-    const struct slot *from = NULL, *to = NULL;
-    double signed_phi = phi;
-    if (phi >= PRIM_TAU - BETA && a->next_committed) {
-        from = &a->slot[a->cur];
-        to = &a->slot[a->next];
-        signed_phi = phi - PRIM_TAU;
-    } else if (phi < BETA && a->have_prev) {
-        from = &a->slot[a->prev];
-        to = &a->slot[a->cur];
-    }
+    const struct slot *from, *to;
+    double signed_phi = blend_window(a, phi, &from, &to);
     if (from == NULL) {
         const struct slot *s = &a->slot[a->cur];
         sources_now(a, part, s->n_sources, phi, src);
@@ -545,6 +566,7 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
     memset(s, 0, sizeof(*s));
     s->type = (int)p->type;
     s->n_sources = am->n_sources;
+    s->contact = am->contact;
     s->length_m = p->length_m;
     s->duration_s = p->duration_s;
     s->height_m = p->height_m;
@@ -595,6 +617,13 @@ horizontal_distance(const double a[3], const double b[3])
     return hypot(a[0] - b[0], a[2] - b[2]);
 }
 
+/* The heading that points the right hand at the goal from the hips at `at`. */
+static double
+bearing(const struct prim_agent *a, const double at[3])
+{
+    return atan2(a->goal[0] - at[0], a->goal[2] - at[2]);
+}
+
 /* Replans from where the hips will be at the end of the current action. */
 static void
 replan(struct prim_agent *a)
@@ -612,23 +641,34 @@ replan(struct prim_agent *a)
     bool standing = cur->type == STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;
-    a->n_plan =
-        prim__plan(a->rt, standing, walk, a->goal[1], a->extra_cycles, a->plan, PRIM__PLAN_MAX);
+    /* The plan's cycles are kept while they fit and the goal lies ahead (a new goal empties
+     * the plan; one to the side is walked round, and the way round is not the straight
+     * line the plan measured). */
+    size_t cycles = 0;
+    if (fabs(remainder(bearing(a, at) - a->heading, PRIM_TAU)) < KEEP_PLAN_RAD)
+        for (size_t i = 0; i < a->n_plan; i++)
+            cycles += a->plan[i].type == PRIM__ACTION_STEP || a->plan[i].type == PRIM__ACTION_START;
+    a->n_plan = prim__plan(a->rt, standing, walk, a->goal[1], cycles, a->extra_cycles, a->plan,
+                           PRIM__PLAN_MAX);
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
     a->events |= PRIM_EVENT_PLAN;
 }
 
+static double slot_contact(const struct prim_agent *a, const struct slot *s, double phi, int f);
+static double data_hold(double contact);
+
 /*
- * Where slot s alone takes the hips over one period, by the stance rule of
- * prim_agent_step(): (lateral, forward) in the heading frame.
+ * Where slot s alone takes the hips over one period: (lateral, forward) in the heading
+ * frame. The hips move as the lower point of each foot the data has on the floor says (both,
+ * weighted, in double support: place_body's rule without the pose's own contacts); for a
+ * model without contacts, as that of the foot the phase says (the left first).
  */
 static void
 simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
 {
     enum { N = 48 };
-    double root[2] = {0.0, 0.0}, anchor[2] = {0.0, 0.0};
-    int held = -1;
+    double root[2] = {0.0, 0.0}, prev[4][3];
     for (int n = 0; n <= N; n++) {
         double phi = PRIM_TAU * n / N, sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
@@ -637,20 +677,24 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
         signals_to_pose(&legs, sig, 0.0, rot);
         forward_kinematics(a->model, &legs, rot, wr, pos);
         lowest_sole(a->model, wr, pos, soles);
-        int foot = phi < PRIM_PI ? 0 : 1;
-        int point = soles[2 * foot][1] < soles[2 * foot + 1][1] ? 2 * foot : 2 * foot + 1;
-        if (held < 0) {
-            held = point;
-            anchor[0] = soles[held][0];
-            anchor[1] = soles[held][2];
+        if (n > 0) {
+            double w[2], sum = 0.0, move[2] = {0.0, 0.0};
+            for (int f = 0; f < 2; f++)
+                sum += w[f] = data_hold(slot_contact(a, s, phi, f));
+            if (!(sum > 0.0)) {
+                w[0] = phi <= PRIM_PI ? 1.0 : 0.0;
+                w[1] = 1.0 - w[0];
+                sum = 1.0;
+            }
+            for (int f = 0; f < 2; f++) {
+                int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+                move[0] -= w[f] * (soles[p][0] - prev[p][0]) / sum;
+                move[1] -= w[f] * (soles[p][2] - prev[p][2]) / sum;
+            }
+            root[0] += move[0];
+            root[1] += move[1];
         }
-        root[0] = anchor[0] - soles[held][0];
-        root[1] = anchor[1] - soles[held][2];
-        if (point != held) {
-            held = point;
-            anchor[0] = root[0] + soles[held][0];
-            anchor[1] = root[1] + soles[held][2];
-        }
+        memcpy(prev, soles, sizeof(prev));
     }
     out[0] = root[0];
     out[1] = root[1];
@@ -808,13 +852,6 @@ commit_next(struct prim_agent *a)
         }
     }
     a->next_committed = true;
-}
-
-/* The heading that points the right hand at the goal from the hips at `at`. */
-static double
-bearing(const struct prim_agent *a, const double at[3])
-{
-    return atan2(a->goal[0] - at[0], a->goal[2] - at[2]);
 }
 
 /* The reach begins: where would the primitives alone take the hand, and when? */
@@ -1031,6 +1068,46 @@ reach_blend(const struct prim_agent *a, double phi)
 
 /* ---- The feet ------------------------------------------------------------------------- */
 
+/* How often the data has foot f on the floor at phase phi of slot s (0 where it does not say). */
+static double
+slot_contact(const struct prim_agent *a, const struct slot *s, double phi, int f)
+{
+    if (s->contact == NULL)
+        return 0.0;
+    size_t n = a->model->n_samples;
+    double x = phi / PRIM_TAU * (double)n;
+    size_t k = (size_t)x % n;
+    double u = x - floor(x);
+    const double *c = &s->contact[(size_t)f * n];
+    return (1.0 - u) * c[k] + u * c[(k + 1) % n];
+}
+
+/*
+ * How often the data has foot f on the floor at phase phi of the action in play, blended with
+ * the next or the previous one as their weights are (Eq. 2). The cycles begin at heel strike
+ * in the data, but the primitives put the heel down up to an eighth of a cycle later: this
+ * says when the foot holds the body.
+ */
+static double
+data_contact(const struct prim_agent *a, double phi, int f)
+{
+    const struct slot *from, *to;
+    double signed_phi = blend_window(a, phi, &from, &to);
+    double c = slot_contact(a, to, phi, f);
+    if (from == NULL)
+        return c;
+    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
+    return (1.0 - alpha) * slot_contact(a, from, phi, f) + alpha * c;
+}
+
+/* How much a foot the data has on the floor this often holds the body, 0 to 1. */
+static double
+data_hold(double contact)
+{
+    double u = fmin(1.0, fmax(0.0, (contact - DATA_HOLD_LO) / (1.0 - DATA_HOLD_LO)));
+    return u * u * (3.0 - 2.0 * u);
+}
+
 /*
  * How much foot f holds the body, 0 to 1: full on the floor (its lowest sole point within
  * CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when it swings
@@ -1135,7 +1212,9 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
            double wr[PRIM_JOINT_COUNT * 4], const double pos[PRIM_JOINT_COUNT * 3])
 {
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
-    double w[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
+    /* w: how much each foot stands on the floor by the pose; hold: how much it holds the
+     * body, by the pose or by the data's contacts at this phase. */
+    double w[2], hold[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
     int lower[2];
     for (int f = 0; f < 2; f++) {
         lower[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
@@ -1147,11 +1226,18 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         w[f] = 1.0;
         sum = 1.0;
     }
+    /* The data holds a foot only near where the pose has it: one the pose has moved far
+     * from where it was put down is the pose's to swing. */
+    for (int f = 0; f < 2; f++) {
+        double apart = hypot(a->foot_shift[f][0], a->foot_shift[f][1]) / HOLD_REACH_M;
+        double near = apart >= 2.0 ? 0.0 : apart <= 1.0 ? 1.0 : 2.0 - apart;
+        hold[f] = fmax(w[f], near * data_hold(data_contact(a, a->phase_prev, f)));
+    }
     /* How much each point holds its foot: the lower fully, the other less as it rises. */
     double point_w[4];
     for (int p = 0; p < 4; p++) {
         double u = (soles[p][1] - soles[lower[p / 2]][1]) / POINT_BAND_M;
-        point_w[p] = w[p / 2] == 0.0 || u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
+        point_w[p] = hold[p / 2] == 0.0 || u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
     }
     /*
      * What calibration left over is made up by the hips over the adaptive step, the feet
@@ -1189,11 +1275,11 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
             memcpy(a->said_root[p], said, sizeof(said));
         }
         if (fw > 0.0) {
-            move_x += w[f] * fx / fw;
-            move_z += w[f] * fz / fw;
-            at_x += w[f] * ax / fw;
-            at_z += w[f] * az / fw;
-            held += w[f];
+            move_x += hold[f] * fx / fw;
+            move_z += hold[f] * fz / fw;
+            at_x += hold[f] * ax / fw;
+            at_z += hold[f] * az / fw;
+            held += hold[f];
         }
     }
     double settle = 1.0 - exp(-dt / SETTLE_S);
@@ -1248,13 +1334,13 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         /* On the floor as much as the foot holds the body; never under it; clear of it
          * when it swings. */
         double height = a->root[1] + soles[lower[f]][1], lift = -w[f] * height;
-        double clear = w[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
+        double clear = hold[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
         if (height + lift < clear)
             lift = clear - height;
         want[f][0] = a->root[0] + ankle[0] + fs[0];
         want[f][1] = a->root[1] + ankle[1] + lift;
         want[f][2] = a->root[2] + ankle[2] + fs[1];
-        if (w[f] > 0.0) {
+        if (hold[f] > 0.0) {
             const double *top = &pos[hip * 3];
             double leg =
                 LEG_REACH * (norm3(a->model->offsets[hip + 1]) + norm3(a->model->offsets[hip + 2]));
@@ -1264,7 +1350,7 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
                 drop = fmax(drop, below - sqrt(reach));
         }
     }
-    a->root[1] -= drop;
+    a->root[1] -= fmin(drop, DROP_MAX_M);
     for (int f = 0; f < 2; f++) {
         int hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
         const double *ankle = &pos[(hip + 2) * 3];
@@ -1361,6 +1447,7 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     agent->adapt_planned = false;
     agent->extra_cycles = 0;
     agent->approach_miss = 0.0;
+    agent->n_plan = 0;
     replan(agent);
     return 0;
 }

@@ -8,6 +8,7 @@
  *   oscillator.omega_rad_s,
  *   sources[J] {values[N], svr {gamma, rho, sv[2 n_sv], coef[n_sv]}}, delays[51 J],
  *   actions.{step,adapt,reach,start,stop} {sources, instances, inputs[], defaults[],
+ *     contact[2 N] (optional: each foot on the floor, by sample),
  *     length_m[2], duration_s[2], reach_height_m[2], lwlr {x, y, scale, bandwidth, ridge,
  *     loo_rmse}},
  *   comfort_m, reach_height_m, pca {components, values[k N]}, provenance {...}, report {...}.
@@ -44,6 +45,7 @@ model_free(struct prim_model *m)
         prim__svr_free(m->svr[j]);
     for (int t = 0; t < PRIM__ACTION_TYPES; t++) {
         free(m->actions[t].defaults);
+        free(m->actions[t].contact);
         prim__lwlr_fini(&m->actions[t].lwlr);
     }
     free(m->pca);
@@ -135,7 +137,7 @@ static const char *const input_names[PRIM__LWLR_MAX_IN] = {"length_m", "duration
                                                            "reach_height_m"};
 
 static json_t *
-action_dump(const struct prim__action_model *a)
+action_dump(const struct prim__action_model *a, size_t n_samples)
 {
     size_t n_out = prim__action_outputs(a->n_sources);
     const struct prim__lwlr *l = &a->lwlr;
@@ -148,11 +150,14 @@ action_dump(const struct prim__action_model *a)
                              "y", numbers(l->y, l->n * l->d_out), "scale",
                              numbers(l->scale, l->d_in), "bandwidth", l->bandwidth, "ridge",
                              l->ridge, "loo_rmse", loo);
-    return json_pack("{s:I, s:I, s:o, s:o, s:o, s:o, s:o, s:o}", "sources",
-                     (json_int_t)a->n_sources, "instances", (json_int_t)a->n_instances, "inputs",
-                     inputs, "defaults", numbers(a->defaults, n_out), "length_m",
-                     numbers(a->length_m, 2), "duration_s", numbers(a->duration_s, 2),
-                     "reach_height_m", numbers(a->reach_height_m, 2), "lwlr", lwlr);
+    json_t *action = json_pack(
+        "{s:I, s:I, s:o, s:o, s:o, s:o, s:o, s:o}", "sources", (json_int_t)a->n_sources,
+        "instances", (json_int_t)a->n_instances, "inputs", inputs, "defaults",
+        numbers(a->defaults, n_out), "length_m", numbers(a->length_m, 2), "duration_s",
+        numbers(a->duration_s, 2), "reach_height_m", numbers(a->reach_height_m, 2), "lwlr", lwlr);
+    if (a->contact != NULL)
+        json_object_set_new(action, "contact", numbers(a->contact, 2 * n_samples));
+    return action;
 }
 
 static json_t *
@@ -194,7 +199,7 @@ model_dump(const struct prim_model *m)
     json_t *actions = json_object();
     for (int t = 1; t < PRIM__ACTION_TYPES; t++)
         if (m->actions[t].present)
-            json_object_set_new(actions, prim__action_name(t), action_dump(&m->actions[t]));
+            json_object_set_new(actions, prim__action_name(t), action_dump(&m->actions[t], m->n_samples));
     return json_pack(
         "{s:s, s:i, s:I, s:{s:o}, s:{s:f}, s:o, s:o, s:o, s:f, s:f, s:{s:I, s:o}, s:o, s:o}",
         "format", PRIM__MODEL_FORMAT, "version", PRIM__MODEL_VERSION, "samples",
@@ -436,7 +441,7 @@ load_sources(const struct where *w, json_t *doc, struct prim_model *m)
 
 static int
 load_action(const struct where *w, json_t *obj, const char *parent, size_t model_sources,
-            struct prim__action_model *a)
+            size_t n_samples, struct prim__action_model *a)
 {
     int rc = get_size(w, obj, parent, "sources", 0, model_sources, &a->n_sources);
     if (rc == 0)
@@ -456,6 +461,9 @@ load_action(const struct where *w, json_t *obj, const char *parent, size_t model
     }
     size_t n_out = prim__action_outputs(a->n_sources);
     rc = get_numbers(w, obj, parent, "defaults", n_out, -BIG, BIG, NULL, &a->defaults);
+    /* Models before the contacts were learned have none: the agent goes by the pose alone. */
+    if (rc == 0 && json_object_get(obj, "contact") != NULL)
+        rc = get_numbers(w, obj, parent, "contact", 2 * n_samples, 0.0, 1.0, NULL, &a->contact);
     if (rc == 0)
         rc = get_numbers(w, obj, parent, "length_m", 2, 0.0, 100.0, a->length_m, NULL);
     if (rc == 0)
@@ -521,7 +529,7 @@ load_actions(const struct where *w, json_t *doc, struct prim_model *m)
         snprintf(parent, sizeof(parent), "actions.%s", key);
         if (t == PRIM__ACTION_TYPES)
             return bad(w, PRIM_EFORMAT, parent, "unknown action type");
-        rc = load_action(w, v, parent, m->n_sources, &m->actions[t]);
+        rc = load_action(w, v, parent, m->n_sources, m->n_samples, &m->actions[t]);
         if (rc != 0)
             return rc;
     }

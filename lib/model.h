@@ -42,6 +42,9 @@ struct prim__action_model {
     size_t n_instances;
     size_t n_inputs;          /* LWLR inputs: length_m, duration_s[, reach_height_m] */
     double *defaults;         /* owned, n_outputs: the instances' mean */
+    double *contact;          /* owned, 2 * n_samples, or NULL (a model before it): how often
+                               * each foot (left, then right) is on the floor at each sample
+                               * of the period, over the instances, 0 to 1 */
     struct prim__lwlr lwlr;   /* inputs -> outputs */
     double loo_rmse;          /* LWLR leave-one-out error, in output units (rad) */
     double length_m[2];       /* range in the data: min, max */

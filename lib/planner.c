@@ -34,7 +34,7 @@ put(struct prim__planned *out, size_t max, size_t *n, const struct prim__runtime
 
 size_t
 prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
-           size_t extra_cycles, struct prim__planned *out, size_t max)
+           size_t keep_cycles, size_t extra_cycles, struct prim__planned *out, size_t max)
 {
     const struct prim__action_range *step = &rt->range[PRIM__ACTION_STEP];
     const struct prim__action_range *start = &rt->range[PRIM__ACTION_START];
@@ -54,9 +54,10 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
             put(out, max, &n, rt, PRIM__ACTION_ADAPT, walk_m, height_m);
         } else {
             /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L, the
-             * adaptive step kept within what it can travel. */
-            double hi = HEADROOM * (standing ? fmin(step->length_hi_m, start->length_hi_m)
-                                             : step->length_hi_m);
+             * adaptive step kept within what it can travel; from standing, the first cycle
+             * (the start) no longer than the data's starts, the others taking the rest. */
+            double hi = HEADROOM * step->length_hi_m;
+            double first_hi = standing ? HEADROOM * start->length_hi_m : hi;
             double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
             /* ... and no more than the shortest cycles the maps can travel fit. */
             const double *st = rt->travel[PRIM__ACTION_STEP], *sst = rt->travel[PRIM__ACTION_START];
@@ -64,17 +65,50 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
             double c_max = shortest > 0.0 ? floor((walk_m - a_lo) / shortest) : HUGE_VAL;
             if (c_max >= 1.0 && c_min > c_max)
                 c_min = c_max;
+            /* The cycles the plan had, while they still fit within the data's lengths. */
+            if (keep_cycles >= 1 && (double)keep_cycles <= c_max) {
+                double keep_len = walk_m / ((double)keep_cycles + rho);
+                double keep_last = fmin(fmax(rho * keep_len, a_lo), a_hi);
+                keep_len = (walk_m - keep_last) / (double)keep_cycles;
+                if (keep_len >= shortest && keep_len * HEADROOM <= hi)
+                    c_min = (double)keep_cycles;
+            }
             size_t c = (c_min < 1.0 ? 1 : (size_t)c_min) + extra_cycles;
+            if (c == 1 && standing && walk_m / (1.0 + rho) > first_hi && c_max >= 2.0)
+                c = 2; /* a start alone would be longer than the data's */
             if (c > PRIM__PLAN_MAX)
                 c = PRIM__PLAN_MAX;
-            double len = walk_m / ((double)c + rho), last = rho * len;
-            if (last < a_lo || last > a_hi) {
+            double len, first;
+            for (;;) { /* a shorter start leaves more to the others: one more if need be */
+                len = walk_m / ((double)c + rho);
+                first = len;
+                if (first > first_hi) {
+                    first = first_hi;
+                    len = c > 1 ? (walk_m - first) / ((double)(c - 1) + rho) : first;
+                }
+                if (len <= hi || (double)c >= c_max || c >= PRIM__PLAN_MAX)
+                    break;
+                c++;
+            }
+            /* Cycles no longer than the maps travel: the adaptive step takes the rest. */
+            double longest = st[PRIM__RUNTIME_GRID - 1];
+            double first_longest = standing ? sst[PRIM__RUNTIME_GRID - 1] : longest;
+            double capped_first = first_longest > 0.0 ? fmin(first, first_longest) : first;
+            double capped = longest > 0.0 ? fmin(len, longest) : len;
+            if (walk_m - capped_first - (double)(c - 1) * capped <= a_hi) {
+                first = capped_first;
+                len = capped;
+            }
+            double last = walk_m - first - (double)(c - 1) * len;
+            if (last < a_lo || last > a_hi) { /* the cycles make up the difference, in proportion */
                 last = fmin(fmax(last, a_lo), a_hi);
-                len = (walk_m - last) / (double)c;
+                double k = (walk_m - last) / (first + (double)(c - 1) * len);
+                first *= k;
+                len *= k;
             }
             for (size_t i = 0; i < c; i++)
                 put(out, max, &n, rt, i == 0 && standing ? PRIM__ACTION_START : PRIM__ACTION_STEP,
-                    len, 0.0);
+                    i == 0 ? first : len, 0.0);
             put(out, max, &n, rt, PRIM__ACTION_ADAPT, last, height_m);
         }
     }

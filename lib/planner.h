@@ -39,13 +39,16 @@ struct prim__planned {
 /*
  * The actions left, the reach last, for hips that must still travel walk_m before the
  * reach (negative: the target is nearer than the comfort distance). standing: the walk
- * starts from standing (a START first). extra_cycles: gait cycles to add to the fewest
- * that would do (the agent asks when the last one could not be calibrated). At most max
+ * starts from standing (a START first). keep_cycles: the gait cycles the plan had (0: a new
+ * plan), kept while they fit, so that a plan remade on the way does not swing between two
+ * counts. extra_cycles: gait cycles to add to those (the agent asks when the last one could
+ * not be calibrated). At most max
  * (>= 1) are written; returns how many the plan has in all (> max: the tail was cut, the
  * reach with it).
  */
 size_t prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
-                  size_t extra_cycles, struct prim__planned *out, size_t max);
+                  size_t keep_cycles, size_t extra_cycles, struct prim__planned *out,
+                  size_t max);
 
 /* The share g of the last gait cycle in the distance it and the adaptive step cover. */
 double prim__plan_share(const struct prim__runtime *rt);

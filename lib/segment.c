@@ -1172,6 +1172,9 @@ prim__segment_clip(const struct prim_clip *clip, struct prim__segmentation *out)
     res.n_actions = s.n_actions;
     res.actions = s.actions;
     s.actions = NULL;
+    res.contact = s.contact;
+    res.n_frames = n;
+    s.contact = NULL;
 done:
     seg_fini(&s);
     if (rc == 0)
@@ -1185,8 +1188,11 @@ prim__segmentation_fini(struct prim__segmentation *seg)
     if (seg == NULL)
         return;
     free(seg->actions);
+    free(seg->contact);
     seg->actions = NULL;
+    seg->contact = NULL;
     seg->n_actions = 0;
+    seg->n_frames = 0;
 }
 
 const char *

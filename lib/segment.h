@@ -58,6 +58,10 @@ struct prim__segmentation {
                                    * where the foot meets the floor under the ankle when it
                                    * stands flat, the mean over the frames it does */
     size_t heel_frames[2];        /* those frames; 0: no flat stance seen, heel_m is 0 */
+    unsigned char *contact;       /* owned, 2 series of n_frames: each foot (left, right) on
+                                   * the floor (its heel or toe planted) frame by frame, as
+                                   * the cuts were made from; NULL when n_frames is 0 */
+    size_t n_frames;
     char note[256];               /* when n_actions is 0: why the take could not be cut;
                                    * otherwise empty, or what was left out (running cycles,
                                    * stepping in place) */

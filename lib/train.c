@@ -60,6 +60,8 @@ struct trial {
     double comfort_m; /* REACH: hips at the start to the hand's extreme, horizontal; or (double)NAN */
     int hand;         /* ADAPT, REACH: the reaching hand after mirroring, 0 left, 1 right; or -1 */
     double *x;        /* owned, PRIM__SIGNALS * n_samples */
+    double *contact;  /* owned, 2 * n_samples: each foot (left, right after mirroring) on the
+                       * floor at each sample, 0 to 1 (between frames, interpolated) */
 };
 
 struct trainer {
@@ -157,6 +159,26 @@ actor_index(struct trainer *tr, const char *actor)
     return tr->n_actors++;
 }
 
+/*
+ * Each foot's contact over action a at n samples, as prim__clip_sample_signals samples its
+ * period (sample k at first + k (last - first) / n), the feet swapped when it is mirrored.
+ */
+static void
+sample_contact(const struct prim__segmentation *seg, const struct prim__action *a, bool mirror,
+               size_t n, double *out)
+{
+    for (int foot = 0; foot < 2; foot++) {
+        const unsigned char *c = &seg->contact[(size_t)foot * seg->n_frames];
+        double *o = &out[(size_t)(mirror ? 1 - foot : foot) * n];
+        for (size_t k = 0; k < n; k++) {
+            double x = (double)a->first + (double)k / (double)n * (double)(a->last - a->first);
+            size_t f = (size_t)floor(x);
+            double u = x - (double)f;
+            o[k] = (1.0 - u) * c[f] + (f + 1 < seg->n_frames ? u * c[f + 1] : 0.0);
+        }
+    }
+}
+
 /* The horizontal distance from the hips at a reach's start to the hand at its extreme. */
 static double
 reach_comfort(const struct prim_clip *clip, const struct prim__action *a)
@@ -183,9 +205,10 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         struct trial *t = &tr->trials[tr->n_trials];
         memset(t, 0, sizeof(*t));
         t->x = prim__reallocarray(NULL, PRIM__SIGNALS * tr->n, sizeof(double));
-        if (t->x == NULL)
-            return PRIM_ENOMEM;
+        t->contact = prim__reallocarray(NULL, 2 * tr->n, sizeof(double));
         tr->n_trials++;
+        if (t->x == NULL || t->contact == NULL)
+            return PRIM_ENOMEM;
         int rc = prim__clip_sample_signals(clip, a->first, a->last, tr->n, t->x);
         if (rc != 0)
             return rc;
@@ -197,6 +220,7 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         bool mirror = a->foot == 1 || (a->foot < 0 && a->hand == 0);
         if (mirror)
             prim__signals_mirror(t->x, tr->n);
+        sample_contact(seg, a, mirror, tr->n, t->contact);
         t->hand = a->hand < 0 ? -1 : mirror ? 1 - a->hand : a->hand;
         t->type = a->type;
         t->take = take;
@@ -1052,7 +1076,9 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
     x = prim__reallocarray(NULL, sel.n, n_in * sizeof(double));
     y = prim__reallocarray(NULL, sel.n, n_out * sizeof(double));
     am->defaults = prim__calloc(n_out, sizeof(double));
-    if (rc == 0 && (w == NULL || x == NULL || y == NULL || am->defaults == NULL))
+    am->contact = prim__calloc(2 * tr->n, sizeof(double));
+    if (rc == 0 && (w == NULL || x == NULL || y == NULL || am->defaults == NULL ||
+                    am->contact == NULL))
         rc = PRIM_ENOMEM;
     double e;
     if (rc == 0)
@@ -1074,6 +1100,8 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
                PRIM__SIGNALS * k * sizeof(double));
         for (size_t o = 0; o < n_out; o++)
             am->defaults[o] += yi[o] / (double)sel.n;
+        for (size_t c = 0; c < 2 * tr->n; c++)
+            am->contact[c] += t->contact[c] / (double)sel.n;
         x[i * n_in] = t->length_m;
         x[i * n_in + 1] = t->duration_s;
         if (n_in == 3)
@@ -1086,6 +1114,8 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
         am->reach_height_m[0] = fmin(am->reach_height_m[0], h);
         am->reach_height_m[1] = fmax(am->reach_height_m[1], h);
     }
+    for (size_t c = 0; c < 2 * tr->n; c++) /* a sum of n n-ths can round above 1 */
+        am->contact[c] = fmin(1.0, am->contact[c]);
     rc = prim__lwlr_fit(x, y, sel.n, n_in, n_out, NULL, 0, &am->lwlr, &am->loo_rmse);
     tr->report->lwlr[type].instances = sel.n;
     tr->report->lwlr[type].bandwidth = am->lwlr.bandwidth;
@@ -1429,8 +1459,10 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     rep.seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
     if (rc == 0 && report_json != NULL && (*report_json = prim__report_dump(&rep, 1)) == NULL)
         rc = PRIM_ENOMEM;
-    for (size_t i = 0; i < tr.n_trials; i++)
+    for (size_t i = 0; i < tr.n_trials; i++) {
         free(tr.trials[i].x);
+        free(tr.trials[i].contact);
+    }
     free(tr.trials);
     free(tr.actors);
     free(rep.takes);

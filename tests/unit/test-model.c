@@ -52,6 +52,11 @@ make_model(void)
     a->n_instances = 3;
     a->n_inputs = 2;
     a->defaults = prim__calloc(n_out, sizeof(double));
+    a->contact = prim__calloc(2 * N, sizeof(double));
+    for (size_t k = 0; k < N; k++) { /* the left foot down for the first half, the right after */
+        a->contact[k] = k < N / 2 ? 1.0 : 0.0;
+        a->contact[N + k] = k < N / 2 ? 0.0 : 0.75;
+    }
     double x[6] = {1.2, 1.0, 1.4, 1.1, 1.3, 1.05}, *y = prim__calloc(3 * n_out, sizeof(double));
     for (size_t i = 0; i < 3 * n_out; i++)
         y[i] = 0.001 * (double)(i % 97);
@@ -128,6 +133,9 @@ test_round_trip(void)
     for (int f = 0; f < 2; f++)
         for (int k = 0; k < 3; k++)
             ASSERT_NEAR(heels[f][k], m->heels[f][k], 0);
+    ASSERT(back->actions[PRIM__ACTION_STEP].contact != NULL);
+    for (size_t k = 0; k < 2 * N; k++)
+        ASSERT_NEAR(back->actions[PRIM__ACTION_STEP].contact[k], m->actions[PRIM__ACTION_STEP].contact[k], 0);
 
     /* Saved again, the loaded model is the same file, byte for byte. */
     char again[sizeof(path) + 4];
@@ -242,10 +250,17 @@ test_default_model_loads(void)
         ASSERT(heels[f][2] < m->ends[ankle][2]);
     }
     ASSERT_NEAR(heels[0][0], -heels[1][0], 1e-12);
+    /* The contacts learned from the data: in a normal step the left foot is down from its
+     * heel strike, at the cycle's start, and the right one at its end. */
+    const double *c = m->actions[PRIM__ACTION_STEP].contact;
+    ASSERT(c != NULL);
+    ASSERT(c[0] > 0.9 && c[m->n_samples + m->n_samples - 1] > 0.9);
+    ASSERT(c[m->n_samples * 3 / 4] < 0.1 && c[m->n_samples + m->n_samples / 4] < 0.1);
     prim_model_unref(m);
 }
 
-/* A model written before heels were learned loads, its heels the ankles themselves. */
+/* A model written before heels and contacts were learned loads: its heels the ankles
+ * themselves, no contacts. */
 static void
 test_model_without_heels(void)
 {
@@ -254,15 +269,18 @@ test_model_without_heels(void)
     struct prim_error err = {0};
     size_t len;
     char *text = slurp(path, &len);
-    /* Every "heel": [...] member gone, with the comma before it, as in the files before. */
-    for (char *h; (h = strstr(text, "\"heel\"")) != NULL;) {
-        char *comma = h, *end = strchr(h, ']');
-        while (comma > text && *comma != ',')
-            comma--;
-        ASSERT(*comma == ',' && end != NULL);
-        memmove(comma, end + 1, strlen(end + 1) + 1);
-    }
-    ASSERT(strstr(text, "heel") == NULL);
+    /* Every "heel" and "contact": [...] member gone, with the comma before it, as in the
+     * files before. */
+    static const char *const members[] = {"\"heel\"", "\"contact\""};
+    for (size_t i = 0; i < 2; i++)
+        for (char *h; (h = strstr(text, members[i])) != NULL;) {
+            char *comma = h, *end = strchr(h, ']');
+            while (comma > text && *comma != ',')
+                comma--;
+            ASSERT(*comma == ',' && end != NULL);
+            memmove(comma, end + 1, strlen(end + 1) + 1);
+        }
+    ASSERT(strstr(text, "heel") == NULL && strstr(text, "\"contact\"") == NULL);
     struct prim_model *old = NULL;
     if (prim__model_parse(path, text, strlen(text), &old, &err) != 0)
         FAIL("%s: %s", err.path, err.text);
@@ -271,6 +289,7 @@ test_model_without_heels(void)
     for (int f = 0; f < 2; f++)
         for (int k = 0; k < 3; k++)
             ASSERT_NEAR(heels[f][k], 0.0, 0);
+    ASSERT(old->actions[PRIM__ACTION_STEP].present && old->actions[PRIM__ACTION_STEP].contact == NULL);
     prim_model_unref(old);
     prim_model_unref(m);
     free(text);

@@ -70,7 +70,7 @@ test_sweep(void)
         size_t prev = 0;
         for (double walk = -0.5; walk < 20.0; walk += 0.01) {
             struct prim__planned p[PRIM__PLAN_MAX];
-            size_t n = prim__plan(&rt, standing, walk, 1.0, 0, p, PRIM__PLAN_MAX);
+            size_t n = prim__plan(&rt, standing, walk, 1.0, 0, 0, p, PRIM__PLAN_MAX);
             ASSERT(n >= 1 && n <= PRIM__PLAN_MAX);
             ASSERT_EQ(p[n - 1].type, PRIM__ACTION_REACH);
             ASSERT_NEAR(p[n - 1].height_m, 1.0, 0.0);
@@ -91,8 +91,7 @@ test_sweep(void)
             ASSERT_EQ(cycles, n - 2);
             ASSERT_EQ(p[0].type, standing ? PRIM__ACTION_START : PRIM__ACTION_STEP);
             double hi = rt.range[PRIM__ACTION_STEP].length_hi_m;
-            if (standing)
-                hi = fmin(hi, rt.range[PRIM__ACTION_START].length_hi_m);
+            double start_hi = rt.range[PRIM__ACTION_START].length_hi_m;
             /* Cycles beyond the data's long ones only where one more of the shortest
              * cycles the maps travel would not fit. */
             double shortest = fmax(rt.travel[PRIM__ACTION_STEP][0],
@@ -100,7 +99,8 @@ test_sweep(void)
             bool crowded = (double)(cycles + 1) * shortest + a_lo > walk;
             for (size_t i = 0; i + 2 < n; i++) {
                 ASSERT(i == 0 || p[i].type == PRIM__ACTION_STEP);
-                ASSERT(p[i].length_m > 0.0 && (p[i].length_m <= hi + 1e-9 || crowded));
+                double most = i == 0 && standing ? start_hi : hi;
+                ASSERT(p[i].length_m > 0.0 && (p[i].length_m <= most + 1e-9 || crowded));
                 ASSERT(p[i].duration_s >= 0.9 && p[i].duration_s <= 1.6);
             }
             ASSERT(p[n - 2].length_m >= a_lo - 1e-12 && p[n - 2].length_m <= a_hi + 1e-12);
@@ -114,15 +114,15 @@ test_extra_cycle_and_cut(void)
     struct prim__runtime rt;
     make_runtime(&rt);
     struct prim__planned p[PRIM__PLAN_MAX], q[PRIM__PLAN_MAX];
-    size_t n = prim__plan(&rt, false, 6.0, 1.0, 0, p, PRIM__PLAN_MAX);
-    size_t m = prim__plan(&rt, false, 6.0, 1.0, 1, q, PRIM__PLAN_MAX);
+    size_t n = prim__plan(&rt, false, 6.0, 1.0, 0, 0, p, PRIM__PLAN_MAX);
+    size_t m = prim__plan(&rt, false, 6.0, 1.0, 0, 1, q, PRIM__PLAN_MAX);
     size_t cp, cq;
     ASSERT_EQ(m, n + 1);
     ASSERT_NEAR(cycles_and_sum(q, m, &cq), cycles_and_sum(p, n, &cp), 1e-9);
     ASSERT_EQ(cq, cp + 1);
 
     struct prim__planned few[2];
-    ASSERT_EQ(prim__plan(&rt, false, 6.0, 1.0, 0, few, 2), n);
+    ASSERT_EQ(prim__plan(&rt, false, 6.0, 1.0, 0, 0, few, 2), n);
     ASSERT_EQ(few[0].type, p[0].type);
     ASSERT_NEAR(few[1].length_m, p[1].length_m, 0.0);
 }
