@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * agent.c - one character walking to a goal and reaching for it (prim.h, "Agents").
+ * agent.c - one character walking to a goal and reaching for it (prim.h, "Agents"): its
+ * actions, their weights and the feet; the pose from the signals is body.c's, the IK limb.c's.
  *
  * Per frame (prim_agent_step):
  *  1. The Hopf network advances (hopf.c); the leader's phase phi in [0, 2 pi) is the
@@ -35,12 +36,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "body.h"
 #include "hopf.h"
+#include "limb.h"
 #include "model.h"
 #include "planner.h"
 #include "private.h"
 #include "quat.h"
-#include "skeleton.h"
 
 #define BETA (PRIM_PI / 5.0)    /* Eq. 2's half-width of the blend, rad of phase */
 #define COUPLING 4.0            /* followers' coupling k: they meet the leader at rate >= 3/s */
@@ -66,7 +68,6 @@
 #define CALIBRATION_HOLD_M 0.1
 #define SMOOTH_HZ 10.0  /* the signals' smoothing, Hz */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
-#define PALM_M 0.08     /* the hand is its palm, this far along the wrist's bone */
 #define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
 #define STAND 0 /* action "type" of the held pose */
 
@@ -171,42 +172,12 @@ action_name(int type)
 }
 
 /*
- * What a pose is computed for: the whole body, or only what sets where the feet come down
- * (the hips and the legs), which is all a copy run ahead (predict_distance) or a gait cycle
- * simulated alone (simulate_travel) needs: the root follows the soles alone. Signals in
- * spans [first, first + n); joints parent before child.
- */
-struct part {
-    size_t n_spans;
-    struct {
-        size_t first, n;
-    } span[2];
-    size_t n_joints;
-    int joint[PRIM_JOINT_COUNT];
-};
-
-_Static_assert(PRIM_JOINT_R_ANKLE == PRIM_JOINT_COUNT - 1 &&
-                   PRIM_JOINT_L_HIP + 5 == PRIM_JOINT_R_ANKLE,
-               "the legs are the last six joints");
-
-static const struct part whole = {1,
-                                  {{0, PRIM__SIGNALS}},
-                                  PRIM_JOINT_COUNT,
-                                  {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16}};
-static const struct part legs = {
-    2,
-    {{3 * PRIM_JOINT_HIPS, 3}, {3 * PRIM_JOINT_L_HIP, PRIM__SIGNALS - 3 * PRIM_JOINT_L_HIP}},
-    7,
-    {PRIM_JOINT_HIPS, PRIM_JOINT_L_HIP, PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_HIP,
-     PRIM_JOINT_R_KNEE, PRIM_JOINT_R_ANKLE}};
-
-/*
  * Source values of the current network state: src[j][i] = s_j(t - tau_ij), i in part. phi:
  * the leader's phase, its state's angle (prim__hopf_phase).
  */
 static void
-sources_now(const struct prim_agent *a, const struct part *part, size_t n_sources, double phi,
-            float src[MAX_SOURCES][PRIM__SIGNALS])
+sources_now(const struct prim_agent *a, const struct prim__body_part *part, size_t n_sources,
+            double phi, float src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     const double *leader = a->net.leader;
@@ -249,7 +220,7 @@ sources_now(const struct prim_agent *a, const struct part *part, size_t n_source
 
 /* Sources on the cycle at phase phi (for poses computed ahead: holds, the reach's path). */
 static void
-sources_at(const struct prim_agent *a, const struct part *part, double phi,
+sources_at(const struct prim_agent *a, const struct prim__body_part *part, double phi,
            float src[MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
@@ -281,7 +252,7 @@ load4(const float *p)
  * (1e-7 rad) is far below the sources' own error.
  */
 static void
-periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
+periodic_part(const struct slot *s, const struct prim__body_part *part, size_t n_sources,
               float src[MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
 {
     for (size_t g = 0; g < part->n_spans; g++) {
@@ -305,8 +276,8 @@ periodic_part(const struct slot *s, const struct part *part, size_t n_sources,
 /* Eq. 1 for one slot alone on the cycle at phase phi, s0 = cos(phi / 2) (for poses computed
  * ahead: holds, the slot's travel, the reach's path). */
 static void
-slot_signals_at(const struct prim_agent *a, const struct slot *s, const struct part *part,
-                double phi, double sig[PRIM__SIGNALS])
+slot_signals_at(const struct prim_agent *a, const struct slot *s,
+                const struct prim__body_part *part, double phi, double sig[PRIM__SIGNALS])
 {
     float src[MAX_SOURCES][PRIM__SIGNALS];
     double s0 = cos(0.5 * phi);
@@ -343,7 +314,7 @@ blend_window(const struct prim_agent *a, double phi, const struct slot **from,
  * from the network's state: only the sources the actions in play mix are evaluated.
  */
 static void
-signals_now(const struct prim_agent *a, const struct part *part, double phi,
+signals_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
             double sig[PRIM__SIGNALS])
 {
     float src[MAX_SOURCES][PRIM__SIGNALS];
@@ -369,124 +340,6 @@ signals_now(const struct prim_agent *a, const struct part *part, double phi,
         for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
             sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
                      ((alpha - 1.0) * (double)from->w0[i] + alpha * (double)to->w0[i]) * s0;
-}
-
-/*
- * prim__quat_from_expmap for a frame's joints: sin(x) / x and cos(x), x = |v| / 2, are even
- * in x, so both are power series in u = x^2, and the quaternion (v sin(x) / |v|, cos(x))
- * needs no square root, division or trigonometry (libm's sincos took a tenth of a frame).
- * Truncated at u^10 they are within 2e-17 of the series up to |v| = pi and within 4.5e-16
- * of libm; beyond pi, libm.
- */
-static void
-expmap_to_quat(double q[4], const double v[3])
-{
-    double u = 0.25 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (!(u <= 0.25 * PRIM_PI * PRIM_PI)) {
-        prim__quat_from_expmap(q, v);
-        return;
-    }
-    /* (-1)^k / (2k + 1)! and (-1)^k / (2k)!, k = 10 .. 1: the two series side by side, as
-     * the two lanes of one vector */
-    static const double2 coef[10] = {
-        {1.0 / 51090942171709440000.0, 1.0 / 2432902008176640000.0},
-        {-1.0 / 121645100408832000.0, -1.0 / 6402373705728000.0},
-        {1.0 / 355687428096000.0, 1.0 / 20922789888000.0},
-        {-1.0 / 1307674368000.0, -1.0 / 87178291200.0},
-        {1.0 / 6227020800.0, 1.0 / 479001600.0},
-        {-1.0 / 39916800.0, -1.0 / 3628800.0},
-        {1.0 / 362880.0, 1.0 / 40320.0},
-        {-1.0 / 5040.0, -1.0 / 720.0},
-        {1.0 / 120.0, 1.0 / 24.0},
-        {-1.0 / 6.0, -1.0 / 2.0},
-    };
-    double2 sc = {0.0, 0.0}, uu = {u, u};
-    for (int k = 0; k < 10; k++)
-        sc = (sc + coef[k]) * uu;
-    double half_sinc = 0.5 * (sc[0] + 1.0); /* sin(x) / |v| */
-    q[0] = v[0] * half_sinc;
-    q[1] = v[1] * half_sinc;
-    q[2] = v[2] * half_sinc;
-    q[3] = sc[1] + 1.0;
-}
-
-/* The part's local rotations from its signals, the hips turned to heading psi_rad (as
- * prim__signals_to_pose does for the whole body). */
-static void
-signals_to_pose(const struct part *part, const double sig[PRIM__SIGNALS], double psi_rad,
-                double rot[PRIM_JOINT_COUNT * 4])
-{
-    for (size_t k = 0; k < part->n_joints; k++) {
-        int j = part->joint[k];
-        expmap_to_quat(&rot[j * 4], &sig[3 * j]);
-    }
-    double turn[4];
-    prim__quat_from_axis_angle(turn, (const double[3]){0.0, 1.0, 0.0}, psi_rad);
-    prim__quat_mul(&rot[PRIM_JOINT_HIPS * 4], turn, &rot[PRIM_JOINT_HIPS * 4]);
-}
-
-/* World rotations and positions relative to the hips of the part's joints (hips at the
- * origin), as prim__fk computes them for all. */
-static void
-forward_kinematics(const struct prim_model *m, const struct part *part,
-                   const double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
-                   double pos[PRIM_JOINT_COUNT * 3])
-{
-    for (size_t k = 0; k < part->n_joints; k++) {
-        int j = part->joint[k], p = prim_joint_parent(j);
-        if (p < 0) {
-            memcpy(&world_rot[j * 4], &rot[j * 4], 4 * sizeof(double));
-            memcpy(&pos[j * 3], m->offsets[j], 3 * sizeof(double));
-            continue;
-        }
-        double d[3];
-        prim__quat_mul(&world_rot[j * 4], &world_rot[p * 4], &rot[j * 4]);
-        prim__quat_rotate(d, &world_rot[p * 4], m->offsets[j]);
-        for (int c = 0; c < 3; c++)
-            pos[j * 3 + c] = pos[p * 3 + c] + d[c];
-    }
-}
-
-/* Sole point p (foot * 2 + 0 heel, 1 toe) relative to the hips. */
-static void
-sole_point(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
-           const double pos[PRIM_JOINT_COUNT * 3], int p, double out[3])
-{
-    int ankle = p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
-    const double *v = p % 2 ? m->ends[ankle] : m->heels[p / 2];
-    double w[3];
-    prim__quat_rotate(w, &world_rot[ankle * 4], v);
-    for (int k = 0; k < 3; k++)
-        out[k] = pos[ankle * 3 + k] + w[k];
-}
-
-/* The right palm relative to the hips. */
-static void
-palm_point(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
-           const double pos[PRIM_JOINT_COUNT * 3], double out[3])
-{
-    const double *end = m->ends[PRIM_JOINT_R_WRIST];
-    double len = sqrt(end[0] * end[0] + end[1] * end[1] + end[2] * end[2]);
-    double scale = len > PALM_M ? PALM_M / len : 1.0, v[3], w[3];
-    for (int k = 0; k < 3; k++)
-        v[k] = scale * end[k];
-    prim__quat_rotate(w, &world_rot[PRIM_JOINT_R_WRIST * 4], v);
-    for (int k = 0; k < 3; k++)
-        out[k] = pos[PRIM_JOINT_R_WRIST * 3 + k] + w[k];
-}
-
-/* Heights of the sole points; the lowest index. */
-static int
-lowest_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
-            const double pos[PRIM_JOINT_COUNT * 3], double soles[4][3])
-{
-    int low = 0;
-    for (int p = 0; p < 4; p++) {
-        sole_point(m, world_rot, pos, p, soles[p]);
-        if (soles[p][1] < soles[low][1])
-            low = p;
-    }
-    return low;
 }
 
 /* A sole point on the floor, the lowest of them (0 if none is). */
@@ -516,7 +369,8 @@ root_from(const struct prim_agent *a, int p, const double sole[3], int axis)
  * follower's state.
  */
 static void
-smooth_signals(struct prim_agent *a, const struct part *part, double dt, double sig[PRIM__SIGNALS])
+smooth_signals(struct prim_agent *a, const struct prim__body_part *part, double dt,
+               double sig[PRIM__SIGNALS])
 {
     double w = PRIM_TAU * SMOOTH_HZ;
     int n = (int)ceil(dt * w / 0.5); /* substeps keep the semi-implicit Euler accurate */
@@ -602,7 +456,7 @@ static void
 hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struct slot *s)
 {
     double sig[PRIM__SIGNALS];
-    slot_signals_at(a, from, &whole, phi, sig);
+    slot_signals_at(a, from, &prim__body_whole, phi, sig);
     struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
         held.mean[i] = (float)sig[i];
@@ -673,10 +527,10 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
         double phi = PRIM_TAU * n / N, sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3];
-        slot_signals_at(a, s, &legs, phi, sig);
-        signals_to_pose(&legs, sig, 0.0, rot);
-        forward_kinematics(a->model, &legs, rot, wr, pos);
-        lowest_sole(a->model, wr, pos, soles);
+        slot_signals_at(a, s, &prim__body_legs, phi, sig);
+        prim__body_pose(&prim__body_legs, sig, 0.0, rot);
+        prim__body_fk(a->model, &prim__body_legs, rot, wr, pos);
+        prim__body_soles(a->model, wr, pos, soles);
         if (n > 0) {
             double w[2], sum = 0.0, move[2] = {0.0, 0.0};
             for (int f = 0; f < 2; f++)
@@ -868,11 +722,11 @@ plan_reach(struct prim_agent *a)
         double sig[PRIM__SIGNALS];
         double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
-        slot_signals_at(a, s, &whole, phi, sig);
-        signals_to_pose(&whole, sig, a->heading, rot);
-        forward_kinematics(m, &whole, rot, wr, pos);
-        int low = lowest_sole(m, wr, pos, soles);
-        palm_point(m, wr, pos, palm);
+        slot_signals_at(a, s, &prim__body_whole, phi, sig);
+        prim__body_pose(&prim__body_whole, sig, a->heading, rot);
+        prim__body_fk(m, &prim__body_whole, rot, wr, pos);
+        int low = prim__body_soles(m, wr, pos, soles);
+        prim__body_palm(m, wr, pos, palm);
         /* The body over the foot that holds it now, its lowest point on the floor (the reach
          * is made standing). */
         int p = held_point(a);
@@ -930,91 +784,6 @@ begin_action(struct prim_agent *a)
 
 /* ---- The arm -------------------------------------------------------------------------- */
 
-static double
-norm3(const double v[3])
-{
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
-static void
-cross3(double out[3], const double a[3], const double b[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-/*
- * Two-bone IK on a limb (shoulder, elbow, wrist or hip, knee, ankle: `top` and the two
- * joints after it): the middle joint bends in the limb's plane so that top-to-effector
- * spans the distance to want, then the top joint swings the effector onto it. effector is
- * a point carried by the limb's last bone; positions relative to the hips. rot (local) and
- * world_rot are updated; keep_end keeps the last joint's world rotation (a foot stays as
- * it was on the floor).
- */
-static void
-limb_ik(double rot[PRIM_JOINT_COUNT * 4], double world_rot[PRIM_JOINT_COUNT * 4],
-        const double pos[PRIM_JOINT_COUNT * 3], int top, const double effector[3],
-        const double want[3], bool keep_end)
-{
-    int mid = top + 1, end = top + 2, parent = prim_joint_parent(top);
-    const double *s = &pos[top * 3], *e = &pos[mid * 3];
-    double se[3], eh[3], st[3], es[3];
-    for (int k = 0; k < 3; k++) {
-        se[k] = e[k] - s[k];
-        eh[k] = effector[k] - e[k];
-        es[k] = s[k] - e[k];
-        st[k] = want[k] - s[k];
-    }
-    double l1 = norm3(se), l2 = norm3(eh), d = norm3(st);
-    if (l1 < 1e-6 || l2 < 1e-6 || d < 1e-6)
-        return;
-    d = fmin(fmax(d, fabs(l1 - l2) + 1e-6), l1 + l2 - 1e-6);
-    double cur =
-        acos(fmax(-1.0, fmin(1.0, (es[0] * eh[0] + es[1] * eh[1] + es[2] * eh[2]) / (l1 * l2))));
-    double goal = acos(fmax(-1.0, fmin(1.0, (l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2))));
-    double axis[3], bend[4], q[4], inv[4], end_world[4];
-    memcpy(end_world, &world_rot[end * 4], sizeof(end_world));
-    cross3(axis, es, eh);
-    double na = norm3(axis);
-    if (na < 1e-9) { /* a straight limb bends about its parent's left-right axis */
-        prim__quat_rotate(axis, &world_rot[parent * 4], (const double[3]){1, 0, 0});
-        na = 1.0;
-    }
-    for (int k = 0; k < 3; k++)
-        axis[k] /= na;
-    prim__quat_from_axis_angle(bend, axis, goal - cur);
-    double new_eh[3], new_end[3];
-    prim__quat_rotate(new_eh, bend, eh);
-    for (int k = 0; k < 3; k++)
-        new_end[k] = e[k] + new_eh[k] - s[k];
-    double *gm = &world_rot[mid * 4], *gt = &world_rot[top * 4];
-    prim__quat_mul(q, bend, gm);
-    memcpy(gm, q, sizeof(q));
-    /* Swing: the top joint turns the whole limb. */
-    double swing[4];
-    prim__quat_from_to(swing, new_end, st);
-    prim__quat_mul(q, swing, gt);
-    memcpy(gt, q, sizeof(q));
-    prim__quat_mul(q, swing, gm);
-    memcpy(gm, q, sizeof(q));
-    /* Back to local rotations: top under its parent, middle under top. */
-    prim__quat_conj(inv, &world_rot[parent * 4]);
-    prim__quat_mul(&rot[top * 4], inv, gt);
-    prim__quat_conj(inv, gt);
-    prim__quat_mul(&rot[mid * 4], inv, gm);
-    prim__quat_normalize(&rot[top * 4]);
-    prim__quat_normalize(&rot[mid * 4]);
-    if (keep_end) {
-        prim__quat_conj(inv, gm);
-        prim__quat_mul(&rot[end * 4], inv, end_world);
-        prim__quat_normalize(&rot[end * 4]);
-    } else {
-        prim__quat_mul(q, gm, &rot[end * 4]);
-        memcpy(&world_rot[end * 4], q, sizeof(q));
-    }
-}
-
 /*
  * A target beyond the arm's reach from where the primitives put the shoulder: the spine
  * bends towards it (about the axis across the spine-to-shoulder and spine-to-target lines)
@@ -1027,22 +796,23 @@ bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
               const double target[3], double b)
 {
     const double *shoulder = &pos[PRIM_JOINT_R_SHOULDER * 3], *pivot = &pos[PRIM_JOINT_SPINE * 3];
-    double arm = norm3(m->offsets[PRIM_JOINT_R_ELBOW]) + norm3(m->offsets[PRIM_JOINT_R_WRIST]) +
-                 fmin(norm3(m->ends[PRIM_JOINT_R_WRIST]), PALM_M);
+    double arm = prim__norm3(m->offsets[PRIM_JOINT_R_ELBOW]) +
+                 prim__norm3(m->offsets[PRIM_JOINT_R_WRIST]) +
+                 fmin(prim__norm3(m->ends[PRIM_JOINT_R_WRIST]), PRIM__PALM_M);
     double span = REACH_SPAN * arm, st[3], v[3], t[3];
     for (int k = 0; k < 3; k++) {
         st[k] = target[k] - shoulder[k];
         v[k] = shoulder[k] - pivot[k];
         t[k] = target[k] - pivot[k];
     }
-    double nv = norm3(v), nt = norm3(t);
-    if (norm3(st) <= span || nv < 1e-6 || nt < 1e-6 || nt > nv + span)
+    double nv = prim__norm3(v), nt = prim__norm3(t);
+    if (prim__norm3(st) <= span || nv < 1e-6 || nt < 1e-6 || nt > nv + span)
         return;
     double now = acos(fmax(-1.0, fmin(1.0, (v[0] * t[0] + v[1] * t[1] + v[2] * t[2]) / (nv * nt))));
     double then = acos(fmax(-1.0, fmin(1.0, (nv * nv + nt * nt - span * span) / (2.0 * nv * nt))));
     double axis[3], turn[4], q[4], inv[4];
-    cross3(axis, v, t);
-    double na = norm3(axis);
+    prim__cross3(axis, v, t);
+    double na = prim__norm3(axis);
     if (!(now > then) || na < 1e-9)
         return;
     for (int k = 0; k < 3; k++)
@@ -1052,7 +822,7 @@ bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
     prim__quat_conj(inv, &world_rot[PRIM_JOINT_HIPS * 4]);
     prim__quat_mul(&rot[PRIM_JOINT_SPINE * 4], inv, q);
     prim__quat_normalize(&rot[PRIM_JOINT_SPINE * 4]);
-    forward_kinematics(m, &whole, rot, world_rot, pos);
+    prim__body_fk(m, &prim__body_whole, rot, world_rot, pos);
 }
 
 /* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
@@ -1342,8 +1112,8 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
         want[f][2] = a->root[2] + ankle[2] + fs[1];
         if (hold[f] > 0.0) {
             const double *top = &pos[hip * 3];
-            double leg =
-                LEG_REACH * (norm3(a->model->offsets[hip + 1]) + norm3(a->model->offsets[hip + 2]));
+            double leg = LEG_REACH * (prim__norm3(a->model->offsets[hip + 1]) +
+                                      prim__norm3(a->model->offsets[hip + 2]));
             double dx = want[f][0] - (a->root[0] + top[0]), dz = want[f][2] - (a->root[2] + top[2]);
             double below = a->root[1] + top[1] - want[f][1], reach = leg * leg - dx * dx - dz * dz;
             if (reach > 0.0 && below > sqrt(reach))
@@ -1368,7 +1138,7 @@ place_body(struct prim_agent *a, double dt, double soles[4][3], double rot[PRIM_
             prim__quat_mul(q, turn, &wr[(hip + 2) * 4]);
             memcpy(&wr[(hip + 2) * 4], q, sizeof(q));
         }
-        limb_ik(rot, wr, pos, hip, ankle, target, true);
+        prim__limb_ik(rot, wr, pos, hip, ankle, target, true);
     }
 }
 
@@ -1502,7 +1272,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     a->phase_prev = phi;
 
     double sig[PRIM__SIGNALS];
-    const struct part *part = a->predicting ? &legs : &whole;
+    const struct prim__body_part *part = a->predicting ? &prim__body_legs : &prim__body_whole;
     signals_now(a, part, phi, sig);
     smooth_signals(a, part, dt, sig);
     double u = phi / PRIM_TAU;
@@ -1510,12 +1280,12 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
 
     double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
     double soles[4][3];
-    signals_to_pose(part, sig, a->heading, rot);
+    prim__body_pose(part, sig, a->heading, rot);
     /* World poses are read by the feet, and by the reach's arm and spine: outside the reach
      * the legs' 7 joints are all that is needed of the 17. */
     bool reaching = a->reach_active && a->slot[a->cur].type == PRIM__ACTION_REACH;
-    forward_kinematics(m, reaching ? part : &legs, rot, wr, pos);
-    lowest_sole(m, wr, pos, soles);
+    prim__body_fk(m, reaching ? part : &prim__body_legs, rot, wr, pos);
+    prim__body_soles(m, wr, pos, soles);
     place_body(a, dt, soles, rot, wr, pos);
 
     if (reaching) {
@@ -1523,10 +1293,10 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
         double target[3] = {a->goal[0] - a->root[0], a->goal[1] - a->root[1],
                             a->goal[2] - a->root[2]};
         bend_to_reach(m, rot, wr, pos, target, b);
-        palm_point(m, wr, pos, palm);
+        prim__body_palm(m, wr, pos, palm);
         for (int k = 0; k < 3; k++)
             want[k] = palm[k] + b * (target[k] - palm[k]);
-        limb_ik(rot, wr, pos, PRIM_JOINT_R_SHOULDER, palm, want, false);
+        prim__limb_ik(rot, wr, pos, PRIM_JOINT_R_SHOULDER, palm, want, false);
     }
 
     memcpy(out->root, a->root, sizeof(out->root));

@@ -24,8 +24,10 @@ libprim_sources = files(
 # (callgrind). No fast-math: the results are the same bits.
 libprim_frame_sources = files(
   'agent.c',
+  'body.c',
   'evaluator.c',
   'hopf.c',
+  'limb.c',
   'planner.c',
   'quat.c',
   'runtime.c',
