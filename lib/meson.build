@@ -26,6 +26,7 @@ libprim_frame_sources = files(
   'agent.c',
   'body.c',
   'evaluator.c',
+  'feet.c',
   'hopf.c',
   'limb.c',
   'planner.c',

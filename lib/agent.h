@@ -1,0 +1,141 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * agent.h - an agent's state, shared by agent.c (its actions: the oscillators, the weights
+ * and their blending, the plan and its calibration) and feet.c (its feet and the root). One
+ * thread at a time per agent (prim.h).
+ */
+#ifndef PRIM_AGENT_H
+#define PRIM_AGENT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "hopf.h"
+#include "model.h"
+#include "planner.h"
+#include "private.h"
+
+#define BETA (PRIM_PI / 5.0) /* Eq. 2's half-width of the blend, rad of phase */
+#define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
+#define STAND 0 /* action "type" of the held pose */
+
+/* One action's weights as LWLR gives them for its planned step. */
+struct slot {
+    int type;         /* enum prim__action_type, or STAND */
+    size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
+    double length_m, duration_s, height_m;
+    double drift_rad;      /* the way its hips travel, against the heading */
+    const double *contact; /* the model's: each foot on the floor by sample, in the data; or
+                            * NULL (a held pose, or a model without it) */
+    /* Mixed in double, kept in float: every frame reads them, and at thousands of agents
+     * their memory costs more than their arithmetic (float's 6e-8 is 1e-8 rad here). */
+    float mean[PRIM__SIGNALS];
+    float w0[PRIM__SIGNALS];
+    float w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
+};
+
+/* A slot filled for a planned action, kept for copies that will commit that action. */
+struct prefilled {
+    struct prim__planned p;
+    struct slot s;
+};
+
+/*
+ * What a frame reads or writes comes first, up to slot: at thousands of agents a frame
+ * begins in cache misses, one a line, so these fields share as few lines as they can, and
+ * prim_agent_prefetch() asks for them all at once.
+ */
+struct prim_agent {
+    struct prim_model *model; /* a reference */
+    const struct prim__runtime *rt;
+    enum prim_evaluator evaluator;
+    unsigned events;
+    bool predicting; /* a copy run ahead by calibrate(): no calibration, no reach planning */
+    double last_dt;  /* s: the step the copies run ahead at, the caller's own */
+
+    struct prim__hopf_network net;
+    double phase_prev;
+    int prev, cur, next; /* indices into slot */
+    bool have_prev, next_committed;
+
+    bool has_goal, goal_pending; /* goal_pending: set while standing, start not yet begun */
+    double goal[3];
+
+    double heading0, turn; /* heading at the action's start and its turn, rad */
+    double heading;
+    double root[3];
+    /* The feet: each sole point (foot * 2 + 0 heel, 1 toe) on the floor keeps the place it
+     * was put down at. */
+    bool placed; /* soles_prev is set */
+    bool locked[4];
+    double lock_xz[4][2];     /* world (x, z) */
+    double lock_offset[4][2]; /* where it was shown then, less where the pose put it, plus
+                               * the hips' approach shift then: what the root leaves out */
+    double said_root[4][2];   /* (x, z) where each held point put the hips, the frame before */
+    double foot_w[2];         /* how much each foot held the body, the frame before */
+    double soles_prev[4][3];  /* the sole points relative to the hips, the frame before */
+    /* What the legs add to each foot's pose: (x, z) of the ankle and a turn about the
+     * vertical through it (rad), and their rates. A foot with a point on the floor is
+     * placed by them; a foot let go returns to the pose's swing as a critically damped
+     * spring from where and how fast it was moving, so without a jump in velocity. */
+    double foot_shift[2][3];
+    double foot_shift_rate[2][3];
+
+    double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
+                             * make it up over the adaptive step, the feet held */
+    double approach_dir[2]; /* the way they do, towards the goal */
+    double root_shift;      /* m: how much of approach_miss the hips have made up */
+
+    /* The reach: the arm is drawn to the target, fully at phase reach_phase, where the
+     * primitives alone would have left the hand reach_miss from it. */
+    double reach_phase, reach_miss;
+    bool reach_active;
+
+    bool smoothed;
+    double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */
+
+    /* A frame reads the used rows of the slots it blends, the rest only at transitions. */
+    struct slot slot[3];   /* previous, current, next: rotated at each transition */
+    double action_root[2]; /* hips (x, z) where the action began */
+    struct prim__planned plan[PRIM__PLAN_MAX];
+    size_t n_plan;
+    bool adapt_planned;  /* the adaptive step's length is fixed (set with the cycle before) */
+    size_t extra_cycles; /* gait cycles to add to the plan: 1 while replanning because the
+                          * last could not reach */
+
+    /* A copy's: the slots of the actions after the one calibrated, borrowed. */
+    const struct prefilled *prefilled;
+    size_t n_prefilled;
+};
+
+/*
+ * The slots Eq. 2 blends at phase phi: the current one (to) alone, from NULL; or the current
+ * into the next over [2 pi - beta, 2 pi), the previous into the current over [0, beta).
+ * Returns phi counted from the transition (negative before it).
+ */
+double prim__agent_blend_window(const struct prim_agent *a, double phi, const struct slot **from,
+                                const struct slot **to);
+
+/*
+ * The root from the feet and the legs bent to them (feet.c): soles are the sole points of the
+ * pose relative to the hips, rot, wr and pos its local and world rotations and positions
+ * relative to the hips, the legs' updated. A copy run ahead (a->predicting) gets the root
+ * alone.
+ */
+void prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
+                      double rot[PRIM_JOINT_COUNT * 4], double wr[PRIM_JOINT_COUNT * 4],
+                      const double pos[PRIM_JOINT_COUNT * 3]);
+
+/* How often the data has foot f on the floor at phase phi of slot s (0 where it does not say). */
+double prim__feet_slot_contact(const struct prim_agent *a, const struct slot *s, double phi, int f);
+
+/* How much a foot the data has on the floor this often holds the body, 0 to 1. */
+double prim__feet_data_hold(double contact);
+
+/* A sole point on the floor, the lowest of them (0 if none is). */
+int prim__feet_held_point(const struct prim_agent *a);
+
+/* Where locked point p, at `sole` relative to the hips, puts the hips: axis 0 x, 1 z. */
+double prim__feet_root_from(const struct prim_agent *a, int p, const double sole[3], int axis);
+
+#endif /* PRIM_AGENT_H */

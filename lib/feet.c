@@ -1,0 +1,355 @@
+/* SPDX-License-Identifier: MIT */
+/*
+ * feet.c - an agent's feet and where they put its hips (prim_agent_step, step 5; see
+ * agent.h). A foot meets the floor at its heel (learned from the data) and its toe; each of
+ * them on the floor keeps the place it was put down at (heel strike, foot flat, heel off,
+ * toe off as the pose rolls the foot), the data's contacts saying when a foot holds the body
+ * where the primitives put the heel down late. The root moves as those points say, at the
+ * height that puts them on the floor, and the legs bend by IK (limb.c) to take up the rest.
+ * The per-frame path of every agent: no allocation, no lock.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "agent.h"
+#include "body.h"
+#include "limb.h"
+#include "quat.h"
+
+#define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
+#define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
+#define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
+#define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
+#define SETTLE_S 0.1    /* s: the hips settle to where the feet say this fast */
+/* The data holds a foot from where more than this share of its instances has it down (fully
+ * where all do): a share in between is instances that disagree (starts of one or two swings). */
+#define DATA_HOLD_LO 0.45
+#define HOLD_REACH_M 0.08 /* the data holds a foot the legs keep within this of the pose's */
+#define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
+#define POINT_BAND_M 0.01 /* a sole point this far above its foot's lower one is off the floor */
+#define RELEASE_S 0.06    /* s: a foot let go returns to the pose's swing this fast */
+
+/* A sole point on the floor, the lowest of them (0 if none is). */
+int
+prim__feet_held_point(const struct prim_agent *a)
+{
+    int held = 0;
+    for (int p = 1; p < 4; p++)
+        if (a->locked[p] && (!a->locked[held] || a->soles_prev[p][1] < a->soles_prev[held][1]))
+            held = p;
+    return held;
+}
+
+/* Where locked point p, at `sole` relative to the hips, puts the hips: axis 0 x, 1 z. */
+double
+prim__feet_root_from(const struct prim_agent *a, int p, const double sole[3], int axis)
+{
+    return a->lock_xz[p][axis] - a->lock_offset[p][axis] - sole[axis == 0 ? 0 : 2] +
+           a->root_shift * a->approach_dir[axis];
+}
+
+/* How often the data has foot f on the floor at phase phi of slot s (0 where it does not say). */
+double
+prim__feet_slot_contact(const struct prim_agent *a, const struct slot *s, double phi, int f)
+{
+    if (s->contact == NULL)
+        return 0.0;
+    size_t n = a->model->n_samples;
+    double x = phi / PRIM_TAU * (double)n;
+    size_t k = (size_t)x % n;
+    double u = x - floor(x);
+    const double *c = &s->contact[(size_t)f * n];
+    return (1.0 - u) * c[k] + u * c[(k + 1) % n];
+}
+
+/*
+ * How often the data has foot f on the floor at phase phi of the action in play, blended with
+ * the next or the previous one as their weights are (Eq. 2). The cycles begin at heel strike
+ * in the data, but the primitives put the heel down up to an eighth of a cycle later: this
+ * says when the foot holds the body.
+ */
+static double
+data_contact(const struct prim_agent *a, double phi, int f)
+{
+    const struct slot *from, *to;
+    double signed_phi = prim__agent_blend_window(a, phi, &from, &to);
+    double c = prim__feet_slot_contact(a, to, phi, f);
+    if (from == NULL)
+        return c;
+    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
+    return (1.0 - alpha) * prim__feet_slot_contact(a, from, phi, f) + alpha * c;
+}
+
+/* How much a foot the data has on the floor this often holds the body, 0 to 1. */
+double
+prim__feet_data_hold(double contact)
+{
+    double u = fmin(1.0, fmax(0.0, (contact - DATA_HOLD_LO) / (1.0 - DATA_HOLD_LO)));
+    return u * u * (3.0 - 2.0 * u);
+}
+
+/*
+ * How much foot f holds the body, 0 to 1: full on the floor (its lowest sole point within
+ * CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when it swings
+ * forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster than
+ * SWING_SPEED_M_S.
+ */
+static double
+contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y,
+               const double ahead[2])
+{
+    int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+    double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
+    double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
+    if (a->placed) {
+        double forward = (ahead[0] * (soles[p][0] - a->soles_prev[p][0]) +
+                          ahead[1] * (soles[p][2] - a->soles_prev[p][2])) /
+                         dt;
+        w *= fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
+    }
+    return w;
+}
+
+/* A critically damped spring of rate w (1/s) from (x, v) towards 0, over dt; e = exp(-w dt). */
+static void
+spring_to_rest(double *x, double *v, double w, double e, double dt)
+{
+    double c = *v + w * *x;
+    *x = (*x + c * dt) * e;
+    *v = (*v - w * c * dt) * e;
+}
+
+/* v turned about the vertical by the angle whose cosine and sine are c and s. */
+static void
+rotate_y(double out[3], double c, double s, const double v[3])
+{
+    out[0] = c * v[0] + s * v[2];
+    out[1] = v[1];
+    out[2] = -s * v[0] + c * v[2];
+}
+
+/*
+ * What the leg adds to foot f's pose this frame (foot_shift): with a point held, the turn
+ * and the move that keep the held points where they were put down; else the return to the
+ * pose's swing.
+ */
+static void
+hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
+          const double pos[PRIM_JOINT_COUNT * 3], const double point_w[4])
+{
+    int heel = 2 * f, toe = heel + 1;
+    const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
+    double *fs = a->foot_shift[f], *rate = a->foot_shift_rate[f], was[3];
+    double spring = 1.0 / RELEASE_S,
+           fade = a->locked[heel] && a->locked[toe] ? 0.0 : exp(-dt * spring);
+    memcpy(was, fs, sizeof(was));
+    if (a->locked[heel] || a->locked[toe]) {
+        /* Flat: turned so that heel-to-toe points as the locks do; else the turn the
+         * foot had is let go. Then moved so that the held points are where they were
+         * put down, as much as each holds the foot. */
+        if (a->locked[heel] && a->locked[toe]) {
+            double pose_dir = atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
+            double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
+                                    a->lock_xz[toe][1] - a->lock_xz[heel][1]);
+            fs[2] = remainder(lock_dir - pose_dir, PRIM_TAU);
+        } else {
+            spring_to_rest(&fs[2], &rate[2], spring, fade, dt);
+        }
+        double c = cos(fs[2]), sn = sin(fs[2]), mx = 0.0, mz = 0.0, mw = 0.0;
+        for (int p = heel; p <= toe; p++) {
+            if (!a->locked[p])
+                continue;
+            double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
+            rotate_y(turned, c, sn, arm);
+            mx += point_w[p] * (a->lock_xz[p][0] - a->root[0] - ankle[0] - turned[0]);
+            mz += point_w[p] * (a->lock_xz[p][1] - a->root[2] - ankle[2] - turned[2]);
+            mw += point_w[p];
+        }
+        fs[0] = mx / mw;
+        fs[1] = mz / mw;
+        for (int k = 0; k < 3; k++)
+            rate[k] = (fs[k] - was[k]) / dt;
+    } else {
+        for (int k = 0; k < 3; k++)
+            spring_to_rest(&fs[k], &rate[k], spring, fade, dt);
+    }
+}
+
+/*
+ * The root from the feet (prim_agent_step, step 5). A sole point of a foot on the floor
+ * (within POINT_BAND_M of the foot's lower point) is held where it was put down: the heel
+ * from heel strike, both from foot flat, the toe alone from heel off to toe off. The hips
+ * go where the held points, seen from the pose, say, weighted by how much each foot holds
+ * the body and each point its foot, at the height that puts the feet on the floor. Then the
+ * legs take up what is left: each foot with a point held is moved (and, flat, turned about
+ * the vertical) so that its points are where they were put down and it stands on the floor
+ * as much as it holds the body; a foot let go returns to the pose's swing (spring_to_rest);
+ * no foot goes below the floor, and a foot swinging forward stays clear of it. Every
+ * weight is smooth in the pose, so nothing moves in a jump when a contact begins or ends.
+ */
+void
+prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
+                 double rot[PRIM_JOINT_COUNT * 4], double wr[PRIM_JOINT_COUNT * 4],
+                 const double pos[PRIM_JOINT_COUNT * 3])
+{
+    double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
+    /* w: how much each foot stands on the floor by the pose; hold: how much it holds the
+     * body, by the pose or by the data's contacts at this phase. */
+    double w[2], hold[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
+    int lower[2];
+    for (int f = 0; f < 2; f++) {
+        lower[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+        w[f] = contact_weight(a, dt, soles, f, floor_y, ahead);
+        sum += w[f];
+    }
+    if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
+        int f = soles[lower[0]][1] < soles[lower[1]][1] ? 0 : 1;
+        w[f] = 1.0;
+        sum = 1.0;
+    }
+    /* The data holds a foot only near where the pose has it: one the pose has moved far
+     * from where it was put down is the pose's to swing. */
+    for (int f = 0; f < 2; f++) {
+        double apart = hypot(a->foot_shift[f][0], a->foot_shift[f][1]) / HOLD_REACH_M;
+        double near = apart >= 2.0 ? 0.0 : apart <= 1.0 ? 1.0 : 2.0 - apart;
+        hold[f] = fmax(w[f], near * prim__feet_data_hold(data_contact(a, a->phase_prev, f)));
+    }
+    /* How much each point holds its foot: the lower fully, the other less as it rises. */
+    double point_w[4];
+    for (int p = 0; p < 4; p++) {
+        double u = (soles[p][1] - soles[lower[p / 2]][1]) / POINT_BAND_M;
+        point_w[p] = hold[p / 2] == 0.0 || u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
+    }
+    /*
+     * What calibration left over is made up by the hips over the adaptive step, the feet
+     * held: the body is `shift` further along approach_dir than the feet say. A lock keeps
+     * the shift of its moment, so a foot put down meanwhile does not count it twice.
+     */
+    int type = a->slot[a->cur].type;
+    double shift = 0.0;
+    if (type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH) {
+        double u = type == PRIM__ACTION_REACH ? 1.0 : a->phase_prev / PRIM_TAU;
+        shift = a->approach_miss * u * u * (3.0 - 2.0 * u);
+    }
+    /*
+     * The hips move as the points held before this frame say they moved: each foot as much
+     * as it holds the body, each point its foot; and they settle, over SETTLE_S, to where
+     * those points say they are. So a change of weights (a foot put down or lifted) moves
+     * them smoothly, never in a jump. Their height, that which puts the feet on the floor,
+     * the same way.
+     */
+    a->root_shift = shift;
+    double move_x = 0.0, move_z = 0.0, at_x = 0.0, at_z = 0.0, held = 0.0;
+    for (int f = 0; f < 2; f++) {
+        double fx = 0.0, fz = 0.0, ax = 0.0, az = 0.0, fw = 0.0;
+        for (int p = 2 * f; p < 2 * f + 2; p++) {
+            if (point_w[p] == 0.0)
+                a->locked[p] = false;
+            if (!a->locked[p])
+                continue;
+            double said[2] = {prim__feet_root_from(a, p, soles[p], 0),
+                              prim__feet_root_from(a, p, soles[p], 1)};
+            fx += point_w[p] * (said[0] - a->said_root[p][0]);
+            fz += point_w[p] * (said[1] - a->said_root[p][1]);
+            ax += point_w[p] * said[0];
+            az += point_w[p] * said[1];
+            fw += point_w[p];
+            memcpy(a->said_root[p], said, sizeof(said));
+        }
+        if (fw > 0.0) {
+            move_x += hold[f] * fx / fw;
+            move_z += hold[f] * fz / fw;
+            at_x += hold[f] * ax / fw;
+            at_z += hold[f] * az / fw;
+            held += hold[f];
+        }
+    }
+    double settle = 1.0 - exp(-dt / SETTLE_S);
+    if (held > 0.0) {
+        a->root[0] += move_x / held;
+        a->root[2] += move_z / held;
+        a->root[0] += (at_x / held - a->root[0]) * settle;
+        a->root[2] += (at_z / held - a->root[2]) * settle;
+    }
+    double on_floor = 0.0, moved = 0.0, held_before = 0.0;
+    for (int f = 0; f < 2; f++) {
+        double low = fmin(soles[2 * f][1], soles[2 * f + 1][1]);
+        on_floor -= w[f] * low / sum;
+        if (a->placed) {
+            moved -=
+                a->foot_w[f] * (low - fmin(a->soles_prev[2 * f][1], a->soles_prev[2 * f + 1][1]));
+            held_before += a->foot_w[f];
+        }
+        a->foot_w[f] = w[f];
+    }
+    if (held_before > 0.0)
+        a->root[1] += moved / held_before + (on_floor - a->root[1] - moved / held_before) * settle;
+    else
+        a->root[1] = on_floor;
+    for (int f = 0; f < 2; f++)
+        hold_foot(a, f, dt, soles, pos, point_w);
+    for (int p = 0; p < 4; p++) {
+        if (point_w[p] == 0.0 || a->locked[p])
+            continue;
+        const double *ankle = &pos[(p / 2 == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
+        const double *fs = a->foot_shift[p / 2];
+        double arm[3] = {soles[p][0] - ankle[0], 0.0, soles[p][2] - ankle[2]}, turned[3];
+        rotate_y(turned, cos(fs[2]), sin(fs[2]), arm);
+        double shown[2] = {ankle[0] + fs[0] + turned[0], ankle[2] + fs[1] + turned[2]};
+        a->locked[p] = true;
+        for (int k = 0; k < 2; k++) {
+            a->lock_xz[p][k] = a->root[2 * k] + shown[k];
+            a->lock_offset[p][k] = shown[k] - soles[p][2 * k] + shift * a->approach_dir[k];
+            a->said_root[p][k] = a->root[2 * k];
+        }
+    }
+    a->placed = true;
+    memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
+    if (a->predicting) /* the legs bend for the pose alone: a copy run ahead needs the root */
+        return;
+
+    double want[2][3]; /* each ankle's place, world */
+    double drop = 0.0; /* m: the hips are lowered so that every foot on the floor is reached */
+    for (int f = 0; f < 2; f++) {
+        int hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
+        const double *ankle = &pos[(hip + 2) * 3], *fs = a->foot_shift[f];
+        /* On the floor as much as the foot holds the body; never under it; clear of it
+         * when it swings. */
+        double height = a->root[1] + soles[lower[f]][1], lift = -w[f] * height;
+        double clear = hold[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
+        if (height + lift < clear)
+            lift = clear - height;
+        want[f][0] = a->root[0] + ankle[0] + fs[0];
+        want[f][1] = a->root[1] + ankle[1] + lift;
+        want[f][2] = a->root[2] + ankle[2] + fs[1];
+        if (hold[f] > 0.0) {
+            const double *top = &pos[hip * 3];
+            double leg = LEG_REACH * (prim__norm3(a->model->offsets[hip + 1]) +
+                                      prim__norm3(a->model->offsets[hip + 2]));
+            double dx = want[f][0] - (a->root[0] + top[0]), dz = want[f][2] - (a->root[2] + top[2]);
+            double below = a->root[1] + top[1] - want[f][1], reach = leg * leg - dx * dx - dz * dz;
+            if (reach > 0.0 && below > sqrt(reach))
+                drop = fmax(drop, below - sqrt(reach));
+        }
+    }
+    a->root[1] -= fmin(drop, DROP_MAX_M);
+    for (int f = 0; f < 2; f++) {
+        int hip = f == 0 ? PRIM_JOINT_L_HIP : PRIM_JOINT_R_HIP;
+        const double *ankle = &pos[(hip + 2) * 3];
+        const double *fs = a->foot_shift[f];
+        double target[3];
+        for (int k = 0; k < 3; k++)
+            target[k] = want[f][k] - a->root[k];
+        if (fabs(target[0] - ankle[0]) + fabs(target[1] - ankle[1]) + fabs(target[2] - ankle[2]) +
+                fabs(fs[2]) <
+            1e-6)
+            continue;
+        if (fs[2] != 0.0) {
+            double turn[4], q[4];
+            prim__quat_from_axis_angle(turn, (const double[3]){0.0, 1.0, 0.0}, fs[2]);
+            prim__quat_mul(q, turn, &wr[(hip + 2) * 4]);
+            memcpy(&wr[(hip + 2) * 4], q, sizeof(q));
+        }
+        prim__limb_ik(rot, wr, pos, hip, ankle, target, true);
+    }
+}
