@@ -16,7 +16,7 @@
  *  4. A critically damped follower smooths the signals (a non-periodic action rebuilt from
  *     periodic sources rings near its ends); exponential maps to quaternions; the hips
  *     turned to the heading, which swings towards the goal over each gait cycle.
- *  5. The feet (place_body): a foot meets the floor at its heel (learned from the data) and
+ *  5. The feet (feet.c): a foot meets the floor at its heel (learned from the data) and
  *     its toe; each of them on the floor keeps the place it was put down at (heel strike,
  *     foot flat, heel off, toe off as the pose rolls the foot). The root moves as those
  *     points say, at the height that puts them on the floor, and the legs bend by IK to
@@ -390,7 +390,7 @@ replan(struct prim_agent *a)
 /*
  * Where slot s alone takes the hips over one period: (lateral, forward) in the heading
  * frame. The hips move as the lower point of each foot the data has on the floor says (both,
- * weighted, in double support: place_body's rule without the pose's own contacts); for a
+ * weighted, in double support: prim__feet_place's rule without the pose's own contacts); for a
  * model without contacts, as that of the foot the phase says (the left first).
  */
 static void
