@@ -8,15 +8,18 @@
  * adaptive step share the end as the data's do: L_last = g P, L_adapt = (1 - g) P (the
  * paper's D1 and D2), with g from the medians of our steps and adaptive steps (the paper's
  * 0.385 was fitted the same way to its data, where the first action starts from standing),
- * and the gait cycles before them as long as the last. As many cycles are inserted as keep
- * every length within 90 % of the data's 90th percentile (far goals; the margin lets the
- * agent lengthen the last when it calibrates it), but never more than the shortest cycle
- * the maps travel leaves room for (then fewer, longer cycles), the adaptive step within the travel
- * its map can give; a walk too short for one cycle is a single adaptive step (near goals); one
- * shorter than half the shortest adaptive step is reached for without stepping. Lengths
- * are the hips' travel; the runtime's tables say what to ask the maps for. The agent
- * replans at every gait cycle from where the hips really are, so a moved goal inserts or
- * drops steps online. Pure, any thread.
+ * and the gait cycles before them as long as the last, but for a start from standing, which
+ * is kept within the data's starts (the cycles after it taking the rest). As many cycles are
+ * inserted as keep every length within 90 % of the data's 90th percentile (far goals; the
+ * margin lets the agent lengthen the last when it calibrates it), but never more than the
+ * shortest cycle the maps travel leaves room for (then fewer, longer cycles), and none is
+ * longer than the maps travel where the adaptive step can take the rest; the adaptive step
+ * within the travel its map can give; a walk too short for one cycle is a single adaptive
+ * step (near goals); one shorter than half the shortest adaptive step is reached for
+ * without stepping. A plan remade on the way keeps its number of cycles while they fit.
+ * Lengths are the hips' travel; the runtime's tables say what to ask the maps for. The
+ * agent replans at every gait cycle from where the hips really are, so a moved goal
+ * inserts or drops steps online. Pure, any thread.
  */
 #ifndef PRIM_PLANNER_H
 #define PRIM_PLANNER_H
