@@ -429,6 +429,22 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
     out[1] = root[1];
 }
 
+static void begin_action(struct prim_agent *a);
+
+/*
+ * A walk from standing begins: the start (committed) becomes the action at phase 0, and
+ * blends in from the held pose over [0, beta), where its poses are the data's first.
+ * (Blending over the held pose's last beta would show the start's periodic part before its
+ * beginning: the end of its cycle, a foot forward, a shuffle.)
+ */
+static void
+start_walk(struct prim_agent *a)
+{
+    begin_action(a);
+    prim__hopf_init(&a->net, a->net.omega, COUPLING, (unsigned)a->rt->n_sources, 0.0);
+    a->phase_prev = 0.0;
+}
+
 /*
  * Where the hips would be when the reach begins, if the next action were slot s: a copy of
  * the agent run ahead (the actions after s as the plan has them, uncalibrated). The
@@ -444,6 +460,8 @@ predict_distance(const struct prim_agent *a, const struct slot *s, const struct 
     ahead.predicting = true;
     ahead.prefilled = after;
     ahead.n_prefilled = n_after;
+    if (ahead.slot[ahead.cur].type == STAND) /* the walk starts now, as prim_agent_step does */
+        start_walk(&ahead);
     struct prim_pose pose;
     double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;
     for (double t = 0.0; t < 10.0 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; t += dt)
@@ -828,12 +846,13 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     prim__hopf_step(&a->net, dt);
     double phi = prim__hopf_phase(a->net.leader);
 
-    /* A goal set while standing: the start blends in from the held pose. */
+    /* A goal set while standing: the walk starts (start_walk), its first frame a step in. */
     if (a->goal_pending && phi >= BETA && phi < PRIM_TAU - BETA) {
         a->goal_pending = false;
-        prim__hopf_init(&a->net, a->net.omega, COUPLING, (unsigned)a->rt->n_sources,
-                        PRIM_TAU - BETA);
-        phi = PRIM_TAU - BETA;
+        commit_next(a);
+        start_walk(a);
+        prim__hopf_step(&a->net, dt);
+        phi = prim__hopf_phase(a->net.leader);
     }
     if (phi < a->phase_prev - PRIM_PI)
         begin_action(a);

@@ -23,7 +23,7 @@
 #define SETTLE_S 0.1    /* s: the hips settle to where the feet say this fast */
 /* The data holds a foot from where more than this share of its instances has it down (fully
  * where all do): a share in between is instances that disagree (starts of one or two swings). */
-#define DATA_HOLD_LO 0.45
+#define DATA_HOLD_LO 0.7
 #define HOLD_REACH_M 0.08 /* the data holds a foot the legs keep within this of the pose's */
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.01 /* a sole point this far above its foot's lower one is off the floor */
@@ -89,25 +89,26 @@ prim__feet_data_hold(double contact)
 }
 
 /*
- * How much foot f holds the body, 0 to 1: full on the floor (its lowest sole point within
- * CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when it swings
- * forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster than
- * SWING_SPEED_M_S.
+ * How much foot f holds the body by the pose, 0 to 1: full on the floor (its lowest sole
+ * point within CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when
+ * it swings forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster
+ * than SWING_SPEED_M_S; *still: that second factor alone (1: not swinging forward).
  */
 static double
 contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y,
-               const double ahead[2])
+               const double ahead[2], double *still)
 {
     int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
     double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
     double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
+    *still = 1.0;
     if (a->placed) {
         double forward = (ahead[0] * (soles[p][0] - a->soles_prev[p][0]) +
                           ahead[1] * (soles[p][2] - a->soles_prev[p][2])) /
                          dt;
-        w *= fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
+        *still = fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
     }
-    return w;
+    return w * *still;
 }
 
 /* A critically damped spring of rate w (1/s) from (x, v) towards 0, over dt; e = exp(-w dt). */
@@ -195,11 +196,11 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
     /* w: how much each foot stands on the floor by the pose; hold: how much it holds the
      * body, by the pose or by the data's contacts at this phase. */
-    double w[2], hold[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
+    double w[2], hold[2], still[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
     int lower[2];
     for (int f = 0; f < 2; f++) {
         lower[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
-        w[f] = contact_weight(a, dt, soles, f, floor_y, ahead);
+        w[f] = contact_weight(a, dt, soles, f, floor_y, ahead, &still[f]);
         sum += w[f];
     }
     if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
@@ -257,11 +258,14 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
             memcpy(a->said_root[p], said, sizeof(said));
         }
         if (fw > 0.0) {
-            move_x += hold[f] * fx / fw;
-            move_z += hold[f] * fz / fw;
-            at_x += hold[f] * ax / fw;
-            at_z += hold[f] * az / fw;
-            held += hold[f];
+            /* A foot the data holds while the pose still swings it forward is not yet what
+             * carries the body. */
+            double carries = hold[f] * still[f];
+            move_x += carries * fx / fw;
+            move_z += carries * fz / fw;
+            at_x += carries * ax / fw;
+            at_z += carries * az / fw;
+            held += carries;
         }
     }
     double settle = 1.0 - exp(-dt / SETTLE_S);
