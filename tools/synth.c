@@ -12,7 +12,9 @@
  * The metrics are measured on the frames written, by forward kinematics on the model's
  * skeleton, and know nothing of how the agent made them: the actions are cut where a frame
  * carries PRIM_EVENT_ACTION (or its action name changes), lengths are the hips' horizontal
- * travel, contacts are sole points within 1 cm of the floor.
+ * travel, contacts are sole points (the model's heels and toes) within 1 cm of the floor; the
+ * hips' fastest backward speed along the pelvis' facing and their largest acceleration,
+ * sampled at 30 Hz as the real takes are, say whether the body lurches.
  */
 #include <jansson.h>
 #include <math.h>
@@ -399,8 +401,8 @@ cut_actions(const struct synth_run *run, struct synth_action *acts)
 
 struct synth_feet {
     double skate_m, penetration_m;
-    size_t skate_frame;  /* where the worst slide ends */
-    int skate_point;     /* 0 l heel, 1 l toe, 2 r heel, 3 r toe */
+    size_t skate_frame;       /* where the worst slide ends */
+    int skate_point;          /* 0 l heel, 1 l toe, 2 r heel, 3 r toe */
     size_t contact_frames[4]; /* l heel, l toe, r heel, r toe */
 };
 
@@ -441,6 +443,54 @@ measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
         }
     }
     out->penetration_m = -lowest;
+}
+
+/*
+ * The hips as a viewer sees them: the fastest they move backwards along the pelvis' facing
+ * (its +Z on the floor), m/s, and their largest acceleration sampled at SYNTH_ACCEL_HZ (m/s^2,
+ * second differences of positions interpolated at those instants), as the real takes are
+ * measured at their rate (30 Hz for ACCAD).
+ */
+#define SYNTH_ACCEL_HZ 30.0
+
+static void
+measure_hips(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
+             double (*rot)[PRIM_JOINT_COUNT][4], double rate_hz, double *backwards_m_s,
+             double *accel_m_s2)
+{
+    size_t n = run->n_frames;
+    *backwards_m_s = 0.0;
+    for (size_t i = 1; i < n; i++) {
+        double ahead[3];
+        prim__quat_rotate(ahead, rot[i][PRIM_JOINT_HIPS], (const double[3]){0.0, 0.0, 1.0});
+        double len = hypot(ahead[0], ahead[2]);
+        if (len < 1e-9)
+            continue;
+        double v = ((pos[i][0][0] - pos[i - 1][0][0]) * ahead[0] +
+                    (pos[i][0][2] - pos[i - 1][0][2]) * ahead[2]) *
+                   rate_hz / len;
+        *backwards_m_s = fmax(*backwards_m_s, -v);
+    }
+    /* The hips at time t, linearly between frames. */
+    double duration = (double)(n - 1) / rate_hz, h = 1.0 / SYNTH_ACCEL_HZ, p[3][3];
+    *accel_m_s2 = 0.0;
+    for (double t = h; t + h <= duration; t += h) {
+        for (int k = 0; k < 3; k++) {
+            double x = (t + (k - 1) * h) * rate_hz;
+            size_t f = (size_t)floor(x);
+            double u = x - (double)f;
+            if (f + 1 >= n) {
+                f = n - 2;
+                u = 1.0;
+            }
+            for (int c = 0; c < 3; c++)
+                p[k][c] = (1.0 - u) * pos[f][0][c] + u * pos[f + 1][0][c];
+        }
+        double a[3];
+        for (int c = 0; c < 3; c++)
+            a[c] = (p[2][c] - 2.0 * p[1][c] + p[0][c]) / (h * h);
+        *accel_m_s2 = fmax(*accel_m_s2, sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]));
+    }
 }
 
 static json_t *
@@ -537,6 +587,8 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
 
     struct synth_feet feet;
     measure_feet(run, pos, rot, &feet);
+    double backwards_m_s, accel_m_s2;
+    measure_hips(run, pos, rot, rate_hz, &backwards_m_s, &accel_m_s2);
     json_t *contacts =
         json_pack("{s:I, s:I, s:I, s:I}", "l_heel", (json_int_t)feet.contact_frames[0], "l_toe",
                   (json_int_t)feet.contact_frames[1], "r_heel", (json_int_t)feet.contact_frames[2],
@@ -559,6 +611,8 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     json_object_set_new(doc, "foot_skate_frame", json_integer((json_int_t)feet.skate_frame));
     json_object_set_new(doc, "foot_skate_point", json_string(points[feet.skate_point]));
     json_object_set_new(doc, "contact_frames", contacts);
+    json_object_set_new(doc, "hips_backwards_m_s", number(backwards_m_s));
+    json_object_set_new(doc, "hips_accel_m_s2", number(accel_m_s2));
     json_object_set_new(doc, "max_joint_step_rad", number(step_max));
     json_object_set_new(doc, "max_joint_speed_rad_s", number(step_max * rate_hz));
     json_object_set_new(doc, "max_joint_step_joint", json_string(prim_joint_name(step_joint)));

@@ -46,6 +46,7 @@ step_dur = model["actions"]["step"]["duration_s"]
 # is a pop, not a movement. Durations are measured in whole frames: one frame of slack.
 COMFORT_TOL_M = 0.03
 HAND_TOL_M = 0.03
+ACCEL_M_S2 = 40.0  # the hips sampled at 30 Hz; the real walks reach 5-36 m/s^2
 SKATE_M = 0.01  # a heel or toe on the floor slides less than this (the data's heel, not the ankle)
 PENETRATION_M = 0.005
 SPEED_RAD_S = 20.0
@@ -81,6 +82,8 @@ def bounds(name, m):
     check(m["floor_penetration_m"] < PENETRATION_M,
           f"{name}: floor penetration {m['floor_penetration_m']:.4f} m >= {PENETRATION_M}")
     c = m["contact_frames"]
+    check(m["hips_accel_m_s2"] < ACCEL_M_S2,
+          f"{name}: hips accelerate at {m['hips_accel_m_s2']:.1f} m/s^2 (at 30 Hz) >= {ACCEL_M_S2}")
     check(min(c.values()) > 0,
           f"{name}: a heel or toe never touches the floor (contact frames {c}): foot skate means little")
     check(m["max_joint_speed_rad_s"] < SPEED_RAD_S,
