@@ -65,7 +65,7 @@ static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.
 static const char *
 action_name(int type)
 {
-    return type == STAND ? "stand" : prim__action_name((enum prim__action_type)type);
+    return type == PRIM__AGENT_STAND ? "stand" : prim__action_name((enum prim__action_type)type);
 }
 
 /*
@@ -74,7 +74,7 @@ action_name(int type)
  */
 static void
 sources_now(const struct prim_agent *a, const struct prim__body_part *part, size_t n_sources,
-            double phi, float src[MAX_SOURCES][PRIM__SIGNALS])
+            double phi, float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     const double *leader = a->net.leader;
@@ -118,7 +118,7 @@ sources_now(const struct prim_agent *a, const struct prim__body_part *part, size
 /* Sources on the cycle at phase phi (for poses computed ahead: holds, the reach's path). */
 static void
 sources_at(const struct prim_agent *a, const struct prim__body_part *part, double phi,
-           float src[MAX_SOURCES][PRIM__SIGNALS])
+           float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS])
 {
     const struct prim__runtime *rt = a->rt;
     uint32_t turns = prim__source_table_turns(phi);
@@ -150,7 +150,7 @@ load4(const float *p)
  */
 static void
 periodic_part(const struct slot *s, const struct prim__body_part *part, size_t n_sources,
-              float src[MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
+              float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS], double out[PRIM__SIGNALS])
 {
     for (size_t g = 0; g < part->n_spans; g++) {
         size_t i = part->span[g].first, last = i + part->span[g].n;
@@ -176,7 +176,7 @@ static void
 slot_signals_at(const struct prim_agent *a, const struct slot *s,
                 const struct prim__body_part *part, double phi, double sig[PRIM__SIGNALS])
 {
-    float src[MAX_SOURCES][PRIM__SIGNALS];
+    float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS];
     double s0 = cos(0.5 * phi);
     sources_at(a, part, phi, src);
     periodic_part(s, part, s->n_sources, src, sig);
@@ -196,12 +196,12 @@ prim__agent_blend_window(const struct prim_agent *a, double phi, const struct sl
 {
     *from = NULL;
     *to = &a->slot[a->cur];
-    if (phi >= PRIM_TAU - BETA && a->next_committed) {
+    if (phi >= PRIM_TAU - PRIM__AGENT_BETA && a->next_committed) {
         *from = *to;
         *to = &a->slot[a->next];
         return phi - PRIM_TAU;
     }
-    if (phi < BETA && a->have_prev)
+    if (phi < PRIM__AGENT_BETA && a->have_prev)
         *from = &a->slot[a->prev];
     return phi;
 }
@@ -214,7 +214,7 @@ static void
 signals_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
             double sig[PRIM__SIGNALS])
 {
-    float src[MAX_SOURCES][PRIM__SIGNALS];
+    float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS];
     const struct slot *from, *to;
     double signed_phi = prim__agent_blend_window(a, phi, &from, &to);
     if (from == NULL) {
@@ -227,7 +227,7 @@ signals_now(const struct prim_agent *a, const struct prim__body_part *part, doub
                 sig[i] += (double)s->w0[i] * s0;
         return;
     }
-    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
+    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
     sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, phi,
                 src);
@@ -291,7 +291,7 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
     double q[3] = {p->length_m, p->duration_s, p->height_m};
     for (size_t k = 0; k < am->n_inputs; k++)
         q[k] = fmin(fmax(q[k], r->input_lo[k]), r->input_hi[k]);
-    double y[PRIM__SIGNALS * (2 + MAX_SOURCES)];
+    double y[PRIM__SIGNALS * (2 + PRIM__AGENT_MAX_SOURCES)];
     if (!prim__runtime_map(a->rt, a->model, p->type, q[0], q[1], y) &&
         prim__lwlr_eval(&am->lwlr, q, y) != 0)
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
@@ -335,7 +335,7 @@ hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struc
 {
     double sig[PRIM__SIGNALS];
     slot_signals_at(a, from, &prim__body_whole, phi, sig);
-    struct slot held = {.type = STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
+    struct slot held = {.type = PRIM__AGENT_STAND, .duration_s = PRIM_TAU / STAND_OMEGA};
     for (size_t i = 0; i < PRIM__SIGNALS; i++)
         held.mean[i] = (float)sig[i];
     *s = held;
@@ -363,14 +363,14 @@ replan(struct prim_agent *a)
     const struct slot *cur = &a->slot[a->cur];
     /* The rest of this action, at the pace it has kept so far. */
     double u = a->phase_prev / PRIM_TAU, ahead = 0.0;
-    if (cur->type != STAND) {
+    if (cur->type != PRIM__AGENT_STAND) {
         double done = hypot(a->root[0] - a->action_root[0], a->root[2] - a->action_root[1]);
         ahead = u > 0.3 ? done * (1.0 - u) / u : cur->length_m * (1.0 - u);
     }
     double at[3] = {a->root[0] + ahead * sin(a->heading), 0.0,
                     a->root[2] + ahead * cos(a->heading)};
     double walk = horizontal_distance(at, a->goal) - a->model->comfort_m;
-    bool standing = cur->type == STAND || cur->type == PRIM__ACTION_REACH;
+    bool standing = cur->type == PRIM__AGENT_STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;
     /* The plan's cycles are kept while they fit and the goal lies ahead (a new goal empties
@@ -460,7 +460,8 @@ predict_distance(const struct prim_agent *a, const struct slot *s, const struct 
     ahead.predicting = true;
     ahead.prefilled = after;
     ahead.n_prefilled = n_after;
-    if (ahead.slot[ahead.cur].type == STAND) /* the walk starts now, as prim_agent_step does */
+    if (ahead.slot[ahead.cur].type ==
+        PRIM__AGENT_STAND) /* the walk starts now, as prim_agent_step does */
         start_walk(&ahead);
     struct prim_pose pose;
     double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;
@@ -555,7 +556,7 @@ commit_next(struct prim_agent *a)
     const struct slot *cur = &a->slot[a->cur];
     struct slot *next = &a->slot[a->next];
     if (cur->type == PRIM__ACTION_REACH || !a->has_goal || a->goal_pending) {
-        if (cur->type == STAND)
+        if (cur->type == PRIM__AGENT_STAND)
             *next = *cur;
         else
             hold_slot(a, cur, PRIM_TAU, next);
@@ -658,7 +659,7 @@ begin_action(struct prim_agent *a)
     a->reach_active = false;
     a->action_root[0] = a->root[0];
     a->action_root[1] = a->root[2];
-    if (cur->type != STAND && a->has_goal) {
+    if (cur->type != PRIM__AGENT_STAND && a->has_goal) {
         double want = remainder(bearing(a, a->root) - cur->drift_rad - a->heading, PRIM_TAU);
         a->turn = fmax(-max_turn[cur->type], fmin(max_turn[cur->type], want));
     }
@@ -668,11 +669,11 @@ begin_action(struct prim_agent *a)
     }
     if (cur->type == PRIM__ACTION_REACH && !a->predicting)
         plan_reach(a);
-    if (cur->type == STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
+    if (cur->type == PRIM__AGENT_STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
         a->events |= PRIM_EVENT_REACHED;
         a->has_goal = false;
     }
-    if (cur->type != STAND || a->slot[a->prev].type != STAND)
+    if (cur->type != PRIM__AGENT_STAND || a->slot[a->prev].type != PRIM__AGENT_STAND)
         a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
 }
 
@@ -766,8 +767,8 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     struct slot first;
     fill_slot(a, &start, &first);
     hold_slot(a, &first, 0.0, &a->slot[a->cur]);
-    prim__hopf_init(&a->net, STAND_OMEGA, COUPLING, (unsigned)a->rt->n_sources, BETA);
-    a->phase_prev = BETA;
+    prim__hopf_init(&a->net, STAND_OMEGA, COUPLING, (unsigned)a->rt->n_sources, PRIM__AGENT_BETA);
+    a->phase_prev = PRIM__AGENT_BETA;
     *out = a;
     return 0;
 }
@@ -799,7 +800,7 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
     memcpy(agent->goal, target, sizeof(agent->goal));
-    bool standing = agent->slot[agent->cur].type == STAND;
+    bool standing = agent->slot[agent->cur].type == PRIM__AGENT_STAND;
     agent->has_goal = true;
     agent->goal_pending = standing;
     agent->adapt_planned = false;
@@ -847,7 +848,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     double phi = prim__hopf_phase(a->net.leader);
 
     /* A goal set while standing: the walk starts (start_walk), its first frame a step in. */
-    if (a->goal_pending && phi >= BETA && phi < PRIM_TAU - BETA) {
+    if (a->goal_pending && phi >= PRIM__AGENT_BETA && phi < PRIM_TAU - PRIM__AGENT_BETA) {
         a->goal_pending = false;
         commit_next(a);
         start_walk(a);
@@ -856,7 +857,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     }
     if (phi < a->phase_prev - PRIM_PI)
         begin_action(a);
-    if (!a->next_committed && phi >= PRIM_TAU - BETA)
+    if (!a->next_committed && phi >= PRIM_TAU - PRIM__AGENT_BETA)
         commit_next(a);
     a->phase_prev = phi;
 
@@ -901,7 +902,7 @@ prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, si
 {
     size_t n = 0;
     const struct slot *cur = &agent->slot[agent->cur];
-    if (cur->type != STAND) {
+    if (cur->type != PRIM__AGENT_STAND) {
         if (n < max)
             out[n] =
                 (struct prim_plan_action){action_name(cur->type), cur->length_m, cur->duration_s};

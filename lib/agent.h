@@ -15,13 +15,13 @@
 #include "planner.h"
 #include "private.h"
 
-#define BETA (PRIM_PI / 5.0) /* Eq. 2's half-width of the blend, rad of phase */
-#define MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
-#define STAND 0 /* action "type" of the held pose */
+#define PRIM__AGENT_BETA (PRIM_PI / 5.0) /* Eq. 2's half-width of the blend, rad of phase */
+#define PRIM__AGENT_MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
+#define PRIM__AGENT_STAND 0 /* action "type" of the held pose */
 
 /* One action's weights as LWLR gives them for its planned step. */
 struct slot {
-    int type;         /* enum prim__action_type, or STAND */
+    int type;         /* enum prim__action_type, or PRIM__AGENT_STAND */
     size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
     double drift_rad;      /* the way its hips travel, against the heading */
@@ -31,7 +31,7 @@ struct slot {
      * their memory costs more than their arithmetic (float's 6e-8 is 1e-8 rad here). */
     float mean[PRIM__SIGNALS];
     float w0[PRIM__SIGNALS];
-    float w[MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
+    float w[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS]; /* source-major */
 };
 
 /* A slot filled for a planned action, kept for copies that will commit that action. */

@@ -76,7 +76,7 @@ data_contact(const struct prim_agent *a, double phi, int f)
     double c = prim__feet_slot_contact(a, to, phi, f);
     if (from == NULL)
         return c;
-    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * BETA)));
+    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
     return (1.0 - alpha) * prim__feet_slot_contact(a, from, phi, f) + alpha * c;
 }
 
