@@ -227,7 +227,7 @@ signals_now(const struct prim_agent *a, const struct prim__body_part *part, doub
                 sig[i] += (double)s->w0[i] * s0;
         return;
     }
-    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
+    double alpha = prim__agent_blend_alpha(signed_phi);
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
     sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, phi,
                 src);
@@ -416,7 +416,7 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
                 sum = 1.0;
             }
             for (int f = 0; f < 2; f++) {
-                int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+                int p = prim__body_lower_point(soles, f);
                 move[0] -= w[f] * (soles[p][0] - prev[p][0]) / sum;
                 move[1] -= w[f] * (soles[p][2] - prev[p][2]) / sum;
             }
@@ -460,8 +460,8 @@ predict_distance(const struct prim_agent *a, const struct slot *s, const struct 
     ahead.predicting = true;
     ahead.prefilled = after;
     ahead.n_prefilled = n_after;
-    if (ahead.slot[ahead.cur].type ==
-        PRIM__AGENT_STAND) /* the walk starts now, as prim_agent_step does */
+    /* From standing, the walk starts now, as prim_agent_step() starts it. */
+    if (ahead.slot[ahead.cur].type == PRIM__AGENT_STAND)
         start_walk(&ahead);
     struct prim_pose pose;
     double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;

@@ -7,6 +7,7 @@
 #ifndef PRIM_AGENT_H
 #define PRIM_AGENT_H
 
+#include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -113,6 +114,13 @@ struct prim_agent {
  * into the next over [2 pi - beta, 2 pi), the previous into the current over [0, beta).
  * Returns phi counted from the transition (negative before it).
  */
+/* Eq. 2's alpha at phase signed_phi from the transition, in [-beta, beta]: 0 to 1, smooth. */
+static inline double
+prim__agent_blend_alpha(double signed_phi)
+{
+    return 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
+}
+
 double prim__agent_blend_window(const struct prim_agent *a, double phi, const struct slot **from,
                                 const struct slot **to);
 

@@ -50,6 +50,13 @@ void prim__body_sole(const struct prim_model *m, const double world_rot[PRIM_JOI
 void prim__body_palm(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
                      const double pos[PRIM_JOINT_COUNT * 3], double out[3]);
 
+/* Foot f's lower sole point of soles (as prim__body_soles gives them): 2 f heel, 2 f + 1 toe. */
+static inline int
+prim__body_lower_point(double soles[4][3], int f)
+{
+    return soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+}
+
 /* The four sole points relative to the hips; returns the lowest one's index. */
 int prim__body_soles(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
                      const double pos[PRIM_JOINT_COUNT * 3], double soles[4][3]);

@@ -63,21 +63,22 @@ prim__feet_slot_contact(const struct prim_agent *a, const struct slot *s, double
 }
 
 /*
- * How often the data has foot f on the floor at phase phi of the action in play, blended with
+ * How often the data has each foot on the floor at phase phi of the action in play, blended with
  * the next or the previous one as their weights are (Eq. 2). The cycles begin at heel strike
  * in the data, but the primitives put the heel down up to an eighth of a cycle later: this
  * says when the foot holds the body.
  */
-static double
-data_contact(const struct prim_agent *a, double phi, int f)
+static void
+data_contacts(const struct prim_agent *a, double phi, double out[2])
 {
     const struct slot *from, *to;
     double signed_phi = prim__agent_blend_window(a, phi, &from, &to);
-    double c = prim__feet_slot_contact(a, to, phi, f);
-    if (from == NULL)
-        return c;
-    double alpha = 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
-    return (1.0 - alpha) * prim__feet_slot_contact(a, from, phi, f) + alpha * c;
+    double alpha = from == NULL ? 1.0 : prim__agent_blend_alpha(signed_phi);
+    for (int f = 0; f < 2; f++) {
+        out[f] = prim__feet_slot_contact(a, to, phi, f);
+        if (from != NULL)
+            out[f] = (1.0 - alpha) * prim__feet_slot_contact(a, from, phi, f) + alpha * out[f];
+    }
 }
 
 /* How much a foot the data has on the floor this often holds the body, 0 to 1. */
@@ -98,7 +99,7 @@ static double
 contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y,
                const double ahead[2], double *still)
 {
-    int p = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+    int p = prim__body_lower_point(soles, f);
     double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
     double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
     *still = 1.0;
@@ -199,7 +200,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     double w[2], hold[2], still[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
     int lower[2];
     for (int f = 0; f < 2; f++) {
-        lower[f] = soles[2 * f][1] < soles[2 * f + 1][1] ? 2 * f : 2 * f + 1;
+        lower[f] = prim__body_lower_point(soles, f);
         w[f] = contact_weight(a, dt, soles, f, floor_y, ahead, &still[f]);
         sum += w[f];
     }
@@ -210,10 +211,12 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     }
     /* The data holds a foot only near where the pose has it: one the pose has moved far
      * from where it was put down is the pose's to swing. */
+    double contact[2];
+    data_contacts(a, a->phase_prev, contact);
     for (int f = 0; f < 2; f++) {
         double apart = hypot(a->foot_shift[f][0], a->foot_shift[f][1]) / HOLD_REACH_M;
         double near = apart >= 2.0 ? 0.0 : apart <= 1.0 ? 1.0 : 2.0 - apart;
-        hold[f] = fmax(w[f], near * prim__feet_data_hold(data_contact(a, a->phase_prev, f)));
+        hold[f] = fmax(w[f], near * prim__feet_data_hold(contact[f]));
     }
     /* How much each point holds its foot: the lower fully, the other less as it rises. */
     double point_w[4];

@@ -199,7 +199,8 @@ model_dump(const struct prim_model *m)
     json_t *actions = json_object();
     for (int t = 1; t < PRIM__ACTION_TYPES; t++)
         if (m->actions[t].present)
-            json_object_set_new(actions, prim__action_name(t), action_dump(&m->actions[t], m->n_samples));
+            json_object_set_new(actions, prim__action_name(t),
+                                action_dump(&m->actions[t], m->n_samples));
     return json_pack(
         "{s:s, s:i, s:I, s:{s:o}, s:{s:f}, s:o, s:o, s:o, s:f, s:f, s:{s:I, s:o}, s:o, s:o}",
         "format", PRIM__MODEL_FORMAT, "version", PRIM__MODEL_VERSION, "samples",

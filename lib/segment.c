@@ -237,8 +237,6 @@ struct seg {
     double *psi;            /* n: unwrapped heading, rad */
     double *floor;          /* n: floor height, m */
     double *tmp;            /* 2 n scratch */
-    double heel_local[2][3]; /* each foot's heel in its ankle's frame (heels()) */
-    size_t heel_frames[2];
     unsigned char *contact; /* 2 series of n: foot in contact */
     unsigned char *flags;   /* 2 n scratch */
     struct swing *swings;
@@ -447,10 +445,11 @@ planted(struct seg *s, int point, unsigned char *out)
 /*
  * The virtual heel of each foot: the point of the foot on the floor below the ankle while
  * ankle and toe are both planted, in the ankle's frame (mean over those frames), then
- * followed through the take. Also the ankle's standing height.
+ * followed through the take; it and how many frames it was found in go to res (heel_m,
+ * heel_frames). Also the ankle's standing height.
  */
 static void
-heels(struct seg *s)
+heels(struct seg *s, struct prim__segmentation *res)
 {
     size_t n = s->n, count_all = 0;
     double h_sum = 0.0;
@@ -479,8 +478,8 @@ heels(struct seg *s)
         else
             for (int k = 0; k < 3; k++)
                 local[k] /= (double)count;
-        memcpy(s->heel_local[foot], local, sizeof(local));
-        s->heel_frames[foot] = count < 5 ? 0 : count;
+        memcpy(res->heel_m[foot], local, sizeof(local));
+        res->heel_frames[foot] = count < 5 ? 0 : count;
         for (size_t f = 0; f < n; f++) {
             double w[3];
             prim__quat_rotate(w, &s->ankle_rot[(f * 2 + (size_t)foot) * 4], local);
@@ -1151,9 +1150,7 @@ prim__segment_clip(const struct prim_clip *clip, struct prim__segmentation *out)
                  MIN_CLIP_S);
         goto done;
     }
-    heels(&s);
-    memcpy(res.heel_m, s.heel_local, sizeof(res.heel_m));
-    memcpy(res.heel_frames, s.heel_frames, sizeof(res.heel_frames));
+    heels(&s, &res);
     body(&s);
     if (!upright(&s)) {
         snprintf(res.note, sizeof(res.note),

@@ -31,6 +31,7 @@
 #define SYNTH_TAIL_S 0.5     /* standing after the reach */
 #define SYNTH_CONTACT_M 0.01 /* a sole point this close to the floor is in contact */
 #define SYNTH_PALM_M 0.08    /* the palm: at most this far from the wrist along the hand */
+#define SYNTH_ACCEL_HZ 30.0 /* the hips' acceleration is sampled at this rate */
 
 struct synth_frame {
     double root[3];
@@ -451,8 +452,6 @@ measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
  * second differences of positions interpolated at those instants), as the real takes are
  * measured at their rate (30 Hz for ACCAD).
  */
-#define SYNTH_ACCEL_HZ 30.0
-
 static void
 measure_hips(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
              double (*rot)[PRIM_JOINT_COUNT][4], double rate_hz, double *backwards_m_s,

@@ -378,8 +378,9 @@ int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
  * the adaptive step itself). That frame calibrates the cycle's length: it runs up to four
  * copies of the agent ahead, at this dt and for the legs alone, each until the reach would
  * begin (the rest of this action, the one calibrated and any before the reach; never more
- * than 10 s), so it costs as much as some hundred ordinary frames. A caller stepping many agents to one deadline should expect
- * such a frame at most twice in each agent's walk to a goal.
+ * than 10 s), so it costs as much as some hundred ordinary frames. A caller stepping many
+ * agents to one deadline should expect such a frame at most twice in each agent's walk to a
+ * goal.
  */
 int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
 

@@ -86,10 +86,14 @@ slurp(const char *path, size_t *len)
     return text;
 }
 
-/* make_model(), saved to a new temporary file whose name is written into path. */
+/* A template for mkstemp(), which replaces the Xs to name a new file. */
+#define TEMP_MODEL "/tmp/prim-test-model-XXXXXX"
+
+/* make_model(), saved to a new temporary file whose name saved_model() writes into path. */
 static struct prim_model *
-saved_model(char path[])
+saved_model(char path[sizeof(TEMP_MODEL)])
 {
+    memcpy(path, TEMP_MODEL, sizeof(TEMP_MODEL));
     int fd = mkstemp(path);
     ASSERT(fd >= 0);
     close(fd);
@@ -102,7 +106,7 @@ saved_model(char path[])
 static void
 test_round_trip(void)
 {
-    char path[] = "/tmp/prim-test-model-XXXXXX";
+    char path[sizeof(TEMP_MODEL)];
     struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
     struct prim_model *back = NULL;
@@ -133,9 +137,10 @@ test_round_trip(void)
     for (int f = 0; f < 2; f++)
         for (int k = 0; k < 3; k++)
             ASSERT_NEAR(heels[f][k], m->heels[f][k], 0);
-    ASSERT(back->actions[PRIM__ACTION_STEP].contact != NULL);
+    const double *contact = back->actions[PRIM__ACTION_STEP].contact;
+    ASSERT(contact != NULL);
     for (size_t k = 0; k < 2 * N; k++)
-        ASSERT_NEAR(back->actions[PRIM__ACTION_STEP].contact[k], m->actions[PRIM__ACTION_STEP].contact[k], 0);
+        ASSERT_NEAR(contact[k], m->actions[PRIM__ACTION_STEP].contact[k], 0);
 
     /* Saved again, the loaded model is the same file, byte for byte. */
     char again[sizeof(path) + 4];
@@ -182,12 +187,8 @@ parse_edit(const char *text, const char *from, const char *to, struct prim_error
 static void
 test_bad_files(void)
 {
-    char path[] = "/tmp/prim-test-model-XXXXXX";
-    int fd = mkstemp(path);
-    close(fd);
-    struct prim_model *m = make_model();
-    ASSERT_EQ(prim__model_save(m, path, NULL), 0);
-    prim_model_unref(m);
+    char path[sizeof(TEMP_MODEL)];
+    prim_model_unref(saved_model(path));
     size_t len;
     char *text = slurp(path, &len);
     struct prim_error err;
@@ -264,7 +265,7 @@ test_default_model_loads(void)
 static void
 test_model_without_heels(void)
 {
-    char path[] = "/tmp/prim-test-model-XXXXXX";
+    char path[sizeof(TEMP_MODEL)];
     struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
     size_t len;
@@ -289,7 +290,8 @@ test_model_without_heels(void)
     for (int f = 0; f < 2; f++)
         for (int k = 0; k < 3; k++)
             ASSERT_NEAR(heels[f][k], 0.0, 0);
-    ASSERT(old->actions[PRIM__ACTION_STEP].present && old->actions[PRIM__ACTION_STEP].contact == NULL);
+    const struct prim__action_model *step = &old->actions[PRIM__ACTION_STEP];
+    ASSERT(step->present && step->contact == NULL);
     prim_model_unref(old);
     prim_model_unref(m);
     free(text);
