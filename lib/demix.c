@@ -96,6 +96,13 @@
 
 /* Eigenvalues below this fraction of the largest are dropped from a pseudo-inverse. */
 #define PINV_RCOND 1e-13
+/* Sources fitted to one action, delayed as it had them, can be nearly dependent for another
+ * action's signal (a Gram's determinant 1e-4 of its diagonal's product): least squares then
+ * gives that signal weights of 100 that cancel and vary wildly from trial to trial, and the
+ * weights' maps over length and duration (LWLR) become noise. The re-fit's ridge, relative
+ * to the signal's sources' energy, keeps its weights the small ones that explain the trial
+ * (at a cost of some 1e-4 in Q where the sources are independent). */
+#define REFIT_RIDGE 1e-2
 
 /* prim__demix_shift and prim__demix_reconstruct allocate nothing: up to this many samples
  * their scratch is on the stack (about 10 KiB), beyond it they use the interpolation kernel. */
@@ -2161,17 +2168,24 @@ out:
     return status;
 }
 
-/* The kept restart's weights for shared delays, by least squares per signal. */
+/*
+ * The weights for shared delays, by least squares per signal, ridge-regularised by `ridge`
+ * times the mean energy of the signal's delayed sources (0: none).
+ */
 static int
-shared_final_weights(struct fit *f, double *weights)
+shared_final_weights(struct fit *f, double ridge, double *weights)
 {
     size_t n = f->n, J = f->J;
     for (size_t i = 0; i < f->I; i++) {
-        double *A = f->A, *G = f->G, *b = f->rhs;
+        double *A = f->A, *G = f->G, *b = f->rhs, energy = 0.0;
         shared_delayed(f, i, A);
         for (size_t j = 0; j < J; j++)
             for (size_t k = 0; k <= j; k++)
                 G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+        for (size_t j = 0; j < J; j++)
+            energy += G[j * J + j] / (double)J;
+        for (size_t j = 0; j < J; j++)
+            G[j * J + j] += ridge * energy;
         int status = psd_inverse(J, G, f->psd);
         if (status)
             return status;
@@ -2294,7 +2308,7 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     for (size_t k = 0; k < ntau; k++)
         m.delays[k] = wrap_delay(f.tau[k], n);
     if (f.shared) {
-        if ((status = shared_final_weights(&f, m.weights)))
+        if ((status = shared_final_weights(&f, 0.0, m.weights)))
             goto fail;
     } else {
         memcpy(m.weights, f.w, nw * sizeof(double));
@@ -2373,7 +2387,7 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
         status = PRIM_ENOMEM;
         goto out;
     }
-    if ((status = shared_final_weights(&f, w)))
+    if ((status = shared_final_weights(&f, REFIT_RIDGE, w)))
         goto out;
     if (!all_finite(w, nw)) {
         status = PRIM_ENUMERIC;
@@ -2579,6 +2593,54 @@ prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples, siz
 
 /* ---- The step-wise regression's first step, and Q ------------------------------------------- */
 
+/* The line fitted to x[0 .. count) by least squares, at sample position t. */
+static double
+line_at(const double *x, size_t count, double t)
+{
+    double centre = 0.5 * (double)(count - 1), mean = 0.0, sxy = 0.0, sxx = 0.0;
+    for (size_t k = 0; k < count; k++)
+        mean += x[k];
+    mean /= (double)count;
+    for (size_t k = 0; k < count; k++) {
+        sxy += ((double)k - centre) * (x[k] - mean);
+        sxx += ((double)k - centre) * ((double)k - centre);
+    }
+    return mean + (sxx > 0.0 ? sxy / sxx : 0.0) * (t - centre);
+}
+
+/*
+ * How far a trial's start lies above its end where its period closes (half a sample
+ * before sample 0 and after sample n - 1): lines through the first and the last
+ * SEAM_SAMPLES, each carried on half a sample, so that a smooth periodic x gives 0 (both
+ * carry the same error from its curvature) and noise at the ends is averaged out.
+ */
+#define SEAM_SAMPLES 6
+static double
+seam_jump(const double *x, size_t n)
+{
+    size_t count = n / 2 < SEAM_SAMPLES ? n / 2 : SEAM_SAMPLES;
+    return line_at(x, count, -0.5) - line_at(x + n - count, count, (double)count - 0.5);
+}
+
+/*
+ * prim__demix_remove_nonperiodic's s0 weight: the one that closes x - w0 s0 into a period
+ * (their seam_jump is 0); exact when x is m + w0 s0. A least-squares weight would leave the
+ * seam in the residual, and the periodic sources would learn it as a jump (a sawtooth),
+ * which every action then shows, shifted by its delays, as a pose that jumps in a frame.
+ */
+static double
+closing_weight(const double *x, size_t n)
+{
+    size_t count = n / 2 < SEAM_SAMPLES ? n / 2 : SEAM_SAMPLES;
+    double first[SEAM_SAMPLES], last[SEAM_SAMPLES];
+    for (size_t k = 0; k < count; k++) {
+        first[k] = cos(PRIM_PI * (double)k / (double)n);
+        last[k] = cos(PRIM_PI * (double)(n - count + k) / (double)n);
+    }
+    double s0_jump = line_at(first, count, -0.5) - line_at(last, count, (double)count - 0.5);
+    return seam_jump(x, n) / s0_jump;
+}
+
 void
 prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *means, double *w0,
                                double *residual)
@@ -2586,25 +2648,17 @@ prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *mean
     assert(data && data->x && means && w0);
     size_t n = data->n_samples, rows = data->n_trials * data->n_signals;
     assert(n >= 2);
-    /* Least squares on {1, s0} by Gram-Schmidt: s0 minus its mean is orthogonal to 1. */
     double mean_s0 = 0.0;
     for (size_t k = 0; k < n; k++)
         mean_s0 += cos(PRIM_PI * (double)k / (double)n);
     mean_s0 /= (double)n;
-    double ss = 0.0;
-    for (size_t k = 0; k < n; k++) {
-        double c = cos(PRIM_PI * (double)k / (double)n) - mean_s0;
-        ss += c * c;
-    }
     for (size_t row = 0; row < rows; row++) {
         const double *x = data->x + row * n;
-        double mx = 0.0, xc = 0.0;
+        double mx = 0.0;
         for (size_t k = 0; k < n; k++)
             mx += x[k];
         mx /= (double)n;
-        for (size_t k = 0; k < n; k++)
-            xc += (x[k] - mx) * (cos(PRIM_PI * (double)k / (double)n) - mean_s0);
-        double b = xc / ss;
+        double b = closing_weight(x, n);
         double m = mx - b * mean_s0;
         means[row] = m;
         w0[row] = b;

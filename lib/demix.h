@@ -69,8 +69,9 @@ void prim__demix_model_fini(struct prim__demix_model *model);
 
 /*
  * Least-squares weights of given sources with given shared delays (n_signals * n_sources)
- * for (new) trials: weights[(r * I + i) * J + j]. Held-out evaluation and the step-wise
- * re-fits of actions 2 and 3 use it. Returns 0, PRIM_EINVAL, PRIM_ENUMERIC or PRIM_ENOMEM.
+ * for (new) trials, with a small ridge (a signal's delayed sources can be nearly dependent):
+ * weights[(r * I + i) * J + j]. Held-out evaluation and the step-wise re-fits of actions 2
+ * and 3 use it. Returns 0, PRIM_EINVAL, PRIM_ENUMERIC or PRIM_ENOMEM.
  */
 int prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
                             const double *sources, const double *delays, double *weights);
@@ -104,10 +105,11 @@ void prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples
 void prim__demix_shift(const double *s, size_t n, double tau, double *out);
 
 /*
- * The step-wise regression's first step: for every trial and signal, the least-squares fit
- * of m + w0 s0(k) with s0(k) = cos(pi k / n) (the paper's cos(phi / 2): 1 at the start, -1
- * at the end of the period). Writes means and w0 (n_trials * n_signals) and, if residual is
- * not NULL, x minus the fit.
+ * The step-wise regression's first step: for every trial and signal, m + w0 s0(k) with
+ * s0(k) = cos(pi k / n) (the paper's cos(phi / 2): 1 at the start, -1 at the end of the
+ * period), w0 the weight that closes the residual into a period (its start meets its end,
+ * each extrapolated by a line through its first or last 6 samples) and m its mean. Writes
+ * means and w0 (n_trials * n_signals) and, if residual is not NULL, x minus the fit.
  */
 void prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *means,
                                     double *w0, double *residual);

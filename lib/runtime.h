@@ -59,7 +59,7 @@ struct prim__runtime {
     double *map[2][PRIM__ACTION_TYPES];
 };
 
-#define PRIM__RUNTIME_MAP_GRID 96
+#define PRIM__RUNTIME_MAP_GRID 256
 
 /* Builds the runtime of a model (tabulates the SVR maps). Returns 0, PRIM_EINVAL or
  * PRIM_ENOMEM. */

@@ -431,7 +431,7 @@ test_held_out(void)
     prim__demix_reconstruct(test.R, test.I, N, 3, model.sources, model.delays, true, w, xhat);
     double q_held = prim__quality(test.x, xhat, test.R * test.I * N);
 
-    /* The truth's sources and delays with least-squares weights. */
+    /* The truth's sources and delays with the re-fit's (ridge-regularised) weights. */
     double truth_src[3 * N];
     for (size_t j = 0; j < 3; j++)
         source_eval(&test.src[j], N, 0.0, truth_src + j * N);
@@ -442,7 +442,8 @@ test_held_out(void)
             "   held out: Q %.6f with the fitted sources (train Q %.6f), %.6f with the "
             "truth's, %.6f truth's weights\n",
             q_held, model.q, q_truth_ls, truth_quality(&test));
-    ASSERT(q_truth_ls >= truth_quality(&test) - 1e-12);
+    /* The re-fit's ridge costs the truth's sources a little of their quality. */
+    ASSERT(q_truth_ls >= truth_quality(&test) - 3e-4);
     ASSERT(q_held > q_truth_ls - 2e-4);
 
     /* Free delays of held-out trials, sources fixed: from the truth's sources, better than
@@ -518,20 +519,30 @@ test_remove_nonperiodic(void)
         for (size_t k = 0; k < n; k++)
             ASSERT_NEAR(res[row * n + k], 0.0, 1e-12);
     }
-    /* The residual is orthogonal to both regressors; NULL residual is allowed. */
-    uint64_t r2 = 56;
-    for (size_t k = 0; k < R * I * n; k++)
-        x[k] += prim_test_normal(&r2);
-    prim__demix_remove_nonperiodic(&d, means, w0, res);
-    for (size_t row = 0; row < R * I; row++) {
-        double s1 = 0.0, sc = 0.0;
+    /* A periodic part is left in the residual, its mean aside (least squares would take
+     * some of it into s0, leaving the trial's seam in the residual): the weight and the
+     * residual within 6 % of its amplitude, what its cubic term at the seam makes of the
+     * two ends' lines. */
+    double periodic[3 * 4 * 50];
+    for (size_t row = 0; row < R * I; row++)
         for (size_t k = 0; k < n; k++) {
-            s1 += res[row * n + k];
-            sc += res[row * n + k] * cos(PRIM_PI * (double)k / (double)n);
+            double phase = 2.0 * PRIM_PI * (double)k / (double)n + (double)row;
+            periodic[row * n + k] = 0.5 * sin(phase) + 0.2 * sin(2.0 * phase + 1.0);
+            x[row * n + k] += periodic[row * n + k];
         }
-        ASSERT_NEAR(s1, 0.0, 1e-12);
-        ASSERT_NEAR(sc, 0.0, 1e-12);
+    prim__demix_remove_nonperiodic(&d, means, w0, res);
+    double worst_w0 = 0.0, worst_res = 0.0;
+    for (size_t row = 0; row < R * I; row++) {
+        double mean = 0.0;
+        for (size_t k = 0; k < n; k++)
+            mean += periodic[row * n + k] / (double)n;
+        worst_w0 = fmax(worst_w0, fabs(w0[row] - w_true[row]));
+        for (size_t k = 0; k < n; k++)
+            worst_res = fmax(worst_res, fabs(res[row * n + k] - (periodic[row * n + k] - mean)));
     }
+    fprintf(stderr, "   periodic part: w0 off by %.2e, residual by %.2e\n", worst_w0, worst_res);
+    ASSERT(worst_w0 < 0.03);
+    ASSERT(worst_res < 0.03);
     prim__demix_remove_nonperiodic(&d, means, w0, NULL);
 }
 
