@@ -20,7 +20,7 @@
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
 #define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
-#define SETTLE_S 0.1    /* s: the hips settle to where the feet say this fast */
+#define SETTLE_S 0.2    /* s: the hips settle to where the feet say this fast */
 /* The data holds a foot from where more than this share of its instances has it down (fully
  * where all do): a share in between is instances that disagree (starts of one or two swings). */
 #define DATA_HOLD_LO 0.7
@@ -28,6 +28,11 @@
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.01 /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.06    /* s: a foot let go returns to the pose's swing this fast */
+/* s: over the reach's first this, both feet come to stand fully on the floor */
+#define PLANT_S 0.25
+/* A foot on the floor is pitched towards flat by up to about this much heel-over-toe height
+ * (the primitives put it down a few degrees off the data's flat stance, the heel in the air). */
+#define FLATTEN_M 0.01
 
 /* A sole point on the floor, the lowest of them (0 if none is). */
 int
@@ -142,20 +147,18 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
     int heel = 2 * f, toe = heel + 1;
     const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
     double *fs = a->foot_shift[f], *rate = a->foot_shift_rate[f], was[3];
-    double spring = 1.0 / RELEASE_S,
-           fade = a->locked[heel] && a->locked[toe] ? 0.0 : exp(-dt * spring);
+    double spring = 1.0 / RELEASE_S, fade = exp(-dt * spring);
     memcpy(was, fs, sizeof(was));
     if (a->locked[heel] || a->locked[toe]) {
-        /* Flat: turned so that heel-to-toe points as the locks do; else the turn the
-         * foot had is let go. Then moved so that the held points are where they were
-         * put down, as much as each holds the foot. */
+        /* Flat: turned so that heel-to-toe points as the locks do; on the heel or the toe
+         * alone, the turn it had is kept (let go, the foot would spin about that point).
+         * Then moved so that the held points are where they were put down, as much as
+         * each holds the foot. */
         if (a->locked[heel] && a->locked[toe]) {
             double pose_dir = atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
             double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
                                     a->lock_xz[toe][1] - a->lock_xz[heel][1]);
             fs[2] = remainder(lock_dir - pose_dir, PRIM_TAU);
-        } else {
-            spring_to_rest(&fs[2], &rate[2], spring, fade, dt);
         }
         double c = cos(fs[2]), sn = sin(fs[2]), mx = 0.0, mz = 0.0, mw = 0.0;
         for (int p = heel; p <= toe; p++) {
@@ -178,6 +181,60 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
 }
 
 /*
+ * How much both feet stand on the floor whatever the pose says, 0 to 1: fully while standing,
+ * and over the reach from PLANT_S in. The steps of the reach's takes are their actors'
+ * shuffles to a box where the planner's final stance already is: in the blend of them they
+ * are a foot sliding at the floor, not a step.
+ */
+static double
+planted(const struct prim_agent *a)
+{
+    const struct slot *s = &a->slot[a->cur];
+    if (s->type == PRIM__AGENT_STAND)
+        return 1.0;
+    if (s->type != PRIM__ACTION_REACH)
+        return 0.0;
+    double u = fmin(1.0, a->phase_prev / PRIM_TAU * s->duration_s / PLANT_S);
+    return u * u * (3.0 - 2.0 * u);
+}
+
+/*
+ * Foot f, as much as it held the body the frame before (or is planted), pitched about the ankle
+ * towards a level sole: a heel-over-toe height d becomes d - FLATTEN_M tanh(d / FLATTEN_M), flat
+ * while d is small and rising at the pose's own rate once the heel (or the toe) is well
+ * off. Its sole points and world rotation are turned with it; returns the pitch (rad).
+ */
+static double
+flatten_foot(const struct prim_agent *a, int f, double soles[4][3], double wr[PRIM_JOINT_COUNT * 4],
+             const double pos[PRIM_JOINT_COUNT * 3])
+{
+    int ankle = f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
+    double *heel = soles[2 * f], *toe = soles[2 * f + 1];
+    double dx = toe[0] - heel[0], dz = toe[2] - heel[2], flat = hypot(dx, dz);
+    double d = heel[1] - toe[1], length = hypot(flat, d);
+    double held = fmax(a->placed ? a->foot_w[f] : 0.0, planted(a));
+    if (held == 0.0 || flat < 1e-6)
+        return 0.0;
+    double want = d - held * FLATTEN_M * tanh(d / FLATTEN_M);
+    double pitch =
+        asin(fmax(-1.0, fmin(1.0, d / length))) - asin(fmax(-1.0, fmin(1.0, want / length)));
+    /* About the foot's left-right axis: a positive turn raises the toe. */
+    double axis[3] = {-dz / flat, 0.0, dx / flat}, q[4], turned[4];
+    prim__quat_from_axis_angle(q, axis, pitch);
+    for (int p = 2 * f; p <= 2 * f + 1; p++) {
+        double arm[3], moved[3];
+        for (int k = 0; k < 3; k++)
+            arm[k] = soles[p][k] - pos[ankle * 3 + k];
+        prim__quat_rotate(moved, q, arm);
+        for (int k = 0; k < 3; k++)
+            soles[p][k] = pos[ankle * 3 + k] + moved[k];
+    }
+    prim__quat_mul(turned, q, &wr[ankle * 4]);
+    memcpy(&wr[ankle * 4], turned, sizeof(turned));
+    return pitch;
+}
+
+/*
  * The root from the feet (prim_agent_step, step 5). A sole point of a foot on the floor
  * (within POINT_BAND_M of the foot's lower point) is held where it was put down: the heel
  * from heel strike, both from foot flat, the toe alone from heel off to toe off. The hips
@@ -186,22 +243,28 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
  * legs take up what is left: each foot with a point held is moved (and, flat, turned about
  * the vertical) so that its points are where they were put down and it stands on the floor
  * as much as it holds the body; a foot let go returns to the pose's swing (spring_to_rest);
- * no foot goes below the floor, and a foot swinging forward stays clear of it. Every
- * weight is smooth in the pose, so nothing moves in a jump when a contact begins or ends.
+ * no foot goes below the floor, and a foot swinging forward stays clear of it. A foot that
+ * held the body is first pitched towards flat (flatten_foot); standing and reaching, both
+ * feet hold (planted). Every weight is smooth in the pose, so nothing moves in a jump when
+ * a contact begins or ends.
  */
 void
 prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
                  double rot[PRIM_JOINT_COUNT * 4], double wr[PRIM_JOINT_COUNT * 4],
                  const double pos[PRIM_JOINT_COUNT * 3])
 {
+    double pitch[2] = {flatten_foot(a, 0, soles, wr, pos), flatten_foot(a, 1, soles, wr, pos)};
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
     /* w: how much each foot stands on the floor by the pose; hold: how much it holds the
      * body, by the pose or by the data's contacts at this phase. */
     double w[2], hold[2], still[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
+    double plant = planted(a);
     int lower[2];
     for (int f = 0; f < 2; f++) {
         lower[f] = prim__body_lower_point(soles, f);
         w[f] = contact_weight(a, dt, soles, f, floor_y, ahead, &still[f]);
+        w[f] = fmax(w[f], plant);
+        still[f] = fmax(still[f], plant);
         sum += w[f];
     }
     if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
@@ -234,6 +297,12 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     if (type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH) {
         double u = type == PRIM__ACTION_REACH ? 1.0 : a->phase_prev / PRIM_TAU;
         shift = a->approach_miss * u * u * (3.0 - 2.0 * u);
+    } else {
+        /* Made up (the stand after the reach) or given up (a new plan): kept by the locks,
+         * so that the hips stay where the shift had put them. */
+        for (int p = 0; p < 4; p++)
+            for (int k = 0; k < 2 && a->locked[p]; k++)
+                a->lock_offset[p][k] -= a->root_shift * a->approach_dir[k];
     }
     /*
      * The hips move as the points held before this frame say they moved: each foot as much
@@ -348,7 +417,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
         for (int k = 0; k < 3; k++)
             target[k] = want[f][k] - a->root[k];
         if (fabs(target[0] - ankle[0]) + fabs(target[1] - ankle[1]) + fabs(target[2] - ankle[2]) +
-                fabs(fs[2]) <
+                fabs(fs[2]) + fabs(pitch[f]) <
             1e-6)
             continue;
         if (fs[2] != 0.0) {
