@@ -48,9 +48,13 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
         at[PRIM__RUNTIME_GRID - 1] > a_lo ? at[PRIM__RUNTIME_GRID - 1] : adapt->length_hi_m;
     a_hi = fmin(a_hi, adapt->length_hi_m);
     size_t n = 0;
+    /* From standing, a start and the adaptive step as soon as both fit: the adaptive step
+     * alone sets off at walking speed. */
+    const double *sst = rt->travel[PRIM__ACTION_START];
+    bool start_fits = standing && sst[0] > 0.0 && walk_m >= sst[0] + a_lo;
 
     if (walk_m > 0.5 * a_lo) {
-        if (walk_m <= a_hi) {
+        if (walk_m <= a_hi && !start_fits) {
             put(out, max, &n, rt, PRIM__ACTION_ADAPT, walk_m, height_m);
         } else {
             /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L, the
@@ -60,7 +64,7 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
             double first_hi = standing ? HEADROOM * start->length_hi_m : hi;
             double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
             /* ... and no more than the shortest cycles the maps can travel fit. */
-            const double *st = rt->travel[PRIM__ACTION_STEP], *sst = rt->travel[PRIM__ACTION_START];
+            const double *st = rt->travel[PRIM__ACTION_STEP];
             double shortest = fmax(st[0], standing ? sst[0] : 0.0);
             double c_max = shortest > 0.0 ? floor((walk_m - a_lo) / shortest) : HUGE_VAL;
             if (c_max >= 1.0 && c_min > c_max)

@@ -15,8 +15,9 @@
  * shortest cycle the maps travel leaves room for (then fewer, longer cycles), and none is
  * longer than the maps travel where the adaptive step can take the rest; the adaptive step
  * within the travel its map can give; a walk too short for one cycle is a single adaptive
- * step (near goals); one shorter than half the shortest adaptive step is reached for
- * without stepping. A plan remade on the way keeps its number of cycles while they fit.
+ * step (near goals), but from standing a start and the adaptive step as soon as the
+ * shortest start fits before it (the adaptive step alone sets off at walking speed); one
+ * shorter than half the shortest adaptive step is reached for without stepping. A plan remade on the way keeps its number of cycles while they fit.
  * Lengths are the hips' travel; the runtime's tables say what to ask the maps for. The
  * agent replans at every gait cycle from where the hips really are, so a moved goal
  * inserts or drops steps online. Pure, any thread.

@@ -27,7 +27,7 @@ run() { # NAME ARGS...: one synth run, its log kept beside the outputs
   fi
 }
 
-distances="0.8 1.0 1.5 2.0 2.5 3.0 4.0 5.0 6.0 8.0"
+distances="0.8 0.95 1.0 1.5 2.0 2.5 3.0 4.0 5.0 6.0 8.0"
 for d in $distances; do
   run "d$d" --distance "$d"
 done

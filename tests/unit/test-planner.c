@@ -4,7 +4,8 @@
  *
  * Over walks from nothing to 20 m, from standing and mid-walk: the plan ends in the reach;
  * a walk too short for a step is a reach alone; one the adaptive step can do alone is that
- * step; longer ones start with a START from standing, then steps, then the adaptive step,
+ * step, but from standing where the shortest START fits before it; longer ones start with a
+ * START from standing, then steps, then the adaptive step,
  * whose lengths add up to the walk, each cycle within the data's lengths and the adaptive
  * step within what it travels; farther walks never take fewer actions; an extra cycle adds
  * one and keeps the sum; a plan cut short still says how long it is.
@@ -81,7 +82,8 @@ test_sweep(void)
                 continue;
             }
             ASSERT_EQ(p[n - 2].type, PRIM__ACTION_ADAPT);
-            if (walk <= a_hi) {
+            bool start_fits = standing && walk >= rt.travel[PRIM__ACTION_START][0] + a_lo;
+            if (walk <= a_hi && !start_fits) {
                 ASSERT_EQ(n, 2);
                 ASSERT_NEAR(p[0].length_m, walk, 1e-12);
                 continue;
