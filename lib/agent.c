@@ -28,8 +28,11 @@
  * (planner.c), looked up when the action is committed, beta before it begins; the last
  * gait cycle before the adaptive step is calibrated on a copy of the agent run ahead (its
  * hips and legs alone: where the root goes depends on nothing else), so that the reach
- * begins at the comfort distance. A standing agent holds one pose (an
- * action with zero weights); a new goal starts from it through the same blend.
+ * begins at the stance from which the learned reach for the goal's height, its map asked
+ * for the height that brings the palm there, brings the palm to the goal (reach_stance):
+ * that far from it, the goal a little to the right, the adaptive step aiming aside by as
+ * much as the copies found. A standing agent holds one pose (an action with zero
+ * weights); a new goal starts from it through the same blend.
  */
 #include <math.h>
 #include <stddef.h>
@@ -54,7 +57,9 @@
 #define CALIBRATION_SLACK_M 0.05
 /* One too near by up to this, where no shorter step is in the data, the hips hold back. */
 #define CALIBRATION_HOLD_M 0.1
-#define SMOOTH_HZ 10.0  /* the signals' smoothing, Hz */
+#define SMOOTH_HZ 10.0          /* the signals' smoothing, Hz */
+#define REACH_HEIGHT_STEPS 4    /* secant steps on the height the reach's map is asked for */
+#define REACH_HEIGHT_TOL_M 0.01 /* ... until the palm comes this near the goal's height */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
 
 /* Turn per action towards the goal, rad: gait cycles turn in the data by up to 90 degrees. */
@@ -351,9 +356,19 @@ horizontal_distance(const double a[3], const double b[3])
 
 /* The heading that points the right hand at the goal from the hips at `at`. */
 static double
-bearing(const struct prim_agent *a, const double at[3])
+bearing(const struct prim_agent *a, const double at[3], double right)
 {
-    return atan2(a->goal[0] - at[0], a->goal[2] - at[2]);
+    double d = horizontal_distance(at, a->goal);
+    double aside = d > fabs(right) ? asin(right / d) : 0.0;
+    return atan2(a->goal[0] - at[0], a->goal[2] - at[2]) + aside;
+}
+
+/* How far the hips still have to go from at: to where the goal lies stance[0] ahead. */
+static double
+walk_left(const struct prim_agent *a, const double at[3])
+{
+    double d = horizontal_distance(at, a->goal), aside = fmin(fabs(a->stance[1]), d);
+    return sqrt(d * d - aside * aside) - a->stance[0];
 }
 
 /* Replans from where the hips will be at the end of the current action. */
@@ -369,7 +384,7 @@ replan(struct prim_agent *a)
     }
     double at[3] = {a->root[0] + ahead * sin(a->heading), 0.0,
                     a->root[2] + ahead * cos(a->heading)};
-    double walk = horizontal_distance(at, a->goal) - a->model->comfort_m;
+    double walk = walk_left(a, at);
     bool standing = cur->type == PRIM__AGENT_STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;
@@ -377,10 +392,10 @@ replan(struct prim_agent *a)
      * the plan; one to the side is walked round, and the way round is not the straight
      * line the plan measured). */
     size_t cycles = 0;
-    if (fabs(remainder(bearing(a, at) - a->heading, PRIM_TAU)) < KEEP_PLAN_RAD)
+    if (fabs(remainder(bearing(a, at, a->stance[1]) - a->heading, PRIM_TAU)) < KEEP_PLAN_RAD)
         for (size_t i = 0; i < a->n_plan; i++)
             cycles += a->plan[i].type == PRIM__ACTION_STEP || a->plan[i].type == PRIM__ACTION_START;
-    a->n_plan = prim__plan(a->rt, standing, walk, a->goal[1], cycles, a->extra_cycles, a->plan,
+    a->n_plan = prim__plan(a->rt, standing, walk, a->reach_height, cycles, a->extra_cycles, a->plan,
                            PRIM__PLAN_MAX);
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
@@ -429,6 +444,15 @@ simulate_travel(const struct prim_agent *a, const struct slot *s, double out[2])
     out[1] = root[1];
 }
 
+/* Slot s's drift: the angle between the heading and where its hips travel (simulate_travel). */
+static void
+travel_drift(const struct prim_agent *a, struct slot *s)
+{
+    double travel[2];
+    simulate_travel(a, s, travel);
+    s->drift_rad = atan2(travel[0], travel[1]);
+}
+
 static void begin_action(struct prim_agent *a);
 
 /*
@@ -448,11 +472,12 @@ start_walk(struct prim_agent *a)
 /*
  * Where the hips would be when the reach begins, if the next action were slot s: a copy of
  * the agent run ahead (the actions after s as the plan has them, uncalibrated). The
- * distance from there to the goal, horizontal.
+ * distance from there to the goal, horizontal; *right: how far the goal lies right of the
+ * heading there.
  */
 static double
 predict_distance(const struct prim_agent *a, const struct slot *s, const struct prefilled *after,
-                 size_t n_after)
+                 size_t n_after, double *right)
 {
     struct prim_agent ahead = *a;
     ahead.slot[ahead.next] = *s;
@@ -467,22 +492,25 @@ predict_distance(const struct prim_agent *a, const struct slot *s, const struct 
     double dt = a->last_dt > 0.0 ? a->last_dt : 1.0 / 60.0;
     for (double t = 0.0; t < 10.0 && ahead.slot[ahead.cur].type != PRIM__ACTION_REACH; t += dt)
         prim_agent_step(&ahead, dt, &pose);
+    double gx = a->goal[0] - ahead.root[0], gz = a->goal[2] - ahead.root[2];
+    *right = gz * sin(ahead.heading) - gx * cos(ahead.heading);
     return horizontal_distance(ahead.root, a->goal);
 }
 
 /*
  * The last two gait cycles set where the reach begins, so their lengths are not left to
  * the maps' say: the length asked of the map is the one with which the reach begins at the
- * comfort distance, found by secant steps on the agent run ahead; the way the hips drift
+ * stance's distance, found by secant steps on the agent run ahead; the way the hips drift
  * from the heading (simulated alone) is kept for the turn. Returns how much further than
- * the comfort distance the reach will begin (m; negative: nearer).
+ * the stance's distance the reach will begin (m; negative: nearer); *right: how far right
+ * of the heading the goal will lie then.
  */
 static double
-calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
+calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s, double *right)
 {
-    double want = a->model->comfort_m;
+    double want = hypot(a->stance[0], a->stance[1]);
     const struct prim__action_range *r = &a->rt->range[p->type];
-    double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL, travel[2];
+    double asked[2] = {0.0, 0.0}, err[2] = {0.0, 0.0}, best_err = HUGE_VAL;
     double filled = (double)NAN; /* the length s holds */
     struct prim__planned best = *p, q = *p;
     /* Every copy commits the actions after p as the plan has them (p is plan[0]): their slots,
@@ -491,7 +519,8 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     size_t n_after = 0;
     for (size_t k = 1; k < a->n_plan && n_after < 2; k++) {
         after[n_after].p = a->plan[k];
-        fill_slot(a, &a->plan[k], &after[n_after++].s);
+        fill_slot(a, &a->plan[k], &after[n_after].s);
+        travel_drift(a, &after[n_after++].s);
     }
     for (int it = 0; it < CALIBRATION_STEPS; it++) {
         if (it == 0) /* err: how much further the hips should go; the table's slope first */
@@ -511,12 +540,13 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
         q.duration_s = prim__runtime_duration(a->rt, p->type, q.length_m);
         fill_slot_asked(a, &q, s);
         filled = q.length_m;
-        simulate_travel(a, s, travel);
-        s->drift_rad = atan2(travel[0], travel[1]);
-        double e = predict_distance(a, s, after, n_after) - want;
+        travel_drift(a, s);
+        double aside;
+        double e = predict_distance(a, s, after, n_after, &aside) - want;
         if (fabs(e) < fabs(best_err)) {
             best_err = e;
             best = q;
+            *right = aside;
         }
         if (it >= 2) {
             asked[0] = asked[1];
@@ -529,8 +559,7 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s)
     }
     if (best.length_m != filled) {
         fill_slot_asked(a, &best, s);
-        simulate_travel(a, s, travel);
-        s->drift_rad = atan2(travel[0], travel[1]);
+        travel_drift(a, s);
     }
     s->length_m = p->length_m;
     return best_err;
@@ -575,9 +604,16 @@ commit_next(struct prim_agent *a)
         bool last_cycle = after != NULL && after->type == PRIM__ACTION_ADAPT;
         if (a->predicting || keep) {
             fill_slot(a, &a->plan[0], next);
+            if (keep && !a->predicting) /* the copies have it from the calibration's slot */
+                travel_drift(a, next);
         } else if (a->plan[0].type == PRIM__ACTION_ADAPT || last_cycle) {
             a->adapt_planned = last_cycle; /* the copies run ahead keep it too */
-            double miss = calibrate(a, &a->plan[0], next);
+            double right = a->stance[1];
+            double miss = calibrate(a, &a->plan[0], next, &right);
+            /* The adaptive step aims as far further aside as the copies leave the goal
+             * short of the stance's side (its arc and its hips' sway, measured). */
+            if (last_cycle)
+                a->aim_bias = a->stance[1] - right;
             if (miss > CALIBRATION_SLACK_M && last_cycle) {
                 /* Out of the map's range: one more gait cycle, and calibrate the next. */
                 a->extra_cycles = 1;
@@ -621,12 +657,17 @@ plan_reach(struct prim_agent *a)
         prim__body_fk(m, &prim__body_whole, rot, wr, pos);
         int low = prim__body_soles(m, wr, pos, soles);
         prim__body_palm(m, wr, pos, palm);
-        /* The body over the foot that holds it now, its lowest point on the floor (the reach
-         * is made standing). */
-        int p = prim__feet_held_point(a);
-        double world[3] = {prim__feet_root_from(a, p, soles[p], 0) + palm[0],
-                           palm[1] - soles[low][1],
-                           prim__feet_root_from(a, p, soles[p], 1) + palm[2]};
+        /* The body where the points on the floor say (the feet stand through the reach: all
+         * of them, as feet.c plants them), its lowest point on the floor. */
+        double root[2] = {0.0, 0.0}, held = 0.0;
+        for (int p = 0; p < 4; p++)
+            if (a->locked[p] || (p == 3 && held == 0.0)) {
+                root[0] += prim__feet_root_from(a, p, soles[p], 0);
+                root[1] += prim__feet_root_from(a, p, soles[p], 1);
+                held += 1.0;
+            }
+        double world[3] = {root[0] / held + palm[0], palm[1] - soles[low][1],
+                           root[1] / held + palm[2]};
         double d = sqrt((world[0] - a->goal[0]) * (world[0] - a->goal[0]) +
                         (world[1] - a->goal[1]) * (world[1] - a->goal[1]) +
                         (world[2] - a->goal[2]) * (world[2] - a->goal[2]));
@@ -638,6 +679,93 @@ plan_reach(struct prim_agent *a)
     a->reach_phase = best_phase;
     a->reach_miss = best;
     a->reach_active = true;
+}
+
+/*
+ * The learned reach asked for height h: at its extreme (the phase of its middle half whose
+ * palm is highest, or lowest for a goal below where the palm begins), the palm's height
+ * above the floor and where it lies from where the hips were when the reach began,
+ * (forward, right) of the heading, posed with both feet where they stand (they do: feet.c
+ * plants them). Returns that height.
+ */
+static double
+reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
+{
+    const struct prim_model *m = a->model;
+    double length = a->rt->range[PRIM__ACTION_REACH].length_typ_m;
+    struct prim__planned p = {PRIM__ACTION_REACH, length,
+                              prim__runtime_duration(a->rt, PRIM__ACTION_REACH, length), h};
+    struct slot s;
+    fill_slot(a, &p, &s);
+    double feet0[2] = {0.0, 0.0}, best = -HUGE_VAL, best_h = want_h, up = 1.0;
+    enum { N = 64 };
+    for (int n = -1; n < N; n++) {
+        /* n = -1: the reach's first pose, where the feet are put */
+        double phi = n < 0 ? 0.0 : PRIM_TAU * (0.25 + 0.5 * (n + 0.5) / N);
+        double sig[PRIM__SIGNALS];
+        double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
+        double soles[4][3], palm[3], feet[2] = {0.0, 0.0};
+        slot_signals_at(a, &s, &prim__body_whole, phi, sig);
+        prim__body_pose(&prim__body_whole, sig, 0.0, rot);
+        prim__body_fk(m, &prim__body_whole, rot, wr, pos);
+        int low = prim__body_soles(m, wr, pos, soles);
+        for (int q = 0; q < 4; q++) {
+            feet[0] += 0.25 * soles[q][0];
+            feet[1] += 0.25 * soles[q][2];
+        }
+        prim__body_palm(m, wr, pos, palm);
+        double height = palm[1] - soles[low][1];
+        if (n < 0) {
+            memcpy(feet0, feet, sizeof(feet0));
+            up = want_h >= height ? 1.0 : -1.0;
+            continue;
+        }
+        if (up * height > best) { /* heading 0: forward +z, right -x */
+            best = up * height;
+            best_h = height;
+            at[0] = palm[2] + feet0[1] - feet[1];
+            at[1] = -(palm[0] + feet0[0] - feet[0]);
+        }
+    }
+    return best_h;
+}
+
+/*
+ * The reach for the goal: the height to ask its map for, so that the palm comes to the
+ * goal's height (the map's reaches stop 10-17 cm above the heights they are asked for: a
+ * few secant steps, within the heights trained on), and where the goal must lie from the
+ * hips when the reach begins for the primitives alone to bring the palm to it (stance):
+ * not where the data's actors stood from theirs (the comfort distance), since the learned
+ * reach reaches further.
+ */
+static void
+reach_stance(struct prim_agent *a)
+{
+    const struct prim__action_range *r = &a->rt->range[PRIM__ACTION_REACH];
+    double lo = r->height_lo_m, hi = r->height_hi_m, want = a->goal[1];
+    double asked[2] = {want, 0.0}, got[2] = {0.0, 0.0}, at[2] = {a->model->comfort_m, 0.0};
+    got[0] = reach_palm(a, asked[0], want, at);
+    a->reach_height = asked[0];
+    memcpy(a->stance, at, sizeof(at));
+    double best = fabs(got[0] - want);
+    for (int it = 0; it < REACH_HEIGHT_STEPS && best > REACH_HEIGHT_TOL_M; it++) {
+        double next = it == 0 || fabs(got[1] - got[0]) < 1e-6
+                          ? asked[0] + (want - got[0])
+                          : asked[1] + (want - got[1]) * (asked[1] - asked[0]) / (got[1] - got[0]);
+        next = fmin(fmax(next, lo), hi);
+        if (it > 0) {
+            asked[0] = asked[1];
+            got[0] = got[1];
+        }
+        asked[1] = next;
+        got[1] = reach_palm(a, next, want, at);
+        if (fabs(got[1] - want) < best) {
+            best = fabs(got[1] - want);
+            a->reach_height = next;
+            memcpy(a->stance, at, sizeof(at));
+        }
+    }
+    a->stance_height = want;
 }
 
 /* A new action begins at the phase wrap. */
@@ -660,7 +788,21 @@ begin_action(struct prim_agent *a)
     a->action_root[0] = a->root[0];
     a->action_root[1] = a->root[2];
     if (cur->type != PRIM__AGENT_STAND && a->has_goal) {
-        double want = remainder(bearing(a, a->root) - cur->drift_rad - a->heading, PRIM_TAU);
+        double want =
+            remainder(bearing(a, a->root, a->stance[1]) - cur->drift_rad - a->heading, PRIM_TAU);
+        /* The reach begins where the adaptive step ends, facing as it ends: its turn is the
+         * one that leaves the goal at the stance from there, the hips travelling the arc
+         * the turn makes (along its mean heading, as they drift) as far as the calibration
+         * had them, to the stance's distance from the goal. */
+        double reach_at = hypot(a->stance[0], a->stance[1]);
+        for (int it = 0; it < 3 && cur->type == PRIM__ACTION_ADAPT; it++) {
+            double dir = a->heading + 0.5 * want + cur->drift_rad;
+            double gx = a->goal[0] - a->root[0], gz = a->goal[2] - a->root[2];
+            double ahead = gx * sin(dir) + gz * cos(dir), aside = gz * sin(dir) - gx * cos(dir);
+            double go = ahead - sqrt(fmax(0.0, reach_at * reach_at - aside * aside));
+            double end[3] = {a->root[0] + go * sin(dir), 0.0, a->root[2] + go * cos(dir)};
+            want = remainder(bearing(a, end, a->stance[1] + a->aim_bias) - a->heading, PRIM_TAU);
+        }
         a->turn = fmax(-max_turn[cur->type], fmin(max_turn[cur->type], want));
     }
     if (a->n_plan > 0 && (int)a->plan[0].type == cur->type) {
@@ -755,6 +897,9 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     a->rt = model->runtime;
     a->evaluator = opt->evaluator;
     a->heading = a->heading0 = opt->heading_rad;
+    a->stance[0] = model->comfort_m;
+    a->stance_height = (double)NAN; /* made for the first goal */
+    a->reach_height = (double)NAN;
     a->root[0] = opt->x_m;
     a->root[2] = opt->z_m;
     a->reach_miss = (double)NAN;
@@ -800,12 +945,15 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
     memcpy(agent->goal, target, sizeof(agent->goal));
+    if (agent->goal[1] != agent->stance_height)
+        reach_stance(agent);
     bool standing = agent->slot[agent->cur].type == PRIM__AGENT_STAND;
     agent->has_goal = true;
     agent->goal_pending = standing;
     agent->adapt_planned = false;
     agent->extra_cycles = 0;
     agent->approach_miss = 0.0;
+    agent->aim_bias = 0.0;
     agent->n_plan = 0;
     replan(agent);
     return 0;
@@ -919,4 +1067,10 @@ double
 prim_agent_reach_miss(const struct prim_agent *agent)
 {
     return agent->reach_miss;
+}
+
+double
+prim_agent_stance_m(const struct prim_agent *agent)
+{
+    return isnan(agent->stance_height) ? (double)NAN : hypot(agent->stance[0], agent->stance[1]);
 }

@@ -91,6 +91,11 @@ struct prim_agent {
      * primitives alone would have left the hand reach_miss from it. */
     double reach_phase, reach_miss;
     bool reach_active;
+    /* Where the goal lies from the hips, (forward, right) of the heading, when the reach
+     * begins so that the learned reach brings the palm to it (reach_stance) */
+    double stance[2], stance_height; /* for a goal at that height */
+    double reach_height;             /* m: what the reach's and adaptive step's maps are asked */
+    double aim_bias; /* m: further right the adaptive step aims, as the calibration found */
 
     bool smoothed;
     double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */

@@ -67,6 +67,7 @@ struct synth_run {
     bool jumped;
     double jumped_at_s;
     double reach_miss_m;
+    double stance_m; /* the agent's, for the final goal */
     char plan_types[256]; /* the types of the plan last printed */
 };
 
@@ -304,6 +305,7 @@ simulate(struct synth_run *run, const struct synth_args *a, struct prim_agent *a
             reached = true;
             run->reached = k;
             run->reach_miss_m = prim_agent_reach_miss(agent);
+            run->stance_m = prim_agent_stance_m(agent);
             fprintf(stderr,
                     "prim: synth: %7.3f s  reached (miss before the arm correction %.3f m)\n", t_s,
                     run->reach_miss_m);
@@ -601,6 +603,7 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     json_object_set_new(doc, "reach_duration_s", number(reach_s));
     json_object_set_new(doc, "final_distance_m", number(final_m));
     json_object_set_new(doc, "comfort_m", number(prim_model_comfort_m(run->model)));
+    json_object_set_new(doc, "stance_m", number(run->stance_m));
     json_object_set_new(doc, "hand_error_m", number(hand_m));
     json_object_set_new(doc, "hand_error_frame", json_integer((json_int_t)hand_frame));
     json_object_set_new(doc, "reach_miss_m", number(run->reach_miss_m));
@@ -669,6 +672,7 @@ prim_tool_synth(int argc, char **argv)
         return rc;
     struct synth_run run = {0};
     run.reach_miss_m = NAN;
+    run.stance_m = NAN;
     struct prim_error err = {0};
     rc = prim_model_load(a.model, &run.model, &err);
     if (rc != 0)
@@ -703,8 +707,10 @@ prim_tool_synth(int argc, char **argv)
         rc = 1;
         goto out;
     }
-    fprintf(stderr, "prim: synth: target (%.3f, %.3f, %.3f), comfort distance %.3f m\n",
-            run.target[0], run.target[1], run.target[2], prim_model_comfort_m(run.model));
+    fprintf(stderr, "prim: synth: target (%.3f, %.3f, %.3f), reach from %.3f m (the data's "
+            "comfort distance %.3f m)\n",
+            run.target[0], run.target[1], run.target[2], prim_agent_stance_m(agent),
+            prim_model_comfort_m(run.model));
     print_plan(agent, "plan", 0.0, run.plan_types);
     rc = simulate(&run, &a, agent);
     if (rc == 0)

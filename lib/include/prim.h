@@ -364,6 +364,10 @@ void prim_agent_free(struct prim_agent *agent);
  * with its right hand; a goal moved while it walks is replanned at the next gait cycle,
  * inserting steps. Returns 0, PRIM_EINVAL (not finite) or PRIM_ERANGE (a height outside what
  * the model was trained on, or farther than PRIM_AGENT_MAX_GOAL_M), with err saying why.
+ * A goal at a new height poses the learned reach for it (up to five maps asked, some 300
+ * poses: measured 1.8 million instructions with the shipped model, a few hundred frames'
+ * worth) to find the stance it is reached from (prim_agent_stance_m); one at the height
+ * before costs a replan.
  */
 #define PRIM_AGENT_MAX_GOAL_M 100.0
 int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
@@ -401,6 +405,13 @@ size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *
  * (before the arm is corrected), metres; NaN before any reach.
  */
 double prim_agent_reach_miss(const struct prim_agent *agent);
+
+/*
+ * For the goal last set: how far from it the hips are when the reach begins (horizontal, m),
+ * the stance from which the learned reach for the goal's height brings the palm to it (the
+ * goal a little to the right of the heading); NaN before any goal.
+ */
+double prim_agent_stance_m(const struct prim_agent *agent);
 
 /* The model's skeleton: joint offsets from their parents, and the leaves' bone ends (m). */
 void prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
