@@ -42,9 +42,20 @@ primd_valid_id(const char *s)
     return n >= 1 && n <= PRIMD_ID_MAX;
 }
 
+/* Characters of UTF-8 text: its bytes but the continuation bytes (10xxxxxx). The text is
+ * valid UTF-8 (jansson checks it), so each code point is one lead byte. */
+static size_t
+utf8_length(const char *s, size_t len)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < len; i++)
+        n += ((unsigned char)s[i] & 0xC0) != 0x80;
+    return n;
+}
+
 /* req: a string of 1 to 64 characters or an integer 0 .. 2^53 - 1, kept as JSON text. */
 static bool
-read_req(json_t *msg, char out[80], struct primd_refusal *why)
+read_req(json_t *msg, char out[PRIMD_REQ_TEXT], struct primd_refusal *why)
 {
     json_t *req = json_object_get(msg, "req");
     out[0] = '\0';
@@ -52,12 +63,14 @@ read_req(json_t *msg, char out[80], struct primd_refusal *why)
         return true;
     if (json_is_integer(req) && json_integer_value(req) >= 0 &&
         json_integer_value(req) <= (json_int_t)9007199254740991LL) {
-        snprintf(out, 80, "%" JSON_INTEGER_FORMAT, json_integer_value(req));
+        snprintf(out, PRIMD_REQ_TEXT, "%" JSON_INTEGER_FORMAT, json_integer_value(req));
         return true;
     }
-    if (json_is_string(req) && json_string_length(req) >= 1 && json_string_length(req) <= 64) {
+    size_t chars =
+        json_is_string(req) ? utf8_length(json_string_value(req), json_string_length(req)) : 0;
+    if (chars >= 1 && chars <= PRIMD_REQ_MAX) {
         char *text = json_dumps(req, JSON_ENCODE_ANY);
-        if (text != NULL && strlen(text) < 80) {
+        if (text != NULL && strlen(text) < PRIMD_REQ_TEXT) {
             strcpy(out, text);
             free(text);
             return true;

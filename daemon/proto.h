@@ -15,6 +15,9 @@
 #include "prim.h"
 
 #define PRIMD_ID_MAX 64
+#define PRIMD_REQ_MAX 64 /* characters (code points) of a string req */
+/* A req as JSON text: the quotes and each character at its longest escape ("\u001f"). */
+#define PRIMD_REQ_TEXT (2 + 6 * PRIMD_REQ_MAX + 1)
 #define PRIMD_POSITION_MAX_M 1000.0
 
 enum primd_msg {
@@ -31,7 +34,7 @@ enum primd_format { PRIMD_FORMAT_JSON, PRIMD_FORMAT_BINARY };
  * integer, ready to splice into a reply. */
 struct primd_request {
     enum primd_msg type;
-    char req[80];
+    char req[PRIMD_REQ_TEXT];
     char session[PRIMD_ID_MAX + 1]; /* hello; "" = a new session */
     enum primd_format format;       /* hello */
     int rate_hz;                    /* hello; 0 = the server's */
@@ -47,7 +50,7 @@ struct primd_refusal {
     int type;         /* the message's enum primd_msg if its type could be read, else -1 */
     const char *code; /* static */
     char message[200];
-    char req[80]; /* the message's req if it could be read */
+    char req[PRIMD_REQ_TEXT]; /* the message's req if it could be read */
 };
 
 /* Decodes one text message. Returns true with *out filled, or false with *why. */
