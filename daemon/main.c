@@ -76,6 +76,7 @@ notify(const char *state)
 
 struct listing {
     json_t *sessions;
+    bool ids; /* the sessions' ids too (never their secrets) */
     size_t agents, viewers, n;
     double now;
 };
@@ -88,12 +89,14 @@ list_session(struct primd_session *ss, void *ctx)
     l->agents += agents;
     l->viewers += viewers;
     l->n++;
-    if (l->sessions != NULL)
-        json_array_append_new(l->sessions,
-                              json_pack("{s:s, s:i, s:I, s:I, s:f}", "id", primd_session_id(ss),
-                                        "rate_hz", primd_session_rate(ss), "agents",
-                                        (json_int_t)agents, "viewers", (json_int_t)viewers, "age_s",
-                                        primd_session_age_s(ss, l->now)));
+    if (l->sessions == NULL)
+        return;
+    json_t *entry = json_pack("{s:i, s:I, s:I, s:f}", "rate_hz", primd_session_rate(ss), "agents",
+                              (json_int_t)agents, "viewers", (json_int_t)viewers, "age_s",
+                              primd_session_age_s(ss, l->now));
+    if (entry != NULL && l->ids)
+        json_object_set_new(entry, "id", json_string(primd_session_id(ss)));
+    json_array_append_new(l->sessions, entry);
 }
 
 static char *
@@ -107,7 +110,7 @@ dump(json_t *doc)
 static char *
 metrics(struct daemon *d)
 {
-    struct listing l = {NULL, 0, 0, 0, primd_now()};
+    struct listing l = {NULL, false, 0, 0, 0, primd_now()};
     primd_sessions_each(&d->sessions, list_session, &l);
     const struct primd_ws_counters *w = primd_ws_counters(d->ws);
     const struct primd_counters *c = &d->sessions.counters;
@@ -195,7 +198,7 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     *status = 200;
     *content_type = "application/json";
     if (strcmp(path, "/healthz") == 0) {
-        struct listing l = {NULL, 0, 0, 0, primd_now()};
+        struct listing l = {NULL, false, 0, 0, 0, primd_now()};
         primd_sessions_each(&d->sessions, list_session, &l);
         bool draining = __atomic_load_n(&d->draining, __ATOMIC_ACQUIRE);
         if (draining)
@@ -216,7 +219,9 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     if (strcmp(path, "/v1/server") == 0)
         return server_summary(d);
     if (strcmp(path, "/v1/sessions") == 0) {
-        struct listing l = {json_array(), 0, 0, 0, primd_now()};
+        /* Ids only to whom has the token (http.c asked for it): an id is half of what joining
+         * a session takes, and a list of them tells anyone what there is to take. */
+        struct listing l = {json_array(), d->cfg.token[0] != '\0', 0, 0, 0, primd_now()};
         primd_sessions_each(&d->sessions, list_session, &l);
         return dump(json_pack("{s:o}", "sessions", l.sessions));
     }
@@ -289,7 +294,6 @@ main(int argc, char **argv)
     }
     pthread_mutex_init(&d.model_lock, NULL);
     d.started_s = primd_now();
-    srand((unsigned)time(NULL) ^ (unsigned)getpid());
 
     /* Signals go to the signal thread alone: block them before any thread starts. */
     sigset_t set;

@@ -149,6 +149,19 @@ decode_hello(json_t *msg, struct primd_request *out, struct primd_refusal *why)
                           PRIMD_RATE_MIN, PRIMD_RATE_MAX);
         out->rate_hz = (int)r;
     }
+    /* Only its form is checked here; a wrong secret gets the same answer as a session that
+     * does not exist (primd_session_join), so that nobody learns which ones do. */
+    json_t *secret = json_object_get(msg, "secret");
+    out->secret[0] = '\0';
+    if (secret != NULL) {
+        const char *text = json_string_value(secret);
+        size_t n = text != NULL ? strspn(text, "0123456789abcdef") : 0;
+        if (text == NULL || n != PRIMD_RANDOM_HEX || text[n] != '\0')
+            return refuse(why, "bad_message",
+                          "expected \"secret\" to be %d lowercase hexadecimal digits",
+                          PRIMD_RANDOM_HEX);
+        strcpy(out->secret, text);
+    }
     json_t *token = json_object_get(msg, "token");
     out->token[0] = '\0';
     if (token != NULL) {
@@ -322,15 +335,17 @@ primd_encode_model(const struct prim_model *model, const char *path)
 }
 
 char *
-primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
+primd_encode_welcome(const char *session, const char *secret, int rate_hz, enum primd_format format,
                      const struct prim_model *model, const char *req)
 {
     json_t *joints = skeleton_joints(model);
-    return dump_with_req(json_pack("{s:s, s:s, s:i, s:s, s:i, s:s, s:{s:o}}", "type", "welcome",
-                                   "session", session, "rate_hz", rate_hz, "format",
-                                   format == PRIMD_FORMAT_BINARY ? "binary" : "json", "protocol", 1,
-                                   "coords", "gltf", "skeleton", "joints", joints),
-                         req);
+    json_t *welcome =
+        json_pack("{s:s, s:s, s:i, s:s, s:i, s:s, s:{s:o}}", "type", "welcome", "session", session,
+                  "rate_hz", rate_hz, "format", format == PRIMD_FORMAT_BINARY ? "binary" : "json",
+                  "protocol", 1, "coords", "gltf", "skeleton", "joints", joints);
+    if (welcome != NULL && secret != NULL)
+        json_object_set_new(welcome, "secret", json_string(secret));
+    return dump_with_req(welcome, req);
 }
 
 /* ---- Frames ---------------------------------------------------------------------------- */

@@ -13,6 +13,7 @@
 
 #include "config.h"
 #include "prim.h"
+#include "secret.h"
 
 #define PRIMD_ID_MAX 64
 #define PRIMD_REQ_MAX 64 /* characters (code points) of a string req */
@@ -36,6 +37,7 @@ struct primd_request {
     enum primd_msg type;
     char req[PRIMD_REQ_TEXT];
     char session[PRIMD_ID_MAX + 1]; /* hello; "" = a new session */
+    char secret[PRIMD_RANDOM_HEX + 1]; /* hello: the session's, "" when none was given */
     enum primd_format format;       /* hello */
     int rate_hz;                    /* hello; 0 = the server's */
     char token[256];                /* hello */
@@ -63,8 +65,10 @@ bool primd_valid_id(const char *s);
 /* Server messages, malloc'd NUL-terminated JSON text (NULL on allocation failure). req: the
  * echo text or "". */
 char *primd_encode_error(const char *code, const char *message, const char *req);
-char *primd_encode_welcome(const char *session, int rate_hz, enum primd_format format,
-                           const struct prim_model *model, const char *req);
+/* secret: the new session's, for its creator alone; NULL when the hello joined one. */
+char *primd_encode_welcome(const char *session, const char *secret, int rate_hz,
+                           enum primd_format format, const struct prim_model *model,
+                           const char *req);
 char *primd_encode_simple(const char *type, const char *id, const char *req);
 /* GET /v1/model: the skeleton, comfort distance and reach heights of the model at path. */
 char *primd_encode_model(const struct prim_model *model, const char *path);

@@ -30,6 +30,7 @@ struct agent_slot {
 
 struct primd_session {
     char id[PRIMD_ID_MAX + 1];
+    char secret[PRIMD_RANDOM_HEX + 1]; /* joining takes it; only its creator is told it */
     int rate_hz;
     size_t worker;
     struct prim_model *model; /* a reference: its agents' model */
@@ -613,13 +614,18 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator,
                          "its last viewer leaves: rejoin it by its id)";
         return NULL;
     }
-    /* The id: node prefix and 64 random bits (a load balancer routes by the prefix). */
-    uint64_t r = 0;
-    do {
-        r = ((uint64_t)(unsigned)rand() << 33) ^ ((uint64_t)(unsigned)rand() << 11) ^
-            (uint64_t)(unsigned)rand() ^ (uint64_t)(ss->t0_s * 1e9);
-    } while (r == 0);
-    snprintf(ss->id, sizeof(ss->id), "%s-%016llx", s->cfg->node_prefix, (unsigned long long)r);
+    /* The id: node prefix (a load balancer routes by it) and 128 random bits, so that ids do
+     * not collide; the secret, 128 more, so that knowing an id is not enough to join. */
+    char bits[PRIMD_RANDOM_HEX + 1];
+    if (primd_random_hex(bits) != 0 || primd_random_hex(ss->secret) != 0) {
+        pthread_mutex_unlock(&s->lock);
+        pthread_mutex_destroy(&ss->lock);
+        free(ss);
+        *code = "internal";
+        *message = "no random bits for a session id";
+        return NULL;
+    }
+    snprintf(ss->id, sizeof(ss->id), "%s-%s", s->cfg->node_prefix, bits);
     ss->model = prim_model_ref(s->model);
     ss->worker = slot % (size_t)s->cfg->workers;
     /*
@@ -640,21 +646,31 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator,
 }
 
 struct primd_session *
-primd_session_find(struct primd_sessions *s, const char *id)
+primd_session_join(struct primd_sessions *s, const char *id, const char *secret)
 {
+    /* Every slot is looked at and one secret compared, the session's or a stand-in, so that
+     * the time taken does not tell whether the id exists. */
+    static const char none[PRIMD_RANDOM_HEX + 1] = "00000000000000000000000000000000";
     struct primd_session *found = NULL;
     pthread_mutex_lock(&s->lock);
-    for (size_t i = 0; i < s->cfg->max_sessions && found == NULL; i++)
+    for (size_t i = 0; i < s->cfg->max_sessions; i++)
         if (s->table[i] != NULL && strcmp(s->table[i]->id, id) == 0 && !s->table[i]->closing)
             found = s->table[i];
+    bool equal = primd_secret_equal(secret, found != NULL ? found->secret : none);
     pthread_mutex_unlock(&s->lock);
-    return found;
+    return found != NULL && equal ? found : NULL;
 }
 
 const char *
 primd_session_id(const struct primd_session *ss)
 {
     return ss->id;
+}
+
+const char *
+primd_session_secret(const struct primd_session *ss)
+{
+    return ss->secret;
 }
 
 int

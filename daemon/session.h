@@ -32,6 +32,7 @@
 #include "config.h"
 #include "prim.h"
 #include "proto.h"
+#include "secret.h"
 
 /* A published frame, shared by every viewer of its session; reference-counted. The text
  * and bytes start PRIMD_PAD bytes into their buffers (room for the WebSocket header). */
@@ -99,15 +100,19 @@ void primd_sessions_stop(struct primd_sessions *s);
 /* The model new sessions get (a reference is taken); the old one's users keep theirs. */
 void primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model);
 
-/* A new session (its id with the node prefix) made by a hello from address creator, or NULL:
- * *code and *message say why ("too_many_sessions": the server's limit or the address's). */
+/* A new session made by a hello from address creator, or NULL: *code and *message say why
+ * ("too_many_sessions": the server's limit or the address's). Its id is the node prefix, '-'
+ * and PRIMD_RANDOM_HEX random digits; its secret, as many more, is what joining it takes. */
 struct primd_session *primd_session_create(struct primd_sessions *s, int rate_hz,
                                            const char *creator, const char **code,
                                            const char **message);
-/* The session of that id, or NULL. */
-struct primd_session *primd_session_find(struct primd_sessions *s, const char *id);
+/* The session of that id if secret is its secret, else NULL, in the same time whether the
+ * session exists or not: a caller without the secret learns nothing of it. */
+struct primd_session *primd_session_join(struct primd_sessions *s, const char *id,
+                                         const char *secret);
 
 const char *primd_session_id(const struct primd_session *ss);
+const char *primd_session_secret(const struct primd_session *ss);
 int primd_session_rate(const struct primd_session *ss);
 struct prim_model *primd_session_model(const struct primd_session *ss);
 

@@ -46,11 +46,11 @@
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
 
 const char *const primd_ws_error_codes[24] = {
-    "bad_json",          "bad_message",     "unknown_type",     "not_joined",
-    "already_joined",    "unknown_session", "unauthorized",     "bad_id",
-    "duplicate_id",      "unknown_agent",   "out_of_range",     "unreachable",
-    "too_many_sessions", "too_many_agents", "too_many_viewers", "rate_limited",
-    "too_big",           "too_slow",        "internal",         NULL,
+    "bad_json",        "bad_message",      "unknown_type", "not_joined",
+    "already_joined",  "unauthorized",     "bad_id",       "duplicate_id",
+    "unknown_agent",   "out_of_range",     "unreachable",  "too_many_sessions",
+    "too_many_agents", "too_many_viewers", "rate_limited", "too_big",
+    "too_slow",        "internal",         NULL,
 };
 
 struct viewer {
@@ -264,25 +264,35 @@ writeable(struct primd_ws *ws, struct viewer *v)
 
 /* ---- Receiving ------------------------------------------------------------------------- */
 
+/* Answers unauthorized and closes the connection once that is sent. */
+static void
+refuse_hello(struct primd_ws *ws, struct viewer *v, const char *message, const char *req)
+{
+    count_error(ws, "unauthorized");
+    struct primd_outbound *o =
+        primd_outbound_new(v->id, primd_encode_error("unauthorized", message, req));
+    if (o != NULL)
+        o->close_after = true;
+    enqueue(ws, v, o);
+    snprintf(v->close_reason, sizeof(v->close_reason), "unauthorized");
+}
+
 static void
 hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
 {
     const struct primd_config *cfg = ws->cfg;
     if (cfg->token[0] != '\0' && strcmp(r->token, cfg->token) != 0) {
-        count_error(ws, "unauthorized");
-        struct primd_outbound *o = primd_outbound_new(
-            v->id, primd_encode_error("unauthorized", "expected the server's token", r->req));
-        if (o != NULL)
-            o->close_after = true;
-        enqueue(ws, v, o);
-        snprintf(v->close_reason, sizeof(v->close_reason), "unauthorized");
+        refuse_hello(ws, v, "expected the server's token", r->req);
         return;
     }
     struct primd_session *ss;
+    const char *secret = NULL;
     if (r->session[0] != '\0') {
-        ss = primd_session_find(ws->sessions, r->session);
+        /* One answer for a session that does not exist and a missing or wrong secret. */
+        ss = primd_session_join(ws->sessions, r->session, r->secret);
         if (ss == NULL) {
-            send_error(ws, v, "unknown_session", "no session of that id on this server", r->req);
+            refuse_hello(ws, v, "expected the id of a session on this server and its secret",
+                         r->req);
             return;
         }
         if (primd_session_viewers(ss) >= cfg->max_viewers_per_session) {
@@ -298,15 +308,16 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
             send_error(ws, v, code, message, r->req);
             return;
         }
+        secret = primd_session_secret(ss);
     }
     v->session = ss;
     v->format = r->format;
     primd_session_viewer_joined(ss, v->format);
     __atomic_add_fetch(&ws->counters.viewers, 1, __ATOMIC_RELAXED);
     enqueue(ws, v,
-            primd_outbound_new(v->id,
-                               primd_encode_welcome(primd_session_id(ss), primd_session_rate(ss),
-                                                    v->format, primd_session_model(ss), r->req)));
+            primd_outbound_new(v->id, primd_encode_welcome(primd_session_id(ss), secret,
+                                                           primd_session_rate(ss), v->format,
+                                                           primd_session_model(ss), r->req)));
 }
 
 /*

@@ -66,9 +66,19 @@ try {
   const a = new PrimClient(d.stream, { format: 'json' });
   const welcome = await a.connect();
   check(a.state === 'open' && welcome.skeleton.joints.length === JOINTS, 'json viewer: welcome with 17 joints');
-  const b = new PrimClient(d.stream, { format: 'binary', session: a.session });
+  check(/^[0-9a-f]{32}$/.test(a.secret ?? ''), `the creator keeps the new session's secret: ${a.secret}`);
+  const b = new PrimClient(d.stream, { format: 'binary', session: a.session, secret: a.secret });
   await b.connect();
   check(b.session === a.session && b.welcome.format === 'binary', 'binary viewer joins the same session');
+
+  // Without the session's secret a client cannot join it: it is refused, and makes its own.
+  const intruder = new PrimClient(d.stream, { session: a.session, secret: '0'.repeat(32) });
+  const made = next(intruder, 'session', () => true, 5000);
+  const refusal = await rejection(intruder.connect());
+  const moved = await made;
+  check(refusal?.code === 'unauthorized' && moved.previous === a.session && intruder.session !== a.session
+    && intruder.state === 'open', `a wrong secret: ${refusal?.code}, then a session of its own`);
+  intruder.close();
 
   const spawned = await a.spawn('w1', [0, 0]);
   check(spawned.id === 'w1', 'spawn resolves with spawned');

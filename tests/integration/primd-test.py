@@ -162,7 +162,8 @@ async def test_walk(d):
 
     # A second viewer of the same session, in binary.
     b = await connect(d)
-    wb = await reply(b, {"type": "hello", "session": session, "format": "binary"})
+    wb = await reply(b, {"type": "hello", "session": session, "secret": w["secret"],
+                         "format": "binary"})
     check(wb.get("session") == session and wb.get("format") == "binary", f"join: {wb}")
 
     # Frames in order without gaps, and the reach, for a client that keeps up.
@@ -213,12 +214,13 @@ async def test_rejoin(d):
     """A viewer back in a session after a while with none (it lingers) gets its frames at
     once and at the session's rate: no release is scheduled for a session nobody watches."""
     a = await connect(d)
-    session = (await reply(a, {"type": "hello"}))["session"]
+    made = await reply(a, {"type": "hello"})
+    session = made["session"]
     await send(a, {"type": "bye"})
     await closed(a)
     await asyncio.sleep(0.5)
     c = await connect(d)
-    w = await reply(c, {"type": "hello", "session": session})
+    w = await reply(c, {"type": "hello", "session": session, "secret": made["secret"]})
     check(w.get("session") == session, f"back in the lingering session: {w}")
     welcomed, arrivals = time.time(), []
     while time.time() - welcomed < 1.0:
@@ -278,8 +280,11 @@ async def test_errors(d):
 
     # Other connections: an unknown session; hello with a bad rate; a flood; a huge message.
     e = await connect(d)
-    r = await reply(e, {"type": "hello", "session": "nowhere"})
-    check(r.get("code") == "unknown_session", f"unknown session: {r}")
+    r = await reply(e, {"type": "hello", "session": "nowhere", "secret": "0" * 32})
+    check(r.get("code") == "unauthorized", f"unknown session: {r}")
+    code = await closed(e)
+    check(code == 1008, f"an unknown session closes with 1008, got {code}")
+    e = await connect(d)
     r = await reply(e, {"type": "hello", "rate_hz": 1000})
     check(r.get("code") == "out_of_range", f"rate 1000: {r}")
     await reply(e, {"type": "hello"})
@@ -335,7 +340,7 @@ async def test_slow_viewer():
             await send(fast, {"type": "spawn", "id": f"a{i}", "position": [i, 0]})
             await send(fast, {"type": "goal", "id": f"a{i}", "target": [i, 0.3, 50]})
         slow = await connect(d, max_queue=1, read_limit=2 ** 10)
-        await send(slow, {"type": "hello", "session": w["session"]})
+        await send(slow, {"type": "hello", "session": w["session"], "secret": w["secret"]})
         seqs, start = [], time.time()
         while time.time() - start < 4:
             m = json.loads(await asyncio.wait_for(fast.recv(), 5))
@@ -392,8 +397,9 @@ async def test_http(d):
           and s.get("subprotocol") == "prim.v1" and s.get("token_required") is False,
           f"/v1/server: where the stream is: {body}")
     status, ctype, body = d.get("/v1/sessions")
-    check(any(s.get("id") == session for s in json.loads(body).get("sessions", [])),
-          f"/v1/sessions lists {session}")
+    listed = json.loads(body).get("sessions", [])
+    check(listed and all("id" not in s and "secret" not in s for s in listed)
+          and session not in body, f"/v1/sessions lists no ids without a token: {body}")
     try:
         d.get("/no/such/thing")
         check(False, "a missing path is 404")
@@ -462,7 +468,8 @@ async def test_limits():
         r = await reply(third, {"type": "hello"})
         check(r.get("code") == "too_many_sessions" and "address" in r.get("message", ""),
               f"a 3rd session from one address: {r}")
-        r = await reply(third, {"type": "hello", "session": welcome["session"]})
+        r = await reply(third, {"type": "hello", "session": welcome["session"],
+                                "secret": welcome["secret"]})
         check(r.get("type") == "welcome", f"joining one of its sessions instead: {r}")
         await third.close()
         await other.close()

@@ -5,12 +5,16 @@ theirs: the sessions' part of primd being safe on a network.
 
 Usage: security-sessions.py PRIMD SOURCE_ROOT OUT_DIR
 
-Checks that `req` is counted in characters, not bytes or escapes.
+Checks that a session takes its secret to join: ids and secrets of 128 random bits, the secret
+only in its creator's welcome, one answer (unauthorized) to a missing or wrong secret and to a
+session that does not exist, and /v1/sessions without ids unless primd has a token; and that
+`req` is counted in characters, not bytes or escapes.
 Clients that need another address bind to 127.0.0.2, 127.0.0.3, ... (all of 127/8 is loopback).
 """
 import asyncio
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -88,6 +92,93 @@ async def reply(ws, msg, timeout=10.0):
             return m
 
 
+async def closed(ws, timeout=5.0):
+    """The close code once ws closes (reading what is queued before it), or None."""
+    try:
+        while True:
+            await asyncio.wait_for(ws.recv(), timeout)
+    except (websockets.ConnectionClosed, asyncio.TimeoutError):
+        pass
+    return ws.close_code
+
+
+async def refused(d, hello, source):
+    """The answer to hello from source, which must be unauthorized and close the connection."""
+    c = await connect(d, source)
+    r = await reply(c, dict(hello, type="hello"))
+    code = await closed(c)
+    check(r.get("code") == "unauthorized" and code == 1008,
+          f"{json.dumps(hello)[:90]}: unauthorized and closed, got {r}, close {code}")
+    return r
+
+
+async def test_secret():
+    d = Daemon("secret", "--node", "n7")
+    try:
+        owner = await connect(d)
+        w = await reply(owner, {"type": "hello", "req": 1})
+        session, secret = w.get("session", ""), w.get("secret", "")
+        check(re.fullmatch(r"n7-[0-9a-f]{32}", session) is not None,
+              f"a session id is the node prefix and 128 random bits: {session}")
+        check(re.fullmatch(r"[0-9a-f]{32}", secret) is not None,
+              f"the creator's welcome has the secret, 128 bits in hex: {w.get('secret')}")
+        others = []
+        for _ in range(8):
+            c = await connect(d)
+            m = await reply(c, {"type": "hello"})
+            others.append((m["session"], m["secret"]))
+            await c.close()
+        check(len({x for pair in others for x in pair} | {session, secret}) == 18,
+              "ids and secrets of nine sessions are all different")
+
+        # Another address, with the id but not the secret: the same answer as for no session.
+        stranger = "127.0.0.2"
+        without = await refused(d, {"session": session}, stranger)
+        wrong = await refused(d, {"session": session, "secret": "0" * 32}, stranger)
+        other = await refused(d, {"session": session, "secret": others[0][1]}, stranger)
+        nowhere = await refused(d, {"session": "n7-" + "0" * 32, "secret": secret}, stranger)
+        check(without == wrong == other == nowhere,
+              f"one answer whether the session exists or not: {without}, {nowhere}")
+        check(session not in json.dumps(nowhere) and secret not in json.dumps(wrong),
+              "the refusals name no session and no secret")
+        c = await connect(d, stranger)
+        r = await reply(c, {"type": "hello", "session": session, "secret": "X" * 32})
+        check(r.get("code") == "bad_message", f"a secret that is not 32 hex digits: {r}")
+
+        # With the secret, from anywhere: a viewer, not told the secret again.
+        j = await reply(c, {"type": "hello", "session": session, "secret": secret, "req": 2})
+        check(j.get("type") == "welcome" and j.get("session") == session and "secret" not in j,
+              f"the id and its secret join the session, and the welcome has no secret: "
+              f"{ {k: v for k, v in j.items() if k != 'skeleton'} }")
+        await c.close()
+
+        # /v1/sessions: counts and ages for anyone, no ids (a primd without a token).
+        status, body = d.get("/v1/sessions")
+        listed = json.loads(body)["sessions"]
+        check(status == 200 and len(listed) == 9 and all(
+            set(e) == {"rate_hz", "agents", "viewers", "age_s"} for e in listed),
+              f"/v1/sessions without a token: counts and ages only: {body[:200]}")
+        check(all(x not in body for pair in others for x in pair) and session not in body
+              and secret not in body, "/v1/sessions without a token shows no id and no secret")
+        await owner.close()
+    finally:
+        check(d.stop() == 0, "secret daemon drains")
+
+    d = Daemon("secret-token", "--token", "t0ken-9")
+    try:
+        c = await connect(d)
+        w = await reply(c, {"type": "hello", "token": "t0ken-9"})
+        status, body = d.get("/v1/sessions", {"Authorization": "Bearer t0ken-9"})
+        listed = json.loads(body)["sessions"]
+        check([e.get("id") for e in listed] == [w["session"]] and w["secret"] not in body,
+              f"/v1/sessions with the token: ids, no secret: {body}")
+        await c.close()
+    finally:
+        check(d.stop() == 0, "token daemon drains")
+    print("secret: joining takes the secret; one answer without it, session or not; "
+          "/v1/sessions names ids only to the token")
+
+
 async def test_req_characters():
     """req is 1 to 64 characters (code points), whatever their UTF-8 bytes or JSON escapes."""
     d = Daemon("req")
@@ -113,6 +204,7 @@ async def test_req_characters():
 
 
 async def main():
+    await test_secret()
     await test_req_characters()
 
 

@@ -15,8 +15,9 @@
 // or rejected with a PrimError carrying the server's error code. Sends are paced below the
 // server's default budget (50 messages a second, bursts of 100) so that a crowd of spawns and
 // goals is never answered `rate_limited`. When the connection drops, the client reconnects with
-// growing delays and joins the same session again (a session outlives its last viewer by the
-// server's linger time, 60 s by default), so its agents are found where they walked to.
+// growing delays and joins the same session again with the secret its welcome gave (a session
+// outlives its last viewer by the server's linger time), so its agents are found where they
+// walked to.
 //
 // Events (CustomEvent, the message or value in `detail`):
 //   state      'connecting' | 'open' | 'reconnecting' | 'closed', after each change
@@ -24,7 +25,8 @@
 //   frame      a Frame
 //   plan, replanned, reached, spawned, despawned   the server's message
 //   error      a PrimError for an error the server sent that answered no pending request
-//   session    {previous, session}: the old session was gone on reconnect and a new one was made
+//   session    {previous, session}: the old session could not be joined (it ended, or the secret
+//              was not its) and a new one was made
 
 export const PROTOCOL = 'prim.v1';
 export const JOINTS = 17;
@@ -107,7 +109,8 @@ export function frameFromJson(msg) {
 const REPLIES = new Set(['welcome', 'spawned', 'plan', 'despawned', 'error']);
 
 export class PrimClient extends EventTarget {
-  // options: format ('binary' | 'json', default 'binary'), session (join this one), token,
+  // options: format ('binary' | 'json', default 'binary'), session and secret (join this one:
+  // its creator's welcome had the secret, the client's `secret` after connect()), token,
   // rateHz (of a new session), reconnect (default true), messagesPerS (default 40),
   // requestTimeoutMs (default 10000: a request unanswered this long rejects with 'timeout').
   constructor(url, options = {}) {
@@ -115,6 +118,7 @@ export class PrimClient extends EventTarget {
     this.url = url;
     this.format = options.format ?? 'binary';
     this.session = options.session ?? null;
+    this.secret = options.secret ?? null;
     this.token = options.token ?? null;
     this.rateHz = options.rateHz ?? null;
     this.reconnect = options.reconnect ?? true;
@@ -137,6 +141,7 @@ export class PrimClient extends EventTarget {
     this._retryMs = 250;
     this._retryTimer = null;
     this._closing = false;
+    this._refused = false; // the server would not let us join this.session: make a new one
   }
 
   // Opens the connection and joins (or creates) the session; resolves with the welcome.
@@ -193,7 +198,10 @@ export class PrimClient extends EventTarget {
     const joined = new Promise((resolve, reject) => {
       ws.onopen = () => {
         const hello = { type: 'hello', format: this.format };
-        if (this.session) hello.session = this.session;
+        if (this.session && !this._refused) {
+          hello.session = this.session;
+          if (this.secret) hello.secret = this.secret;
+        }
         if (this.token) hello.token = this.token;
         if (this.rateHz) hello.rate_hz = this.rateHz;
         this._hello(hello, resolve, reject);
@@ -214,6 +222,8 @@ export class PrimClient extends EventTarget {
       resolve: (welcome) => {
         this.welcome = welcome;
         this.session = welcome.session;
+        if (welcome.secret) this.secret = welcome.secret; // a new session's; joining keeps ours
+        this._refused = false;
         this.skeleton = welcome.skeleton;
         this.lastFrame = null; // the ticks missed while away are not frames lost
         this._retryMs = 250;
@@ -225,14 +235,12 @@ export class PrimClient extends EventTarget {
         resolve(welcome);
       },
       reject: (err) => {
-        // The session ended while we were away: make a new one rather than give up.
-        if (err.code === 'unknown_session' && hello.session) {
-          delete hello.session;
-          this._hello(hello, resolve, reject, previous);
-          return;
-        }
-        // The server closes after this one; trying again with the same token cannot help.
-        if (err.code === 'unauthorized') this._closing = true;
+        // The server closes after unauthorized. For a hello with a session it is the one answer
+        // to a session that ended while we were away and to a wrong secret: the next connection
+        // makes a new session rather than give up. Without one, the token was wrong, and trying
+        // again with the same token cannot help.
+        if (err.code === 'unauthorized' && hello.session) this._refused = true;
+        else if (err.code === 'unauthorized') this._closing = true;
         reject(err);
       },
     });

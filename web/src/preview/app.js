@@ -113,7 +113,12 @@ export class Preview {
     const [stream, reachHeight] = await Promise.all([discoverStream(options), fetchReachHeight(options.token)]);
     this.reachHeight = reachHeight;
     if (stream.tokenRequired && !options.token) this.say('this primd requires a token: add ?token=… to the address');
-    const client = new PrimClient(stream.url, { format: options.format, session: options.session, token: options.token });
+    const client = new PrimClient(stream.url, {
+      format: options.format,
+      session: options.session,
+      secret: options.secret,
+      token: options.token,
+    });
     this.client = client;
     this.crowd = new Crowd({
       client,

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 //
 // What the page connects to: URL query parameters first (?ws, ?token, ?format, ?crowd,
-// ?session), then what primd says of itself. primd serves this page over HTTP and streams on
-// another port, named by GET /v1/server; GET /v1/model gives the reach heights the goals need.
+// ?session with its ?secret), then what primd says of itself. primd serves this page over HTTP
+// and streams on another port, named by GET /v1/server; GET /v1/model gives the reach heights
+// the goals need.
 
 export const DEFAULT_CROWD = 200;
 const FALLBACK_WS_PORT = 8081; // primd's default, for a primd without /v1/server
@@ -21,6 +22,7 @@ export function readOptions(search) {
     token: q.get('token'),
     format: q.get('format') === 'json' ? 'json' : 'binary',
     session: q.get('session'),
+    secret: q.get('secret'),
     crowd,
   };
 }
