@@ -16,6 +16,11 @@
  * with the reply) is spread over ticks instead of making this tick, and every later one on
  * the worker, late; the rate limit lets a client send a tenth of this a tick. */
 #define COMMANDS_PER_TICK 8
+/* Commands a session holds waiting: PENDING_S of its ticks' worth, so that one accepted is
+ * applied within that however many viewers send (unbounded, 15 viewers within their rate
+ * limits made a 30 Hz session answer 10 s late, its memory growing). A viewer may hold its
+ * share, the bound over the viewers, so that busy ones leave room for the others. */
+#define PENDING_S 0.5
 
 struct command {
     struct command *next;
@@ -40,6 +45,7 @@ struct primd_session {
 
     pthread_mutex_t lock;
     struct command *commands, *commands_tail;
+    size_t n_commands; /* in the list, at most pending_max(this) */
     struct primd_outbound *outbox, *outbox_tail;
     struct primd_frame *latest; /* the newest released frame */
     struct primd_frame *ready;  /* the frame made ahead, released at its due time */
@@ -287,6 +293,8 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
             ss->commands_tail = NULL;
         last->next = NULL;
     }
+    for (struct command *k = c; k != NULL; k = k->next)
+        ss->n_commands--;
     pthread_mutex_unlock(&ss->lock);
     while (c != NULL) {
         struct command *next = c->next;
@@ -712,22 +720,50 @@ primd_session_viewers(const struct primd_session *ss)
     return __atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED);
 }
 
-void
-primd_session_command(struct primd_session *ss, const struct primd_request *req, uint64_t viewer)
+static size_t
+pending_max(const struct primd_session *ss)
 {
+    return COMMANDS_PER_TICK * (size_t)ceil(PENDING_S * ss->rate_hz);
+}
+
+bool
+primd_session_command(struct primd_session *ss, const struct primd_request *req, uint64_t viewer,
+                      const char **code, const char **message)
+{
+    size_t viewers = __atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED);
+    size_t bound = pending_max(ss), share = viewers > 1 ? bound / viewers : bound;
+    if (share < 1)
+        share = 1;
+    pthread_mutex_lock(&ss->lock);
+    size_t mine = 0;
+    for (struct command *k = ss->commands; k != NULL && mine < share; k = k->next)
+        mine += k->viewer == viewer;
+    if (ss->n_commands >= bound || mine >= share) {
+        pthread_mutex_unlock(&ss->lock);
+        *code = "rate_limited";
+        *message = ss->n_commands >= bound
+                       ? "the session has as many commands waiting as it takes"
+                       : "you have your share of the session's waiting commands";
+        return false;
+    }
     struct command *c = malloc(sizeof(*c));
-    if (c == NULL)
-        return;
+    if (c == NULL) {
+        pthread_mutex_unlock(&ss->lock);
+        *code = "internal";
+        *message = "out of memory";
+        return false;
+    }
     c->next = NULL;
     c->req = *req;
     c->viewer = viewer;
-    pthread_mutex_lock(&ss->lock);
     if (ss->commands_tail != NULL)
         ss->commands_tail->next = c;
     else
         ss->commands = c;
     ss->commands_tail = c;
+    ss->n_commands++;
     pthread_mutex_unlock(&ss->lock);
+    return true;
 }
 
 struct primd_frame *

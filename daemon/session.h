@@ -122,9 +122,12 @@ void primd_session_viewer_joined(struct primd_session *ss, enum primd_format for
 void primd_session_viewer_left(struct primd_session *ss, enum primd_format format, double now_s);
 size_t primd_session_viewers(const struct primd_session *ss);
 
-/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. */
-void primd_session_command(struct primd_session *ss, const struct primd_request *req,
-                           uint64_t viewer);
+/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. False,
+ * with *code and *message, when the session holds as many commands waiting as it takes (half a
+ * second of its ticks), or viewer its share of them (the bound over the viewers):
+ * "rate_limited"; or when memory ran out: "internal". */
+bool primd_session_command(struct primd_session *ss, const struct primd_request *req,
+                           uint64_t viewer, const char **code, const char **message);
 
 /* The newest frame (a reference), or NULL before the first tick. */
 struct primd_frame *primd_session_frame(struct primd_session *ss);

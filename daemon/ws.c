@@ -391,7 +391,9 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
         send_error(ws, v, "not_joined", "expected a hello first", r.req);
         return;
     }
-    primd_session_command(v->session, &r, v->id);
+    const char *code, *why_not;
+    if (!primd_session_command(v->session, &r, v->id, &code, &why_not))
+        send_error(ws, v, code, why_not, r.req);
 }
 
 static int

@@ -7,8 +7,10 @@ Usage: security-sessions.py PRIMD SOURCE_ROOT OUT_DIR
 
 Checks that a session takes its secret to join: ids and secrets of 128 random bits, the secret
 only in its creator's welcome, one answer (unauthorized) to a missing or wrong secret and to a
-session that does not exist, and /v1/sessions without ids unless primd has a token; and that
-`req` is counted in characters, not bytes or escapes.
+session that does not exist, and /v1/sessions without ids unless primd has a token; that busy
+viewers, each within its rate limit, cannot queue a session's commands without bound (a fresh
+request is answered within 1 s, the excess rate_limited); and that `req` is counted in
+characters, not bytes or escapes.
 Clients that need another address bind to 127.0.0.2, 127.0.0.3, ... (all of 127/8 is loopback).
 """
 import asyncio
@@ -179,6 +181,70 @@ async def test_secret():
           "/v1/sessions names ids only to the token")
 
 
+async def test_busy_viewers():
+    """14 viewers, each sending 40 commands a second (within the budget of 50), into a 30 Hz
+    session, which applies 240 a second: the excess is refused, and a 15th viewer's request
+    is answered (not refused) within 1 s."""
+    d = Daemon("busy")
+    try:
+        owner = await connect(d)
+        w = await reply(owner, {"type": "hello", "rate_hz": 30})
+        join = {"type": "hello", "session": w["session"], "secret": w["secret"]}
+        busy = [await connect(d) for _ in range(14)]
+        for b in busy:
+            await reply(b, join)
+        answers = {"rate_limited": 0, "unknown_agent": 0}
+        stop = asyncio.Event()
+
+        async def flood(b):
+            k = 0
+            while not stop.is_set():
+                await send(b, {"type": "despawn", "id": "nobody", "req": k})
+                k += 1
+                await asyncio.sleep(1 / 40)
+
+        async def drain(b):
+            try:
+                while True:
+                    m = json.loads(await b.recv())
+                    if m.get("type") == "error":
+                        answers[m["code"]] = answers.get(m["code"], 0) + 1
+            except websockets.ConnectionClosed:
+                pass
+
+        tasks = [asyncio.ensure_future(f(b)) for b in busy for f in (flood, drain)]
+        fresh = await connect(d, "127.0.0.2")
+        await reply(fresh, join)
+        waits, codes = [], []
+        for i in range(4):
+            await asyncio.sleep(1.5)
+            sent = time.time()
+            try:
+                r = await reply(fresh, {"type": "despawn", "id": "nobody", "req": f"fresh{i}"},
+                                timeout=5.0)
+            except asyncio.TimeoutError:
+                waits.append(float("inf"))
+                codes.append("no answer in 5 s")
+                break
+            waits.append(time.time() - sent)
+            codes.append(r.get("code"))
+        stop.set()
+        worst = max(waits)
+        check(worst < 1.0 and all(c == "unknown_agent" for c in codes),
+              f"under 14 busy viewers a fresh request is answered within 1 s: waits "
+              f"{[round(x, 3) for x in waits]} s, answers {codes}")
+        check(answers["rate_limited"] > 0,
+              f"the busy viewers' excess is answered rate_limited: {answers}")
+        print(f"busy: a fresh request waited {1e3 * worst:.0f} ms at most under 14 busy viewers; "
+              f"their answers {answers}")
+        for t in tasks:
+            t.cancel()
+        for b in busy + [fresh, owner]:
+            await b.close()
+    finally:
+        check(d.stop() == 0, "busy daemon drains")
+
+
 async def test_req_characters():
     """req is 1 to 64 characters (code points), whatever their UTF-8 bytes or JSON escapes."""
     d = Daemon("req")
@@ -205,6 +271,7 @@ async def test_req_characters():
 
 async def main():
     await test_secret()
+    await test_busy_viewers()
     await test_req_characters()
 
 
