@@ -121,6 +121,11 @@ static const struct opt opts[] = {
      "allow this Origin (repeatable, exact match); none given = any"},
     {"token", NULL, "token", OPT_STRING, FIELD(token), 0, 0, CHECK_TOKEN, "TOKEN",
      "bearer token hellos and /v1/ requests must carry; empty = none"},
+    {"token-backoff", "token-backoff-s", "token_backoff_s", OPT_DOUBLE, FIELD(token_backoff_s), 0,
+     3600, CHECK_NONE, "SECONDS", "refuse an address this long after a wrong token, doubling"},
+    {"token-backoff-max", "token-backoff-max-s", "token_backoff_max_s", OPT_DOUBLE,
+     FIELD(token_backoff_max_s), 0, 86400, CHECK_NONE, "SECONDS",
+     "refuse an address this long at most (>= --token-backoff)"},
     {"verbose", NULL, "verbose", OPT_BOOL, FIELD(verbose), 0, 0, CHECK_NONE, NULL,
      "log every request and connection, not only errors"},
     {"help", NULL, NULL, OPT_HELP, 0, 0, 0, 0, CHECK_NONE, NULL, "print this help and exit"},
@@ -203,6 +208,8 @@ primd_config_defaults(struct primd_config *c)
     c->max_dropped_frames = 600;
     c->n_origins = 0;
     c->token[0] = '\0';
+    c->token_backoff_s = 1;
+    c->token_backoff_max_s = 300;
     c->verbose = false;
 }
 
@@ -757,6 +764,13 @@ check_all(const struct primd_config *c, char err[512])
              "--hangup-after (hangup_after_s) %g must be greater than --ping-after "
              "(ping_after_s) %g",
              c->hangup_after_s, c->ping_after_s);
+        return -1;
+    }
+    if (!(c->token_backoff_max_s >= c->token_backoff_s)) {
+        fail(err,
+             "--token-backoff-max (token_backoff_max_s) %g must not be less than "
+             "--token-backoff (token_backoff_s) %g",
+             c->token_backoff_max_s, c->token_backoff_s);
         return -1;
     }
     if (c->http_port != 0 && c->http_port == c->ws_port) {

@@ -46,6 +46,8 @@ struct primd_config {
                 [256]; /* exact-match Origin allow-list, "scheme://host[:port]" */
     size_t n_origins;  /* 0 = any origin (and none) allowed */
     char token[256];   /* bearer token, visible ASCII; "" = none required */
+    double token_backoff_s;     /* s an address is refused after a wrong token, doubling, >= 0 */
+    double token_backoff_max_s; /* s of that refusal at most, >= token_backoff_s */
     bool verbose;      /* log every request and connection, not only errors */
 };
 

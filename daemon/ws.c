@@ -26,7 +26,10 @@
 #include <sys/timerfd.h>
 #include <unistd.h>
 
+#include "address.h"
+#include "backoff.h"
 #include "proto.h"
+#include "secret.h"
 #include "ws.h"
 
 #define QUEUE_MAX 256         /* messages waiting for one viewer before it is closed */
@@ -42,6 +45,7 @@
 #define NOTSENT_MAX (1024 * 1024)
 #define READ_PAUSE_S 0.25 /* a connection over its message budget is not read for this long */
 #define READ_DRAIN_S 0.01 /* then what waited is read, with no pause, for this long */
+#define BACKOFF_SLOTS 1024 /* addresses whose wrong tokens are remembered */
 
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
 
@@ -92,6 +96,7 @@ struct primd_ws {
     size_t n_ips;
     bool stop;
     int release_timer; /* a timerfd in the service loop: the next frame's due time */
+    struct primd_backoff *backoff; /* addresses refused after wrong tokens; NULL without one */
     struct primd_ws_counters counters;
 };
 
@@ -277,14 +282,45 @@ refuse_hello(struct primd_ws *ws, struct viewer *v, const char *message, const c
     snprintf(v->close_reason, sizeof(v->close_reason), "unauthorized");
 }
 
+/*
+ * Whether the hello carries the server's token, compared in constant time. A wrong one is
+ * logged with the address, whose hellos are then refused unread for a while, longer each time
+ * (backoff.h), so that the token cannot be guessed at the rate hellos can be sent.
+ */
+static bool
+token_accepted(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
+{
+    char group[PRIMD_ADDRESS_MAX];
+    primd_address_group(v->ip, group);
+    double now = primd_now(), wait = primd_backoff_refused(ws->backoff, group, now);
+    if (wait > 0.0) {
+        char message[128];
+        snprintf(message, sizeof(message),
+                 "wrong tokens came from your address: its hellos are refused for %.0f s more",
+                 ceil(wait));
+        refuse_hello(ws, v, message, r->req);
+        return false;
+    }
+    if (primd_secret_equal(r->token, ws->cfg->token)) {
+        primd_backoff_passed(ws->backoff, group);
+        return true;
+    }
+    unsigned in_row, unread;
+    wait = primd_backoff_failed(ws->backoff, group, now, &in_row, &unread);
+    fprintf(stderr,
+            "primd: ws: %s: %s token in a hello (%u in a row; %u hellos refused unread since the "
+            "one before): its hellos are refused for %g s\n",
+            v->ip, r->token[0] != '\0' ? "a wrong" : "no", in_row, unread, wait);
+    refuse_hello(ws, v, "expected the server's token", r->req);
+    return false;
+}
+
 static void
 hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
 {
     const struct primd_config *cfg = ws->cfg;
-    if (cfg->token[0] != '\0' && strcmp(r->token, cfg->token) != 0) {
-        refuse_hello(ws, v, "expected the server's token", r->req);
+    if (cfg->token[0] != '\0' && !token_accepted(ws, v, r))
         return;
-    }
     struct primd_session *ss;
     const char *secret = NULL;
     if (r->session[0] != '\0') {
@@ -659,6 +695,15 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
         free(ws);
         return -1;
     }
+    if (cfg->token[0] != '\0') {
+        ws->backoff =
+            primd_backoff_new(BACKOFF_SLOTS, cfg->token_backoff_s, cfg->token_backoff_max_s);
+        if (ws->backoff == NULL) {
+            snprintf(err, 256, "out of memory");
+            primd_ws_free(ws);
+            return -1;
+        }
+    }
     *out = ws;
     return 0;
 }
@@ -720,6 +765,7 @@ primd_ws_free(struct primd_ws *ws)
     if (ws == NULL)
         return;
     lws_context_destroy(ws->ctx);
+    primd_backoff_free(ws->backoff);
     free(ws->ips);
     free(ws);
 }

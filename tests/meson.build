@@ -57,6 +57,14 @@ test_number = executable('test-number', 'unit/test-number.c',
 )
 test('number', test_number, suite: 'unit', env: test_env, timeout: 120)
 
+# Clients' addresses as primd's per-address limits group them (daemon/address.c).
+test_address = executable('test-address', 'unit/test-address.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: primd_dep,
+)
+test('address', test_address, suite: 'unit', env: test_env, timeout: 60)
+
 # primload's WebSocket client framing (tools/wsclient.c).
 test_wsclient = executable('test-wsclient', 'unit/test-wsclient.c',
   link_with: harness,

@@ -416,6 +416,7 @@ async def test_token():
         check(r.get("code") == "unauthorized", f"a wrong token: {r}")
         code = await closed(c)
         check(code == 1008, f"a wrong token closes with 1008, got {code}")
+        await asyncio.sleep(1.2)  # the address is refused for 1 s after a wrong token
         c = await connect(d)
         r = await reply(c, {"type": "hello", "token": "s3cret"})
         check(r.get("type") == "welcome", f"the right token: {r}")

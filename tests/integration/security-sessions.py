@@ -9,7 +9,8 @@ Checks that a session takes its secret to join: ids and secrets of 128 random bi
 only in its creator's welcome, one answer (unauthorized) to a missing or wrong secret and to a
 session that does not exist, and /v1/sessions without ids unless primd has a token; that busy
 viewers, each within its rate limit, cannot queue a session's commands without bound (a fresh
-request is answered within 1 s, the excess rate_limited); and that `req` is counted in
+request is answered within 1 s, the excess rate_limited); that wrong tokens are logged with their
+address and refuse it for growing times, other addresses not; and that `req` is counted in
 characters, not bytes or escapes.
 Clients that need another address bind to 127.0.0.2, 127.0.0.3, ... (all of 127/8 is loopback).
 """
@@ -245,6 +246,57 @@ async def test_busy_viewers():
         check(d.stop() == 0, "busy daemon drains")
 
 
+async def hello_with(d, source, token):
+    c = await connect(d, source)
+    r = await reply(c, {"type": "hello", "token": token})
+    await c.close()
+    return r
+
+
+async def test_token_backoff():
+    """A wrong token refuses its address for 1 s, then 2 s, ...: the right token too meanwhile;
+    another address is not refused; each wrong token is logged with the address."""
+    d = Daemon("backoff", "--token", "right-t0ken", "--token-backoff", "1",
+               "--token-backoff-max", "4")
+    try:
+        guesser, other = "127.0.0.2", "127.0.0.3"
+        r = await hello_with(d, guesser, "wrong")
+        check(r.get("code") == "unauthorized", f"a wrong token: {r}")
+        r = await hello_with(d, guesser, "right-t0ken")
+        check(r.get("code") == "unauthorized" and "refused" in r.get("message", ""),
+              f"the right token from that address at once after: still refused: {r}")
+        r = await hello_with(d, other, "right-t0ken")
+        check(r.get("type") == "welcome", f"the right token from another address at once: {r}")
+        await asyncio.sleep(1.2)
+        r = await hello_with(d, guesser, "wrong")
+        check(r.get("code") == "unauthorized", f"a second wrong token once the 1 s is over: {r}")
+        await asyncio.sleep(1.2)
+        r = await hello_with(d, guesser, "right-t0ken")
+        check(r.get("code") == "unauthorized",
+              f"1.2 s after the second, the right token is still refused (2 s): {r}")
+        await asyncio.sleep(1.0)
+        r = await hello_with(d, guesser, "right-t0ken")
+        check(r.get("type") == "welcome", f"once the 2 s are over, the right token: {r}")
+
+        # Guessing as fast as it can for 3 s: few tokens are even looked at.
+        tries, start = 0, time.time()
+        while time.time() - start < 3.0:
+            await hello_with(d, guesser, f"guess-{tries}")
+            tries += 1
+        time.sleep(0.2)
+        logged = [line for line in d.text().splitlines()
+                  if "token in a hello" in line and guesser in line]
+        looked_at = len(logged) - 2  # the two wrong ones before
+        check(2 <= len(logged) and looked_at <= 3,
+              f"{tries} guesses in 3 s: {looked_at} tokens looked at (1 + 2 s refusals)")
+        check(all("refused for" in line for line in logged) and other not in d.text(),
+              "the log names the guessing address and how long it is refused, not the other")
+        print(f"backoff: {tries} guesses in 3 s from one address, {looked_at} tokens looked at; "
+              f"{logged[-1]}")
+    finally:
+        check(d.stop() == 0, "backoff daemon drains")
+
+
 async def test_req_characters():
     """req is 1 to 64 characters (code points), whatever their UTF-8 bytes or JSON escapes."""
     d = Daemon("req")
@@ -272,6 +324,7 @@ async def test_req_characters():
 async def main():
     await test_secret()
     await test_busy_viewers()
+    await test_token_backoff()
     await test_req_characters()
 
 

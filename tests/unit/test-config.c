@@ -116,6 +116,8 @@ test_defaults(void)
     ASSERT_EQ(c.max_dropped_frames, 600);
     ASSERT_EQ(c.n_origins, 0);
     ASSERT_STR_EQ(c.token, "");
+    ASSERT_NEAR(c.token_backoff_s, 1, 0);
+    ASSERT_NEAR(c.token_backoff_max_s, 300, 0);
     ASSERT_STR_EQ(c.config_path, "");
     ASSERT(!c.verbose);
 
@@ -433,6 +435,10 @@ test_bad_flags(void)
     REFUSED("--hangup-after (hangup_after_s) 30 must be greater than --ping-after", "--ping-after",
             "30");
     REFUSED("--http-port (http_port) 8081 must differ from --ws-port", "--http-port", "8081");
+    REFUSED("--token-backoff-max (token_backoff_max_s) 2 must not be less than --token-backoff "
+            "(token_backoff_s) 5",
+            "--token-backoff", "5", "--token-backoff-max", "2");
+    REFUSED("--token-backoff: expected a number 0..3600, got \"-1\"", "--token-backoff", "-1");
     REFUSED("must differ", "--ws-port", "8080");
 #undef REFUSED
 
@@ -577,7 +583,9 @@ test_json(void)
     ASSERT(json_is_true(json_object_get(root, "token_set")));
     ASSERT(json_object_get(root, "token") == NULL);
     ASSERT(json_is_true(json_object_get(root, "verbose")));
-    ASSERT_EQ(json_object_size(root), 24);
+    ASSERT_NEAR(json_real_value(json_object_get(root, "token_backoff_s")), 1, 0);
+    ASSERT_NEAR(json_real_value(json_object_get(root, "token_backoff_max_s")), 300, 0);
+    ASSERT_EQ(json_object_size(root), 26);
 
     /* Without the two informational keys, the dump is a config file giving the same dump. */
     json_object_del(root, "config_path");
