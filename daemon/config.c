@@ -102,6 +102,8 @@ static const struct opt opts[] = {
      100000, CHECK_NONE, "N", "live sessions created from one address, lingering ones included"},
     {"max-agents", NULL, "max_agents", OPT_SIZE, FIELD(max_agents), 1, 10000000, CHECK_NONE, "N",
      "agents of all sessions together"},
+    {"max-agents-per-ip", NULL, "max_agents_per_ip", OPT_SIZE, FIELD(max_agents_per_ip), 1,
+     10000000, CHECK_NONE, "N", "agents in the sessions created from one address"},
     {"max-agents-per-session", NULL, "max_agents_per_session", OPT_SIZE,
      FIELD(max_agents_per_session), 1, 100000, CHECK_NONE, "N", "agents in one session"},
     {"max-viewers-per-session", NULL, "max_viewers_per_session", OPT_SIZE,
@@ -115,6 +117,9 @@ static const struct opt opts[] = {
      CHECK_NONE, "SECONDS", "close a connection silent this long (> --ping-after)"},
     {"linger", "linger-s", "linger_s", OPT_DOUBLE, FIELD(linger_s), 0, 86400, CHECK_NONE, "SECONDS",
      "keep a session this long after its last viewer left"},
+    {"linger-unjoined", "linger-unjoined-s", "linger_unjoined_s", OPT_DOUBLE,
+     FIELD(linger_unjoined_s), 0, 86400, CHECK_NONE, "SECONDS",
+     "the same for a session nobody joined since its creator (the shorter counts)"},
     {"max-dropped-frames", NULL, "max_dropped_frames", OPT_SIZE, FIELD(max_dropped_frames), 1,
      1000000, CHECK_NONE, "N", "disconnect a viewer that lost this many frames in a row"},
     {"origin", "origins", "origins", OPT_ORIGIN, FIELD(origins), 0, 0, CHECK_ORIGIN, "ORIGIN",
@@ -197,14 +202,16 @@ primd_config_defaults(struct primd_config *c)
     c->max_message_bytes = 65536;
     c->max_messages_per_s = 50;
     c->max_sessions = 256;
-    c->max_sessions_per_ip = 64;
+    c->max_sessions_per_ip = 16;
     c->max_agents = 10000;
+    c->max_agents_per_ip = 2000;
     c->max_agents_per_session = 1000;
     c->max_viewers_per_session = 16;
     c->max_connections_per_ip = 32;
     c->ping_after_s = 20;
     c->hangup_after_s = 30;
     c->linger_s = 60;
+    c->linger_unjoined_s = 10;
     c->max_dropped_frames = 600;
     c->n_origins = 0;
     c->token[0] = '\0';

@@ -35,12 +35,14 @@ struct primd_config {
     size_t max_sessions;            /* live sessions in the daemon */
     size_t max_sessions_per_ip;     /* live sessions created from one address, lingering ones too */
     size_t max_agents;              /* agents of all sessions together */
+    size_t max_agents_per_ip;       /* agents in the sessions created from one address */
     size_t max_agents_per_session;  /* agents spawned in one session */
     size_t max_viewers_per_session; /* connections watching one session */
     size_t max_connections_per_ip;  /* per listening port (HTTP and WebSocket separately) */
     double ping_after_s;            /* s of silence before the server pings, > 0 */
     double hangup_after_s;          /* s of silence before the server hangs up, > ping_after_s */
     double linger_s;                /* s a session lives on after its last viewer left, >= 0 */
+    double linger_unjoined_s;       /* the same for one nobody joined since its creator, >= 0 */
     size_t max_dropped_frames;      /* frames a viewer may lose in a row before it is dropped */
     char origins[PRIMD_MAX_ORIGINS]
                 [256]; /* exact-match Origin allow-list, "scheme://host[:port]" */

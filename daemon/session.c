@@ -9,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "address.h"
 #include "session.h"
 
 #define MAX_AGENTS_FRAME 4096 /* agents encoded in one frame at most (cfg bounds it lower) */
@@ -28,6 +29,17 @@ struct command {
     uint64_t viewer;
 };
 
+/*
+ * What one address (address.h's group) made: its live sessions and the agents in them,
+ * whoever spawned those (a session's agents are its creator's to answer for, like the
+ * secret it shares), for the per-address quotas. A slot is free while sessions is 0.
+ */
+struct primd_share {
+    char group[PRIMD_ADDRESS_MAX];
+    size_t sessions; /* under the registry lock */
+    uint64_t agents; /* atomic: every worker spawns */
+};
+
 struct agent_slot {
     char id[PRIMD_ID_MAX + 1];
     struct prim_agent *agent;
@@ -41,7 +53,7 @@ struct primd_session {
     struct prim_model *model; /* a reference: its agents' model */
     struct primd_sessions *owner;
     double created_s;
-    char creator[64]; /* the address whose hello made it, as ws.c reads it */
+    struct primd_share *share; /* its creator's address */
 
     pthread_mutex_t lock;
     struct command *commands, *commands_tail;
@@ -184,11 +196,20 @@ do_spawn(struct primd_session *ss, const struct command *c)
     }
     struct prim_agent_options opt = {c->req.position[0], c->req.position[1], c->req.heading_rad,
                                      PRIM_EVALUATOR_FAST};
-    /* A place among the server's agents, taken before the agent is made (every worker spawns)
-     * and given back if making it fails. */
-    uint64_t *all = &ss->owner->counters.agents;
+    /* A place among the address's agents and the server's, taken before the agent is made
+     * (every worker spawns) and given back if making it fails. */
+    uint64_t *all = &ss->owner->counters.agents, *mine = &ss->share->agents;
+    if (__atomic_add_fetch(mine, 1, __ATOMIC_RELAXED) > cfg->max_agents_per_ip) {
+        __atomic_sub_fetch(mine, 1, __ATOMIC_RELAXED);
+        post_error(ss, c->viewer, "too_many_agents",
+                   "the sessions made from this session's address have as many agents as they "
+                   "may",
+                   c->req.req);
+        return;
+    }
     if (__atomic_add_fetch(all, 1, __ATOMIC_RELAXED) > cfg->max_agents) {
         __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
+        __atomic_sub_fetch(mine, 1, __ATOMIC_RELAXED);
         post_error(ss, c->viewer, "too_many_agents", "the server has as many agents as it may",
                    c->req.req);
         return;
@@ -196,6 +217,7 @@ do_spawn(struct primd_session *ss, const struct command *c)
     struct agent_slot *slot = &ss->agents[ss->n_agents];
     if (prim_agent_new(ss->model, &opt, &slot->agent) != 0) {
         __atomic_sub_fetch(all, 1, __ATOMIC_RELAXED);
+        __atomic_sub_fetch(mine, 1, __ATOMIC_RELAXED);
         post_error(ss, c->viewer, "internal", "could not make the agent", c->req.req);
         return;
     }
@@ -258,6 +280,7 @@ do_despawn(struct primd_session *ss, const struct command *c)
     *a = ss->agents[ss->n_agents - 1];
     __atomic_store_n(&ss->n_agents, ss->n_agents - 1, __ATOMIC_RELAXED);
     __atomic_sub_fetch(&ss->owner->counters.agents, 1, __ATOMIC_RELAXED);
+    __atomic_sub_fetch(&ss->share->agents, 1, __ATOMIC_RELAXED);
     post_text(ss, c->viewer, primd_encode_simple("despawned", c->req.id, c->req.req));
 }
 
@@ -381,6 +404,16 @@ session_free(struct primd_session *ss)
     free(ss);
 }
 
+/* Under the registry lock, as ss leaves the table: its address's counts without it. Its agents
+ * are its worker's, which is the caller (or none is left), so their number holds still. */
+static void
+share_release(struct primd_session *ss)
+{
+    __atomic_sub_fetch(&ss->share->agents, ss->n_agents, __ATOMIC_RELAXED);
+    if (--ss->share->sessions == 0)
+        ss->share->group[0] = '\0';
+}
+
 /* Sessions nobody watches tick at least this often: they wake their worker for nothing else. */
 #define UNWATCHED_TICK_S 0.005
 
@@ -461,6 +494,7 @@ worker_main(void *arg)
             if (closing) {
                 s->table[i] = NULL;
                 s->n--;
+                share_release(ss);
                 closed[n_closed++] = ss;
             } else {
                 mine[n_mine++] = ss;
@@ -530,8 +564,9 @@ primd_sessions_start(struct primd_sessions *s, const struct primd_config *cfg,
     memset(s, 0, sizeof(*s));
     s->cfg = cfg;
     s->table = calloc(cfg->max_sessions, sizeof(*s->table));
+    s->shares = calloc(cfg->max_sessions, sizeof(*s->shares));
     s->workers = calloc((size_t)cfg->workers, sizeof(*s->workers));
-    if (s->table == NULL || s->workers == NULL)
+    if (s->table == NULL || s->shares == NULL || s->workers == NULL)
         return -1;
     pthread_mutex_init(&s->lock, NULL);
     s->model = prim_model_ref(model);
@@ -570,6 +605,7 @@ primd_sessions_stop(struct primd_sessions *s)
         if (s->table[i] != NULL)
             session_free(s->table[i]);
     free(s->table);
+    free(s->shares);
     free(s->workers);
     prim_model_unref(s->model);
     pthread_mutex_destroy(&s->lock);
@@ -595,7 +631,8 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator,
         *message = "no memory for another session";
         return NULL;
     }
-    snprintf(ss->creator, sizeof(ss->creator), "%s", creator);
+    char group[PRIMD_ADDRESS_MAX];
+    primd_address_group(creator, group);
     pthread_mutex_init(&ss->lock, NULL);
     ss->rate_hz = rate_hz;
     ss->owner = s;
@@ -603,14 +640,19 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator,
     ss->created_s = ss->t0_s = primd_now();
     pthread_mutex_lock(&s->lock);
     /* A client that reconnects and says hello without its session makes a new one each time,
-     * and each lingers: without a share per address a few such clients fill the table. */
-    size_t slot = s->cfg->max_sessions, of_creator = 0;
+     * and each lingers: without a share per address a few such clients fill the table. There
+     * is a share free whenever a table slot is (no more addresses than sessions). */
+    size_t slot = s->cfg->max_sessions;
+    struct primd_share *share = NULL, *free_share = NULL;
     for (size_t i = 0; i < s->cfg->max_sessions; i++) {
-        if (s->table[i] == NULL)
-            slot = slot < i ? slot : i;
-        else if (strcmp(s->table[i]->creator, creator) == 0)
-            of_creator++;
+        if (s->table[i] == NULL && slot == s->cfg->max_sessions)
+            slot = i;
+        if (s->shares[i].sessions == 0 && free_share == NULL)
+            free_share = &s->shares[i];
+        else if (s->shares[i].sessions > 0 && strcmp(s->shares[i].group, group) == 0)
+            share = &s->shares[i];
     }
+    size_t of_creator = share != NULL ? share->sessions : 0;
     if (slot == s->cfg->max_sessions || of_creator >= s->cfg->max_sessions_per_ip) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_destroy(&ss->lock);
@@ -634,6 +676,12 @@ primd_session_create(struct primd_sessions *s, int rate_hz, const char *creator,
         return NULL;
     }
     snprintf(ss->id, sizeof(ss->id), "%s-%s", s->cfg->node_prefix, bits);
+    if (share == NULL) {
+        share = free_share;
+        snprintf(share->group, sizeof(share->group), "%s", group);
+    }
+    share->sessions++;
+    ss->share = share;
     ss->model = prim_model_ref(s->model);
     ss->worker = slot % (size_t)s->cfg->workers;
     /*
@@ -822,8 +870,14 @@ primd_sessions_expire(struct primd_sessions *s, double now_s)
     pthread_mutex_lock(&s->lock);
     for (size_t i = 0; i < s->cfg->max_sessions; i++) {
         struct primd_session *ss = s->table[i];
-        if (ss != NULL && ss->n_viewers == 0 && ss->empty_since_s >= 0.0 &&
-            now_s - ss->empty_since_s > s->cfg->linger_s) {
+        if (ss == NULL || ss->n_viewers > 0 || ss->empty_since_s < 0.0)
+            continue;
+        /* A session nobody came back to (nor joined) lingers a short while: it may be one of
+         * a flood of hellos that each leave a session behind; a client that rejoined once has
+         * shown it does, and its session waits the whole linger for it. */
+        double linger =
+            ss->n_joins > 1 ? s->cfg->linger_s : fmin(s->cfg->linger_s, s->cfg->linger_unjoined_s);
+        if (now_s - ss->empty_since_s > linger) {
             pthread_mutex_lock(&ss->lock);
             ss->closing = true;
             pthread_mutex_unlock(&ss->lock);

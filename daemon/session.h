@@ -79,11 +79,13 @@ struct primd_counters {
 };
 
 struct primd_worker;
+struct primd_share;
 
 struct primd_sessions {
     const struct primd_config *cfg;
     pthread_mutex_t lock;
     struct primd_session **table; /* cfg->max_sessions slots */
+    struct primd_share *shares;   /* cfg->max_sessions slots: what each address made (session.c) */
     size_t n;
     struct prim_model *model; /* for new sessions; swapped by a reload */
     void (*wake)(void *ctx);  /* wakes the service thread; any thread */
@@ -100,8 +102,9 @@ void primd_sessions_stop(struct primd_sessions *s);
 /* The model new sessions get (a reference is taken); the old one's users keep theirs. */
 void primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model);
 
-/* A new session made by a hello from address creator, or NULL: *code and *message say why
- * ("too_many_sessions": the server's limit or the address's). Its id is the node prefix, '-'
+/* A new session made by a hello from address creator (its sessions and their agents count
+ * against that address's quotas, an IPv6 address's /64's), or NULL: *code and *message say
+ * why ("too_many_sessions": the server's limit or the address's). Its id is the node prefix, '-'
  * and PRIMD_RANDOM_HEX random digits; its secret, as many more, is what joining it takes. */
 struct primd_session *primd_session_create(struct primd_sessions *s, int rate_hz,
                                            const char *creator, const char **code,
@@ -151,7 +154,8 @@ struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
 #define PRIMD_RELEASE_EARLY_S 0.001
 double primd_sessions_release(struct primd_sessions *s, double now_s);
 
-/* Service thread, on each wake: closes sessions whose linger is over. */
+/* Service thread, on each wake: closes sessions whose linger is over: linger_s, or
+ * linger_unjoined_s (the shorter) for one nobody joined since its creator made it. */
 void primd_sessions_expire(struct primd_sessions *s, double now_s);
 
 /* Visits every session under the registry lock (no session goes away meanwhile). */

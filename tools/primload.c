@@ -25,7 +25,8 @@
  * else (welcome, replies, events, errors) is reassembled and parsed by jansson.
  *
  * At the end each connection says `bye` and the server closes it (1000). primd accepts 32
- * connections from one address by default: more sessions need its --max-connections-per-ip.
+ * connections and 16 sessions from one address by default, and 2,000 agents in them: more need
+ * its --max-connections-per-ip, --max-sessions-per-ip and --max-agents-per-ip.
  *
  * The connections are libwebsockets RAW sockets that speak WebSocket through wsclient.c. With
  * lws 4.1's own client, which parses a payload byte at a time, primload took 55 % of a core at
@@ -623,7 +624,7 @@ on_message(struct conn *c, const json_t *msg)
             bool per_address = text != NULL && strstr(text, "your address") != NULL;
             fprintf(stderr, "primload: connection %zu: hello refused: %s: %s%s\n", c->index,
                     code != NULL ? code : "(no code)", text != NULL ? text : "",
-                    per_address ? " (primd keeps 64 sessions from one address by default, the "
+                    per_address ? " (primd keeps 16 sessions from one address by default, the "
                                   "last runs' lingering ones included: raise its "
                                   "--max-sessions-per-ip)"
                                 : "");

@@ -9,7 +9,9 @@ Checks that a session takes its secret to join: ids and secrets of 128 random bi
 only in its creator's welcome, one answer (unauthorized) to a missing or wrong secret and to a
 session that does not exist, and /v1/sessions without ids unless primd has a token; that busy
 viewers, each within its rate limit, cannot queue a session's commands without bound (a fresh
-request is answered within 1 s, the excess rate_limited); that wrong tokens are logged with their
+request is answered within 1 s, the excess rate_limited); that a few addresses cannot fill the
+sessions or the agents (per-address quotas; a session nobody came back to lingers 10 s, not 60:
+IPv6's /64 grouping is tests/unit/test-address.c's, primd listening on IPv4); that wrong tokens are logged with their
 address and refuse it for growing times, other addresses not; and that `req` is counted in
 characters, not bytes or escapes.
 Clients that need another address bind to 127.0.0.2, 127.0.0.3, ... (all of 127/8 is loopback).
@@ -246,6 +248,112 @@ async def test_busy_viewers():
         check(d.stop() == 0, "busy daemon drains")
 
 
+def healthz(d):
+    return json.loads(d.get("/healthz")[1])
+
+
+async def test_address_quotas():
+    """The sessions and agents one address makes are its share: another address is not
+    refused; agents spawned by anyone count against the session creator's address."""
+    d = Daemon("quotas", "--max-sessions-per-ip", "3", "--max-agents-per-ip", "5")
+    try:
+        hog, other = "127.0.0.2", "127.0.0.3"
+        held, welcomes = [], []
+        for i in range(3):
+            c = await connect(d, hog)
+            welcomes.append(await reply(c, {"type": "hello"}))
+            held.append(c)
+        check(all(w.get("type") == "welcome" for w in welcomes), "3 sessions from one address")
+        c = await connect(d, hog)
+        r = await reply(c, {"type": "hello"})
+        check(r.get("code") == "too_many_sessions" and "address" in r.get("message", ""),
+              f"a 4th session from that address: {r}")
+        await c.close()
+        mine = await connect(d, other)
+        r = await reply(mine, {"type": "hello"})
+        check(r.get("type") == "welcome", f"a session from another address meanwhile: {r}")
+
+        spawned = []
+        for k, n in ((0, 3), (1, 2)):
+            for j in range(n):
+                spawned.append(await reply(held[k], {"type": "spawn", "id": f"a{j}",
+                                                     "position": [j, 0]}))
+        check(all(m.get("type") == "spawned" for m in spawned),
+              f"5 agents over the address's sessions: {[m.get('type') for m in spawned]}")
+        r = await reply(held[2], {"type": "spawn", "id": "a6", "position": [0, 0]})
+        check(r.get("code") == "too_many_agents" and "address" in r.get("message", ""),
+              f"a 6th agent in the address's third session: {r}")
+        joiner = await connect(d, other)
+        await reply(joiner, {"type": "hello", "session": welcomes[0]["session"],
+                             "secret": welcomes[0]["secret"]})
+        r = await reply(joiner, {"type": "spawn", "id": "b", "position": [5, 0]})
+        check(r.get("code") == "too_many_agents",
+              f"another address's viewer of it spawns on the creator's share: {r}")
+        r = await reply(mine, {"type": "spawn", "id": "b", "position": [5, 0]})
+        check(r.get("type") == "spawned", f"the other address's own session spawns: {r}")
+        await reply(held[0], {"type": "despawn", "id": "a0"})
+        r = await reply(held[2], {"type": "spawn", "id": "a6", "position": [0, 0]})
+        check(r.get("type") == "spawned", f"once one is despawned, the address may spawn: {r}")
+        for c in held + [mine, joiner]:
+            await c.close()
+        print("quotas: 3 sessions and 5 agents an address, whoever spawns; other addresses not "
+              "refused")
+    finally:
+        check(d.stop() == 0, "quotas daemon drains")
+
+
+async def test_flood_of_sessions():
+    """With the defaults, four addresses making sessions as fast as they can take 64 of the
+    256 (16 each); a fifth still gets one; and sessions nobody came back to are gone within
+    the 10 s of --linger-unjoined, while one that was rejoined waits the whole --linger."""
+    d = Daemon("flood")
+    try:
+        made, start = 0, time.time()
+        for a in range(2, 6):
+            while True:
+                c = await connect(d, f"127.0.0.{a}")
+                r = await reply(c, {"type": "hello"})
+                await c.close()
+                if r.get("type") != "welcome":
+                    check(r.get("code") == "too_many_sessions", f"the address's limit: {r}")
+                    break
+                made += 1
+        took = time.time() - start
+        check(made == 64, f"four addresses made {made} sessions, 16 each")
+        late = await connect(d, "127.0.0.6")
+        w = await reply(late, {"type": "hello"})
+        check(w.get("type") == "welcome", f"a fifth address after the flood: {w}")
+
+        # One the client came back to once, and left again.
+        kept = await reply(late, {"type": "spawn", "id": "k", "position": [0, 0]})
+        await late.close()
+        back = await connect(d, "127.0.0.6")
+        r = await reply(back, {"type": "hello", "session": w["session"], "secret": w["secret"]})
+        check(r.get("type") == "welcome" and kept.get("type") == "spawned",
+              f"its creator comes back to it: {r.get('type')}")
+        await back.close()
+        left = time.time()
+        count = healthz(d)["sessions"]
+        check(count == 65, f"65 sessions linger: {count}")
+        while time.time() - left < 12.0 and healthz(d)["sessions"] > 1:
+            await asyncio.sleep(0.25)
+        gone_after = time.time() - left
+        check(healthz(d)["sessions"] == 1 and gone_after < 11.5,
+              f"the 64 nobody came back to are gone {gone_after:.1f} s after they were left")
+        again = await connect(d, "127.0.0.6")
+        r = await reply(again, {"type": "hello", "session": w["session"], "secret": w["secret"]})
+        check(r.get("type") == "welcome", f"the rejoined one still waits for its client: {r}")
+        await again.close()
+        c = await connect(d, "127.0.0.2")
+        r = await reply(c, {"type": "hello"})
+        check(r.get("type") == "welcome", f"the flooding address may make one again: {r}")
+        await c.close()
+        print(f"flood: 4 addresses made {made} sessions in {took:.2f} s and were refused, a fifth "
+              f"was not; theirs were gone {gone_after:.1f} s after, the rejoined one stayed")
+    finally:
+        check(d.stop() == 0, "flood daemon drains")
+
+
 async def hello_with(d, source, token):
     c = await connect(d, source)
     r = await reply(c, {"type": "hello", "token": token})
@@ -325,6 +433,8 @@ async def main():
     await test_secret()
     await test_busy_viewers()
     await test_token_backoff()
+    await test_address_quotas()
+    await test_flood_of_sessions()
     await test_req_characters()
 
 

@@ -105,14 +105,16 @@ test_defaults(void)
     ASSERT_EQ(c.max_message_bytes, 65536);
     ASSERT_NEAR(c.max_messages_per_s, 50, 0);
     ASSERT_EQ(c.max_sessions, 256);
-    ASSERT_EQ(c.max_sessions_per_ip, 64);
+    ASSERT_EQ(c.max_sessions_per_ip, 16);
     ASSERT_EQ(c.max_agents, 10000);
+    ASSERT_EQ(c.max_agents_per_ip, 2000);
     ASSERT_EQ(c.max_agents_per_session, 1000);
     ASSERT_EQ(c.max_viewers_per_session, 16);
     ASSERT_EQ(c.max_connections_per_ip, 32);
     ASSERT_NEAR(c.ping_after_s, 20, 0);
     ASSERT_NEAR(c.hangup_after_s, 30, 0);
     ASSERT_NEAR(c.linger_s, 60, 0);
+    ASSERT_NEAR(c.linger_unjoined_s, 10, 0);
     ASSERT_EQ(c.max_dropped_frames, 600);
     ASSERT_EQ(c.n_origins, 0);
     ASSERT_STR_EQ(c.token, "");
@@ -439,6 +441,9 @@ test_bad_flags(void)
             "(token_backoff_s) 5",
             "--token-backoff", "5", "--token-backoff-max", "2");
     REFUSED("--token-backoff: expected a number 0..3600, got \"-1\"", "--token-backoff", "-1");
+    REFUSED("--max-agents-per-ip: expected an integer 1..10000000, got \"0\"",
+            "--max-agents-per-ip", "0");
+    REFUSED("--linger-unjoined: expected a number 0..86400, got \"-2\"", "--linger-unjoined", "-2");
     REFUSED("must differ", "--ws-port", "8080");
 #undef REFUSED
 
@@ -568,14 +573,16 @@ test_json(void)
     ASSERT(json_is_real(json_object_get(root, "max_messages_per_s")));
     ASSERT_NEAR(json_real_value(json_object_get(root, "max_messages_per_s")), 12.25, 0);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_sessions")), 256);
-    ASSERT_EQ(json_integer_value(json_object_get(root, "max_sessions_per_ip")), 64);
+    ASSERT_EQ(json_integer_value(json_object_get(root, "max_sessions_per_ip")), 16);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_agents")), 10000);
+    ASSERT_EQ(json_integer_value(json_object_get(root, "max_agents_per_ip")), 2000);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_agents_per_session")), 1000);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_viewers_per_session")), 16);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_connections_per_ip")), 32);
     ASSERT_NEAR(json_real_value(json_object_get(root, "ping_after_s")), 20, 0);
     ASSERT_NEAR(json_real_value(json_object_get(root, "hangup_after_s")), 30, 0);
     ASSERT_NEAR(json_real_value(json_object_get(root, "linger_s")), 60, 0);
+    ASSERT_NEAR(json_real_value(json_object_get(root, "linger_unjoined_s")), 10, 0);
     ASSERT_EQ(json_integer_value(json_object_get(root, "max_dropped_frames")), 600);
     json_t *origins = json_object_get(root, "origins");
     ASSERT(json_is_array(origins) && json_array_size(origins) == 1);
@@ -585,7 +592,7 @@ test_json(void)
     ASSERT(json_is_true(json_object_get(root, "verbose")));
     ASSERT_NEAR(json_real_value(json_object_get(root, "token_backoff_s")), 1, 0);
     ASSERT_NEAR(json_real_value(json_object_get(root, "token_backoff_max_s")), 300, 0);
-    ASSERT_EQ(json_object_size(root), 26);
+    ASSERT_EQ(json_object_size(root), 28);
 
     /* Without the two informational keys, the dump is a config file giving the same dump. */
     json_object_del(root, "config_path");
