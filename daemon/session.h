@@ -5,7 +5,8 @@
  * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
  * absolute deadlines at its rate on one worker thread (sessions are sharded over the
  * workers): it applies the commands the service thread queued (spawn, goal, despawn; at most
- * 8 a tick, in order, so a burst is spread over ticks), steps every agent and encodes one
+ * 8 a tick, in order, so a burst is spread over ticks; at most half a second of them waiting,
+ * each viewer its share), steps every agent and encodes one
  * frame, in the formats its viewers read. A tick is made half a period before its frame is
  * due; the frame waits, ready, and the service thread releases it at its due time (its timer
  * set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
@@ -19,7 +20,8 @@
  *
  * Threads: the session's lock guards its command queue, outbox, ready and latest frames and
  * closing flag; its agents belong to its worker alone. The registry (struct
- * primd_sessions) has a lock of its own for the table of sessions.
+ * primd_sessions) has a lock of its own for the table of sessions and the addresses' shares
+ * of them (the per-address quotas).
  */
 #ifndef PRIMD_SESSION_H
 #define PRIMD_SESSION_H
