@@ -5,7 +5,8 @@
  * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
  * absolute deadlines at its rate on one worker thread (sessions are sharded over the
  * workers): it applies the commands the service thread queued (spawn, goal, despawn; at most
- * 8 a tick, in order, so a burst is spread over ticks), steps every agent and encodes one
+ * 8 a tick, in order, so a burst is spread over ticks; at most half a second of them waiting,
+ * each viewer its share), steps every agent and encodes one
  * frame, in the formats its viewers read. A tick is made half a period before its frame is
  * due; the frame waits, ready, and the service thread releases it at its due time (its timer
  * set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
@@ -19,7 +20,8 @@
  *
  * Threads: the session's lock guards its command queue, outbox, ready and latest frames and
  * closing flag; its agents belong to its worker alone. The registry (struct
- * primd_sessions) has a lock of its own for the table of sessions.
+ * primd_sessions) has a lock of its own for the table of sessions and the addresses' shares
+ * of them (the per-address quotas).
  */
 #ifndef PRIMD_SESSION_H
 #define PRIMD_SESSION_H
@@ -32,6 +34,7 @@
 #include "config.h"
 #include "prim.h"
 #include "proto.h"
+#include "secret.h"
 
 /* A published frame, shared by every viewer of its session; reference-counted. The text
  * and bytes start PRIMD_PAD bytes into their buffers (room for the WebSocket header). */
@@ -78,11 +81,13 @@ struct primd_counters {
 };
 
 struct primd_worker;
+struct primd_share;
 
 struct primd_sessions {
     const struct primd_config *cfg;
     pthread_mutex_t lock;
     struct primd_session **table; /* cfg->max_sessions slots */
+    struct primd_share *shares;   /* cfg->max_sessions slots: what each address made (session.c) */
     size_t n;
     struct prim_model *model; /* for new sessions; swapped by a reload */
     void (*wake)(void *ctx);  /* wakes the service thread; any thread */
@@ -99,15 +104,20 @@ void primd_sessions_stop(struct primd_sessions *s);
 /* The model new sessions get (a reference is taken); the old one's users keep theirs. */
 void primd_sessions_set_model(struct primd_sessions *s, struct prim_model *model);
 
-/* A new session (its id with the node prefix) made by a hello from address creator, or NULL:
- * *code and *message say why ("too_many_sessions": the server's limit or the address's). */
+/* A new session made by a hello from address creator (its sessions and their agents count
+ * against that address's quotas, an IPv6 address's /64's), or NULL: *code and *message say
+ * why ("too_many_sessions": the server's limit or the address's). Its id is the node prefix, '-'
+ * and PRIMD_RANDOM_HEX random digits; its secret, as many more, is what joining it takes. */
 struct primd_session *primd_session_create(struct primd_sessions *s, int rate_hz,
                                            const char *creator, const char **code,
                                            const char **message);
-/* The session of that id, or NULL. */
-struct primd_session *primd_session_find(struct primd_sessions *s, const char *id);
+/* The session of that id if secret is its secret, else NULL, in the same time whether the
+ * session exists or not: a caller without the secret learns nothing of it. */
+struct primd_session *primd_session_join(struct primd_sessions *s, const char *id,
+                                         const char *secret);
 
 const char *primd_session_id(const struct primd_session *ss);
+const char *primd_session_secret(const struct primd_session *ss);
 int primd_session_rate(const struct primd_session *ss);
 struct prim_model *primd_session_model(const struct primd_session *ss);
 
@@ -117,9 +127,12 @@ void primd_session_viewer_joined(struct primd_session *ss, enum primd_format for
 void primd_session_viewer_left(struct primd_session *ss, enum primd_format format, double now_s);
 size_t primd_session_viewers(const struct primd_session *ss);
 
-/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. */
-void primd_session_command(struct primd_session *ss, const struct primd_request *req,
-                           uint64_t viewer);
+/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. False,
+ * with *code and *message, when the session holds as many commands waiting as it takes (half a
+ * second of its ticks), or viewer its share of them (the bound over the viewers):
+ * "rate_limited"; or when memory ran out: "internal". */
+bool primd_session_command(struct primd_session *ss, const struct primd_request *req,
+                           uint64_t viewer, const char **code, const char **message);
 
 /* The newest frame (a reference), or NULL before the first tick. */
 struct primd_frame *primd_session_frame(struct primd_session *ss);
@@ -143,7 +156,8 @@ struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
 #define PRIMD_RELEASE_EARLY_S 0.001
 double primd_sessions_release(struct primd_sessions *s, double now_s);
 
-/* Service thread, on each wake: closes sessions whose linger is over. */
+/* Service thread, on each wake: closes sessions whose linger is over: linger_s, or
+ * linger_unjoined_s (the shorter) for one nobody joined since its creator made it. */
 void primd_sessions_expire(struct primd_sessions *s, double now_s);
 
 /* Visits every session under the registry lock (no session goes away meanwhile). */
