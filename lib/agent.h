@@ -69,6 +69,7 @@ struct prim_agent {
      * was put down at. */
     bool placed; /* soles_prev is set */
     bool locked[4];
+    bool flat[2]; /* each foot has stood flat since it was put down */
     double lock_xz[4][2];     /* world (x, z) */
     double lock_offset[4][2]; /* where it was shown then, less where the pose put it, plus
                                * the hips' approach shift then: what the root leaves out */

@@ -150,11 +150,13 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
     double spring = 1.0 / RELEASE_S, fade = exp(-dt * spring);
     memcpy(was, fs, sizeof(was));
     if (a->locked[heel] || a->locked[toe]) {
-        /* Flat: turned so that heel-to-toe points as the locks do; on the heel or the toe
-         * alone, the turn it had is kept (let go, the foot would spin about that point).
-         * Then moved so that the held points are where they were put down, as much as
-         * each holds the foot. */
-        if (a->locked[heel] && a->locked[toe]) {
+        /* Flat, and on the toe after it was flat: turned so that heel-to-toe points as the
+         * locks do (the heel's where it was last put down); on the heel alone, the turn it
+         * had is kept (let go, the foot would spin about the point it stands on). Then moved
+         * so that the held points are where they were put down, as much as each holds the
+         * foot. */
+        a->flat[f] = a->flat[f] || (a->locked[heel] && a->locked[toe]);
+        if (a->locked[toe] && a->flat[f]) {
             double pose_dir = atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
             double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
                                     a->lock_xz[toe][1] - a->lock_xz[heel][1]);
@@ -175,6 +177,7 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
         for (int k = 0; k < 3; k++)
             rate[k] = (fs[k] - was[k]) / dt;
     } else {
+        a->flat[f] = false;
         for (int k = 0; k < 3; k++)
             spring_to_rest(&fs[k], &rate[k], spring, fade, dt);
     }
