@@ -346,6 +346,15 @@ hold_slot(const struct prim_agent *a, const struct slot *from, double phi, struc
     *s = held;
 }
 
+/* How far a held pose's hips face to the left of the heading (rad). */
+static double
+held_yaw(const struct slot *held)
+{
+    double v[3] = {held->mean[0], held->mean[1], held->mean[2]}, q[4];
+    prim__quat_from_expmap(q, v);
+    return prim__heading(q);
+}
+
 /* ---- Planning ------------------------------------------------------------------------- */
 
 static double
@@ -912,6 +921,9 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     struct slot first;
     fill_slot(a, &start, &first);
     hold_slot(a, &first, 0.0, &a->slot[a->cur]);
+    /* Its hips face the spawn heading exactly (the start's first pose has them some
+     * degrees off its heading). */
+    a->heading = a->heading0 = opt->heading_rad - held_yaw(&a->slot[a->cur]);
     prim__hopf_init(&a->net, STAND_OMEGA, COUPLING, (unsigned)a->rt->n_sources, PRIM__AGENT_BETA);
     a->phase_prev = PRIM__AGENT_BETA;
     *out = a;
