@@ -201,7 +201,13 @@ prim__agent_blend_window(const struct prim_agent *a, double phi, const struct sl
 {
     *from = NULL;
     *to = &a->slot[a->cur];
-    if (phi >= PRIM_TAU - PRIM__AGENT_BETA && a->next_committed) {
+    if (a->rising) { /* over the whole period, counted as Eq. 2's window from -beta to beta */
+        *from = &a->slot[a->prev];
+        return PRIM__AGENT_BETA * (phi / PRIM_PI - 1.0);
+    }
+    bool rise_next =
+        a->slot[a->cur].type == PRIM__ACTION_REACH && a->slot[a->next].type == PRIM__AGENT_STAND;
+    if (phi >= PRIM_TAU - PRIM__AGENT_BETA && a->next_committed && !rise_next) {
         *from = *to;
         *to = &a->slot[a->next];
         return phi - PRIM_TAU;
@@ -596,6 +602,8 @@ commit_next(struct prim_agent *a)
     if (cur->type == PRIM__ACTION_REACH || !a->has_goal || a->goal_pending) {
         if (cur->type == PRIM__AGENT_STAND)
             *next = *cur;
+        else if (cur->type == PRIM__ACTION_REACH)
+            *next = a->stand;
         else
             hold_slot(a, cur, PRIM_TAU, next);
         if (cur->type == PRIM__ACTION_REACH)
@@ -789,6 +797,7 @@ begin_action(struct prim_agent *a)
     a->next = old_prev;
     a->have_prev = true;
     a->next_committed = false;
+    a->rising = false;
     const struct slot *cur = &a->slot[a->cur];
     a->net.omega = PRIM_TAU / cur->duration_s;
     a->heading0 = a->heading;
@@ -823,6 +832,9 @@ begin_action(struct prim_agent *a)
     if (cur->type == PRIM__AGENT_STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
         a->events |= PRIM_EVENT_REACHED;
         a->has_goal = false;
+        /* Up from the reach's last pose, held, over the stand's first period. */
+        hold_slot(a, &a->slot[a->prev], PRIM_TAU, &a->slot[a->prev]);
+        a->rising = true;
     }
     if (cur->type != PRIM__AGENT_STAND || a->slot[a->prev].type != PRIM__AGENT_STAND)
         a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
@@ -921,6 +933,7 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     struct slot first;
     fill_slot(a, &start, &first);
     hold_slot(a, &first, 0.0, &a->slot[a->cur]);
+    a->stand = a->slot[a->cur];
     /* Its hips face the spawn heading exactly (the start's first pose has them some
      * degrees off its heading). */
     a->heading = a->heading0 = opt->heading_rad - held_yaw(&a->slot[a->cur]);
@@ -1008,7 +1021,8 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     double phi = prim__hopf_phase(a->net.leader);
 
     /* A goal set while standing: the walk starts (start_walk), its first frame a step in. */
-    if (a->goal_pending && phi >= PRIM__AGENT_BETA && phi < PRIM_TAU - PRIM__AGENT_BETA) {
+    if (a->goal_pending && !a->rising && phi >= PRIM__AGENT_BETA &&
+        phi < PRIM_TAU - PRIM__AGENT_BETA) {
         a->goal_pending = false;
         commit_next(a);
         start_walk(a);

@@ -69,7 +69,7 @@ struct prim_agent {
      * was put down at. */
     bool placed; /* soles_prev is set */
     bool locked[4];
-    bool flat[2]; /* each foot has stood flat since it was put down */
+    bool flat[2];             /* each foot has stood flat since it was put down */
     double lock_xz[4][2];     /* world (x, z) */
     double lock_offset[4][2]; /* where it was shown then, less where the pose put it, plus
                                * the hips' approach shift then: what the root leaves out */
@@ -104,6 +104,10 @@ struct prim_agent {
     /* A frame reads the used rows of the slots it blends, the rest only at transitions. */
     struct slot slot[3];   /* previous, current, next: rotated at each transition */
     double action_root[2]; /* hips (x, z) where the action began */
+    /* The stand: the start's first pose, held. After a reach the agent rises into it over
+     * the stand's whole first period (rising), from the reach's last pose held. */
+    struct slot stand;
+    bool rising;
     struct prim__planned plan[PRIM__PLAN_MAX];
     size_t n_plan;
     bool adapt_planned;  /* the adaptive step's length is fixed (set with the cycle before) */

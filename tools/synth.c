@@ -28,7 +28,7 @@
 #include "tool.h"
 
 #define SYNTH_TIMEOUT_S 60.0 /* no reach by then: a failure */
-#define SYNTH_TAIL_S 0.5     /* standing after the reach */
+#define SYNTH_TAIL_S 2.0     /* after the reach: the rise into the stand (1.6 s), and a moment of it */
 #define SYNTH_CONTACT_M 0.01 /* a sole point this close to the floor is in contact */
 #define SYNTH_PALM_M 0.08    /* the palm: at most this far from the wrist along the hand */
 #define SYNTH_ACCEL_HZ 30.0 /* the hips' acceleration is sampled at this rate */
