@@ -61,6 +61,7 @@
 #define REACH_HEIGHT_STEPS 4    /* secant steps on the height the reach's map is asked for */
 #define REACH_HEIGHT_TOL_M 0.01 /* ... until the palm comes this near the goal's height */
 #define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
+#define HOLD_S 0.6      /* s: the hand stays on the target this long */
 
 /* Turn per action towards the goal, rad: gait cycles turn in the data by up to 90 degrees. */
 static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.6};
@@ -883,13 +884,15 @@ bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
     prim__body_fk(m, &prim__body_whole, rot, world_rot, pos);
 }
 
-/* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 at
- * reach_phase, smooth. */
+/* How much of the arm's correction applies at phase phi of the reach: 0 at its ends, 1 from
+ * reach_phase for HOLD_S (the hand takes hold of the target; at most half of the way to the
+ * end), smooth. */
 static double
 reach_blend(const struct prim_agent *a, double phi)
 {
-    double u = phi <= a->reach_phase ? phi / a->reach_phase
-                                     : (PRIM_TAU - phi) / (PRIM_TAU - a->reach_phase);
+    double r = a->reach_phase, hold = PRIM_TAU * HOLD_S / a->slot[a->cur].duration_s;
+    double lo = r, hi = fmin(r + hold, r + 0.5 * (PRIM_TAU - r));
+    double u = phi < lo ? phi / lo : phi > hi ? (PRIM_TAU - phi) / (PRIM_TAU - hi) : 1.0;
     u = fmax(0.0, fmin(1.0, u));
     return u * u * (3.0 - 2.0 * u);
 }
