@@ -8,6 +8,8 @@
  * old one; sessions keep the model they began with, new ones get the new). systemd hears
  * READY, RELOADING and STOPPING over $NOTIFY_SOCKET when it is set.
  */
+#include <errno.h>
+#include <fcntl.h>
 #include <jansson.h>
 #include <pthread.h>
 #include <signal.h>
@@ -17,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
@@ -223,6 +226,42 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     return NULL;
 }
 
+/* ---- The model file -------------------------------------------------------------------- */
+
+/* The shipped model is 2.5 MB; a file a hundred times larger is not a model. */
+#define MODEL_MAX_BYTES (256L << 20)
+
+/*
+ * prim_model_load() reads whatever the path names, so a FIFO would block the caller for ever
+ * (at start, or the signal thread on SIGHUP, after which SIGTERM is not heard) and a device
+ * such as /dev/zero would be read without end. The path is looked at first without blocking
+ * (O_NONBLOCK makes open() of a FIFO return at once): it must be a regular file under the cap.
+ */
+static int
+load_model(const char *path, struct prim_model **out, struct prim_error *err)
+{
+    memset(err, 0, sizeof(*err));
+    snprintf(err->path, sizeof(err->path), "%s", path);
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        snprintf(err->text, sizeof(err->text), "%s", strerror(errno));
+        return PRIM_EIO;
+    }
+    struct stat st;
+    int rc = fstat(fd, &st);
+    close(fd);
+    if (rc != 0 || !S_ISREG(st.st_mode)) {
+        snprintf(err->text, sizeof(err->text), "not a regular file");
+        return PRIM_EIO;
+    }
+    if (st.st_size > MODEL_MAX_BYTES) {
+        snprintf(err->text, sizeof(err->text), "%lld bytes, more than a model's %ld",
+                 (long long)st.st_size, MODEL_MAX_BYTES);
+        return PRIM_EIO;
+    }
+    return prim_model_load(path, out, err);
+}
+
 /* ---- Signals --------------------------------------------------------------------------- */
 
 static void
@@ -231,7 +270,7 @@ reload(struct daemon *d)
     notify("RELOADING=1");
     struct prim_model *m;
     struct prim_error err;
-    if (prim_model_load(d->cfg.model_path, &m, &err) != 0) {
+    if (load_model(d->cfg.model_path, &m, &err) != 0) {
         say("reload: %s: %s; keeping the model loaded before", err.path, err.text);
     } else {
         pthread_mutex_lock(&d->model_lock);
@@ -283,7 +322,7 @@ main(int argc, char **argv)
         return 2;
     }
     struct prim_error perr;
-    if (prim_model_load(d.cfg.model_path, &d.model, &perr) != 0) {
+    if (load_model(d.cfg.model_path, &d.model, &perr) != 0) {
         fprintf(stderr, "primd: %s: %s\n", perr.path, perr.text);
         return 2;
     }

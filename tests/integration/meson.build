@@ -45,3 +45,8 @@ test('systemd', find_program('systemd.sh'),
 test('primload', debian_python,
   args: [files('primload-test.py'), primd_exe, primload_exe, meson.current_build_dir() / 'primload'],
   suite: 'integration', env: test_env, timeout: 120)
+
+test('security-transport', debian_python,
+  args: [files('security-transport.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'security-transport'],
+  suite: 'integration', env: test_env, timeout: 180)
