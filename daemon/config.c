@@ -118,7 +118,8 @@ static const struct opt opts[] = {
     {"max-dropped-frames", NULL, "max_dropped_frames", OPT_SIZE, FIELD(max_dropped_frames), 1,
      1000000, CHECK_NONE, "N", "disconnect a viewer that lost this many frames in a row"},
     {"origin", "origins", "origins", OPT_ORIGIN, FIELD(origins), 0, 0, CHECK_ORIGIN, "ORIGIN",
-     "allow this Origin (repeatable, exact match); none given = any"},
+     "allow pages of this Origin (repeatable, exact match; * = any); none given = the HTTP "
+     "port's own"},
     {"token", NULL, "token", OPT_STRING, FIELD(token), 0, 0, CHECK_TOKEN, "TOKEN",
      "bearer token hellos and /v1/ requests must carry; empty = none"},
     {"verbose", NULL, "verbose", OPT_BOOL, FIELD(verbose), 0, 0, CHECK_NONE, NULL,
@@ -286,7 +287,8 @@ describe(const struct opt *o, char *out, size_t n)
         snprintf(out, n, "at most %zu visible ASCII characters, no spaces", o->size - 1);
         return;
     case CHECK_ORIGIN:
-        snprintf(out, n, "an origin scheme://host[:port] of at most %zu bytes, without a path",
+        snprintf(out, n,
+                 "an origin scheme://host[:port] of at most %zu bytes, without a path, or *",
                  sizeof(((struct primd_config *)0)->origins[0]) - 1);
         return;
     case CHECK_NONE:
@@ -314,6 +316,8 @@ quote(const char *s, size_t len, char out[80])
 static bool
 valid_origin(const char *s, size_t len)
 {
+    if (strcmp(s, "*") == 0)
+        return true; /* any page, said explicitly */
     const char *sep = strstr(s, "://");
     if (sep == NULL || sep == s || sep[3] == '\0')
         return false;

@@ -43,8 +43,8 @@ struct primd_config {
     double linger_s;                /* s a session lives on after its last viewer left, >= 0 */
     size_t max_dropped_frames;      /* frames a viewer may lose in a row before it is dropped */
     char origins[PRIMD_MAX_ORIGINS]
-                [256]; /* exact-match Origin allow-list, "scheme://host[:port]" */
-    size_t n_origins;  /* 0 = any origin (and none) allowed */
+                [256]; /* exact-match Origin allow-list, "scheme://host[:port]" or "*" */
+    size_t n_origins;  /* 0 = the HTTP port's own pages (access.h) */
     char token[256];   /* bearer token, visible ASCII; "" = none required */
     bool verbose;      /* log every request and connection, not only errors */
 };

@@ -33,6 +33,7 @@
 
 #include <microhttpd.h>
 
+#include "access.h"
 #include "http.h"
 
 #define PRINTF_LIKE(fmt, args) __attribute__((format(printf, fmt, args)))
@@ -44,6 +45,7 @@
 
 struct primd_http {
     struct MHD_Daemon *daemon;
+    const struct primd_config *cfg;
     primd_http_render render;
     void *ctx;
     char web_root[1024];
@@ -391,6 +393,11 @@ handle(void *cls, struct MHD_Connection *conn, const char *url, const char *meth
     (void)upload_data_size;
     const char *raw = *req_cls != NULL ? (const char *)*req_cls : url;
 
+    const char *host = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    if (!primd_access_host(h->cfg, host)) {
+        log_request(h, conn, method, raw, MHD_HTTP_FORBIDDEN, "not a Host this server answers to");
+        return reply_text(conn, MHD_HTTP_FORBIDDEN, "unknown Host", NULL, NULL);
+    }
     if (strcmp(method, MHD_HTTP_METHOD_GET) != 0 && strcmp(method, MHD_HTTP_METHOD_HEAD) != 0) {
         log_request(h, conn, method, raw, MHD_HTTP_METHOD_NOT_ALLOWED, NULL);
         return reply_text(conn, MHD_HTTP_METHOD_NOT_ALLOWED, "method not allowed",
@@ -429,6 +436,7 @@ primd_http_start(const struct primd_config *cfg, primd_http_render render, void 
         snprintf(err, 256, "http: out of memory");
         return -1;
     }
+    h->cfg = cfg;
     h->render = render;
     h->ctx = ctx;
     snprintf(h->web_root, sizeof(h->web_root), "%s", cfg->web_root);

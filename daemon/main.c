@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "access.h"
 #include "config.h"
 #include "http.h"
 #include "prim.h"
@@ -124,6 +125,10 @@ metrics(struct daemon *d)
     PUT("# TYPE primd_viewers gauge\nprimd_viewers %zu\n", l.viewers);
     PUT("# TYPE primd_connections gauge\nprimd_connections %llu\n",
         (unsigned long long)__atomic_load_n(&w->connections, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_connections_refused_total counter\nprimd_connections_refused_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->connections_refused, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_handshakes_refused_total counter\nprimd_handshakes_refused_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->handshakes_refused, __ATOMIC_RELAXED));
     PUT("# TYPE primd_frames_published_total counter\nprimd_frames_published_total %llu\n",
         (unsigned long long)__atomic_load_n(&c->frames_published, __ATOMIC_RELAXED));
     PUT("# TYPE primd_frames_sent_total counter\nprimd_frames_sent_total %llu\n",
@@ -357,12 +362,24 @@ main(int argc, char **argv)
         say("config %s", effective);
         free(effective);
     }
+    if (d.cfg.n_origins == 0) {
+        char own[PRIMD_DEFAULT_ORIGINS][80], list[PRIMD_DEFAULT_ORIGINS * 82] = "";
+        size_t n = primd_access_default_origins(&d.cfg, own);
+        for (size_t i = 0; i < n; i++)
+            snprintf(list + strlen(list), sizeof(list) - strlen(list), "%s%s", i ? ", " : "",
+                     own[i]);
+        say("no --origin: the stream takes clients that send no Origin and pages from %s; "
+            "--origin ORIGIN allows others, --origin '*' any",
+            n > 0 ? list : "nowhere (no HTTP port)");
+    }
     pthread_t signals;
     pthread_create(&signals, NULL, signal_main, &d);
-    say("serving: WebSocket ws://%s:%d/v1/stream, HTTP http://%s:%d/, model %s, %d Hz, %d "
-        "workers",
-        d.cfg.bind_address, d.cfg.ws_port, d.cfg.bind_address, d.cfg.http_port, d.cfg.model_path,
-        d.cfg.rate_hz, d.cfg.workers);
+    bool v6 = strchr(d.cfg.bind_address, ':') != NULL;
+    const char *lb = v6 ? "[" : "", *rb = v6 ? "]" : "";
+    say("serving: WebSocket ws://%s%s%s:%d/v1/stream, HTTP http://%s%s%s:%d/, model %s, %d Hz, "
+        "%d workers",
+        lb, d.cfg.bind_address, rb, d.cfg.ws_port, lb, d.cfg.bind_address, rb, d.cfg.http_port,
+        d.cfg.model_path, d.cfg.rate_hz, d.cfg.workers);
     notify("READY=1");
 
     primd_ws_run(d.ws);

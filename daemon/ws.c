@@ -14,6 +14,7 @@
  */
 #include <arpa/inet.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <libwebsockets.h>
 #include <math.h>
 #include <netinet/in.h>
@@ -26,6 +27,7 @@
 #include <sys/timerfd.h>
 #include <unistd.h>
 
+#include "access.h"
 #include "proto.h"
 #include "ws.h"
 
@@ -91,6 +93,7 @@ struct primd_ws {
     struct ip_count *ips;
     size_t n_ips;
     bool stop;
+    int listener;      /* the listening socket, ours: lws only serves what it accepts */
     int release_timer; /* a timerfd in the service loop: the next frame's due time */
     struct primd_ws_counters counters;
 };
@@ -129,6 +132,118 @@ ip_release(struct primd_ws *ws, const char *ip)
     struct ip_count *e = ip_entry(ws, ip, false);
     if (e != NULL && e->n > 0 && --e->n == 0)
         *e = ws->ips[--ws->n_ips];
+}
+
+/* ---- Listening and accepting (service thread only) ------------------------------------- */
+
+/*
+ * primd makes its listening socket itself and hands lws each connection it accepts: so a
+ * bind is exactly the address asked for (IPv4 or IPv6, never widened), a bind that fails is
+ * an error at start, and a connection is counted against its address before a byte of its
+ * handshake is read. An address over its share is answered 429 and closed at once; the count
+ * is released when lws frees the connection (LWS_CALLBACK_WSI_DESTROY), handshake done or not.
+ */
+#define ACCEPTS_PER_WAKE 64 /* then the other sockets get their turn */
+
+static int
+listen_on(const char *address, int port, char err[256])
+{
+    struct sockaddr_storage ss;
+    socklen_t len;
+    struct sockaddr_in *sin = (struct sockaddr_in *)(void *)&ss;
+    struct sockaddr_in6 *sin6 = (struct sockaddr_in6 *)(void *)&ss;
+    memset(&ss, 0, sizeof(ss));
+    if (inet_pton(AF_INET, address, &sin->sin_addr) == 1) {
+        sin->sin_family = AF_INET;
+        sin->sin_port = htons((uint16_t)port);
+        len = sizeof(*sin);
+    } else if (inet_pton(AF_INET6, address, &sin6->sin6_addr) == 1) {
+        sin6->sin6_family = AF_INET6;
+        sin6->sin6_port = htons((uint16_t)port);
+        len = sizeof(*sin6);
+    } else {
+        snprintf(err, 256, "ws: bad bind address \"%.63s\"", address);
+        return -1;
+    }
+    int fd = socket(ss.ss_family, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0), on = 1;
+    /* "::" takes IPv4 too, on the one socket; a specific IPv6 address only itself. */
+    int v6only = ss.ss_family == AF_INET6 && !IN6_IS_ADDR_UNSPECIFIED(&sin6->sin6_addr);
+    if (fd < 0 || setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &on, sizeof(on)) != 0 ||
+        (ss.ss_family == AF_INET6 &&
+         setsockopt(fd, IPPROTO_IPV6, IPV6_V6ONLY, &v6only, sizeof(v6only)) != 0) ||
+        bind(fd, (struct sockaddr *)&ss, len) != 0 || listen(fd, SOMAXCONN) != 0) {
+        snprintf(err, 256, "ws: cannot listen on %s%s%s:%d: %s",
+                 ss.ss_family == AF_INET6 ? "[" : "", address, ss.ss_family == AF_INET6 ? "]" : "",
+                 port, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+/* The peer's address as lws_get_peer_simple() writes it: IPv4-mapped IPv6 as plain IPv4. */
+static void
+peer_address(const struct sockaddr_storage *ss, char out[64])
+{
+    const struct sockaddr_in6 *sin6 = (const struct sockaddr_in6 *)(const void *)ss;
+    snprintf(out, 64, "?");
+    if (ss->ss_family == AF_INET)
+        inet_ntop(AF_INET, &((const struct sockaddr_in *)(const void *)ss)->sin_addr, out, 64);
+    else if (ss->ss_family == AF_INET6 && IN6_IS_ADDR_V4MAPPED(&sin6->sin6_addr))
+        inet_ntop(AF_INET, &sin6->sin6_addr.s6_addr[12], out, 64);
+    else if (ss->ss_family == AF_INET6)
+        inet_ntop(AF_INET6, &sin6->sin6_addr, out, 64);
+}
+
+static void
+refuse(int fd, const char *response)
+{
+    /* A fresh socket's buffer takes these few bytes whole, or the peer does without them. */
+    ssize_t n = send(fd, response, strlen(response), MSG_DONTWAIT | MSG_NOSIGNAL);
+    (void)n;
+    close(fd);
+}
+
+static void
+accept_connections(struct primd_ws *ws)
+{
+    struct lws_vhost *vh = lws_get_vhost_by_name(ws->ctx, "default");
+    for (int i = 0; i < ACCEPTS_PER_WAKE; i++) {
+        struct sockaddr_storage ss;
+        socklen_t len = sizeof(ss);
+        int fd = accept4(ws->listener, (struct sockaddr *)&ss, &len, SOCK_NONBLOCK | SOCK_CLOEXEC);
+        if (fd < 0)
+            return; /* EAGAIN; or out of descriptors, retried at the next wake */
+        char ip[64];
+        peer_address(&ss, ip);
+        struct ip_count *e = ip_entry(ws, ip, true);
+        if (e == NULL || e->n >= ws->cfg->max_connections_per_ip) {
+            __atomic_add_fetch(&ws->counters.connections_refused, 1, __ATOMIC_RELAXED);
+            refuse(fd, "HTTP/1.1 429 Too Many Requests\r\nConnection: close\r\n"
+                       "Content-Length: 0\r\n\r\n");
+            continue;
+        }
+        e->n++;
+        char *held = strdup(ip);
+        if (held == NULL) {
+            ip_release(ws, ip);
+            close(fd);
+            continue;
+        }
+        /* What lws's own listener would set (no Nagle: a frame goes out whole, at once). */
+        int lowat = NOTSENT_LOWAT, on = 1;
+        setsockopt(fd, IPPROTO_TCP, TCP_NOTSENT_LOWAT, &lowat, sizeof(lowat));
+        setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof(on));
+        lws_adopt_desc_t desc = {.vh = vh,
+                                 .type = LWS_ADOPT_SOCKET | LWS_ADOPT_HTTP,
+                                 .fd = {.sockfd = fd},
+                                 .opaque = held};
+        if (lws_adopt_descriptor_vhost_via_info(&desc) == NULL) { /* lws closed fd */
+            ip_release(ws, ip);
+            free(held);
+        }
+    }
 }
 
 /* ---- Sending --------------------------------------------------------------------------- */
@@ -481,18 +596,31 @@ woken(struct primd_ws *ws)
 
 /* ---- The protocol callback ------------------------------------------------------------- */
 
-static bool
-origin_allowed(const struct primd_config *cfg, struct lws *wsi)
+/*
+ * A refused handshake is answered with its status before the close: 404 for another path,
+ * 403 for a Host or an Origin primd does not serve. Returns 0 to let the upgrade go on.
+ */
+static int
+confirm_upgrade(struct primd_ws *ws, struct lws *wsi)
 {
-    if (cfg->n_origins == 0)
-        return true;
-    char origin[256];
-    if (lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) <= 0)
-        return false;
-    for (size_t i = 0; i < cfg->n_origins; i++)
-        if (strcmp(origin, cfg->origins[i]) == 0)
-            return true;
-    return false;
+    char uri[64], host[256], origin[256];
+    bool has_host = lws_hdr_copy(wsi, host, sizeof(host), WSI_TOKEN_HOST) > 0;
+    bool has_origin = lws_hdr_copy(wsi, origin, sizeof(origin), WSI_TOKEN_ORIGIN) > 0;
+    unsigned status = 0;
+    const char *why = NULL;
+    if (lws_hdr_copy(wsi, uri, sizeof(uri), WSI_TOKEN_GET_URI) <= 0 ||
+        strcmp(uri, "/v1/stream") != 0)
+        status = HTTP_STATUS_NOT_FOUND, why = "the stream is at /v1/stream";
+    else if (!primd_access_host(ws->cfg, has_host ? host : NULL))
+        status = HTTP_STATUS_FORBIDDEN, why = "not a Host this server answers to";
+    else if (!primd_access_origin(ws->cfg, has_origin ? origin : NULL))
+        status = HTTP_STATUS_FORBIDDEN, why = "pages of this Origin may not open the stream";
+    if (status == 0)
+        return 0;
+    __atomic_add_fetch(&ws->counters.handshakes_refused, 1, __ATOMIC_RELAXED);
+    if (lws_return_http_status(wsi, status, why) != 0)
+        return -1;
+    return 1;
 }
 
 static int
@@ -501,35 +629,25 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
     struct primd_ws *ws = lws_context_user(lws_get_context(wsi));
     struct viewer *v = user;
     switch (reason) {
-    case LWS_CALLBACK_FILTER_NETWORK_CONNECTION: {
-        int fd = (int)(intptr_t)in, lowat = NOTSENT_LOWAT;
-        setsockopt(fd, IPPROTO_TCP, TCP_NOTSENT_LOWAT, &lowat, sizeof(lowat));
+    case LWS_CALLBACK_WSI_DESTROY: { /* every connection's last word: accept_connections() */
+        char *ip = lws_get_opaque_user_data(wsi);
+        if (ip != NULL) {
+            ip_release(ws, ip);
+            free(ip);
+        }
         return 0;
     }
-    case LWS_CALLBACK_FILTER_PROTOCOL_CONNECTION: {
-        char uri[64];
-        if (lws_hdr_copy(wsi, uri, sizeof(uri), WSI_TOKEN_GET_URI) <= 0 ||
-            strcmp(uri, "/v1/stream") != 0)
-            return 1;
-        return origin_allowed(ws->cfg, wsi) ? 0 : 1;
-    }
+    case LWS_CALLBACK_HTTP_CONFIRM_UPGRADE:
+        return confirm_upgrade(ws, wsi);
     case LWS_CALLBACK_ESTABLISHED: {
         memset(v, 0, sizeof(*v));
-        char ip[64] = "";
-        lws_get_peer_simple(wsi, ip, sizeof(ip));
-        struct ip_count *e = ip_entry(ws, ip, true);
-        if (e == NULL || e->n >= ws->cfg->max_connections_per_ip) {
-            unsigned char why[] = "too many connections";
-            lws_close_reason(wsi, LWS_CLOSE_STATUS_POLICY_VIOLATION, why, sizeof(why) - 1);
-            return -1; /* v stays zero: CLOSED has nothing to undo */
-        }
-        e->n++;
+        const char *ip = lws_get_opaque_user_data(wsi);
         v->wsi = wsi;
         v->notsent_lowat = NOTSENT_LOWAT; /* as FILTER_NETWORK_CONNECTION set it */
         v->id = ++ws->next_id;
         v->tokens = 2.0 * ws->cfg->max_messages_per_s;
         v->tokens_at = primd_now();
-        memcpy(v->ip, ip, sizeof(ip));
+        snprintf(v->ip, sizeof(v->ip), "%s", ip != NULL ? ip : "?");
         v->next = ws->viewers;
         if (ws->viewers != NULL)
             ws->viewers->prev = v;
@@ -561,7 +679,6 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
             primd_session_viewer_left(v->session, v->format, primd_now());
             __atomic_sub_fetch(&ws->counters.viewers, 1, __ATOMIC_RELAXED);
         }
-        ip_release(ws, v->ip);
         while (v->queue != NULL) {
             struct primd_outbound *next = v->queue->next;
             free(v->queue);
@@ -574,7 +691,11 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         if (ws != NULL)
             woken(ws);
         return 0;
-    case LWS_CALLBACK_RAW_RX_FILE: { /* the release timer: the one file adopted */
+    case LWS_CALLBACK_RAW_RX_FILE: { /* the listener, or the release timer */
+        if (lws_get_socket_fd(wsi) == ws->listener) {
+            accept_connections(ws);
+            return 0;
+        }
         uint64_t expirations;
         if (read(ws->release_timer, &expirations, sizeof(expirations)) < 0 && errno != EAGAIN)
             return -1;
@@ -599,6 +720,9 @@ static const struct lws_protocols protocols[] = {
     {NULL, NULL, 0, 0, 0, NULL, 0},
 };
 
+/* A connection has this long for its handshake (and lws its other round trips). */
+#define HANDSHAKE_TIMEOUT_S 5
+
 /* Ping after this long without traffic, hang up after that (set from the config). */
 static lws_retry_bo_t retry;
 
@@ -616,32 +740,42 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     retry.secs_since_valid_ping = (uint16_t)floor(cfg->ping_after_s);
     retry.secs_since_valid_hangup = (uint16_t)ceil(cfg->hangup_after_s);
     lws_set_log_level(cfg->verbose ? LLL_ERR | LLL_WARN | LLL_NOTICE : LLL_ERR, NULL);
-    struct lws_context_creation_info info;
-    memset(&info, 0, sizeof(info));
-    info.port = cfg->ws_port;
-    bool any = strcmp(cfg->bind_address, "0.0.0.0") == 0 || strcmp(cfg->bind_address, "::") == 0;
-    info.iface = any ? NULL : cfg->bind_address;
-    info.protocols = protocols;
-    info.user = ws;
-    info.retry_and_idle_policy = &retry;
-    info.options = LWS_SERVER_OPTION_VALIDATE_UTF8 | LWS_SERVER_OPTION_DISABLE_IPV6;
-    info.pt_serv_buf_size = 64 * 1024;
-    ws->ctx = lws_create_context(&info);
-    if (ws->ctx == NULL) {
-        snprintf(err, 256, "cannot listen for WebSocket connections on %s:%d", cfg->bind_address,
-                 cfg->ws_port);
+    ws->listener = listen_on(cfg->bind_address, cfg->ws_port, err);
+    if (ws->listener < 0) {
         free(ws);
         return -1;
     }
-    /* The release timer is served by lws's own poll: lws's timers have 1 ms resolution. */
+    struct lws_context_creation_info info;
+    memset(&info, 0, sizeof(info));
+    info.port = CONTEXT_PORT_NO_LISTEN_SERVER;
+    info.protocols = protocols;
+    info.user = ws;
+    info.retry_and_idle_policy = &retry;
+    info.timeout_secs = HANDSHAKE_TIMEOUT_S;
+    info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
+    info.pt_serv_buf_size = 64 * 1024;
+    ws->ctx = lws_create_context(&info);
+    if (ws->ctx == NULL) {
+        snprintf(err, 256, "ws: cannot start libwebsockets");
+        close(ws->listener);
+        free(ws);
+        return -1;
+    }
+    /* The listener and the release timer are served by lws's own poll (lws's timers have 1 ms
+     * resolution, too coarse for the frames). */
+    struct lws_vhost *vh = lws_get_vhost_by_name(ws->ctx, "default");
     ws->release_timer = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-    lws_sock_file_fd_type fd = {.filefd = ws->release_timer};
-    if (ws->release_timer < 0 ||
-        lws_adopt_descriptor_vhost(lws_get_vhost_by_name(ws->ctx, "default"),
-                                   LWS_ADOPT_RAW_FILE_DESC, fd, protocols[0].name, NULL) == NULL) {
-        snprintf(err, 256, "cannot make the frame release timer: %s", strerror(errno));
-        if (ws->release_timer >= 0)
-            close(ws->release_timer);
+    lws_sock_file_fd_type lfd = {.filefd = ws->listener}, tfd = {.filefd = ws->release_timer};
+    if (lws_adopt_descriptor_vhost(vh, LWS_ADOPT_RAW_FILE_DESC, lfd, protocols[0].name, NULL) ==
+        NULL) {
+        snprintf(err, 256, "ws: cannot serve the listening socket");
+        lws_context_destroy(ws->ctx);
+        free(ws);
+        return -1;
+    }
+    if (ws->release_timer < 0 || lws_adopt_descriptor_vhost(vh, LWS_ADOPT_RAW_FILE_DESC, tfd,
+                                                            protocols[0].name, NULL) == NULL) {
+        snprintf(err, 256, "ws: cannot make the frame release timer: %s", strerror(errno));
         lws_context_destroy(ws->ctx);
         free(ws);
         return -1;

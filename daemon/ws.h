@@ -19,6 +19,8 @@ struct primd_ws;
 /* Counters for /metrics (read from the HTTP thread: atomics). */
 struct primd_ws_counters {
     uint64_t viewers, connections;
+    uint64_t connections_refused; /* over their address's share, before the handshake */
+    uint64_t handshakes_refused;  /* another path, Host or Origin: answered 404 or 403 */
     uint64_t frames_sent, frames_dropped;
     uint64_t read_pauses; /* connections over their message budget, not read for a while */
     uint64_t errors[24];  /* by primd_ws_error_codes[] */
@@ -26,7 +28,7 @@ struct primd_ws_counters {
 
 extern const char *const primd_ws_error_codes[24]; /* NULL-terminated */
 
-/* Listens on cfg->ws_port. Returns 0 or -1 with err. */
+/* Listens on cfg->bind_address, port cfg->ws_port. Returns 0 or -1 with err. */
 int primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
                    struct primd_ws **out, char err[256]);
 

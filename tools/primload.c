@@ -828,7 +828,8 @@ conn_write(struct conn *c)
         unsigned char key[WS_CLIENT_KEY_BYTES];
         if (random_bytes(key, sizeof(key)) < 0)
             return -1;
-        n = ws_client_start(&c->ws, key, opt->host, opt->port, opt->path, opt->host, "prim.v1",
+        /* No Origin: primload is no browser's page (primd takes such clients by default). */
+        n = ws_client_start(&c->ws, key, opt->host, opt->port, opt->path, NULL, "prim.v1",
                             (char *)tx, TX_BUF);
         c->upgrade_sent = true;
     } else if (c->close_due) {
@@ -926,8 +927,8 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         } else if (c->ws.state == WS_CLIENT_HANDSHAKE && phase == PHASE_CONNECTING) {
             fprintf(stderr,
                     "primload: connection %zu: the server closed it without answering the "
-                    "handshake (is the path right, and is the Origin %s allowed?)\n",
-                    c->index, load->opt.host);
+                    "handshake (is the path right?)\n",
+                    c->index);
             fail(load, 1);
         } else if (phase == PHASE_CONNECTING) {
             fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",

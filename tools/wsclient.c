@@ -113,7 +113,9 @@ check_answer(struct ws_client *ws, size_t len)
 {
     const char *a = ws->answer, *end = a + len;
     const char *eol = find_crlf(a, end);
-    if (eol - a < 12 || memcmp(a, "HTTP/1.1 ", 9) != 0)
+    /* A refusal may come as HTTP/1.0 (libwebsockets answers so before it knows the version). */
+    bool v11 = eol - a >= 12 && memcmp(a, "HTTP/1.1 ", 9) == 0;
+    if (!v11 && (eol - a < 12 || memcmp(a, "HTTP/1.0 ", 9) != 0))
         return fail(ws, "the handshake answer is not HTTP/1.1");
     if (memcmp(a + 9, "101", 3) != 0) {
         /* with its reason phrase: e.g. 403 for an Origin refused */
@@ -121,6 +123,8 @@ check_answer(struct ws_client *ws, size_t len)
                  (int)(eol - a > 120 ? 120 : eol - a), a);
         return fail(ws, ws->error_text);
     }
+    if (!v11)
+        return fail(ws, "the handshake answer is not HTTP/1.1");
     bool upgrade = false, connection = false, accept = false, protocol = false;
     for (const char *line = eol + 2, *next; (next = find_crlf(line, end)) != NULL && next != line;
          line = next + 2) {

@@ -114,11 +114,11 @@ def expect_refused(what, primd_flags, sessions, says):
 
 def test_refusals():
     expect_refused("an Origin not allowed", ["--origin", "http://example.org"], 1,
-                   "without answering the handshake")
+                   "refused the handshake: HTTP/1.0 403")
     expect_refused("over the sessions per address", ["--max-sessions-per-ip", "2"], 3,
                    "--max-sessions-per-ip")
     expect_refused("over the connections per address", ["--max-connections-per-ip", "2"], 3,
-                   "closed before its welcome (code 1008)")
+                   "refused the handshake: HTTP/1.1 429")
 
 
 def main():

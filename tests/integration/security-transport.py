@@ -4,8 +4,12 @@
 
 Usage: security-transport.py PRIMD SOURCE_ROOT OUT_DIR
 
-Checks that a FIFO or a device as the model neither hangs the start nor a reload.
+Checks that a bind is honoured exactly (--bind ::1 listens on no IPv4 address, on either port);
+that a port primd cannot listen on stops it at start with an error; that a FIFO or a device as
+the model neither hangs the start nor a reload; and the Origin and Host checks (the default
+allow-list, --origin '*', a foreign Host refused on both ports).
 """
+import asyncio
 import os
 import shutil
 import signal
@@ -15,6 +19,8 @@ import sys
 import time
 import urllib.error
 import urllib.request
+
+import websockets
 
 from checks import check, failures, free_port
 
@@ -75,6 +81,67 @@ class Daemon:
         return self.proc.returncode
 
 
+def refused(address, port):
+    """Whether a TCP connect to address:port is refused (nothing listens there)."""
+    try:
+        with socket.create_connection((address, port), timeout=2):
+            return False
+    except ConnectionRefusedError:
+        return True
+    except OSError:
+        return False
+
+
+def test_bind_v6():
+    d = Daemon("bind-v6", "--model", MODEL, bind="::1", host="::1")
+    try:
+        for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
+            check(refused("127.0.0.1", port), f"--bind ::1: no IPv4 listener on the {name} port")
+            check(not refused("::1", port), f"--bind ::1: the {name} port is on ::1")
+
+        async def hello():
+            async with websockets.connect(d.url(), subprotocols=["prim.v1"]) as c:
+                await c.send('{"type": "hello"}')
+                return await asyncio.wait_for(c.recv(), 5)
+        try:
+            said = asyncio.run(hello())
+        except (OSError, websockets.WebSocketException) as e:
+            said = repr(e)
+        check('"welcome"' in said, f"--bind ::1: a hello over IPv6 is welcomed: {said[:60]}")
+        check(d.get("/healthz")[0] == 200, "--bind ::1: /healthz over IPv6")
+        check("ws://[::1]:" in d.text(), "the serving line writes an IPv6 address in brackets")
+    finally:
+        check(d.stop() == 0, "bind-v6 daemon drains")
+    d = Daemon("bind-v4", "--model", MODEL)
+    try:
+        for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
+            check(refused("127.0.0.2", port), f"--bind 127.0.0.1: not on 127.0.0.2 ({name})")
+            check(refused("::1", port), f"--bind 127.0.0.1: not on ::1 ({name})")
+    finally:
+        check(d.stop() == 0, "bind-v4 daemon drains")
+    print("bind: ::1 and 127.0.0.1 listen only where told, both ports")
+
+
+def test_bind_failure():
+    for which in ("ws", "http"):
+        taken = socket.socket()
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        other = free_port()
+        ports = (["--ws-port", str(port), "--http-port", str(other)] if which == "ws"
+                 else ["--ws-port", str(other), "--http-port", str(port)])
+        start = time.time()
+        r = subprocess.run([PRIMD, "--bind", "127.0.0.1", "--model", MODEL, *ports],
+                           capture_output=True, text=True, timeout=20)
+        taken.close()
+        check(r.returncode != 0 and "cannot listen" in r.stderr and str(port) in r.stderr
+              and "serving" not in r.stderr,
+              f"a {which} port in use stops primd at start: {r.returncode} {r.stderr!r}")
+        print(f"bind failure ({which}): exit {r.returncode} after {time.time() - start:.2f} s: "
+              f"{r.stderr.strip().splitlines()[-1]}")
+
+
 def test_model_not_a_file():
     os.makedirs(OUT, exist_ok=True)
     fifo = os.path.join(OUT, "model.fifo")
@@ -111,8 +178,97 @@ def test_model_not_a_file():
         check(d.stop() == 0, "SIGTERM after a reload of a FIFO drains")
 
 
+def handshake(port, path="/v1/stream", host=None, origin=None, extra=b"", address="127.0.0.1",
+              source=None):
+    """A WebSocket handshake by hand; returns the socket and the response's head."""
+    s = socket.create_connection((address, port), timeout=5,
+                                 source_address=(source, 0) if source else None)
+    head = (f"GET {path} HTTP/1.1\r\nHost: {host or f'127.0.0.1:{port}'}\r\n"
+            "Upgrade: websocket\r\nConnection: Upgrade\r\n"
+            "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+            "Sec-WebSocket-Protocol: prim.v1\r\n").encode()
+    if origin:
+        head += f"Origin: {origin}\r\n".encode()
+    s.sendall(head + extra + b"\r\n")
+    got = b""
+    try:
+        while b"\r\n\r\n" not in got:
+            more = s.recv(4096)
+            if not more:
+                break
+            got += more
+    except OSError:
+        pass
+    return s, got
+
+
+def status(head):
+    """The status code of a response head, or None for none (a bare close)."""
+    parts = head.split(b" ", 2)
+    return int(parts[1]) if len(parts) > 1 and parts[0].startswith(b"HTTP/") else None
+
+
+def http_status(d, path, host):
+    try:
+        return d.get(path, headers={"Host": host})[0]
+    except urllib.error.HTTPError as e:
+        return e.code
+
+
+def test_origin_and_host():
+    d = Daemon("origin-default", "--model", MODEL)
+    try:
+        own = f"http://127.0.0.1:{d.http}"
+        for origin, want in ((own, 101), (f"http://localhost:{d.http}", 101),
+                             (f"http://[::1]:{d.http}", 101), (None, 101),
+                             ("http://evil.example", 403), (f"http://127.0.0.1:{d.ws}", 403)):
+            s, head = handshake(d.ws, origin=origin)
+            s.close()
+            check(status(head) == want, f"no --origin: Origin {origin}: {want}, got {head[:40]}")
+        check("no --origin" in d.text() and own in d.text(),
+              "without --origin the log says which pages may open the stream")
+        for host, want in ((f"127.0.0.1:{d.ws}", 101), (f"localhost:{d.ws}", 101),
+                           (f"[::1]:{d.ws}", 101), (f"evil.example:{d.ws}", 403),
+                           ("evil.example", 403), ("127.0.0.1", 101), ("127.0.0.1:9", 101),
+                           ("evil.example:x", 403), ("[::1", 403)):
+            s, head = handshake(d.ws, host=host)
+            s.close()
+            check(status(head) == want, f"WebSocket Host {host}: {want}, got {head[:40]}")
+        s, head = handshake(d.ws, path="/elsewhere")
+        s.close()
+        check(status(head) == 404, f"an upgrade to another path: 404, got {head[:40]}")
+        for host, want in ((f"127.0.0.1:{d.http}", 200), (f"localhost:{d.http}", 200),
+                           (f"evil.example:{d.http}", 403), ("127.0.0.1.evil.example", 403)):
+            got = http_status(d, "/v1/model", host)
+            check(got == want, f"HTTP Host {host}: {want}, got {got}")
+    finally:
+        check(d.stop() == 0, "origin-default daemon drains")
+    d = Daemon("origin-any", "--model", MODEL, "--origin", "*")
+    try:
+        s, head = handshake(d.ws, origin="http://evil.example")
+        s.close()
+        check(status(head) == 101, f"--origin '*' takes any page, got {head[:40]}")
+        check(http_status(d, "/healthz", "evil.example") == 403,
+              "--origin '*' still checks Host")
+    finally:
+        check(d.stop() == 0, "origin-any daemon drains")
+    d = Daemon("origin-list", "--model", MODEL, "--origin", "https://prim.example")
+    try:
+        s, head = handshake(d.ws, origin=f"http://127.0.0.1:{d.http}")
+        s.close()
+        check(status(head) == 403, f"with --origin, only the list: {head[:40]}")
+        check(http_status(d, "/healthz", "prim.example") == 200,
+              "an --origin's host is a Host primd answers to (behind a proxy)")
+    finally:
+        check(d.stop() == 0, "origin-list daemon drains")
+    print("origin and host: the default list, '*', a list; foreign Hosts refused on both ports")
+
+
 def main():
+    test_bind_v6()
+    test_bind_failure()
     test_model_not_a_file()
+    test_origin_and_host()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
