@@ -29,6 +29,7 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <microhttpd.h>
@@ -38,8 +39,26 @@
 
 #define PRINTF_LIKE(fmt, args) __attribute__((format(printf, fmt, args)))
 
-/* HTTP serves health checks, metrics scrapes and one page's files: a few hundred is plenty. */
-#define MAX_CONNECTIONS 256u
+/*
+ * HTTP serves health checks, metrics scrapes and one page's files. The total is well above
+ * what a crowd of addresses at their max_connections_per_ip holds for the few seconds a
+ * connection may take over its headers, so a health check still finds a slot.
+ */
+#define MAX_CONNECTIONS 2048u
+/*
+ * A request's head must be in within this many seconds of the connection or of the answer
+ * before: libmicrohttpd's own timeout is one of idleness, which a client sending a byte now
+ * and then never reaches (slowloris).
+ */
+#define HEADER_TIMEOUT_S 5.0
+
+/* A connection waiting for a request's head, oldest first in struct primd_http's list. */
+struct waiting {
+    struct waiting *prev, *next;
+    struct MHD_Connection *conn;
+    double since_s; /* CLOCK_MONOTONIC */
+    bool listed;
+};
 /* Longest decoded path accepted (414 beyond). */
 #define MAX_PATH_BYTES 1024
 
@@ -52,7 +71,8 @@ struct primd_http {
     char token[256];
     size_t token_len;
     bool verbose;
-    atomic_bool capture;  /* keep libmicrohttpd's messages for the start error */
+    struct waiting *oldest, *newest; /* the HTTP thread's only */
+    atomic_bool capture;             /* keep libmicrohttpd's messages for the start error */
     char last_error[200]; /* written only while capture is true, on the starting thread */
 };
 
@@ -89,12 +109,100 @@ mhd_log(void *cls, const char *fmt, va_list ap)
     log_line("primd: http: %s", msg);
 }
 
+static double
+now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void
+unlist(struct primd_http *h, struct waiting *w)
+{
+    if (!w->listed)
+        return;
+    if (w->prev != NULL)
+        w->prev->next = w->next;
+    else
+        h->oldest = w->next;
+    if (w->next != NULL)
+        w->next->prev = w->prev;
+    else
+        h->newest = w->prev;
+    w->prev = w->next = NULL;
+    w->listed = false;
+}
+
+static void
+list_newest(struct primd_http *h, struct waiting *w)
+{
+    unlist(h, w);
+    w->since_s = now_s();
+    w->prev = h->newest;
+    if (h->newest != NULL)
+        h->newest->next = w;
+    else
+        h->oldest = w;
+    h->newest = w;
+    w->listed = true;
+}
+
+/*
+ * Connections whose head is overdue are shut down: libmicrohttpd then reads the end of the
+ * stream and closes them itself (it owns the descriptor). Run as connections and requests
+ * begin, which is when their slots are wanted.
+ */
+static void
+drop_overdue(struct primd_http *h)
+{
+    double cutoff = now_s() - HEADER_TIMEOUT_S;
+    while (h->oldest != NULL && h->oldest->since_s < cutoff) {
+        struct waiting *w = h->oldest;
+        const union MHD_ConnectionInfo *info =
+            MHD_get_connection_info(w->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+        if (info != NULL)
+            shutdown(info->connect_fd, SHUT_RDWR);
+        unlist(h, w);
+    }
+}
+
+static void
+connection_notice(void *cls, struct MHD_Connection *conn, void **socket_context,
+                  enum MHD_ConnectionNotificationCode toe)
+{
+    struct primd_http *h = cls;
+    struct waiting *w = *socket_context;
+    if (toe == MHD_CONNECTION_NOTIFY_STARTED) {
+        drop_overdue(h);
+        w = calloc(1, sizeof(*w));
+        if (w == NULL)
+            return; /* no deadline for this one; the idle timeout still holds */
+        w->conn = conn;
+        list_newest(h, w);
+        *socket_context = w;
+    } else if (w != NULL) {
+        unlist(h, w);
+        free(w);
+        *socket_context = NULL;
+    }
+}
+
+/* The connection's waiting entry, or NULL. */
+static struct waiting *
+waiting_of(struct MHD_Connection *conn)
+{
+    const union MHD_ConnectionInfo *info =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    return info != NULL ? info->socket_context : NULL;
+}
+
 /* The raw request target, before libmicrohttpd unescapes it; freed in request_done. */
 static void *
 uri_seen(void *cls, const char *uri, struct MHD_Connection *conn)
 {
-    (void)cls;
     (void)conn;
+    drop_overdue(cls);
     return strdup(uri);
 }
 
@@ -102,11 +210,13 @@ static void
 request_done(void *cls, struct MHD_Connection *conn, void **req_cls,
              enum MHD_RequestTerminationCode toe)
 {
-    (void)cls;
-    (void)conn;
+    struct primd_http *h = cls;
+    struct waiting *w = waiting_of(conn);
     (void)toe;
     free(*req_cls);
     *req_cls = NULL;
+    if (w != NULL)
+        list_newest(h, w); /* the next request's head has as long */
 }
 
 static void
@@ -392,6 +502,9 @@ handle(void *cls, struct MHD_Connection *conn, const char *url, const char *meth
     (void)upload_data;
     (void)upload_data_size;
     const char *raw = *req_cls != NULL ? (const char *)*req_cls : url;
+    struct waiting *w = waiting_of(conn);
+    if (w != NULL)
+        unlist(h, w); /* its head is in */
 
     const char *host = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
     if (!primd_access_host(h->cfg, host)) {
@@ -481,15 +594,11 @@ primd_http_start(const struct primd_config *cfg, primd_http_render render, void 
     errno = 0;
     /* The logger comes first, or libmicrohttpd reports option errors with its own. */
     h->daemon = MHD_start_daemon(
-        flags, (uint16_t)cfg->http_port, NULL, NULL, handle, h,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, h,
-        MHD_OPTION_SOCK_ADDR, sa,
-        MHD_OPTION_URI_LOG_CALLBACK, uri_seen, h,
-        MHD_OPTION_NOTIFY_COMPLETED, request_done, h,
-        MHD_OPTION_CONNECTION_TIMEOUT, timeout_s,
-        MHD_OPTION_CONNECTION_LIMIT, MAX_CONNECTIONS,
-        MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_ip,
-        MHD_OPTION_END);
+        flags, (uint16_t)cfg->http_port, NULL, NULL, handle, h, MHD_OPTION_EXTERNAL_LOGGER, mhd_log,
+        h, MHD_OPTION_SOCK_ADDR, sa, MHD_OPTION_URI_LOG_CALLBACK, uri_seen, h,
+        MHD_OPTION_NOTIFY_COMPLETED, request_done, h, MHD_OPTION_NOTIFY_CONNECTION,
+        connection_notice, h, MHD_OPTION_CONNECTION_TIMEOUT, timeout_s, MHD_OPTION_CONNECTION_LIMIT,
+        MAX_CONNECTIONS, MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_ip, MHD_OPTION_END);
     if (h->daemon == NULL) {
         const char *why = h->last_error;
         if (why[0] == '\0')

@@ -7,7 +7,8 @@ Usage: security-transport.py PRIMD SOURCE_ROOT OUT_DIR
 Checks that a bind is honoured exactly (--bind ::1 listens on no IPv4 address, on either port);
 that a port primd cannot listen on stops it at start with an error; that a FIFO or a device as
 the model neither hangs the start nor a reload; and the Origin and Host checks (the default
-allow-list, --origin '*', a foreign Host refused on both ports).
+allow-list, --origin '*', a foreign Host refused on both ports); and that HTTP answers a health
+check under a crowd of half-sent requests, whose heads are cut off after 5 s.
 """
 import asyncio
 import os
@@ -264,11 +265,55 @@ def test_origin_and_host():
     print("origin and host: the default list, '*', a list; foreign Hosts refused on both ports")
 
 
+def test_slowloris():
+    d = Daemon("slowloris", "--model", MODEL)
+    crowd = []
+    try:
+        for a in range(10):
+            for _ in range(30):
+                c = socket.create_connection(("127.0.0.1", d.http), timeout=5,
+                                             source_address=(f"127.0.0.{a + 2}", 0))
+                c.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-A: ")
+                crowd.append(c)
+        start = time.time()
+        try:
+            code = d.get("/healthz", timeout=3)[0]
+        except OSError as e:
+            code = repr(e)
+        took = time.time() - start
+        check(code == 200 and took < 3,
+              f"/healthz under 300 half-sent requests from 10 addresses: {code} in {took:.2f} s")
+        # The crowd trickles a byte a second: their heads are still overdue after 5 s.
+        dropped, start = 0, time.time()
+        while time.time() - start < 8 and dropped < len(crowd):
+            time.sleep(1)
+            d.get("/healthz")  # connections arriving are when overdue ones are looked for
+            dropped = 0
+            for c in crowd:
+                try:
+                    c.sendall(b"x")
+                    c.setblocking(False)
+                    dropped += c.recv(1) == b""
+                except BlockingIOError:
+                    pass
+                except OSError:
+                    dropped += 1
+        check(dropped == len(crowd), f"heads still unsent after 5 s are dropped: {dropped} of "
+              f"{len(crowd)} in {time.time() - start:.1f} s")
+        print(f"slowloris: /healthz in {took * 1000:.0f} ms under 300 half-sent requests; "
+              f"{dropped} of them dropped within {time.time() - start:.1f} s though trickling")
+    finally:
+        for c in crowd:
+            c.close()
+        check(d.stop() == 0, "slowloris daemon drains")
+
+
 def main():
     test_bind_v6()
     test_bind_failure()
     test_model_not_a_file()
     test_origin_and_host()
+    test_slowloris()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
