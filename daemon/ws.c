@@ -17,11 +17,13 @@
 #include <fcntl.h>
 #include <libwebsockets.h>
 #include <math.h>
+#include <linux/sockios.h>
+#include <linux/tcp.h> /* struct tcp_info with tcpi_bytes_received */
 #include <netinet/in.h>
-#include <netinet/tcp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/syscall.h>
 #include <sys/timerfd.h>
@@ -44,6 +46,13 @@
 #define NOTSENT_MAX (1024 * 1024)
 #define READ_PAUSE_S 0.25 /* a connection over its message budget is not read for this long */
 #define READ_DRAIN_S 0.01 /* then what waited is read, with no pause, for this long */
+/*
+ * Receive in 4 kB pieces (client messages are small); send each message to send() whole:
+ * with tx_packet_size 0, lws cuts every send at the receive size, copies the rest into its
+ * own buffer and sends it piece by piece over further poll rounds.
+ */
+#define RX_BUFFER 4096
+#define TX_PACKET_MAX (4u << 20)
 
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
 
@@ -71,6 +80,8 @@ struct viewer {
     double tokens, tokens_at; /* message rate limit: a token bucket */
     double limited_at;        /* when rate_limited was last said */
     bool paused;              /* over its budget: not read until READ_PAUSE_S is up */
+    uint64_t rx_known;        /* bytes of the stream accounted for (control_sweep()) */
+    size_t frame_left;        /* payload bytes of the data frame being received still to come */
     double resumed_at;        /* when its last pause ended */
     char ip[64];
     bool closing;
@@ -95,6 +106,7 @@ struct primd_ws {
     bool stop;
     int listener;      /* the listening socket, ours: lws only serves what it accepts */
     int release_timer; /* a timerfd in the service loop: the next frame's due time */
+    lws_sorted_usec_list_t sweep; /* control_sweep()'s timer */
     struct primd_ws_counters counters;
 };
 
@@ -441,6 +453,15 @@ pause_reading(struct primd_ws *ws, struct viewer *v, double now)
     __atomic_add_fetch(&ws->counters.read_pauses, 1, __ATOMIC_RELAXED);
 }
 
+/* The message budget's bucket, refilled for the time since it was last looked at. */
+static void
+refill(struct primd_ws *ws, struct viewer *v, double now)
+{
+    double rate = ws->cfg->max_messages_per_s;
+    v->tokens = fmin(2.0 * rate, v->tokens + (now - v->tokens_at) * rate);
+    v->tokens_at = now;
+}
+
 /*
  * The rate limit, a bucket of 2 s of messages refilled at the allowed rate: false when the
  * message is to be dropped (said at most once a second, counted always).
@@ -448,9 +469,8 @@ pause_reading(struct primd_ws *ws, struct viewer *v, double now)
 static bool
 within_budget(struct primd_ws *ws, struct viewer *v)
 {
-    double now = primd_now(), rate = ws->cfg->max_messages_per_s;
-    v->tokens = fmin(2.0 * rate, v->tokens + (now - v->tokens_at) * rate);
-    v->tokens_at = now;
+    double now = primd_now();
+    refill(ws, v, now);
     if (v->tokens >= 1.0) {
         v->tokens -= 1.0;
         return true;
@@ -498,6 +518,74 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
     primd_session_command(v->session, &r, v->id);
 }
 
+/*
+ * Control frames (ping, pong, close) are answered inside lws, unseen by this file, so a ping
+ * flood would bypass the message budget. They are counted from the socket instead: every
+ * CONTROL_SWEEP_S, the bytes the kernel took for a connection that are neither in its receive
+ * queue nor accounted for by its handshake and data frames are control frames, and are
+ * charged to the message budget as if each were the smallest a client can send (2 header and
+ * 4 mask bytes). Over the budget, the connection is closed (1008): a client that answers
+ * pings sends a pong per ping_after_s. CONTROL_SLACK covers what lws read and has not yet
+ * handed over (one receive buffer, and one being parsed).
+ */
+#define CONTROL_SWEEP_S 0.25
+#define CONTROL_FRAME_MIN 6
+#define CONTROL_SLACK (2 * RX_BUFFER)
+
+/* Accounts for len payload bytes of a data frame, more_to_come of it still unread. */
+static void
+credit_data(struct viewer *v, size_t len, size_t more_to_come)
+{
+    if (v->frame_left == 0) { /* a new frame: its header too */
+        size_t n = len + more_to_come;
+        v->rx_known += 2 + 4 + (n < 126 ? 0 : n < 65536 ? 2 : 8);
+    }
+    v->rx_known += len;
+    v->frame_left = more_to_come;
+}
+
+/* Bytes the kernel has taken for fd and handed on, or -1. */
+static int64_t
+bytes_read(int fd)
+{
+    struct tcp_info ti;
+    socklen_t len = sizeof(ti);
+    int queued = 0;
+    memset(&ti, 0, sizeof(ti));
+    if (getsockopt(fd, IPPROTO_TCP, TCP_INFO, &ti, &len) != 0 ||
+        len < offsetof(struct tcp_info, tcpi_bytes_received) + sizeof(ti.tcpi_bytes_received) ||
+        ioctl(fd, SIOCINQ, &queued) != 0)
+        return -1;
+    return (int64_t)ti.tcpi_bytes_received - queued;
+}
+
+static void
+control_sweep(lws_sorted_usec_list_t *sul)
+{
+    struct primd_ws *ws = lws_container_of(sul, struct primd_ws, sweep);
+    double now = primd_now();
+    for (struct viewer *v = ws->viewers; v != NULL; v = v->next) {
+        int64_t got = v->closing ? -1 : bytes_read(lws_get_socket_fd(v->wsi));
+        if (got < 0)
+            continue;
+        if ((uint64_t)got <= v->rx_known + CONTROL_SLACK) {
+            if ((uint64_t)got < v->rx_known)
+                v->rx_known = (uint64_t)got; /* headers credited that were smaller */
+            continue;
+        }
+        uint64_t unseen = (uint64_t)got - CONTROL_SLACK - v->rx_known;
+        v->rx_known += unseen;
+        refill(ws, v, now);
+        v->tokens -= (double)(unseen / CONTROL_FRAME_MIN);
+        if (v->tokens < 0) {
+            count_error(ws, "rate_limited");
+            lws_rx_flow_control(v->wsi, 0);
+            close_after(v, LWS_CLOSE_STATUS_POLICY_VIOLATION, "rate_limited: control frames");
+        }
+    }
+    lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
+}
+
 static int
 receive(struct primd_ws *ws, struct viewer *v, const void *in, size_t len)
 {
@@ -509,6 +597,7 @@ receive(struct primd_ws *ws, struct viewer *v, const void *in, size_t len)
                          strlen(reason));
         return -1;
     }
+    credit_data(v, len, lws_remaining_packet_payload(v->wsi));
     unsigned char *grown = realloc(v->rx, v->rx_len + len + 1);
     if (grown == NULL)
         return -1;
@@ -645,6 +734,8 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         v->wsi = wsi;
         v->notsent_lowat = NOTSENT_LOWAT; /* as FILTER_NETWORK_CONNECTION set it */
         v->id = ++ws->next_id;
+        int64_t handshake = bytes_read(lws_get_socket_fd(wsi));
+        v->rx_known = handshake > 0 ? (uint64_t)handshake : 0;
         v->tokens = 2.0 * ws->cfg->max_messages_per_s;
         v->tokens_at = primd_now();
         snprintf(v->ip, sizeof(v->ip), "%s", ip != NULL ? ip : "?");
@@ -706,14 +797,6 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         return 0;
     }
 }
-
-/*
- * Receive in 4 kB pieces (client messages are small); send each message to send() whole:
- * with tx_packet_size 0, lws cuts every send at the receive size, copies the rest into its
- * own buffer and sends it piece by piece over further poll rounds.
- */
-#define RX_BUFFER 4096
-#define TX_PACKET_MAX (4u << 20)
 
 static const struct lws_protocols protocols[] = {
     {"prim.v1", callback, sizeof(struct viewer), RX_BUFFER, 0, NULL, TX_PACKET_MAX},
@@ -780,6 +863,7 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
         free(ws);
         return -1;
     }
+    lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
     *out = ws;
     return 0;
 }

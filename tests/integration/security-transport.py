@@ -8,7 +8,8 @@ Checks that a bind is honoured exactly (--bind ::1 listens on no IPv4 address, o
 that a port primd cannot listen on stops it at start with an error; that a FIFO or a device as
 the model neither hangs the start nor a reload; and the Origin and Host checks (the default
 allow-list, --origin '*', a foreign Host refused on both ports); and that HTTP answers a health
-check under a crowd of half-sent requests, whose heads are cut off after 5 s.
+check under a crowd of half-sent requests, whose heads are cut off after 5 s; and that a ping
+flood is charged to its connection's budget, closing it, so a watching viewer loses nothing.
 """
 import asyncio
 import os
@@ -17,6 +18,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -308,12 +310,94 @@ def test_slowloris():
         check(d.stop() == 0, "slowloris daemon drains")
 
 
+def masked(opcode, payload=b"", key=b"\x01\x02\x03\x04", mask=True):
+    """A client frame: FIN, opcode, a short payload, masked with key unless mask is False."""
+    head = bytes([0x80 | opcode])
+    n = len(payload)
+    head += bytes([(0x80 if mask else 0) | n]) if n < 126 else \
+        bytes([(0x80 if mask else 0) | 126]) + n.to_bytes(2, "big")
+    if not mask:
+        return head + payload
+    return head + key + bytes(b ^ key[i % 4] for i, b in enumerate(payload))
+
+
+async def watch(d, seconds):
+    """Frames a viewer of a fresh session with one walking agent gets in that many seconds."""
+    async with websockets.connect(d.url(), subprotocols=["prim.v1"]) as c:
+        await c.send('{"type": "hello"}')
+        await c.send('{"type": "spawn", "id": "a", "position": [0, 0]}')
+        await c.send('{"type": "goal", "id": "a", "target": [0, 0.3, 50]}')
+        seqs, start = [], time.time()
+        while time.time() - start < seconds:
+            m = await asyncio.wait_for(c.recv(), 5)
+            if '"frame"' in m[:20]:
+                seqs.append(m)
+        return len(seqs)
+
+
+def cpu_s(d):
+    """CPU seconds the daemon has used, user and system."""
+    with open(f"/proc/{d.proc.pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def test_ping_flood():
+    d = Daemon("ping-flood", "--model", MODEL)
+    try:
+        s, head = handshake(d.ws, source="127.0.0.2")
+        check(status(head) == 101, f"flooder's handshake: {head[:40]}")
+        # One ping a send, as a client pinging in a loop does: each a wake of the server.
+        s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        ping = masked(0x9, b"flood")
+        sent, stop = [0], [False]
+
+        def flood():
+            s.settimeout(0.5)
+            while not stop[0]:
+                try:
+                    s.send(ping)
+                    sent[0] += 1
+                except socket.timeout:
+                    pass
+                except OSError:
+                    return
+        cpu_before = cpu_s(d)
+        t = threading.Thread(target=flood)
+        t.start()
+        frames = asyncio.run(watch(d, 4))
+        stop[0] = True
+        t.join()
+        check(frames >= 216, f"a viewer beside a ping flood gets 90 % of 240 frames: {frames}")
+        cpu = cpu_s(d) - cpu_before
+        s.settimeout(2)
+        closed = False
+        try:
+            while True:
+                got = s.recv(65536)
+                if not got or b"\x03\xf0" in got:  # the end, or a close frame's 1008
+                    closed = True
+                    break
+        except socket.timeout:
+            pass
+        except OSError:
+            closed = True
+        s.close()
+        check(closed, "the flooding connection is closed")
+        check(cpu < 0.5, f"a ping flood costs primd little CPU: {cpu:.2f} s in 4 s")
+        print(f"ping flood: {sent[0]} pings sent; the viewer got {frames} frames in 4 s; primd "
+              f"took {cpu:.2f} s of CPU")
+    finally:
+        check(d.stop() == 0, "ping-flood daemon drains")
+
+
 def main():
     test_bind_v6()
     test_bind_failure()
     test_model_not_a_file()
     test_origin_and_host()
     test_slowloris()
+    test_ping_flood()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
