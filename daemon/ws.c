@@ -835,6 +835,7 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     info.user = ws;
     info.retry_and_idle_policy = &retry;
     info.timeout_secs = HANDSHAKE_TIMEOUT_S;
+    info.timeout_secs_ah_idle = HANDSHAKE_TIMEOUT_S; /* a connection that sends nothing */
     info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
     info.pt_serv_buf_size = 64 * 1024;
     ws->ctx = lws_create_context(&info);

@@ -9,7 +9,8 @@ that a port primd cannot listen on stops it at start with an error; that a FIFO 
 the model neither hangs the start nor a reload; and the Origin and Host checks (the default
 allow-list, --origin '*', a foreign Host refused on both ports); and that HTTP answers a health
 check under a crowd of half-sent requests, whose heads are cut off after 5 s; and that a ping
-flood is charged to its connection's budget, closing it, so a watching viewer loses nothing.
+flood is charged to its connection's budget, closing it, so a watching viewer loses nothing;
+and that WebSocket connections are counted against their address before the handshake.
 """
 import asyncio
 import os
@@ -391,6 +392,45 @@ def test_ping_flood():
         check(d.stop() == 0, "ping-flood daemon drains")
 
 
+def test_half_open():
+    d = Daemon("half-open", "--model", MODEL, "--max-connections-per-ip", "32")
+    held = []
+    try:
+        for _ in range(32):
+            held.append(socket.create_connection(("127.0.0.1", d.ws), timeout=5,
+                                                 source_address=("127.0.0.3", 0)))
+        time.sleep(0.3)
+        s, head = handshake(d.ws, source="127.0.0.3")
+        s.close()
+        check(status(head) == 429,
+              f"a 33rd connection from an address holding 32 half-open ones: 429, got {head[:40]}")
+        s, head = handshake(d.ws, source="127.0.0.4")
+        s.close()
+        check(status(head) == 101, f"another address meanwhile: 101, got {head[:40]}")
+        # Half-open connections are dropped when their handshake is overdue, and their count
+        # given back.
+        start, gone = time.time(), 0
+        for c in held:
+            c.settimeout(max(0.1, 15 - (time.time() - start)))
+            try:
+                gone += c.recv(1) == b""
+            except socket.timeout:
+                pass
+            except OSError:
+                gone += 1
+        took = time.time() - start
+        check(gone == 32, f"half-open connections are dropped: {gone} of 32 in {took:.1f} s")
+        s, head = handshake(d.ws, source="127.0.0.3")
+        s.close()
+        check(status(head) == 101, f"the address may connect again: got {head[:40]}")
+        print(f"half-open: the 33rd refused with 429 before any handshake; the 32 dropped "
+              f"after {took:.1f} s")
+    finally:
+        for c in held:
+            c.close()
+        check(d.stop() == 0, "half-open daemon drains")
+
+
 def main():
     test_bind_v6()
     test_bind_failure()
@@ -398,6 +438,7 @@ def main():
     test_origin_and_host()
     test_slowloris()
     test_ping_flood()
+    test_half_open()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
