@@ -12,7 +12,8 @@
  * control byte, backslash, "." or ".." segment, or empty segment. Dot files are not served.
  *
  * Log lines go to stderr, one per event, "primd: http: ...": every 401 and 5xx and every
- * libmicrohttpd error; with --verbose every request.
+ * libmicrohttpd error; with --verbose every request. Clients cause them, so each kind is
+ * rate-limited (log.h).
  */
 #include <arpa/inet.h>
 #include <errno.h>
@@ -36,6 +37,7 @@
 
 #include "access.h"
 #include "http.h"
+#include "log.h"
 
 #define PRINTF_LIKE(fmt, args) __attribute__((format(printf, fmt, args)))
 
@@ -76,22 +78,9 @@ struct primd_http {
     char last_error[200]; /* written only while capture is true, on the starting thread */
 };
 
-PRINTF_LIKE(1, 2)
-static void
-log_line(const char *fmt, ...)
-{
-    char line[600];
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(line, sizeof(line) - 1, fmt, ap);
-    va_end(ap);
-    if (n < 0)
-        return;
-    size_t len = strlen(line);
-    line[len] = '\n';
-    /* One write, so lines from this thread and the daemon's other threads do not interleave. */
-    fwrite(line, 1, len + 1, stderr);
-}
+/* Lines a client can cause, each kind rate-limited on its own. */
+static struct primd_log_limit request_lines = PRIMD_LOG_LIMIT_INIT;
+static struct primd_log_limit library_lines = PRIMD_LOG_LIMIT_INIT;
 
 /* libmicrohttpd's own messages (bind failures, connection errors, out of memory). */
 PRINTF_LIKE(2, 0)
@@ -106,7 +95,7 @@ mhd_log(void *cls, const char *fmt, va_list ap)
         msg[--n] = '\0';
     if (atomic_load(&h->capture))
         memcpy(h->last_error, msg, n + 1);
-    log_line("primd: http: %s", msg);
+    primd_log_limited(&library_lines, "http: %s", msg);
 }
 
 static double
@@ -257,8 +246,8 @@ log_request(const struct primd_http *h, struct MHD_Connection *conn, const char 
     client_address(conn, addr);
     printable(method, m);
     printable(target, t);
-    log_line("primd: http: %u %s %s from %s%s%s", status, m, t, addr, why != NULL ? ": " : "",
-             why != NULL ? why : "");
+    primd_log_limited(&request_lines, "http: %u %s %s from %s%s%s", status, m, t, addr,
+                      why != NULL ? ": " : "", why != NULL ? why : "");
 }
 
 /* Answers with a short plain-text body (or an empty one) and an optional extra header. */
@@ -587,7 +576,7 @@ primd_http_start(const struct primd_config *cfg, primd_http_render render, void 
     struct stat st;
     snprintf(index, sizeof(index), "%s/index.html", h->web_root);
     if (stat(index, &st) != 0 || !S_ISREG(st.st_mode))
-        log_line("primd: http: no index.html in %s (--web-root); / answers 404", h->web_root);
+        primd_log("http: no index.html in %s (--web-root); / answers 404", h->web_root);
 
     unsigned timeout_s = cfg->hangup_after_s >= 1 ? (unsigned)ceil(cfg->hangup_after_s) : 1u;
     unsigned per_ip = (unsigned)cfg->max_connections_per_ip;

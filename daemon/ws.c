@@ -30,6 +30,7 @@
 #include <unistd.h>
 
 #include "access.h"
+#include "log.h"
 #include "proto.h"
 #include "ws.h"
 
@@ -583,6 +584,7 @@ control_sweep(lws_sorted_usec_list_t *sul)
             close_after(v, LWS_CLOSE_STATUS_POLICY_VIOLATION, "rate_limited: control frames");
         }
     }
+    primd_log_flush(); /* what a flood left out of the log, once it has room */
     lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
 }
 
@@ -806,6 +808,28 @@ static const struct lws_protocols protocols[] = {
 /* A connection has this long for its handshake (and lws its other round trips). */
 #define HANDSHAKE_TIMEOUT_S 5
 
+/*
+ * libwebsockets' own lines, through primd's log: "primd: ws: libwebsockets: ...", without
+ * lws's timestamp and level tag ("[2026/01/01 00:00:00:0000] E: "), rate-limited, since a
+ * client can cause them.
+ */
+static struct primd_log_limit lws_lines = PRIMD_LOG_LIMIT_INIT;
+
+static void
+lws_log(int level, const char *line)
+{
+    (void)level;
+    if (line[0] == '[') {
+        const char *end = strstr(line, "] ");
+        if (end != NULL)
+            line = end + 2;
+    }
+    if (line[0] != '\0' && line[1] == ':' && line[2] == ' ')
+        line += 3;
+    size_t n = strcspn(line, "\n");
+    primd_log_limited(&lws_lines, "ws: libwebsockets: %.*s", (int)n, line);
+}
+
 /* Ping after this long without traffic, hang up after that (set from the config). */
 static lws_retry_bo_t retry;
 
@@ -822,7 +846,7 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     ws->sessions = sessions;
     retry.secs_since_valid_ping = (uint16_t)floor(cfg->ping_after_s);
     retry.secs_since_valid_hangup = (uint16_t)ceil(cfg->hangup_after_s);
-    lws_set_log_level(cfg->verbose ? LLL_ERR | LLL_WARN | LLL_NOTICE : LLL_ERR, NULL);
+    lws_set_log_level(cfg->verbose ? LLL_ERR | LLL_WARN | LLL_NOTICE : LLL_ERR, lws_log);
     ws->listener = listen_on(cfg->bind_address, cfg->ws_port, err);
     if (ws->listener < 0) {
         free(ws);

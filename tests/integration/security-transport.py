@@ -10,7 +10,8 @@ the model neither hangs the start nor a reload; and the Origin and Host checks (
 allow-list, --origin '*', a foreign Host refused on both ports); and that HTTP answers a health
 check under a crowd of half-sent requests, whose heads are cut off after 5 s; and that a ping
 flood is charged to its connection's budget, closing it, so a watching viewer loses nothing;
-and that WebSocket connections are counted against their address before the handshake.
+that WebSocket connections are counted against their address before the handshake; and that a
+client's errors and libwebsockets' own lines reach the log through primd's logger, rate-limited.
 """
 import asyncio
 import os
@@ -431,6 +432,40 @@ def test_half_open():
         check(d.stop() == 0, "half-open daemon drains")
 
 
+def test_log():
+    d = Daemon("log-verbose", "--model", MODEL, "--verbose")
+    check(d.stop() == 0, "log-verbose daemon drains")
+    lines = d.text().splitlines()
+    check(any("libwebsockets: " in line for line in lines),
+          "libwebsockets' lines are in the log with --verbose")
+    check(all(line.startswith("primd: ") for line in lines),
+          f"every line is primd's: {[x for x in lines if not x.startswith('primd: ')][:2]}")
+    d = Daemon("log-flood", "--model", MODEL, "--token", "secret")
+    try:
+        # 2,000 requests without the token: each a 401, a line each before.
+        answered, start = 0, time.time()
+        for _ in range(2000):
+            with socket.create_connection(("127.0.0.1", d.http), timeout=10) as s:
+                s.sendall(b"GET /v1/model HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                          b"Connection: close\r\n\r\n")
+                answered += s.recv(4096).startswith(b"HTTP/1.1 401")
+        took = time.time() - start
+        check(answered == 2000, f"2,000 requests without the token are answered: {answered}")
+        time.sleep(0.5)
+        d.get("/healthz")
+        logged = [x for x in d.text().splitlines() if " 401 " in x]
+        said = sum(int(x.split()[1]) for x in logged if "more like this left out" in x)
+        check(len(logged) <= 20 + 5 * took + 5,
+              f"a flood of 401s logs a few lines: {len(logged)} in {took:.1f} s")
+        written = sum(1 for x in logged if "more like this left out" not in x)
+        check(written + said == 2000,
+              f"the lines left out are counted: {len(logged)} lines, {said} left out")
+        print(f"log: 2,000 unauthorized requests in {took:.1f} s gave {written} lines, saying "
+              f"{said} more")
+    finally:
+        check(d.stop() == 0, "log-flood daemon drains")
+
+
 def main():
     test_bind_v6()
     test_bind_failure()
@@ -439,6 +474,7 @@ def main():
     test_slowloris()
     test_ping_flood()
     test_half_open()
+    test_log()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
