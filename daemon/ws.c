@@ -23,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/epoll.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
 #include <sys/syscall.h>
@@ -108,6 +109,9 @@ struct primd_ws {
     int listener;      /* the listening socket, ours: lws only serves what it accepts */
     int release_timer; /* a timerfd in the service loop: the next frame's due time */
     lws_sorted_usec_list_t sweep; /* control_sweep()'s timer */
+    int heads;                    /* an epoll of the connections whose head is being read */
+    struct head *reading;         /* those connections, newest first */
+    char *adopting;               /* the address of the connection lws is being given */
     struct primd_ws_counters counters;
 };
 
@@ -157,6 +161,24 @@ ip_release(struct primd_ws *ws, const char *ip)
  * is released when lws frees the connection (LWS_CALLBACK_WSI_DESTROY), handshake done or not.
  */
 #define ACCEPTS_PER_WAKE 64 /* then the other sockets get their turn */
+
+/*
+ * The head of a handshake is read here, up to HEAD_MAX bytes, before lws sees the connection:
+ * lws 4.1 closes a connection whose headers overflow its table without a word, so a head too
+ * big is answered 431 here, and one not complete within HANDSHAKE_TIMEOUT_S 408, however
+ * slowly it trickles (lws's own timeout is reset by every byte).
+ */
+#define HEAD_MAX 8192
+#define HANDSHAKE_TIMEOUT_S 5
+
+struct head {
+    struct head *prev, *next;
+    int fd;         /* -1 once lws has it */
+    double since_s; /* accepted at (primd_now()) */
+    char *ip;       /* the address counted for it, malloc'd; NULL once lws has it */
+    size_t len;
+    char data[HEAD_MAX];
+};
 
 static int
 listen_on(const char *address, int port, char err[256])
@@ -221,7 +243,6 @@ refuse(int fd, const char *response)
 static void
 accept_connections(struct primd_ws *ws)
 {
-    struct lws_vhost *vh = lws_get_vhost_by_name(ws->ctx, "default");
     for (int i = 0; i < ACCEPTS_PER_WAKE; i++) {
         struct sockaddr_storage ss;
         socklen_t len = sizeof(ss);
@@ -248,14 +269,101 @@ accept_connections(struct primd_ws *ws)
         int lowat = NOTSENT_LOWAT, on = 1;
         setsockopt(fd, IPPROTO_TCP, TCP_NOTSENT_LOWAT, &lowat, sizeof(lowat));
         setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &on, sizeof(on));
-        lws_adopt_desc_t desc = {.vh = vh,
-                                 .type = LWS_ADOPT_SOCKET | LWS_ADOPT_HTTP,
-                                 .fd = {.sockfd = fd},
-                                 .opaque = held};
-        if (lws_adopt_descriptor_vhost_via_info(&desc) == NULL) { /* lws closed fd */
+        struct head *h = malloc(sizeof(*h));
+        struct epoll_event ev = {.events = EPOLLIN, .data.ptr = h};
+        if (h == NULL || epoll_ctl(ws->heads, EPOLL_CTL_ADD, fd, &ev) != 0) {
+            free(h);
             ip_release(ws, ip);
             free(held);
+            close(fd);
+            continue;
         }
+        *h = (struct head){.next = ws->reading, .fd = fd, .since_s = primd_now(), .ip = held};
+        if (ws->reading != NULL)
+            ws->reading->prev = h;
+        ws->reading = h;
+    }
+}
+
+/* Forgets h, closing its socket after response (NULL: none) and giving back its count. */
+static void
+head_drop(struct primd_ws *ws, struct head *h, const char *response)
+{
+    epoll_ctl(ws->heads, EPOLL_CTL_DEL, h->fd, NULL);
+    if (h->prev != NULL)
+        h->prev->next = h->next;
+    else
+        ws->reading = h->next;
+    if (h->next != NULL)
+        h->next->prev = h->prev;
+    if (h->fd >= 0) {
+        if (response != NULL)
+            refuse(h->fd, response);
+        else
+            close(h->fd);
+    }
+    if (h->ip != NULL) {
+        ip_release(ws, h->ip);
+        free(h->ip);
+    }
+    free(h);
+}
+
+/* Reads what h's socket has; a complete head goes to lws with the connection. */
+static void
+head_read(struct primd_ws *ws, struct head *h)
+{
+    ssize_t n = recv(h->fd, h->data + h->len, sizeof(h->data) - h->len, 0);
+    if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR)) {
+        head_drop(ws, h, NULL);
+        return;
+    }
+    if (n < 0)
+        return;
+    size_t from = h->len > 3 ? h->len - 3 : 0;
+    h->len += (size_t)n;
+    if (memmem(h->data + from, h->len - from, "\r\n\r\n", 4) == NULL) {
+        if (h->len == sizeof(h->data))
+            head_drop(ws, h,
+                      "HTTP/1.1 431 Request Header Fields Too Large\r\nConnection: close\r\n"
+                      "Content-Length: 0\r\n\r\n");
+        return;
+    }
+    /* lws takes the descriptor, and the address with it (at SERVER_NEW_CLIENT_INSTANTIATED:
+     * the opaque pointer lws sets when it makes the connection, NULL here, is set by then). */
+    int fd = h->fd;
+    epoll_ctl(ws->heads, EPOLL_CTL_DEL, fd, NULL);
+    h->fd = -1;
+    ws->adopting = h->ip;
+    struct lws *wsi = lws_adopt_socket_vhost_readbuf(lws_get_vhost_by_name(ws->ctx, "default"), fd,
+                                                     h->data, h->len);
+    if (wsi != NULL || ws->adopting == NULL)
+        h->ip = NULL; /* lws holds it now: released at LWS_CALLBACK_WSI_DESTROY */
+    ws->adopting = NULL;
+    head_drop(ws, h, NULL);
+}
+
+static void
+heads_ready(struct primd_ws *ws)
+{
+    struct epoll_event evs[64];
+    int n = epoll_wait(ws->heads, evs, 64, 0);
+    for (int i = 0; i < n; i++)
+        head_read(ws, evs[i].data.ptr);
+}
+
+/* Connections whose head is overdue are answered 408 and closed. */
+static void
+heads_expire(struct primd_ws *ws, double now)
+{
+    struct head *h = ws->reading;
+    while (h != NULL) {
+        struct head *next = h->next;
+        if (now - h->since_s > HANDSHAKE_TIMEOUT_S)
+            head_drop(ws, h,
+                      "HTTP/1.1 408 Request Timeout\r\nConnection: close\r\n"
+                      "Content-Length: 0\r\n\r\n");
+        h = next;
     }
 }
 
@@ -584,6 +692,7 @@ control_sweep(lws_sorted_usec_list_t *sul)
             close_after(v, LWS_CLOSE_STATUS_POLICY_VIOLATION, "rate_limited: control frames");
         }
     }
+    heads_expire(ws, now);
     primd_log_flush(); /* what a flood left out of the log, once it has room */
     lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
 }
@@ -720,6 +829,12 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
     struct primd_ws *ws = lws_context_user(lws_get_context(wsi));
     struct viewer *v = user;
     switch (reason) {
+    case LWS_CALLBACK_SERVER_NEW_CLIENT_INSTANTIATED: /* one head_read() is giving lws */
+        if (ws != NULL && ws->adopting != NULL) {
+            lws_set_opaque_user_data(wsi, ws->adopting);
+            ws->adopting = NULL;
+        }
+        return 0;
     case LWS_CALLBACK_WSI_DESTROY: { /* every connection's last word: accept_connections() */
         char *ip = lws_get_opaque_user_data(wsi);
         if (ip != NULL) {
@@ -789,6 +904,10 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
             accept_connections(ws);
             return 0;
         }
+        if (lws_get_socket_fd(wsi) == ws->heads) {
+            heads_ready(ws);
+            return 0;
+        }
         uint64_t expirations;
         if (read(ws->release_timer, &expirations, sizeof(expirations)) < 0 && errno != EAGAIN)
             return -1;
@@ -804,9 +923,6 @@ static const struct lws_protocols protocols[] = {
     {"prim.v1", callback, sizeof(struct viewer), RX_BUFFER, 0, NULL, TX_PACKET_MAX},
     {NULL, NULL, 0, 0, 0, NULL, 0},
 };
-
-/* A connection has this long for its handshake (and lws its other round trips). */
-#define HANDSHAKE_TIMEOUT_S 5
 
 /*
  * libwebsockets' own lines, through primd's log: "primd: ws: libwebsockets: ...", without
@@ -859,7 +975,8 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     info.user = ws;
     info.retry_and_idle_policy = &retry;
     info.timeout_secs = HANDSHAKE_TIMEOUT_S;
-    info.timeout_secs_ah_idle = HANDSHAKE_TIMEOUT_S; /* a connection that sends nothing */
+    info.timeout_secs_ah_idle = HANDSHAKE_TIMEOUT_S;
+    info.max_http_header_data = HEAD_MAX; /* so that what head_read() lets through fits */
     info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
     info.pt_serv_buf_size = 64 * 1024;
     ws->ctx = lws_create_context(&info);
@@ -869,13 +986,18 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
         free(ws);
         return -1;
     }
-    /* The listener and the release timer are served by lws's own poll (lws's timers have 1 ms
-     * resolution, too coarse for the frames). */
+    /* The listener, the heads being read and the release timer are served by lws's own poll
+     * (lws's timers have 1 ms resolution, too coarse for the frames). */
     struct lws_vhost *vh = lws_get_vhost_by_name(ws->ctx, "default");
+    ws->heads = epoll_create1(EPOLL_CLOEXEC);
     ws->release_timer = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
-    lws_sock_file_fd_type lfd = {.filefd = ws->listener}, tfd = {.filefd = ws->release_timer};
+    lws_sock_file_fd_type lfd = {.filefd = ws->listener}, hfd = {.filefd = ws->heads},
+                          tfd = {.filefd = ws->release_timer};
     if (lws_adopt_descriptor_vhost(vh, LWS_ADOPT_RAW_FILE_DESC, lfd, protocols[0].name, NULL) ==
-        NULL) {
+            NULL ||
+        ws->heads < 0 ||
+        lws_adopt_descriptor_vhost(vh, LWS_ADOPT_RAW_FILE_DESC, hfd, protocols[0].name, NULL) ==
+            NULL) {
         snprintf(err, 256, "ws: cannot serve the listening socket");
         lws_context_destroy(ws->ctx);
         free(ws);
@@ -949,6 +1071,8 @@ primd_ws_free(struct primd_ws *ws)
 {
     if (ws == NULL)
         return;
+    while (ws->reading != NULL)
+        head_drop(ws, ws->reading, NULL);
     lws_context_destroy(ws->ctx);
     free(ws->ips);
     free(ws);

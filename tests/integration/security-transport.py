@@ -11,7 +11,9 @@ allow-list, --origin '*', a foreign Host refused on both ports); and that HTTP a
 check under a crowd of half-sent requests, whose heads are cut off after 5 s; and that a ping
 flood is charged to its connection's budget, closing it, so a watching viewer loses nothing;
 that WebSocket connections are counted against their address before the handshake; and that a
-client's errors and libwebsockets' own lines reach the log through primd's logger, rate-limited.
+client's errors and libwebsockets' own lines reach the log through primd's logger, rate-limited;
+and that a handshake's head too big is answered 431 (one overdue 408, one over the address's
+share 429, one from a foreign Host or Origin 403).
 """
 import asyncio
 import os
@@ -414,13 +416,14 @@ def test_half_open():
         for c in held:
             c.settimeout(max(0.1, 15 - (time.time() - start)))
             try:
-                gone += c.recv(1) == b""
+                got = c.recv(64)
+                gone += got == b"" or got.startswith(b"HTTP/1.1 408")
             except socket.timeout:
                 pass
             except OSError:
                 gone += 1
         took = time.time() - start
-        check(gone == 32, f"half-open connections are dropped: {gone} of 32 in {took:.1f} s")
+        check(gone == 32, f"half-open connections are dropped (408): {gone} of 32 in {took:.1f} s")
         s, head = handshake(d.ws, source="127.0.0.3")
         s.close()
         check(status(head) == 101, f"the address may connect again: got {head[:40]}")
@@ -466,6 +469,19 @@ def test_log():
         check(d.stop() == 0, "log-flood daemon drains")
 
 
+def test_handshakes():
+    d = Daemon("handshakes", "--model", MODEL)
+    try:
+        for size, want in ((6000, 101), (9000, 431)):
+            s, head = handshake(d.ws, extra=b"Cookie: " + b"c" * size + b"\r\n")
+            s.close()
+            check(status(head) == want, f"an upgrade with {size} bytes of headers: {want}, got "
+                  f"{head[:40]}")
+        print("handshakes: 6 kB of headers taken, 9 kB answered 431")
+    finally:
+        check(d.stop() == 0, "handshakes daemon drains")
+
+
 def main():
     test_bind_v6()
     test_bind_failure()
@@ -475,6 +491,7 @@ def main():
     test_ping_flood()
     test_half_open()
     test_log()
+    test_handshakes()
     if failures:
         print(f"{len(failures)} failures")
         sys.exit(1)
