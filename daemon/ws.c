@@ -845,6 +845,12 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
     }
     case LWS_CALLBACK_HTTP_CONFIRM_UPGRADE:
         return confirm_upgrade(ws, wsi);
+    case LWS_CALLBACK_HTTP: /* a plain request on the stream's port */
+        __atomic_add_fetch(&ws->counters.handshakes_refused, 1, __ATOMIC_RELAXED);
+        if (lws_return_http_status(wsi, HTTP_STATUS_BAD_REQUEST,
+                                   "this port takes WebSocket upgrades to /v1/stream only") != 0)
+            return -1;
+        return lws_http_transaction_completed(wsi) ? -1 : 0;
     case LWS_CALLBACK_ESTABLISHED: {
         memset(v, 0, sizeof(*v));
         const char *ip = lws_get_opaque_user_data(wsi);

@@ -477,7 +477,15 @@ def test_handshakes():
             s.close()
             check(status(head) == want, f"an upgrade with {size} bytes of headers: {want}, got "
                   f"{head[:40]}")
-        print("handshakes: 6 kB of headers taken, 9 kB answered 431")
+        s = socket.create_connection(("127.0.0.1", d.ws), timeout=5)
+        s.sendall(f"GET / HTTP/1.1\r\nHost: 127.0.0.1:{d.ws}\r\n\r\n".encode())
+        try:
+            head = s.recv(4096)
+        except OSError:
+            head = b""
+        s.close()
+        check(status(head) == 400, f"a plain request on the stream's port: 400, got {head[:40]}")
+        print("handshakes: 6 kB of headers taken, 9 kB answered 431, a plain GET 400")
     finally:
         check(d.stop() == 0, "handshakes daemon drains")
 
