@@ -54,6 +54,7 @@
  * own buffer and sends it piece by piece over further poll rounds.
  */
 #define RX_BUFFER 4096
+#define SERVICE_BUFFER (64 * 1024) /* lws's per-thread buffer, a read at most */
 #define TX_PACKET_MAX (4u << 20)
 
 _Static_assert(PRIMD_PAD >= LWS_PRE, "frames leave room for the WebSocket header");
@@ -635,11 +636,12 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
  * charged to the message budget as if each were the smallest a client can send (2 header and
  * 4 mask bytes). Over the budget, the connection is closed (1008): a client that answers
  * pings sends a pong per ping_after_s. CONTROL_SLACK covers what lws read and has not yet
- * handed over (one receive buffer, and one being parsed).
+ * handed over (a service buffer's worth held while the connection is paused, and a receive
+ * buffer being parsed): a constant offset, so a flood is seen whole after the first sweep.
  */
 #define CONTROL_SWEEP_S 0.25
 #define CONTROL_FRAME_MIN 6
-#define CONTROL_SLACK (2 * RX_BUFFER)
+#define CONTROL_SLACK (SERVICE_BUFFER + RX_BUFFER)
 
 /* Accounts for len payload bytes of a data frame, more_to_come of it still unread. */
 static void
@@ -984,7 +986,7 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
     info.timeout_secs_ah_idle = HANDSHAKE_TIMEOUT_S;
     info.max_http_header_data = HEAD_MAX; /* so that what head_read() lets through fits */
     info.options = LWS_SERVER_OPTION_VALIDATE_UTF8;
-    info.pt_serv_buf_size = 64 * 1024;
+    info.pt_serv_buf_size = SERVICE_BUFFER;
     ws->ctx = lws_create_context(&info);
     if (ws->ctx == NULL) {
         snprintf(err, 256, "ws: cannot start libwebsockets");

@@ -389,6 +389,24 @@ def test_ping_flood():
         s.close()
         check(closed, "the flooding connection is closed")
         check(cpu < 0.5, f"a ping flood costs primd little CPU: {cpu:.2f} s in 4 s")
+
+        async def message_flood():
+            """A flood of messages is throttled, not taken for control frames."""
+            async with websockets.connect(d.url(), subprotocols=["prim.v1"]) as c:
+                await c.send('{"type": "hello"}')
+                for _ in range(2000):
+                    await c.send('{"type": "despawn", "id": "' + "x" * 60 + '"}')
+                await asyncio.sleep(3)
+                await c.send('{"type": "despawn", "id": "last", "req": 7}')
+                while True:
+                    m = await asyncio.wait_for(c.recv(), 5)
+                    if '"req":7' in m.replace(" ", ""):
+                        return "answered"
+        try:
+            after = asyncio.run(message_flood())
+        except (websockets.WebSocketException, asyncio.TimeoutError, OSError) as e:
+            after = repr(e)
+        check(after == "answered", f"after a flood of messages the connection goes on: {after}")
         print(f"ping flood: {sent[0]} pings sent; the viewer got {frames} frames in 4 s; primd "
               f"took {cpu:.2f} s of CPU")
     finally:
