@@ -147,6 +147,16 @@ def test_bind_failure():
               f"a {which} port in use stops primd at start: {r.returncode} {r.stderr!r}")
         print(f"bind failure ({which}): exit {r.returncode} after {time.time() - start:.2f} s: "
               f"{r.stderr.strip().splitlines()[-1]}")
+    # An address this machine does not have (TEST-NET-1), the WebSocket port alone.
+    try:
+        r = subprocess.run([PRIMD, "--bind", "192.0.2.1", "--model", MODEL, "--http-port", "0",
+                            "--ws-port", str(free_port())], capture_output=True, text=True,
+                           timeout=10)
+        said = r.stderr.strip().splitlines()[-1]
+        check(r.returncode != 0 and "cannot listen on 192.0.2.1" in said,
+              f"a bind to an address not here stops primd: {r.returncode} {said!r}")
+    except subprocess.TimeoutExpired:
+        check(False, "a bind to an address not here stops primd: it serves with no listener")
 
 
 def test_model_not_a_file():
