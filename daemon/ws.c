@@ -14,7 +14,6 @@
  */
 #include <arpa/inet.h>
 #include <errno.h>
-#include <fcntl.h>
 #include <libwebsockets.h>
 #include <math.h>
 #include <linux/sockios.h>
@@ -83,7 +82,7 @@ struct viewer {
     double tokens, tokens_at; /* message rate limit: a token bucket */
     double limited_at;        /* when rate_limited was last said */
     bool paused;              /* over its budget: not read until READ_PAUSE_S is up */
-    uint64_t rx_known;        /* bytes of the stream accounted for (control_sweep()) */
+    uint64_t rx_known;        /* bytes of the stream accounted for (sweep()) */
     size_t frame_left;        /* payload bytes of the data frame being received still to come */
     double resumed_at;        /* when its last pause ended */
     char ip[64];
@@ -109,7 +108,7 @@ struct primd_ws {
     bool stop;
     int listener;      /* the listening socket, ours: lws only serves what it accepts */
     int release_timer; /* a timerfd in the service loop: the next frame's due time */
-    lws_sorted_usec_list_t sweep; /* control_sweep()'s timer */
+    lws_sorted_usec_list_t sweep; /* sweep()'s timer */
     int heads;                    /* an epoll of the connections whose head is being read */
     struct head *reading;         /* those connections, newest first */
     char *adopting;               /* the address of the connection lws is being given */
@@ -631,7 +630,7 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
 /*
  * Control frames (ping, pong, close) are answered inside lws, unseen by this file, so a ping
  * flood would bypass the message budget. They are counted from the socket instead: every
- * CONTROL_SWEEP_S, the bytes the kernel took for a connection that are neither in its receive
+ * SWEEP_S, the bytes the kernel took for a connection that are neither in its receive
  * queue nor accounted for by its handshake and data frames are control frames, and are
  * charged to the message budget as if each were the smallest a client can send (2 header and
  * 4 mask bytes). Over the budget, the connection is closed (1008): a client that answers
@@ -639,7 +638,7 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
  * handed over (a service buffer's worth held while the connection is paused, and a receive
  * buffer being parsed): a constant offset, so a flood is seen whole after the first sweep.
  */
-#define CONTROL_SWEEP_S 0.25
+#define SWEEP_S 0.25
 #define CONTROL_FRAME_MIN 6
 #define CONTROL_SLACK (SERVICE_BUFFER + RX_BUFFER)
 
@@ -670,8 +669,9 @@ bytes_read(int fd)
     return (int64_t)ti.tcpi_bytes_received - queued;
 }
 
+/* Every SWEEP_S: control frames charged, overdue heads dropped, the log's left-outs said. */
 static void
-control_sweep(lws_sorted_usec_list_t *sul)
+sweep(lws_sorted_usec_list_t *sul)
 {
     struct primd_ws *ws = lws_container_of(sul, struct primd_ws, sweep);
     double now = primd_now();
@@ -696,7 +696,7 @@ control_sweep(lws_sorted_usec_list_t *sul)
     }
     heads_expire(ws, now);
     primd_log_flush(); /* what a flood left out of the log, once it has room */
-    lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
+    lws_sul_schedule(ws->ctx, 0, &ws->sweep, sweep, (lws_usec_t)(SWEEP_S * 1e6));
 }
 
 static int
@@ -1018,7 +1018,7 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
         free(ws);
         return -1;
     }
-    lws_sul_schedule(ws->ctx, 0, &ws->sweep, control_sweep, (lws_usec_t)(CONTROL_SWEEP_S * 1e6));
+    lws_sul_schedule(ws->ctx, 0, &ws->sweep, sweep, (lws_usec_t)(SWEEP_S * 1e6));
     *out = ws;
     return 0;
 }
