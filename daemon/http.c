@@ -498,7 +498,10 @@ handle(void *cls, struct MHD_Connection *conn, const char *url, const char *meth
     const char *host = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
     if (!primd_access_host(h->cfg, host)) {
         log_request(h, conn, method, raw, MHD_HTTP_FORBIDDEN, "not a Host this server answers to");
-        return reply_text(conn, MHD_HTTP_FORBIDDEN, "unknown Host", NULL, NULL);
+        return reply_text(conn, MHD_HTTP_FORBIDDEN,
+                          "unknown Host: primd answers to localhost, IP addresses and the hosts "
+                          "of its --origin list",
+                          NULL, NULL);
     }
     if (strcmp(method, MHD_HTTP_METHOD_GET) != 0 && strcmp(method, MHD_HTTP_METHOD_HEAD) != 0) {
         log_request(h, conn, method, raw, MHD_HTTP_METHOD_NOT_ALLOWED, NULL);
