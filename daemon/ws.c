@@ -111,7 +111,7 @@ struct primd_ws {
     lws_sorted_usec_list_t sweep; /* sweep()'s timer */
     int heads;                    /* an epoll of the connections whose head is being read */
     struct head *reading;         /* those connections, newest first */
-    char *adopting;               /* the address of the connection lws is being given */
+    struct peer *adopting;        /* the connection lws is being given */
     struct primd_ws_counters counters;
 };
 
@@ -171,11 +171,17 @@ ip_release(struct primd_ws *ws, const char *ip)
 #define HEAD_MAX 8192
 #define HANDSHAKE_TIMEOUT_S 5
 
+/* What a connection's lws wsi carries (its opaque user data) from the accept on. */
+struct peer {
+    char ip[64];     /* the address it is counted against */
+    size_t head_len; /* bytes of its handshake's head, up to its blank line */
+};
+
 struct head {
     struct head *prev, *next;
-    int fd;         /* -1 once lws has it */
-    double since_s; /* accepted at (primd_now()) */
-    char *ip;       /* the address counted for it, malloc'd; NULL once lws has it */
+    int fd;            /* -1 once lws has it */
+    double since_s;    /* accepted at (primd_now()) */
+    struct peer *peer; /* malloc'd; NULL once lws has it */
     size_t len;
     char data[HEAD_MAX];
 };
@@ -259,7 +265,7 @@ accept_connections(struct primd_ws *ws)
             continue;
         }
         e->n++;
-        char *held = strdup(ip);
+        struct peer *held = calloc(1, sizeof(*held));
         if (held == NULL) {
             ip_release(ws, ip);
             close(fd);
@@ -278,7 +284,8 @@ accept_connections(struct primd_ws *ws)
             close(fd);
             continue;
         }
-        *h = (struct head){.next = ws->reading, .fd = fd, .since_s = primd_now(), .ip = held};
+        memcpy(held->ip, ip, sizeof(ip));
+        *h = (struct head){.next = ws->reading, .fd = fd, .since_s = primd_now(), .peer = held};
         if (ws->reading != NULL)
             ws->reading->prev = h;
         ws->reading = h;
@@ -302,9 +309,9 @@ head_drop(struct primd_ws *ws, struct head *h, const char *response)
         else
             close(h->fd);
     }
-    if (h->ip != NULL) {
-        ip_release(ws, h->ip);
-        free(h->ip);
+    if (h->peer != NULL) {
+        ip_release(ws, h->peer->ip);
+        free(h->peer);
     }
     free(h);
 }
@@ -322,7 +329,8 @@ head_read(struct primd_ws *ws, struct head *h)
         return;
     size_t from = h->len > 3 ? h->len - 3 : 0;
     h->len += (size_t)n;
-    if (memmem(h->data + from, h->len - from, "\r\n\r\n", 4) == NULL) {
+    const char *end = memmem(h->data + from, h->len - from, "\r\n\r\n", 4);
+    if (end == NULL) {
         if (h->len == sizeof(h->data))
             head_drop(ws, h,
                       "HTTP/1.1 431 Request Header Fields Too Large\r\nConnection: close\r\n"
@@ -334,11 +342,12 @@ head_read(struct primd_ws *ws, struct head *h)
     int fd = h->fd;
     epoll_ctl(ws->heads, EPOLL_CTL_DEL, fd, NULL);
     h->fd = -1;
-    ws->adopting = h->ip;
+    h->peer->head_len = (size_t)(end + 4 - h->data);
+    ws->adopting = h->peer;
     struct lws *wsi = lws_adopt_socket_vhost_readbuf(lws_get_vhost_by_name(ws->ctx, "default"), fd,
                                                      h->data, h->len);
     if (wsi != NULL || ws->adopting == NULL)
-        h->ip = NULL; /* lws holds it now: released at LWS_CALLBACK_WSI_DESTROY */
+        h->peer = NULL; /* lws holds it now: released at LWS_CALLBACK_WSI_DESTROY */
     ws->adopting = NULL;
     head_drop(ws, h, NULL);
 }
@@ -637,6 +646,12 @@ message(struct primd_ws *ws, struct viewer *v, const unsigned char *text, size_t
  * pings sends a pong per ping_after_s. CONTROL_SLACK covers what lws read and has not yet
  * handed over (a service buffer's worth held while the connection is paused, and a receive
  * buffer being parsed): a constant offset, so a flood is seen whole after the first sweep.
+ *
+ * The same count finds unmasked data frames, which lws 4.1 takes without a word (its server
+ * parser keeps the mask bit to itself): the handshake and every data frame, its header with
+ * 4 mask bytes, are credited exactly, so no masked stream is ever credited more than the
+ * kernel handed on; one that is has sent frames 4 bytes short, and is closed with 1002 at the
+ * next sweep (what it said is taken: lws gives no chance to refuse it sooner).
  */
 #define SWEEP_S 0.25
 #define CONTROL_FRAME_MIN 6
@@ -679,11 +694,14 @@ sweep(lws_sorted_usec_list_t *sul)
         int64_t got = v->closing ? -1 : bytes_read(lws_get_socket_fd(v->wsi));
         if (got < 0)
             continue;
-        if ((uint64_t)got <= v->rx_known + CONTROL_SLACK) {
-            if ((uint64_t)got < v->rx_known)
-                v->rx_known = (uint64_t)got; /* headers credited that were smaller */
+        if ((uint64_t)got < v->rx_known) {
+            /* Credited beyond what came: data frames without their mask (RFC 6455 5.1). */
+            lws_rx_flow_control(v->wsi, 0);
+            close_after(v, LWS_CLOSE_STATUS_PROTOCOL_ERR, "unmasked frame");
             continue;
         }
+        if ((uint64_t)got <= v->rx_known + CONTROL_SLACK)
+            continue;
         uint64_t unseen = (uint64_t)got - CONTROL_SLACK - v->rx_known;
         v->rx_known += unseen;
         refill(ws, v, now);
@@ -838,10 +856,10 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         }
         return 0;
     case LWS_CALLBACK_WSI_DESTROY: { /* every connection's last word: accept_connections() */
-        char *ip = lws_get_opaque_user_data(wsi);
-        if (ip != NULL) {
-            ip_release(ws, ip);
-            free(ip);
+        struct peer *p = lws_get_opaque_user_data(wsi);
+        if (p != NULL) {
+            ip_release(ws, p->ip);
+            free(p);
         }
         return 0;
     }
@@ -855,15 +873,14 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         return lws_http_transaction_completed(wsi) ? -1 : 0;
     case LWS_CALLBACK_ESTABLISHED: {
         memset(v, 0, sizeof(*v));
-        const char *ip = lws_get_opaque_user_data(wsi);
+        const struct peer *p = lws_get_opaque_user_data(wsi);
         v->wsi = wsi;
         v->notsent_lowat = NOTSENT_LOWAT; /* as FILTER_NETWORK_CONNECTION set it */
         v->id = ++ws->next_id;
-        int64_t handshake = bytes_read(lws_get_socket_fd(wsi));
-        v->rx_known = handshake > 0 ? (uint64_t)handshake : 0;
+        v->rx_known = p != NULL ? p->head_len : 0;
         v->tokens = 2.0 * ws->cfg->max_messages_per_s;
         v->tokens_at = primd_now();
-        snprintf(v->ip, sizeof(v->ip), "%s", ip != NULL ? ip : "?");
+        snprintf(v->ip, sizeof(v->ip), "%s", p != NULL ? p->ip : "?");
         v->next = ws->viewers;
         if (ws->viewers != NULL)
             ws->viewers->prev = v;

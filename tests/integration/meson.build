@@ -46,7 +46,8 @@ test('primload', debian_python,
   args: [files('primload-test.py'), primd_exe, primload_exe, meson.current_build_dir() / 'primload'],
   suite: 'integration', env: test_env, timeout: 120)
 
+# Alone: its floods would cost the timing checks of tests running beside it.
 test('security-transport', debian_python,
   args: [files('security-transport.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'security-transport'],
-  suite: 'integration', env: test_env, timeout: 180)
+  suite: 'integration', env: test_env, timeout: 180, is_parallel: false)

@@ -12,8 +12,8 @@ check under a crowd of half-sent requests, whose heads are cut off after 5 s; an
 flood is charged to its connection's budget, closing it, so a watching viewer loses nothing;
 that WebSocket connections are counted against their address before the handshake; and that a
 client's errors and libwebsockets' own lines reach the log through primd's logger, rate-limited;
-and that a handshake's head too big is answered 431 (one overdue 408, one over the address's
-share 429, one from a foreign Host or Origin 403).
+that a handshake's head too big is answered 431 (one overdue 408, one over the address's share
+429, one from a foreign Host or Origin 403); and that an unmasked frame closes with 1002.
 """
 import asyncio
 import os
@@ -497,6 +497,34 @@ def test_log():
         check(d.stop() == 0, "log-flood daemon drains")
 
 
+def close_code(s, seconds):
+    """The code of the close frame the server sends on s within seconds, or None."""
+    buf, end = b"", time.time() + seconds
+    while time.time() < end:
+        while len(buf) >= 2:
+            n, at = buf[1] & 0x7f, 2
+            if n == 126:
+                n, at = int.from_bytes(buf[2:4], "big"), 4
+            elif n == 127:
+                n, at = int.from_bytes(buf[2:10], "big"), 10
+            if len(buf) < at + n:
+                break
+            if buf[0] & 0x0f == 0x8:
+                return int.from_bytes(buf[at:at + 2], "big")
+            buf = buf[at + n:]
+        s.settimeout(max(0.01, end - time.time()))
+        try:
+            more = s.recv(65536)
+        except socket.timeout:
+            break
+        except OSError:
+            return None
+        if not more:
+            return None
+        buf += more
+    return None
+
+
 def test_handshakes():
     d = Daemon("handshakes", "--model", MODEL)
     try:
@@ -513,7 +541,21 @@ def test_handshakes():
             head = b""
         s.close()
         check(status(head) == 400, f"a plain request on the stream's port: 400, got {head[:40]}")
-        print("handshakes: 6 kB of headers taken, 9 kB answered 431, a plain GET 400")
+        # An unmasked frame closes with 1002; masked ones, of each length form, do not.
+        codes = {}
+        for name, frames in (("unmasked", [masked(0x1, b'{"type": "hello"}', mask=False)]),
+                             ("masked", [masked(0x1, b'{"type": "nothing"}'),
+                                         masked(0x1, b" " * 125), masked(0x1, b" " * 200),
+                                         masked(0x9, b"hi")])):
+            s, head = handshake(d.ws)
+            for f in frames:
+                s.sendall(f)
+            codes[name] = close_code(s, 1.5)
+            s.close()
+        check(codes["unmasked"] == 1002, f"an unmasked frame closes with 1002: {codes}")
+        check(codes["masked"] is None, f"masked frames leave the connection open: {codes}")
+        print("handshakes: 6 kB of headers taken, 9 kB answered 431, a plain GET 400, an "
+              "unmasked frame closed with 1002")
     finally:
         check(d.stop() == 0, "handshakes daemon drains")
 
