@@ -45,8 +45,8 @@ struct primd_config {
     double linger_unjoined_s;       /* the same for one nobody joined since its creator, >= 0 */
     size_t max_dropped_frames;      /* frames a viewer may lose in a row before it is dropped */
     char origins[PRIMD_MAX_ORIGINS]
-                [256]; /* exact-match Origin allow-list, "scheme://host[:port]" */
-    size_t n_origins;  /* 0 = any origin (and none) allowed */
+                [256]; /* exact-match Origin allow-list, "scheme://host[:port]" or "*" */
+    size_t n_origins;  /* 0 = the HTTP port's own pages (access.h) */
     char token[256];   /* bearer token, visible ASCII; "" = none required */
     double token_backoff_s;     /* s an address is refused after a wrong token, doubling, >= 0 */
     double token_backoff_max_s; /* s of that refusal at most, >= token_backoff_s */

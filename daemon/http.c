@@ -12,7 +12,8 @@
  * control byte, backslash, "." or ".." segment, or empty segment. Dot files are not served.
  *
  * Log lines go to stderr, one per event, "primd: http: ...": every 401 and 5xx and every
- * libmicrohttpd error; with --verbose every request.
+ * libmicrohttpd error; with --verbose every request. Clients cause them, so each kind is
+ * rate-limited (log.h).
  */
 #include <arpa/inet.h>
 #include <errno.h>
@@ -29,47 +30,57 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/types.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <microhttpd.h>
 
+#include "access.h"
 #include "http.h"
+#include "log.h"
 
 #define PRINTF_LIKE(fmt, args) __attribute__((format(printf, fmt, args)))
 
-/* HTTP serves health checks, metrics scrapes and one page's files: a few hundred is plenty. */
-#define MAX_CONNECTIONS 256u
+/*
+ * HTTP serves health checks, metrics scrapes and one page's files. The total is well above
+ * what a crowd of addresses at their max_connections_per_ip holds for the few seconds a
+ * connection may take over its headers, so a health check still finds a slot.
+ */
+#define MAX_CONNECTIONS 2048u
+/*
+ * A request's head must be in within this many seconds of the connection or of the answer
+ * before: libmicrohttpd's own timeout is one of idleness, which a client sending a byte now
+ * and then never reaches (slowloris).
+ */
+#define HEADER_TIMEOUT_S 5.0
+
+/* A connection waiting for a request's head, oldest first in struct primd_http's list. */
+struct waiting {
+    struct waiting *prev, *next;
+    struct MHD_Connection *conn;
+    double since_s; /* CLOCK_MONOTONIC */
+    bool listed;
+};
 /* Longest decoded path accepted (414 beyond). */
 #define MAX_PATH_BYTES 1024
 
 struct primd_http {
     struct MHD_Daemon *daemon;
+    const struct primd_config *cfg;
     primd_http_render render;
     void *ctx;
     char web_root[1024];
     char token[256];
     size_t token_len;
     bool verbose;
-    atomic_bool capture;  /* keep libmicrohttpd's messages for the start error */
+    struct waiting *oldest, *newest; /* the HTTP thread's only */
+    atomic_bool capture;             /* keep libmicrohttpd's messages for the start error */
     char last_error[200]; /* written only while capture is true, on the starting thread */
 };
 
-PRINTF_LIKE(1, 2)
-static void
-log_line(const char *fmt, ...)
-{
-    char line[600];
-    va_list ap;
-    va_start(ap, fmt);
-    int n = vsnprintf(line, sizeof(line) - 1, fmt, ap);
-    va_end(ap);
-    if (n < 0)
-        return;
-    size_t len = strlen(line);
-    line[len] = '\n';
-    /* One write, so lines from this thread and the daemon's other threads do not interleave. */
-    fwrite(line, 1, len + 1, stderr);
-}
+/* Lines a client can cause, each kind rate-limited on its own. */
+static struct primd_log_limit request_lines = PRIMD_LOG_LIMIT_INIT;
+static struct primd_log_limit library_lines = PRIMD_LOG_LIMIT_INIT;
 
 /* libmicrohttpd's own messages (bind failures, connection errors, out of memory). */
 PRINTF_LIKE(2, 0)
@@ -84,15 +95,103 @@ mhd_log(void *cls, const char *fmt, va_list ap)
         msg[--n] = '\0';
     if (atomic_load(&h->capture))
         memcpy(h->last_error, msg, n + 1);
-    log_line("primd: http: %s", msg);
+    primd_log_limited(&library_lines, "http: %s", msg);
+}
+
+static double
+now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void
+unlist(struct primd_http *h, struct waiting *w)
+{
+    if (!w->listed)
+        return;
+    if (w->prev != NULL)
+        w->prev->next = w->next;
+    else
+        h->oldest = w->next;
+    if (w->next != NULL)
+        w->next->prev = w->prev;
+    else
+        h->newest = w->prev;
+    w->prev = w->next = NULL;
+    w->listed = false;
+}
+
+static void
+list_newest(struct primd_http *h, struct waiting *w)
+{
+    unlist(h, w);
+    w->since_s = now_s();
+    w->prev = h->newest;
+    if (h->newest != NULL)
+        h->newest->next = w;
+    else
+        h->oldest = w;
+    h->newest = w;
+    w->listed = true;
+}
+
+/*
+ * Connections whose head is overdue are shut down: libmicrohttpd then reads the end of the
+ * stream and closes them itself (it owns the descriptor). Run as connections and requests
+ * begin, which is when their slots are wanted.
+ */
+static void
+drop_overdue(struct primd_http *h)
+{
+    double cutoff = now_s() - HEADER_TIMEOUT_S;
+    while (h->oldest != NULL && h->oldest->since_s < cutoff) {
+        struct waiting *w = h->oldest;
+        const union MHD_ConnectionInfo *info =
+            MHD_get_connection_info(w->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+        if (info != NULL)
+            shutdown(info->connect_fd, SHUT_RDWR);
+        unlist(h, w);
+    }
+}
+
+static void
+connection_notice(void *cls, struct MHD_Connection *conn, void **socket_context,
+                  enum MHD_ConnectionNotificationCode toe)
+{
+    struct primd_http *h = cls;
+    struct waiting *w = *socket_context;
+    if (toe == MHD_CONNECTION_NOTIFY_STARTED) {
+        drop_overdue(h);
+        w = calloc(1, sizeof(*w));
+        if (w == NULL)
+            return; /* no deadline for this one; the idle timeout still holds */
+        w->conn = conn;
+        list_newest(h, w);
+        *socket_context = w;
+    } else if (w != NULL) {
+        unlist(h, w);
+        free(w);
+        *socket_context = NULL;
+    }
+}
+
+/* The connection's waiting entry, or NULL. */
+static struct waiting *
+waiting_of(struct MHD_Connection *conn)
+{
+    const union MHD_ConnectionInfo *info =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+    return info != NULL ? info->socket_context : NULL;
 }
 
 /* The raw request target, before libmicrohttpd unescapes it; freed in request_done. */
 static void *
 uri_seen(void *cls, const char *uri, struct MHD_Connection *conn)
 {
-    (void)cls;
     (void)conn;
+    drop_overdue(cls);
     return strdup(uri);
 }
 
@@ -100,11 +199,13 @@ static void
 request_done(void *cls, struct MHD_Connection *conn, void **req_cls,
              enum MHD_RequestTerminationCode toe)
 {
-    (void)cls;
-    (void)conn;
+    struct primd_http *h = cls;
+    struct waiting *w = waiting_of(conn);
     (void)toe;
     free(*req_cls);
     *req_cls = NULL;
+    if (w != NULL)
+        list_newest(h, w); /* the next request's head has as long */
 }
 
 static void
@@ -145,8 +246,8 @@ log_request(const struct primd_http *h, struct MHD_Connection *conn, const char 
     client_address(conn, addr);
     printable(method, m);
     printable(target, t);
-    log_line("primd: http: %u %s %s from %s%s%s", status, m, t, addr, why != NULL ? ": " : "",
-             why != NULL ? why : "");
+    primd_log_limited(&request_lines, "http: %u %s %s from %s%s%s", status, m, t, addr,
+                      why != NULL ? ": " : "", why != NULL ? why : "");
 }
 
 /* Answers with a short plain-text body (or an empty one) and an optional extra header. */
@@ -390,7 +491,18 @@ handle(void *cls, struct MHD_Connection *conn, const char *url, const char *meth
     (void)upload_data;
     (void)upload_data_size;
     const char *raw = *req_cls != NULL ? (const char *)*req_cls : url;
+    struct waiting *w = waiting_of(conn);
+    if (w != NULL)
+        unlist(h, w); /* its head is in */
 
+    const char *host = MHD_lookup_connection_value(conn, MHD_HEADER_KIND, MHD_HTTP_HEADER_HOST);
+    if (!primd_access_host(h->cfg, host)) {
+        log_request(h, conn, method, raw, MHD_HTTP_FORBIDDEN, "not a Host this server answers to");
+        return reply_text(conn, MHD_HTTP_FORBIDDEN,
+                          "unknown Host: primd answers to localhost, IP addresses and the hosts "
+                          "of its --origin list",
+                          NULL, NULL);
+    }
     if (strcmp(method, MHD_HTTP_METHOD_GET) != 0 && strcmp(method, MHD_HTTP_METHOD_HEAD) != 0) {
         log_request(h, conn, method, raw, MHD_HTTP_METHOD_NOT_ALLOWED, NULL);
         return reply_text(conn, MHD_HTTP_METHOD_NOT_ALLOWED, "method not allowed",
@@ -429,6 +541,7 @@ primd_http_start(const struct primd_config *cfg, primd_http_render render, void 
         snprintf(err, 256, "http: out of memory");
         return -1;
     }
+    h->cfg = cfg;
     h->render = render;
     h->ctx = ctx;
     snprintf(h->web_root, sizeof(h->web_root), "%s", cfg->web_root);
@@ -466,22 +579,18 @@ primd_http_start(const struct primd_config *cfg, primd_http_render render, void 
     struct stat st;
     snprintf(index, sizeof(index), "%s/index.html", h->web_root);
     if (stat(index, &st) != 0 || !S_ISREG(st.st_mode))
-        log_line("primd: http: no index.html in %s (--web-root); / answers 404", h->web_root);
+        primd_log("http: no index.html in %s (--web-root); / answers 404", h->web_root);
 
     unsigned timeout_s = cfg->hangup_after_s >= 1 ? (unsigned)ceil(cfg->hangup_after_s) : 1u;
     unsigned per_ip = (unsigned)cfg->max_connections_per_ip;
     errno = 0;
     /* The logger comes first, or libmicrohttpd reports option errors with its own. */
     h->daemon = MHD_start_daemon(
-        flags, (uint16_t)cfg->http_port, NULL, NULL, handle, h,
-        MHD_OPTION_EXTERNAL_LOGGER, mhd_log, h,
-        MHD_OPTION_SOCK_ADDR, sa,
-        MHD_OPTION_URI_LOG_CALLBACK, uri_seen, h,
-        MHD_OPTION_NOTIFY_COMPLETED, request_done, h,
-        MHD_OPTION_CONNECTION_TIMEOUT, timeout_s,
-        MHD_OPTION_CONNECTION_LIMIT, MAX_CONNECTIONS,
-        MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_ip,
-        MHD_OPTION_END);
+        flags, (uint16_t)cfg->http_port, NULL, NULL, handle, h, MHD_OPTION_EXTERNAL_LOGGER, mhd_log,
+        h, MHD_OPTION_SOCK_ADDR, sa, MHD_OPTION_URI_LOG_CALLBACK, uri_seen, h,
+        MHD_OPTION_NOTIFY_COMPLETED, request_done, h, MHD_OPTION_NOTIFY_CONNECTION,
+        connection_notice, h, MHD_OPTION_CONNECTION_TIMEOUT, timeout_s, MHD_OPTION_CONNECTION_LIMIT,
+        MAX_CONNECTIONS, MHD_OPTION_PER_IP_CONNECTION_LIMIT, per_ip, MHD_OPTION_END);
     if (h->daemon == NULL) {
         const char *why = h->last_error;
         if (why[0] == '\0')

@@ -8,6 +8,8 @@
  * old one; sessions keep the model they began with, new ones get the new). systemd hears
  * READY, RELOADING and STOPPING over $NOTIFY_SOCKET when it is set.
  */
+#include <errno.h>
+#include <fcntl.h>
 #include <jansson.h>
 #include <pthread.h>
 #include <signal.h>
@@ -17,9 +19,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "access.h"
 #include "config.h"
 #include "http.h"
 #include "prim.h"
@@ -123,6 +127,10 @@ metrics(struct daemon *d)
     PUT("# TYPE primd_viewers gauge\nprimd_viewers %zu\n", l.viewers);
     PUT("# TYPE primd_connections gauge\nprimd_connections %llu\n",
         (unsigned long long)__atomic_load_n(&w->connections, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_connections_refused_total counter\nprimd_connections_refused_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->connections_refused, __ATOMIC_RELAXED));
+    PUT("# TYPE primd_handshakes_refused_total counter\nprimd_handshakes_refused_total %llu\n",
+        (unsigned long long)__atomic_load_n(&w->handshakes_refused, __ATOMIC_RELAXED));
     PUT("# TYPE primd_frames_published_total counter\nprimd_frames_published_total %llu\n",
         (unsigned long long)__atomic_load_n(&c->frames_published, __ATOMIC_RELAXED));
     PUT("# TYPE primd_frames_sent_total counter\nprimd_frames_sent_total %llu\n",
@@ -227,6 +235,42 @@ render(void *ctx, const char *path, const char **content_type, unsigned *status)
     return NULL;
 }
 
+/* ---- The model file -------------------------------------------------------------------- */
+
+/* The shipped model is 2.5 MB; a file a hundred times larger is not a model. */
+#define MODEL_MAX_BYTES (256L << 20)
+
+/*
+ * prim_model_load() reads whatever the path names, so a FIFO would block the caller for ever
+ * (at start, or the signal thread on SIGHUP, after which SIGTERM is not heard) and a device
+ * such as /dev/zero would be read without end. The path is looked at first without blocking
+ * (O_NONBLOCK makes open() of a FIFO return at once): it must be a regular file under the cap.
+ */
+static int
+load_model(const char *path, struct prim_model **out, struct prim_error *err)
+{
+    memset(err, 0, sizeof(*err));
+    snprintf(err->path, sizeof(err->path), "%s", path);
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+        snprintf(err->text, sizeof(err->text), "%s", strerror(errno));
+        return PRIM_EIO;
+    }
+    struct stat st;
+    int rc = fstat(fd, &st);
+    close(fd);
+    if (rc != 0 || !S_ISREG(st.st_mode)) {
+        snprintf(err->text, sizeof(err->text), "not a regular file");
+        return PRIM_EIO;
+    }
+    if (st.st_size > MODEL_MAX_BYTES) {
+        snprintf(err->text, sizeof(err->text), "%lld bytes, more than a model's %ld",
+                 (long long)st.st_size, MODEL_MAX_BYTES);
+        return PRIM_EIO;
+    }
+    return prim_model_load(path, out, err);
+}
+
 /* ---- Signals --------------------------------------------------------------------------- */
 
 static void
@@ -235,7 +279,7 @@ reload(struct daemon *d)
     notify("RELOADING=1");
     struct prim_model *m;
     struct prim_error err;
-    if (prim_model_load(d->cfg.model_path, &m, &err) != 0) {
+    if (load_model(d->cfg.model_path, &m, &err) != 0) {
         say("reload: %s: %s; keeping the model loaded before", err.path, err.text);
     } else {
         pthread_mutex_lock(&d->model_lock);
@@ -287,7 +331,7 @@ main(int argc, char **argv)
         return 2;
     }
     struct prim_error perr;
-    if (prim_model_load(d.cfg.model_path, &d.model, &perr) != 0) {
+    if (load_model(d.cfg.model_path, &d.model, &perr) != 0) {
         fprintf(stderr, "primd: %s: %s\n", perr.path, perr.text);
         return 2;
     }
@@ -321,12 +365,24 @@ main(int argc, char **argv)
         say("config %s", effective);
         free(effective);
     }
+    if (d.cfg.n_origins == 0) {
+        char own[PRIMD_DEFAULT_ORIGINS][80], list[PRIMD_DEFAULT_ORIGINS * 82] = "";
+        size_t n = primd_access_default_origins(&d.cfg, own);
+        for (size_t i = 0; i < n; i++)
+            snprintf(list + strlen(list), sizeof(list) - strlen(list), "%s%s", i ? ", " : "",
+                     own[i]);
+        say("no --origin: the stream takes clients that send no Origin and pages from %s; "
+            "--origin ORIGIN allows others, --origin '*' any",
+            n > 0 ? list : "nowhere (no HTTP port)");
+    }
     pthread_t signals;
     pthread_create(&signals, NULL, signal_main, &d);
-    say("serving: WebSocket ws://%s:%d/v1/stream, HTTP http://%s:%d/, model %s, %d Hz, %d "
-        "workers",
-        d.cfg.bind_address, d.cfg.ws_port, d.cfg.bind_address, d.cfg.http_port, d.cfg.model_path,
-        d.cfg.rate_hz, d.cfg.workers);
+    bool v6 = strchr(d.cfg.bind_address, ':') != NULL;
+    const char *lb = v6 ? "[" : "", *rb = v6 ? "]" : "";
+    say("serving: WebSocket ws://%s%s%s:%d/v1/stream, HTTP http://%s%s%s:%d/, model %s, %d Hz, "
+        "%d workers",
+        lb, d.cfg.bind_address, rb, d.cfg.ws_port, lb, d.cfg.bind_address, rb, d.cfg.http_port,
+        d.cfg.model_path, d.cfg.rate_hz, d.cfg.workers);
     notify("READY=1");
 
     primd_ws_run(d.ws);

@@ -50,3 +50,9 @@ test('security-sessions', debian_python,
   args: [files('security-sessions.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'security-sessions'],
   suite: 'integration', env: test_env, timeout: 300)
+
+# Alone: its floods would cost the timing checks of tests running beside it.
+test('security-transport', debian_python,
+  args: [files('security-transport.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'security-transport'],
+  suite: 'integration', env: test_env, timeout: 180, is_parallel: false)
