@@ -47,6 +47,7 @@
 #include "planner.h"
 #include "private.h"
 #include "quat.h"
+#include "signals.h"
 
 #define COUPLING 4.0           /* followers' coupling k: they meet the leader at rate >= 3/s */
 #define STAND_OMEGA 4.0        /* rad/s: the oscillator idles at this rate while standing */
@@ -60,8 +61,9 @@
 #define SMOOTH_HZ 10.0          /* the signals' smoothing, Hz */
 #define REACH_HEIGHT_STEPS 4    /* secant steps on the height the reach's map is asked for */
 #define REACH_HEIGHT_TOL_M 0.01 /* ... until the palm comes this near the goal's height */
-#define REACH_SPAN 0.97 /* the spine bends until the arm need stretch no further than this */
-#define HOLD_S 0.6      /* s: the hand stays on the target this long */
+#define REACH_SPAN 0.97    /* the spine bends until the arm need stretch no further than this */
+#define HOLD_S 0.6         /* s: the hand stays on the target this long */
+#define LEFT_HAND_RAD 0.35 /* a goal this far left of the heading is reached with the left hand */
 
 /* Turn per action towards the goal, rad: gait cycles turn in the data by up to 90 degrees. */
 static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.6};
@@ -184,11 +186,15 @@ slot_signals_at(const struct prim_agent *a, const struct slot *s,
 {
     float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS];
     double s0 = cos(0.5 * phi);
+    if (s->mirrored)
+        memset(sig, 0, PRIM__SIGNALS * sizeof(double));
     sources_at(a, part, phi, src);
     periodic_part(s, part, s->n_sources, src, sig);
     for (size_t g = 0; g < part->n_spans; g++)
         for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
             sig[i] += (double)s->w0[i] * s0;
+    if (s->mirrored)
+        prim__signals_mirror(sig, 1);
 }
 
 /*
@@ -218,6 +224,23 @@ prim__agent_blend_window(const struct prim_agent *a, double phi, const struct sl
     return phi;
 }
 
+/* Eq. 1 for slot s from the sources evaluated, s0 given; mirrored if the slot is (its spans
+ * are closed under the mirror: the legs, the trunk, the arms in pairs). */
+static void
+slot_from_sources(const struct slot *s, const struct prim__body_part *part,
+                  float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS], double s0,
+                  double out[PRIM__SIGNALS])
+{
+    if (s->mirrored)
+        memset(out, 0, PRIM__SIGNALS * sizeof(double));
+    periodic_part(s, part, s->n_sources, src, out);
+    for (size_t g = 0; g < part->n_spans; g++)
+        for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
+            out[i] += (double)s->w0[i] * s0;
+    if (s->mirrored)
+        prim__signals_mirror(out, 1);
+}
+
 /*
  * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
  * from the network's state: only the sources the actions in play mix are evaluated.
@@ -232,23 +255,19 @@ signals_now(const struct prim_agent *a, const struct prim__body_part *part, doub
     if (from == NULL) {
         const struct slot *s = &a->slot[a->cur];
         sources_now(a, part, s->n_sources, phi, src);
-        periodic_part(s, part, s->n_sources, src, sig);
-        double s0 = cos(0.5 * phi);
-        for (size_t g = 0; g < part->n_spans; g++)
-            for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
-                sig[i] += (double)s->w0[i] * s0;
+        slot_from_sources(s, part, src, cos(0.5 * phi), sig);
         return;
     }
+    /* Eq. 2, the paper's sign rule for s0: the slot left takes it as its end, -s0. */
     double alpha = prim__agent_blend_alpha(signed_phi);
     double s0 = cos(0.5 * signed_phi), x[PRIM__SIGNALS];
     sources_now(a, part, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, phi,
                 src);
-    periodic_part(from, part, from->n_sources, src, sig);
-    periodic_part(to, part, to->n_sources, src, x);
+    slot_from_sources(from, part, src, -s0, sig);
+    slot_from_sources(to, part, src, s0, x);
     for (size_t g = 0; g < part->n_spans; g++)
         for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
-            sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i] +
-                     ((alpha - 1.0) * (double)from->w0[i] + alpha * (double)to->w0[i]) * s0;
+            sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i];
 }
 
 /*
@@ -309,6 +328,7 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
     memset(s, 0, sizeof(*s));
     s->type = (int)p->type;
+    s->mirrored = p->type == PRIM__ACTION_REACH && a->left_hand;
     s->n_sources = am->n_sources;
     s->contact = am->contact;
     s->length_m = p->length_m;
@@ -656,6 +676,13 @@ commit_next(struct prim_agent *a)
     a->next_committed = true;
 }
 
+/* The wrist of the hand the reach in play reaches with. */
+static int
+reach_wrist(const struct prim_agent *a)
+{
+    return a->slot[a->cur].mirrored ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST;
+}
+
 /* The reach begins: where would the primitives alone take the hand, and when? */
 static void
 plan_reach(struct prim_agent *a)
@@ -674,7 +701,7 @@ plan_reach(struct prim_agent *a)
         prim__body_pose(&prim__body_whole, sig, a->heading, rot);
         prim__body_fk(m, &prim__body_whole, rot, wr, pos);
         int low = prim__body_soles(m, wr, pos, soles);
-        prim__body_palm(m, wr, pos, palm);
+        prim__body_palm(m, wr, pos, reach_wrist(a), palm);
         /* The body where the points on the floor say (the feet stand through the reach: all
          * of them, as feet.c plants them), its lowest point on the floor. */
         double root[2] = {0.0, 0.0}, held = 0.0;
@@ -731,7 +758,7 @@ reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
             feet[0] += 0.25 * soles[q][0];
             feet[1] += 0.25 * soles[q][2];
         }
-        prim__body_palm(m, wr, pos, palm);
+        prim__body_palm(m, wr, pos, s.mirrored ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST, palm);
         double height = palm[1] - soles[low][1];
         if (n < 0) {
             memcpy(feet0, feet, sizeof(feet0));
@@ -844,20 +871,23 @@ begin_action(struct prim_agent *a)
 /* ---- The arm -------------------------------------------------------------------------- */
 
 /*
- * A target beyond the arm's reach from where the primitives put the shoulder: the spine
+ * A target beyond the reach of the arm (its wrist given; shoulder, elbow and wrist follow
+ * each other in the contract's joints) from where the primitives put the shoulder: the spine
  * bends towards it (about the axis across the spine-to-shoulder and spine-to-target lines)
  * until the shoulder is within REACH_SPAN of the arm's length from it, times b. Updates
  * rot, world_rot and pos (hips-relative) of the whole pose.
  */
+_Static_assert(PRIM_JOINT_L_WRIST == PRIM_JOINT_L_SHOULDER + 2 &&
+                   PRIM_JOINT_R_WRIST == PRIM_JOINT_R_SHOULDER + 2,
+               "an arm's joints follow each other");
 static void
 bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
-              double world_rot[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3],
+              double world_rot[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3], int wrist,
               const double target[3], double b)
 {
-    const double *shoulder = &pos[PRIM_JOINT_R_SHOULDER * 3], *pivot = &pos[PRIM_JOINT_SPINE * 3];
-    double arm = prim__norm3(m->offsets[PRIM_JOINT_R_ELBOW]) +
-                 prim__norm3(m->offsets[PRIM_JOINT_R_WRIST]) +
-                 fmin(prim__norm3(m->ends[PRIM_JOINT_R_WRIST]), PRIM__PALM_M);
+    const double *shoulder = &pos[(wrist - 2) * 3], *pivot = &pos[PRIM_JOINT_SPINE * 3];
+    double arm = prim__norm3(m->offsets[wrist - 1]) + prim__norm3(m->offsets[wrist]) +
+                 fmin(prim__norm3(m->ends[wrist]), PRIM__PALM_M);
     double span = REACH_SPAN * arm, st[3], v[3], t[3];
     for (int k = 0; k < 3; k++) {
         st[k] = target[k] - shoulder[k];
@@ -973,8 +1003,17 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
     memcpy(agent->goal, target, sizeof(agent->goal));
-    if (agent->goal[1] != agent->stance_height)
+    /* A goal on the left is reached with the left hand: the reach mirrored (one behind, with
+     * the right, either way round). */
+    double gx = target[0] - agent->root[0], gz = target[2] - agent->root[2];
+    double ahead = gx * sin(agent->heading) + gz * cos(agent->heading);
+    double left = gx * cos(agent->heading) - gz * sin(agent->heading);
+    double side = atan2(left, ahead);
+    bool left_hand = side > LEFT_HAND_RAD && side < PRIM_PI - LEFT_HAND_RAD;
+    if (agent->goal[1] != agent->stance_height || left_hand != agent->left_hand) {
+        agent->left_hand = left_hand;
         reach_stance(agent);
+    }
     bool standing = agent->slot[agent->cur].type == PRIM__AGENT_STAND;
     agent->has_goal = true;
     agent->goal_pending = standing;
@@ -1059,11 +1098,12 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
         double palm[3], want[3], b = reach_blend(a, phi);
         double target[3] = {a->goal[0] - a->root[0], a->goal[1] - a->root[1],
                             a->goal[2] - a->root[2]};
-        bend_to_reach(m, rot, wr, pos, target, b);
-        prim__body_palm(m, wr, pos, palm);
+        int wrist = reach_wrist(a);
+        bend_to_reach(m, rot, wr, pos, wrist, target, b);
+        prim__body_palm(m, wr, pos, wrist, palm);
         for (int k = 0; k < 3; k++)
             want[k] = palm[k] + b * (target[k] - palm[k]);
-        prim__limb_ik(rot, wr, pos, PRIM_JOINT_R_SHOULDER, palm, want, false);
+        prim__limb_ik(rot, wr, pos, wrist - 2, palm, want, false);
     }
 
     memcpy(out->root, a->root, sizeof(out->root));

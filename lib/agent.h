@@ -26,6 +26,7 @@ struct slot {
     size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
     double drift_rad;      /* the way its hips travel, against the heading */
+    bool mirrored;         /* its signals are the mirror image (a reach with the left hand) */
     const double *contact; /* the model's: each foot on the floor by sample, in the data; or
                             * NULL (a held pose, or a model without it) */
     /* Mixed in double, kept in float: every frame reads them, and at thousands of agents
@@ -97,6 +98,7 @@ struct prim_agent {
     double stance[2], stance_height; /* for a goal at that height */
     double reach_height;             /* m: what the reach's and adaptive step's maps are asked */
     double aim_bias; /* m: further right the adaptive step aims, as the calibration found */
+    bool left_hand;  /* the goal is reached with the left hand (the reach mirrored) */
 
     bool smoothed;
     double sig[PRIM__SIGNALS], sig_rate[PRIM__SIGNALS]; /* the smoothed signals */

@@ -120,19 +120,19 @@ prim__body_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_CO
         out[k] = pos[ankle * 3 + k] + w[k];
 }
 
-/* The right palm relative to the hips. */
+/* A palm relative to the hips. */
 void
 prim__body_palm(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
-                const double pos[PRIM_JOINT_COUNT * 3], double out[3])
+                const double pos[PRIM_JOINT_COUNT * 3], int wrist, double out[3])
 {
-    const double *end = m->ends[PRIM_JOINT_R_WRIST];
+    const double *end = m->ends[wrist];
     double len = sqrt(end[0] * end[0] + end[1] * end[1] + end[2] * end[2]);
     double scale = len > PRIM__PALM_M ? PRIM__PALM_M / len : 1.0, v[3], w[3];
     for (int k = 0; k < 3; k++)
         v[k] = scale * end[k];
-    prim__quat_rotate(w, &world_rot[PRIM_JOINT_R_WRIST * 4], v);
+    prim__quat_rotate(w, &world_rot[wrist * 4], v);
     for (int k = 0; k < 3; k++)
-        out[k] = pos[PRIM_JOINT_R_WRIST * 3 + k] + w[k];
+        out[k] = pos[wrist * 3 + k] + w[k];
 }
 
 /* Heights of the sole points; the lowest index. */

@@ -46,9 +46,10 @@ void prim__body_fk(const struct prim_model *m, const struct prim__body_part *par
 void prim__body_sole(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
                      const double pos[PRIM_JOINT_COUNT * 3], int p, double out[3]);
 
-/* The right palm relative to the hips. */
+/* The palm of the hand whose wrist is given (PRIM_JOINT_R_WRIST, PRIM_JOINT_L_WRIST)
+ * relative to the hips. */
 void prim__body_palm(const struct prim_model *m, const double world_rot[PRIM_JOINT_COUNT * 4],
-                     const double pos[PRIM_JOINT_COUNT * 3], double out[3]);
+                     const double pos[PRIM_JOINT_COUNT * 3], int wrist, double out[3]);
 
 /* Foot f's lower sole point of soles (as prim__body_soles gives them): 2 f heel, 2 f + 1 toe. */
 static inline int

@@ -63,7 +63,7 @@ prim__feet_slot_contact(const struct prim_agent *a, const struct slot *s, double
     double x = phi / PRIM_TAU * (double)n;
     size_t k = (size_t)x % n;
     double u = x - floor(x);
-    const double *c = &s->contact[(size_t)f * n];
+    const double *c = &s->contact[(size_t)(s->mirrored ? 1 - f : f) * n]; /* its feet swapped */
     return (1.0 - u) * c[k] + u * c[(k + 1) % n];
 }
 

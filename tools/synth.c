@@ -28,10 +28,10 @@
 #include "tool.h"
 
 #define SYNTH_TIMEOUT_S 60.0 /* no reach by then: a failure */
-#define SYNTH_TAIL_S 2.0     /* after the reach: the rise into the stand (1.6 s), and a moment of it */
+#define SYNTH_TAIL_S 2.0     /* after the reach: its rise into the stand, and a moment */
 #define SYNTH_CONTACT_M 0.01 /* a sole point this close to the floor is in contact */
 #define SYNTH_PALM_M 0.08    /* the palm: at most this far from the wrist along the hand */
-#define SYNTH_ACCEL_HZ 30.0 /* the hips' acceleration is sampled at this rate */
+#define SYNTH_ACCEL_HZ 30.0  /* the hips' acceleration is sampled at this rate */
 
 struct synth_frame {
     double root[3];
@@ -67,7 +67,7 @@ struct synth_run {
     bool jumped;
     double jumped_at_s;
     double reach_miss_m;
-    double stance_m; /* the agent's, for the final goal */
+    double stance_m;      /* the agent's, for the final goal */
     char plan_types[256]; /* the types of the plan last printed */
 };
 
@@ -550,19 +550,26 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
         const struct synth_action *r = &acts[reach];
         final_m = horizontal(pos[r->first][0], run->target);
         reach_s = (double)(run->reached + 1 - r->first) / rate_hz;
-        double palm[3];
-        memcpy(palm, run->ends[PRIM_JOINT_R_WRIST], sizeof(palm));
-        double len = sqrt(palm[0] * palm[0] + palm[1] * palm[1] + palm[2] * palm[2]);
-        for (int k = 0; k < 3 && len > SYNTH_PALM_M; k++)
-            palm[k] *= SYNTH_PALM_M / len;
+        /* Either hand: the agent reaches for a goal on its left with the left one. */
+        static const int wrists[2] = {PRIM_JOINT_L_WRIST, PRIM_JOINT_R_WRIST};
+        double palm[2][3];
+        for (int h = 0; h < 2; h++) {
+            memcpy(palm[h], run->ends[wrists[h]], sizeof(palm[h]));
+            double len =
+                sqrt(palm[h][0] * palm[h][0] + palm[h][1] * palm[h][1] + palm[h][2] * palm[h][2]);
+            for (int k = 0; k < 3 && len > SYNTH_PALM_M; k++)
+                palm[h][k] *= SYNTH_PALM_M / len;
+        }
         hand_m = INFINITY;
         for (size_t i = r->first; i < r->end; i++) {
-            double w[3];
-            point_on(w, rot[i][PRIM_JOINT_R_WRIST], pos[i][PRIM_JOINT_R_WRIST], palm);
-            double d = distance3(w, run->target);
-            if (d < hand_m) {
-                hand_m = d;
-                hand_frame = i;
+            for (int h = 0; h < 2; h++) {
+                double w[3];
+                point_on(w, rot[i][wrists[h]], pos[i][wrists[h]], palm[h]);
+                double d = distance3(w, run->target);
+                if (d < hand_m) {
+                    hand_m = d;
+                    hand_frame = i;
+                }
             }
         }
         start_rot = json_array();
@@ -707,7 +714,8 @@ prim_tool_synth(int argc, char **argv)
         rc = 1;
         goto out;
     }
-    fprintf(stderr, "prim: synth: target (%.3f, %.3f, %.3f), reach from %.3f m (the data's "
+    fprintf(stderr,
+            "prim: synth: target (%.3f, %.3f, %.3f), reach from %.3f m (the data's "
             "comfort distance %.3f m)\n",
             run.target[0], run.target[1], run.target[2], prim_agent_stance_m(agent),
             prim_model_comfort_m(run.model));
