@@ -305,10 +305,11 @@ int prim_eval(const struct prim_model *model, const char *path, const char *asf,
 /*
  * An agent walks to a goal and reaches for it (DESIGN.md, "The method, as built"): a leader
  * Hopf oscillator with followers star-coupled to it produces the sources, the planner picks
- * the actions and their step lengths so that the reach starts at the model's comfort
- * distance, and weights learned by LWLR for each planned step are blended at the
- * transitions. It starts standing; it steps off with the left foot and reaches with the
- * right hand. An agent is plain memory of a few kilobytes with a reference to its model;
+ * the actions and their step lengths so that the reach starts where the learned reach brings
+ * the hand to the target (prim_agent_stance_m), and weights learned by LWLR for each planned
+ * step are blended at the transitions. It starts standing; it steps off with the left foot
+ * and reaches with the right hand, or the left for a goal on its left, and then rises into
+ * its stand again. An agent is plain memory of a few kilobytes with a reference to its model;
  * one thread at a time may use it. prim_agent_step() allocates nothing and takes no lock.
  */
 struct prim_agent;
@@ -361,7 +362,8 @@ void prim_agent_free(struct prim_agent *agent);
 
 /*
  * Sets the point to reach for, world metres: the agent turns towards it, walks and reaches
- * with its right hand; a goal moved while it walks is replanned at the next gait cycle,
+ * with its right hand (the left for a goal more than 20 degrees to the left of its heading,
+ * not behind it); a goal moved while it walks is replanned at the next gait cycle,
  * inserting steps. Returns 0, PRIM_EINVAL (not finite) or PRIM_ERANGE (a height outside what
  * the model was trained on, or farther than PRIM_AGENT_MAX_GOAL_M), with err saying why.
  * A goal at a new height poses the learned reach for it (up to five maps asked, some 300
