@@ -390,7 +390,8 @@ horizontal_distance(const double a[3], const double b[3])
     return hypot(a[0] - b[0], a[2] - b[2]);
 }
 
-/* The heading that points the right hand at the goal from the hips at `at`. */
+/* The heading from the hips at `at` whose line ahead passes `right` metres left of the goal
+ * (the goal that far to its right; negative: to its left). */
 static double
 bearing(const struct prim_agent *a, const double at[3], double right)
 {
@@ -706,11 +707,17 @@ plan_reach(struct prim_agent *a)
          * of them, as feet.c plants them), its lowest point on the floor. */
         double root[2] = {0.0, 0.0}, held = 0.0;
         for (int p = 0; p < 4; p++)
-            if (a->locked[p] || (p == 3 && held == 0.0)) {
+            if (a->locked[p]) {
                 root[0] += prim__feet_root_from(a, p, soles[p], 0);
                 root[1] += prim__feet_root_from(a, p, soles[p], 1);
                 held += 1.0;
             }
+        if (held == 0.0) { /* none yet: the lowest */
+            int p = prim__feet_held_point(a);
+            root[0] = prim__feet_root_from(a, p, soles[p], 0);
+            root[1] = prim__feet_root_from(a, p, soles[p], 1);
+            held = 1.0;
+        }
         double world[3] = {root[0] / held + palm[0], palm[1] - soles[low][1],
                            root[1] / held + palm[2]};
         double d = sqrt((world[0] - a->goal[0]) * (world[0] - a->goal[0]) +
