@@ -718,7 +718,13 @@ credit_data(struct viewer *v, size_t len, size_t more_to_come)
     v->frame_left = more_to_come;
 }
 
-/* Bytes the kernel has taken for fd and handed on, or -1. */
+/*
+ * Bytes the kernel has taken for fd and handed on, or -1; never fewer than it has (only this
+ * thread reads the socket, but bytes may arrive meanwhile): the queue is looked at first, so
+ * what arrives between the two calls counts as taken, not as queued. The other way round, a
+ * sender writing fast made the count fall short of what was read, and sweep() closed an
+ * honest connection for unmasked frames.
+ */
 static int64_t
 bytes_read(int fd)
 {
@@ -726,9 +732,8 @@ bytes_read(int fd)
     socklen_t len = sizeof(ti);
     int queued = 0;
     memset(&ti, 0, sizeof(ti));
-    if (getsockopt(fd, IPPROTO_TCP, TCP_INFO, &ti, &len) != 0 ||
-        len < offsetof(struct tcp_info, tcpi_bytes_received) + sizeof(ti.tcpi_bytes_received) ||
-        ioctl(fd, SIOCINQ, &queued) != 0)
+    if (ioctl(fd, SIOCINQ, &queued) != 0 || getsockopt(fd, IPPROTO_TCP, TCP_INFO, &ti, &len) != 0 ||
+        len < offsetof(struct tcp_info, tcpi_bytes_received) + sizeof(ti.tcpi_bytes_received))
         return -1;
     return (int64_t)ti.tcpi_bytes_received - queued;
 }
