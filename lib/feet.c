@@ -26,7 +26,7 @@
 #define DATA_HOLD_LO 0.7
 #define HOLD_REACH_M 0.08 /* the data holds a foot the legs keep within this of the pose's */
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
-#define POINT_BAND_M 0.01 /* a sole point this far above its foot's lower one is off the floor */
+#define POINT_BAND_M 0.02 /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.06    /* s: a foot let go returns to the pose's swing this fast */
 /* s: over the reach's first this, both feet come to stand fully on the floor */
 #define PLANT_S 0.25
