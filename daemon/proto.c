@@ -42,8 +42,8 @@ primd_valid_id(const char *s)
     return n >= 1 && n <= PRIMD_ID_MAX;
 }
 
-/* Characters of UTF-8 text: its bytes but the continuation bytes (10xxxxxx). The text is
- * valid UTF-8 (jansson checks it), so each code point is one lead byte. */
+/* The number of code points in len bytes of UTF-8: the text is valid (jansson checks it), so
+ * every byte that is not a continuation byte (10xxxxxx) begins one. */
 static size_t
 utf8_length(const char *s, size_t len)
 {

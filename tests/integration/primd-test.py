@@ -21,104 +21,21 @@ import shutil
 import signal
 import socket
 import struct
-import subprocess
 import sys
 import time
 import urllib.error
-import urllib.request
 
 import websockets
 
-from checks import check, failures, free_port
+from checks import check, failures
+from daemon import Daemon, closed, connect, reply, send, until
 
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
 
 
-class Daemon:
-    def __init__(self, name, *extra):
-        self.http = free_port()
-        self.ws = free_port()
-        os.makedirs(OUT, exist_ok=True)
-        self.log_path = os.path.join(OUT, name + ".log")
-        self.log = open(self.log_path, "w")
-        self.proc = subprocess.Popen(
-            [PRIMD, "--bind", "127.0.0.1", "--http-port", str(self.http), "--ws-port",
-             str(self.ws), "--linger", "2", *extra],
-            stdout=self.log, stderr=subprocess.STDOUT)
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                self.get("/healthz")
-                return
-            except (OSError, urllib.error.URLError):
-                if self.proc.poll() is not None:
-                    break
-                time.sleep(0.1)
-        raise RuntimeError(f"primd did not come up; log {self.log_path}:\n" + self.text())
-
-    def url(self):
-        return f"ws://127.0.0.1:{self.ws}/v1/stream"
-
-    def get(self, path, headers=None):
-        req = urllib.request.Request(f"http://127.0.0.1:{self.http}{path}", headers=headers or {})
-        with urllib.request.urlopen(req, timeout=5) as r:
-            return r.status, r.headers.get("Content-Type", ""), r.read().decode()
-
-    def text(self):
-        self.log.flush()
-        return open(self.log_path).read()
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                return self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                return None
-        return self.proc.returncode
-
-
-async def connect(d, **kw):
-    return await websockets.connect(d.url(), subprotocols=["prim.v1"], max_size=2 ** 24, **kw)
-
-
-async def send(ws, msg):
-    await ws.send(json.dumps(msg) if isinstance(msg, dict) else msg)
-
-
-async def until(ws, pred, timeout=10.0):
-    """The next message for which pred holds (frames included); others are dropped."""
-    end = time.time() + timeout
-    while True:
-        left = end - time.time()
-        if left <= 0:
-            raise TimeoutError("no such message")
-        raw = await asyncio.wait_for(ws.recv(), left)
-        m = raw if isinstance(raw, bytes) else json.loads(raw)
-        if pred(m):
-            return m
-
-
-async def closed(ws, timeout=5.0):
-    """The close code once ws closes (reading what is queued before it), or None."""
-    try:
-        while True:
-            await asyncio.wait_for(ws.recv(), timeout)
-    except (websockets.ConnectionClosed, asyncio.TimeoutError):
-        pass
-    return ws.close_code
-
-
-def is_type(t):
-    return lambda m: isinstance(m, dict) and m.get("type") == t
-
-
-async def reply(ws, msg, timeout=10.0):
-    """Sends msg and returns the first non-frame answer."""
-    await send(ws, msg)
-    return await until(ws, lambda m: isinstance(m, dict) and m.get("type") != "frame", timeout)
+def start_primd(name, *extra):
+    return Daemon(PRIMD, OUT, name, "--linger", "2", *extra)
 
 
 def decode_binary(b):
@@ -332,7 +249,7 @@ def metric(d, name):
 
 async def test_slow_viewer():
     """A viewer that stops reading costs a reading one nothing, and is dropped."""
-    d = Daemon("slow", "--model", MODEL, "--max-dropped-frames", "60")
+    d = start_primd("slow", "--model", MODEL, "--max-dropped-frames", "60")
     try:
         fast = await connect(d)
         w = await reply(fast, {"type": "hello"})
@@ -409,7 +326,7 @@ async def test_http(d):
 
 
 async def test_token():
-    d = Daemon("token", "--model", MODEL, "--token", "s3cret")
+    d = start_primd("token", "--model", MODEL, "--token", "s3cret")
     try:
         c = await connect(d)
         r = await reply(c, {"type": "hello", "token": "wrong"})
@@ -426,7 +343,7 @@ async def test_token():
 
 
 async def test_limits():
-    d = Daemon("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
+    d = start_primd("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
                "http://ok.example", "--max-agents", "3", "--max-sessions-per-ip", "2")
     try:
         kept = [await connect(d, origin="http://ok.example") for _ in range(3)]
@@ -497,7 +414,7 @@ def raw_upgrade(port):
 
 
 async def test_silence():
-    d = Daemon("silence", "--model", MODEL, "--ping-after", "1", "--hangup-after", "2")
+    d = start_primd("silence", "--model", MODEL, "--ping-after", "1", "--hangup-after", "2")
     try:
         # A client that answers pings (websockets does) but sends nothing of its own stays.
         alive = await connect(d, ping_interval=None)
@@ -534,7 +451,7 @@ async def test_silence():
 async def test_reload_and_drain():
     model = os.path.join(OUT, "reload-model.json")
     shutil.copy(MODEL, model)
-    d = Daemon("reload", "--model", model)
+    d = start_primd("reload", "--model", model)
     try:
         c = await connect(d)
         await reply(c, {"type": "hello"})
@@ -575,7 +492,7 @@ async def test_reload_and_drain():
 
 
 async def main():
-    d = Daemon("primd", "--model", MODEL)
+    d = start_primd("primd", "--model", MODEL)
     try:
         await test_walk(d)
         await test_rejoin(d)

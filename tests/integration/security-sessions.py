@@ -20,91 +20,20 @@ import asyncio
 import json
 import os
 import re
-import signal
-import subprocess
 import sys
 import time
-import urllib.error
-import urllib.request
 
 import websockets
 
-from checks import check, failures, free_port
+from checks import check, failures
+from daemon import Daemon, closed, connect, reply, send
 
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
 
 
-class Daemon:
-    def __init__(self, name, *extra):
-        self.http = free_port()
-        self.ws = free_port()
-        os.makedirs(OUT, exist_ok=True)
-        self.log_path = os.path.join(OUT, name + ".log")
-        self.log = open(self.log_path, "w")
-        self.proc = subprocess.Popen(
-            [PRIMD, "--model", MODEL, "--bind", "127.0.0.1", "--http-port", str(self.http),
-             "--ws-port", str(self.ws), *extra],
-            stdout=self.log, stderr=subprocess.STDOUT)
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                self.get("/healthz")
-                return
-            except (OSError, urllib.error.URLError):
-                if self.proc.poll() is not None:
-                    break
-                time.sleep(0.1)
-        raise RuntimeError(f"primd did not come up; log {self.log_path}:\n" + self.text())
-
-    def get(self, path, headers=None):
-        req = urllib.request.Request(f"http://127.0.0.1:{self.http}{path}", headers=headers or {})
-        with urllib.request.urlopen(req, timeout=5) as r:
-            return r.status, r.read().decode()
-
-    def text(self):
-        self.log.flush()
-        return open(self.log_path).read()
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                return self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                return None
-        return self.proc.returncode
-
-
-async def connect(d, source="127.0.0.1", **kw):
-    """A connection from the loopback address source."""
-    return await websockets.connect(f"ws://127.0.0.1:{d.ws}/v1/stream", subprotocols=["prim.v1"],
-                                    max_size=2 ** 24, local_addr=(source, 0), **kw)
-
-
-async def send(ws, msg):
-    await ws.send(json.dumps(msg) if isinstance(msg, dict) else msg)
-
-
-async def reply(ws, msg, timeout=10.0):
-    """Sends msg and returns the first answer that is not a frame."""
-    await send(ws, msg)
-    end = time.time() + timeout
-    while True:
-        m = json.loads(await asyncio.wait_for(ws.recv(), max(0.01, end - time.time())))
-        if m.get("type") != "frame":
-            return m
-
-
-async def closed(ws, timeout=5.0):
-    """The close code once ws closes (reading what is queued before it), or None."""
-    try:
-        while True:
-            await asyncio.wait_for(ws.recv(), timeout)
-    except (websockets.ConnectionClosed, asyncio.TimeoutError):
-        pass
-    return ws.close_code
+def start_primd(name, *extra):
+    return Daemon(PRIMD, OUT, name, "--model", MODEL, *extra)
 
 
 async def refused(d, hello, source):
@@ -118,7 +47,7 @@ async def refused(d, hello, source):
 
 
 async def test_secret():
-    d = Daemon("secret", "--node", "n7")
+    d = start_primd("secret", "--node", "n7")
     try:
         owner = await connect(d)
         w = await reply(owner, {"type": "hello", "req": 1})
@@ -158,7 +87,7 @@ async def test_secret():
         await c.close()
 
         # /v1/sessions: counts and ages for anyone, no ids (a primd without a token).
-        status, body = d.get("/v1/sessions")
+        status, _, body = d.get("/v1/sessions")
         listed = json.loads(body)["sessions"]
         check(status == 200 and len(listed) == 9 and all(
             set(e) == {"rate_hz", "agents", "viewers", "age_s"} for e in listed),
@@ -169,11 +98,11 @@ async def test_secret():
     finally:
         check(d.stop() == 0, "secret daemon drains")
 
-    d = Daemon("secret-token", "--token", "t0ken-9")
+    d = start_primd("secret-token", "--token", "t0ken-9")
     try:
         c = await connect(d)
         w = await reply(c, {"type": "hello", "token": "t0ken-9"})
-        status, body = d.get("/v1/sessions", {"Authorization": "Bearer t0ken-9"})
+        status, _, body = d.get("/v1/sessions", {"Authorization": "Bearer t0ken-9"})
         listed = json.loads(body)["sessions"]
         check([e.get("id") for e in listed] == [w["session"]] and w["secret"] not in body,
               f"/v1/sessions with the token: ids, no secret: {body}")
@@ -188,7 +117,7 @@ async def test_busy_viewers():
     """14 viewers, each sending 40 commands a second (within the budget of 50), into a 30 Hz
     session, which applies 240 a second: the excess is refused, and a 15th viewer's request
     is answered (not refused) within 1 s."""
-    d = Daemon("busy")
+    d = start_primd("busy")
     try:
         owner = await connect(d)
         w = await reply(owner, {"type": "hello", "rate_hz": 30})
@@ -249,13 +178,13 @@ async def test_busy_viewers():
 
 
 def healthz(d):
-    return json.loads(d.get("/healthz")[1])
+    return json.loads(d.get("/healthz")[2])
 
 
 async def test_address_quotas():
     """The sessions and agents one address makes are its share: another address is not
     refused; agents spawned by anyone count against the session creator's address."""
-    d = Daemon("quotas", "--max-sessions-per-ip", "3", "--max-agents-per-ip", "5")
+    d = start_primd("quotas", "--max-sessions-per-ip", "3", "--max-agents-per-ip", "5")
     try:
         hog, other = "127.0.0.2", "127.0.0.3"
         held, welcomes = [], []
@@ -306,7 +235,7 @@ async def test_flood_of_sessions():
     """With the defaults, four addresses making sessions as fast as they can take 64 of the
     256 (16 each); a fifth still gets one; and sessions nobody came back to are gone within
     the 10 s of --linger-unjoined, while one that was rejoined waits the whole --linger."""
-    d = Daemon("flood")
+    d = start_primd("flood")
     try:
         made, start = 0, time.time()
         for a in range(2, 6):
@@ -364,7 +293,7 @@ async def hello_with(d, source, token):
 async def test_token_backoff():
     """A wrong token refuses its address for 1 s, then 2 s, ...: the right token too meanwhile;
     another address is not refused; each wrong token is logged with the address."""
-    d = Daemon("backoff", "--token", "right-t0ken", "--token-backoff", "1",
+    d = start_primd("backoff", "--token", "right-t0ken", "--token-backoff", "1",
                "--token-backoff-max", "4")
     try:
         guesser, other = "127.0.0.2", "127.0.0.3"
@@ -407,7 +336,7 @@ async def test_token_backoff():
 
 async def test_req_characters():
     """req is 1 to 64 characters (code points), whatever their UTF-8 bytes or JSON escapes."""
-    d = Daemon("req")
+    d = start_primd("req")
     try:
         c = await connect(d)
         await reply(c, {"type": "hello"})

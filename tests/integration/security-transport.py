@@ -30,62 +30,14 @@ import urllib.request
 import websockets
 
 from checks import check, failures, free_port
+from daemon import Daemon
 
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
 
 
-class Daemon:
-    def __init__(self, name, *extra, bind="127.0.0.1", host="127.0.0.1", wait=True):
-        self.http = free_port()
-        self.ws = free_port()
-        self.host = host
-        os.makedirs(OUT, exist_ok=True)
-        self.log_path = os.path.join(OUT, name + ".log")
-        self.log = open(self.log_path, "w")
-        self.proc = subprocess.Popen(
-            [PRIMD, "--bind", bind, "--http-port", str(self.http), "--ws-port", str(self.ws),
-             *extra],
-            stdout=self.log, stderr=subprocess.STDOUT)
-        if not wait:
-            return
-        deadline = time.time() + 20
-        while time.time() < deadline:
-            try:
-                self.get("/healthz")
-                return
-            except (OSError, urllib.error.URLError):
-                if self.proc.poll() is not None:
-                    break
-                time.sleep(0.1)
-        raise RuntimeError(f"primd did not come up; log {self.log_path}:\n" + self.text())
-
-    def netloc(self, port):
-        return f"[{self.host}]:{port}" if ":" in self.host else f"{self.host}:{port}"
-
-    def url(self):
-        return f"ws://{self.netloc(self.ws)}/v1/stream"
-
-    def get(self, path, headers=None, timeout=5):
-        req = urllib.request.Request(f"http://{self.netloc(self.http)}{path}",
-                                     headers=headers or {})
-        with urllib.request.urlopen(req, timeout=timeout) as r:
-            return r.status, r.read().decode()
-
-    def text(self):
-        self.log.flush()
-        return open(self.log_path).read()
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-            try:
-                return self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-                return None
-        return self.proc.returncode
+def start_primd(name, *extra, **kw):
+    return Daemon(PRIMD, OUT, name, *extra, **kw)
 
 
 def refused(address, port):
@@ -100,7 +52,7 @@ def refused(address, port):
 
 
 def test_bind_v6():
-    d = Daemon("bind-v6", "--model", MODEL, bind="::1", host="::1")
+    d = start_primd("bind-v6", "--model", MODEL, bind="::1", host="::1")
     try:
         for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
             check(refused("127.0.0.1", port), f"--bind ::1: no IPv4 listener on the {name} port")
@@ -119,7 +71,7 @@ def test_bind_v6():
         check("ws://[::1]:" in d.text(), "the serving line writes an IPv6 address in brackets")
     finally:
         check(d.stop() == 0, "bind-v6 daemon drains")
-    d = Daemon("bind-v4", "--model", MODEL)
+    d = start_primd("bind-v4", "--model", MODEL)
     try:
         for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
             check(refused("127.0.0.2", port), f"--bind 127.0.0.1: not on 127.0.0.2 ({name})")
@@ -181,7 +133,7 @@ def test_model_not_a_file():
     if os.path.exists(model):
         os.unlink(model)  # the FIFO of an earlier run
     shutil.copyfile(MODEL, model)
-    d = Daemon("model-fifo", "--model", model)
+    d = start_primd("model-fifo", "--model", model)
     try:
         os.unlink(model)
         os.mkfifo(model)
@@ -233,7 +185,7 @@ def http_status(d, path, host):
 
 
 def test_origin_and_host():
-    d = Daemon("origin-default", "--model", MODEL)
+    d = start_primd("origin-default", "--model", MODEL)
     try:
         own = f"http://127.0.0.1:{d.http}"
         for origin, want in ((own, 101), (f"http://localhost:{d.http}", 101),
@@ -260,7 +212,7 @@ def test_origin_and_host():
             check(got == want, f"HTTP Host {host}: {want}, got {got}")
     finally:
         check(d.stop() == 0, "origin-default daemon drains")
-    d = Daemon("origin-any", "--model", MODEL, "--origin", "*")
+    d = start_primd("origin-any", "--model", MODEL, "--origin", "*")
     try:
         s, head = handshake(d.ws, origin="http://evil.example")
         s.close()
@@ -269,7 +221,7 @@ def test_origin_and_host():
               "--origin '*' still checks Host")
     finally:
         check(d.stop() == 0, "origin-any daemon drains")
-    d = Daemon("origin-list", "--model", MODEL, "--origin", "https://prim.example")
+    d = start_primd("origin-list", "--model", MODEL, "--origin", "https://prim.example")
     try:
         s, head = handshake(d.ws, origin=f"http://127.0.0.1:{d.http}")
         s.close()
@@ -282,7 +234,7 @@ def test_origin_and_host():
 
 
 def test_slowloris():
-    d = Daemon("slowloris", "--model", MODEL)
+    d = start_primd("slowloris", "--model", MODEL)
     crowd = []
     try:
         for a in range(10):
@@ -357,7 +309,7 @@ def cpu_s(d):
 
 
 def test_ping_flood():
-    d = Daemon("ping-flood", "--model", MODEL)
+    d = start_primd("ping-flood", "--model", MODEL)
     try:
         s, head = handshake(d.ws, source="127.0.0.2")
         check(status(head) == 101, f"flooder's handshake: {head[:40]}")
@@ -424,7 +376,7 @@ def test_ping_flood():
 
 
 def test_half_open():
-    d = Daemon("half-open", "--model", MODEL, "--max-connections-per-ip", "32")
+    d = start_primd("half-open", "--model", MODEL, "--max-connections-per-ip", "32")
     held = []
     try:
         for _ in range(32):
@@ -464,14 +416,14 @@ def test_half_open():
 
 
 def test_log():
-    d = Daemon("log-verbose", "--model", MODEL, "--verbose")
+    d = start_primd("log-verbose", "--model", MODEL, "--verbose")
     check(d.stop() == 0, "log-verbose daemon drains")
     lines = d.text().splitlines()
     check(any("libwebsockets: " in line for line in lines),
           "libwebsockets' lines are in the log with --verbose")
     check(all(line.startswith("primd: ") for line in lines),
           f"every line is primd's: {[x for x in lines if not x.startswith('primd: ')][:2]}")
-    d = Daemon("log-flood", "--model", MODEL, "--token", "secret")
+    d = start_primd("log-flood", "--model", MODEL, "--token", "secret")
     try:
         # 2,000 requests without the token: each a 401, a line each before.
         answered, start = 0, time.time()
@@ -526,7 +478,7 @@ def close_code(s, seconds):
 
 
 def test_handshakes():
-    d = Daemon("handshakes", "--model", MODEL)
+    d = start_primd("handshakes", "--model", MODEL)
     try:
         for size, want in ((6000, 101), (9000, 431)):
             s, head = handshake(d.ws, extra=b"Cookie: " + b"c" * size + b"\r\n")
