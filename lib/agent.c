@@ -677,32 +677,40 @@ commit_next(struct prim_agent *a)
     a->next_committed = true;
 }
 
-/* The wrist of the hand the reach in play reaches with. */
+/* The wrist of the hand reach slot s reaches with. */
 static int
-reach_wrist(const struct prim_agent *a)
+reach_wrist(const struct slot *s)
 {
-    return a->slot[a->cur].mirrored ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST;
+    return s->mirrored ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST;
+}
+
+/* Reach slot s posed alone at phase phi, facing heading: its sole points and the reaching
+ * palm, hips-relative; returns the lowest sole point. */
+static int
+reach_pose(const struct prim_agent *a, const struct slot *s, double phi, double heading,
+           double soles[4][3], double palm[3])
+{
+    double sig[PRIM__SIGNALS];
+    double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
+    slot_signals_at(a, s, &prim__body_whole, phi, sig);
+    prim__body_pose(&prim__body_whole, sig, heading, rot);
+    prim__body_fk(a->model, &prim__body_whole, rot, wr, pos);
+    prim__body_palm(a->model, wr, pos, reach_wrist(s), palm);
+    return prim__body_soles(a->model, wr, pos, soles);
 }
 
 /* The reach begins: where would the primitives alone take the hand, and when? */
 static void
 plan_reach(struct prim_agent *a)
 {
-    const struct prim_model *m = a->model;
     const struct slot *s = &a->slot[a->cur];
     double best = HUGE_VAL, best_phase = PRIM_PI;
     enum { N = 64 };
     for (int n = 0; n < N; n++) {
         /* The hand is drawn to the target over the reach's middle half, never in a snap. */
         double phi = PRIM_TAU * (0.25 + 0.5 * (n + 0.5) / N);
-        double sig[PRIM__SIGNALS];
-        double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3];
-        slot_signals_at(a, s, &prim__body_whole, phi, sig);
-        prim__body_pose(&prim__body_whole, sig, a->heading, rot);
-        prim__body_fk(m, &prim__body_whole, rot, wr, pos);
-        int low = prim__body_soles(m, wr, pos, soles);
-        prim__body_palm(m, wr, pos, reach_wrist(a), palm);
+        int low = reach_pose(a, s, phi, a->heading, soles, palm);
         /* The body where the points on the floor say (the feet stand through the reach: all
          * of them, as feet.c plants them), its lowest point on the floor. */
         double root[2] = {0.0, 0.0}, held = 0.0;
@@ -743,7 +751,6 @@ plan_reach(struct prim_agent *a)
 static double
 reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
 {
-    const struct prim_model *m = a->model;
     double length = a->rt->range[PRIM__ACTION_REACH].length_typ_m;
     struct prim__planned p = {PRIM__ACTION_REACH, length,
                               prim__runtime_duration(a->rt, PRIM__ACTION_REACH, length), h};
@@ -754,18 +761,12 @@ reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
     for (int n = -1; n < N; n++) {
         /* n = -1: the reach's first pose, where the feet are put */
         double phi = n < 0 ? 0.0 : PRIM_TAU * (0.25 + 0.5 * (n + 0.5) / N);
-        double sig[PRIM__SIGNALS];
-        double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
         double soles[4][3], palm[3], feet[2] = {0.0, 0.0};
-        slot_signals_at(a, &s, &prim__body_whole, phi, sig);
-        prim__body_pose(&prim__body_whole, sig, 0.0, rot);
-        prim__body_fk(m, &prim__body_whole, rot, wr, pos);
-        int low = prim__body_soles(m, wr, pos, soles);
+        int low = reach_pose(a, &s, phi, 0.0, soles, palm);
         for (int q = 0; q < 4; q++) {
             feet[0] += 0.25 * soles[q][0];
             feet[1] += 0.25 * soles[q][2];
         }
-        prim__body_palm(m, wr, pos, s.mirrored ? PRIM_JOINT_L_WRIST : PRIM_JOINT_R_WRIST, palm);
         double height = palm[1] - soles[low][1];
         if (n < 0) {
             memcpy(feet0, feet, sizeof(feet0));
@@ -1105,7 +1106,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
         double palm[3], want[3], b = reach_blend(a, phi);
         double target[3] = {a->goal[0] - a->root[0], a->goal[1] - a->root[1],
                             a->goal[2] - a->root[2]};
-        int wrist = reach_wrist(a);
+        int wrist = reach_wrist(&a->slot[a->cur]);
         bend_to_reach(m, rot, wr, pos, wrist, target, b);
         prim__body_palm(m, wr, pos, wrist, palm);
         for (int k = 0; k < 3; k++)

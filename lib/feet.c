@@ -202,20 +202,20 @@ planted(const struct prim_agent *a)
 }
 
 /*
- * Foot f, as much as it held the body the frame before (or is planted), pitched about the ankle
- * towards a level sole: a heel-over-toe height d becomes d - FLATTEN_M tanh(d / FLATTEN_M), flat
- * while d is small and rising at the pose's own rate once the heel (or the toe) is well
- * off. Its sole points and world rotation are turned with it; returns the pitch (rad).
+ * Foot f, as much as it held the body the frame before (or as much as plant), pitched about the
+ * ankle towards a level sole: a heel-over-toe height d becomes d - FLATTEN_M tanh(d / FLATTEN_M),
+ * flat while d is small and rising at the pose's own rate once the heel (or the toe) is well off.
+ * Its sole points and world rotation are turned with it; returns the pitch (rad).
  */
 static double
-flatten_foot(const struct prim_agent *a, int f, double soles[4][3], double wr[PRIM_JOINT_COUNT * 4],
-             const double pos[PRIM_JOINT_COUNT * 3])
+flatten_foot(const struct prim_agent *a, int f, double plant, double soles[4][3],
+             double wr[PRIM_JOINT_COUNT * 4], const double pos[PRIM_JOINT_COUNT * 3])
 {
     int ankle = f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE;
     double *heel = soles[2 * f], *toe = soles[2 * f + 1];
     double dx = toe[0] - heel[0], dz = toe[2] - heel[2], flat = hypot(dx, dz);
     double d = heel[1] - toe[1], length = hypot(flat, d);
-    double held = fmax(a->placed ? a->foot_w[f] : 0.0, planted(a));
+    double held = fmax(a->placed ? a->foot_w[f] : 0.0, plant);
     if (held == 0.0 || flat < 1e-6)
         return 0.0;
     double want = d - held * FLATTEN_M * tanh(d / FLATTEN_M);
@@ -256,12 +256,13 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
                  double rot[PRIM_JOINT_COUNT * 4], double wr[PRIM_JOINT_COUNT * 4],
                  const double pos[PRIM_JOINT_COUNT * 3])
 {
-    double pitch[2] = {flatten_foot(a, 0, soles, wr, pos), flatten_foot(a, 1, soles, wr, pos)};
+    double plant = planted(a);
+    double pitch[2] = {flatten_foot(a, 0, plant, soles, wr, pos),
+                       flatten_foot(a, 1, plant, soles, wr, pos)};
     double floor_y = fmin(fmin(soles[0][1], soles[1][1]), fmin(soles[2][1], soles[3][1]));
     /* w: how much each foot stands on the floor by the pose; hold: how much it holds the
      * body, by the pose or by the data's contacts at this phase. */
     double w[2], hold[2], still[2], sum = 0.0, ahead[2] = {sin(a->heading), cos(a->heading)};
-    double plant = planted(a);
     int lower[2];
     for (int f = 0; f < 2; f++) {
         lower[f] = prim__body_lower_point(soles, f);
