@@ -64,9 +64,16 @@
 #define REACH_SPAN 0.97    /* the spine bends until the arm need stretch no further than this */
 #define HOLD_S 0.6         /* s: the hand stays on the target this long */
 #define LEFT_HAND_RAD 0.35 /* a goal this far left of the heading is reached with the left hand */
+/* The adaptive step aims aside by at most this much more than the stance (m): further off, the
+ * copies saw a walk that cannot turn to the goal in time, and the aim would only add to it. */
+#define AIM_BIAS_M 0.15
 
-/* Turn per action towards the goal, rad: gait cycles turn in the data by up to 90 degrees. */
-static const double max_turn[PRIM__ACTION_TYPES] = {0.0, 0.6, 0.35, 0.0, 0.6, 0.6};
+/* A gait cycle turns this much further either way than its map was asked for (the goal seen
+ * from where the cycle really begins), rad. */
+#define TURN_CORRECTION_RAD 0.35
+/* A turn this small is asked of the map's table at no turn (runtime.h); a larger one of the
+ * LWLR map itself, some 300 000 instructions once a turning cycle. */
+#define TABLE_TURN_RAD 0.05
 
 /* ---- Poses ---------------------------------------------------------------------------- */
 
@@ -319,12 +326,14 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
 {
     const struct prim__action_model *am = &a->model->actions[p->type];
     const struct prim__action_range *r = &a->rt->range[p->type];
-    double q[3] = {p->length_m, p->duration_s, p->height_m};
+    bool turns = r->turn_hi_rad > 0.0;
+    double q[3] = {p->length_m, p->duration_s, turns ? p->turn_rad : p->height_m};
     for (size_t k = 0; k < am->n_inputs; k++)
         q[k] = fmin(fmax(q[k], r->input_lo[k]), r->input_hi[k]);
     double y[PRIM__SIGNALS * (2 + PRIM__AGENT_MAX_SOURCES)];
-    if (!prim__runtime_map(a->rt, a->model, p->type, q[0], q[1], y) &&
-        prim__lwlr_eval(&am->lwlr, q, y) != 0)
+    bool tabled = !(turns && fabs(q[2]) >= TABLE_TURN_RAD) &&
+                  prim__runtime_map(a->rt, a->model, p->type, q[0], q[1], y);
+    if (!tabled && prim__lwlr_eval(&am->lwlr, q, y) != 0)
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
     memset(s, 0, sizeof(*s));
     s->type = (int)p->type;
@@ -334,6 +343,7 @@ fill_slot_asked(const struct prim_agent *a, const struct prim__planned *p, struc
     s->length_m = p->length_m;
     s->duration_s = p->duration_s;
     s->height_m = p->height_m;
+    s->turn_rad = p->turn_rad;
     for (size_t i = 0; i < PRIM__SIGNALS; i++) {
         s->mean[i] = (float)y[i];
         s->w0[i] = (float)y[PRIM__SIGNALS + i];
@@ -349,7 +359,7 @@ fill_slot(const struct prim_agent *a, const struct prim__planned *p, struct slot
     for (size_t k = 0; k < a->n_prefilled; k++) {
         const struct prim__planned *q = &a->prefilled[k].p;
         if (q->type == p->type && q->length_m == p->length_m && q->duration_s == p->duration_s &&
-            q->height_m == p->height_m) {
+            q->height_m == p->height_m && q->turn_rad == p->turn_rad) {
             *s = a->prefilled[k].s;
             return;
         }
@@ -408,6 +418,33 @@ walk_left(const struct prim_agent *a, const double at[3])
     return sqrt(d * d - aside * aside) - a->stance[0];
 }
 
+/*
+ * The turn of cycle s, begun with the hips at `from` facing `heading`, that leaves the goal
+ * where it should be when the cycle ends, the hips travelling the arc the turn makes (along
+ * its mean heading, as they drift): a gait cycle ends facing the goal as far as its length
+ * takes it; the adaptive step ends at the stance's distance from the goal, with the goal at
+ * the stance's side (and the bias the calibration found). NULL s: a cycle the plan has not
+ * filled yet, of length_m.
+ */
+static double
+cycle_turn(const struct prim_agent *a, const struct slot *s, const double from[3], double heading)
+{
+    bool adapt = s->type == PRIM__ACTION_ADAPT;
+    double right = a->stance[1] + (adapt ? a->aim_bias : 0.0),
+           reach_at = hypot(a->stance[0], a->stance[1]);
+    double want = remainder(bearing(a, from, a->stance[1]) - s->drift_rad - heading, PRIM_TAU);
+    for (int it = 0; it < 3; it++) {
+        double dir = heading + 0.5 * want + s->drift_rad;
+        double gx = a->goal[0] - from[0], gz = a->goal[2] - from[2];
+        double ahead = gx * sin(dir) + gz * cos(dir), aside = gz * sin(dir) - gx * cos(dir);
+        double go = adapt ? ahead - sqrt(fmax(0.0, reach_at * reach_at - aside * aside))
+                          : fmin(s->length_m, fmax(0.0, ahead - reach_at));
+        double end[3] = {from[0] + go * sin(dir), 0.0, from[2] + go * cos(dir)};
+        want = remainder(bearing(a, end, right) - heading, PRIM_TAU);
+    }
+    return want;
+}
+
 /* Replans from where the hips will be at the end of the current action. */
 static void
 replan(struct prim_agent *a)
@@ -422,6 +459,9 @@ replan(struct prim_agent *a)
     double at[3] = {a->root[0] + ahead * sin(a->heading), 0.0,
                     a->root[2] + ahead * cos(a->heading)};
     double walk = walk_left(a, at);
+    /* The turn left when this action ends, facing as it will then. */
+    double end_heading = cur->type == PRIM__AGENT_STAND ? a->heading : a->heading0 + a->turn;
+    double turn = remainder(bearing(a, at, a->stance[1]) - end_heading, PRIM_TAU);
     bool standing = cur->type == PRIM__AGENT_STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;
@@ -429,11 +469,21 @@ replan(struct prim_agent *a)
      * the plan; one to the side is walked round, and the way round is not the straight
      * line the plan measured). */
     size_t cycles = 0;
-    if (fabs(remainder(bearing(a, at, a->stance[1]) - a->heading, PRIM_TAU)) < KEEP_PLAN_RAD)
+    if (fabs(turn) < KEEP_PLAN_RAD)
         for (size_t i = 0; i < a->n_plan; i++)
             cycles += a->plan[i].type == PRIM__ACTION_STEP || a->plan[i].type == PRIM__ACTION_START;
-    a->n_plan = prim__plan(a->rt, standing, walk, a->reach_height, cycles, a->extra_cycles, a->plan,
-                           PRIM__PLAN_MAX);
+    if (cur->type == PRIM__ACTION_ADAPT)
+        turn = 0.0;
+    a->n_plan = prim__plan(a->rt, standing, walk, turn, a->reach_height, cycles, a->extra_cycles,
+                           a->plan, PRIM__PLAN_MAX);
+    /* The first cycle turns as far as the arc it walks asks (planned again with that turn,
+     * its length the one the plan gave it). */
+    if (a->n_plan > 1 && a->plan[0].turn_rad != 0.0) {
+        struct slot first = {.type = (int)a->plan[0].type, .length_m = a->plan[0].length_m};
+        turn = cycle_turn(a, &first, at, end_heading);
+        a->n_plan = prim__plan(a->rt, standing, walk, turn, a->reach_height, cycles,
+                               a->extra_cycles, a->plan, PRIM__PLAN_MAX);
+    }
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
     a->events |= PRIM_EVENT_PLAN;
@@ -574,12 +624,18 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s, d
         q.length_m = fmin(fmax(q.length_m, r->input_lo[0]), r->input_hi[0]);
         if (it > 0 && (q.length_m == asked[0] || (it > 1 && q.length_m == asked[1])))
             break; /* held at the map's end: the same prediction again */
-        q.duration_s = prim__runtime_duration(a->rt, p->type, q.length_m);
+        q.duration_s = prim__runtime_duration(a->rt, p->type, q.length_m, q.turn_rad);
         fill_slot_asked(a, &q, s);
         filled = q.length_m;
         travel_drift(a, s);
         double aside;
-        double e = predict_distance(a, s, after, n_after, &aside) - want;
+        /* How much further than the stance the goal lies then; for a walk that leaves it
+         * further aside than the adaptive step can aim for, how much further ahead (such a
+         * walk is not taken for one that arrives). */
+        double d = predict_distance(a, s, after, n_after, &aside);
+        double e = fabs(aside - a->stance[1]) > AIM_BIAS_M
+                       ? sqrt(fmax(0.0, d * d - aside * aside)) - a->stance[0]
+                       : d - want;
         if (fabs(e) < fabs(best_err)) {
             best_err = e;
             best = q;
@@ -607,7 +663,8 @@ prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
                    enum prim__action_type type, double length_m, double height_m)
 {
     struct prim_agent a = {.model = model, .rt = rt};
-    struct prim__planned p = {type, length_m, prim__runtime_duration(rt, type, length_m), height_m};
+    struct prim__planned p = {type, length_m, prim__runtime_duration(rt, type, length_m, 0.0),
+                              height_m, 0.0};
     struct slot s;
     double travel[2];
     fill_slot_asked(&a, &p, &s);
@@ -652,7 +709,7 @@ commit_next(struct prim_agent *a)
             /* The adaptive step aims as far further aside as the copies leave the goal
              * short of the stance's side (its arc and its hips' sway, measured). */
             if (last_cycle)
-                a->aim_bias = a->stance[1] - right;
+                a->aim_bias = fmax(-AIM_BIAS_M, fmin(AIM_BIAS_M, a->stance[1] - right));
             if (miss > CALIBRATION_SLACK_M && last_cycle) {
                 /* Out of the map's range: one more gait cycle, and calibrate the next. */
                 a->extra_cycles = 1;
@@ -753,7 +810,8 @@ reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
 {
     double length = a->rt->range[PRIM__ACTION_REACH].length_typ_m;
     struct prim__planned p = {PRIM__ACTION_REACH, length,
-                              prim__runtime_duration(a->rt, PRIM__ACTION_REACH, length), h};
+                              prim__runtime_duration(a->rt, PRIM__ACTION_REACH, length, 0.0), h,
+                              0.0};
     struct slot s;
     fill_slot(a, &p, &s);
     double feet0[2] = {0.0, 0.0}, best = -HUGE_VAL, best_h = want_h, up = 1.0;
@@ -842,22 +900,15 @@ begin_action(struct prim_agent *a)
     a->action_root[0] = a->root[0];
     a->action_root[1] = a->root[2];
     if (cur->type != PRIM__AGENT_STAND && a->has_goal) {
-        double want =
-            remainder(bearing(a, a->root, a->stance[1]) - cur->drift_rad - a->heading, PRIM_TAU);
-        /* The reach begins where the adaptive step ends, facing as it ends: its turn is the
-         * one that leaves the goal at the stance from there, the hips travelling the arc
-         * the turn makes (along its mean heading, as they drift) as far as the calibration
-         * had them, to the stance's distance from the goal. */
-        double reach_at = hypot(a->stance[0], a->stance[1]);
-        for (int it = 0; it < 3 && cur->type == PRIM__ACTION_ADAPT; it++) {
-            double dir = a->heading + 0.5 * want + cur->drift_rad;
-            double gx = a->goal[0] - a->root[0], gz = a->goal[2] - a->root[2];
-            double ahead = gx * sin(dir) + gz * cos(dir), aside = gz * sin(dir) - gx * cos(dir);
-            double go = ahead - sqrt(fmax(0.0, reach_at * reach_at - aside * aside));
-            double end[3] = {a->root[0] + go * sin(dir), 0.0, a->root[2] + go * cos(dir)};
-            want = remainder(bearing(a, end, a->stance[1] + a->aim_bias) - a->heading, PRIM_TAU);
-        }
-        a->turn = fmax(-max_turn[cur->type], fmin(max_turn[cur->type], want));
+        double want = cycle_turn(a, cur, a->root, a->heading);
+        /* A gait cycle turns as its map was asked, give or take the correction; the adaptive
+         * step and the stop aim as far as an action whose map does not turn can; the reach
+         * stands. */
+        bool gait = cur->type == PRIM__ACTION_START || cur->type == PRIM__ACTION_STEP;
+        double aim = cur->type == PRIM__ACTION_REACH ? 0.0 : PRIM__PLAN_AIM_RAD;
+        double lo = gait ? cur->turn_rad - TURN_CORRECTION_RAD : -aim;
+        double hi = gait ? cur->turn_rad + TURN_CORRECTION_RAD : aim;
+        a->turn = fmax(lo, fmin(hi, want));
     }
     if (a->n_plan > 0 && (int)a->plan[0].type == cur->type) {
         memmove(a->plan, a->plan + 1, (a->n_plan - 1) * sizeof(a->plan[0]));
@@ -970,7 +1021,7 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     a->next = 2;
     /* Standing as a walk starts: the start step's first pose, held. */
     struct prim__planned start = {PRIM__ACTION_START, a->rt->range[PRIM__ACTION_START].length_typ_m,
-                                  a->rt->range[PRIM__ACTION_START].duration_typ_s, 0.0};
+                                  a->rt->range[PRIM__ACTION_START].duration_typ_s, 0.0, 0.0};
     struct slot first;
     fill_slot(a, &start, &first);
     hold_slot(a, &first, 0.0, &a->slot[a->cur]);

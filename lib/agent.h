@@ -26,6 +26,7 @@ struct slot {
     size_t n_sources; /* the periodic sources its weights mix (none for a held pose) */
     double length_m, duration_s, height_m;
     double drift_rad;      /* the way its hips travel, against the heading */
+    double turn_rad;       /* START, STEP: the turn its map was asked for */
     bool mirrored;         /* its signals are the mirror image (a reach with the left hand) */
     const double *contact; /* the model's: each foot on the floor by sample, in the data; or
                             * NULL (a held pose, or a model without it) */

@@ -133,17 +133,26 @@ svr_dump(const struct prim__svr *svr)
                      numbers(prim__svr_coef(svr), n));
 }
 
-static const char *const input_names[PRIM__LWLR_MAX_IN] = {"length_m", "duration_s",
-                                                           "reach_height_m"};
+/* The name of LWLR input i of an action type: the third is the target's height for the reach
+ * and the step before it, the turn for the gait cycles. */
+static const char *
+input_name(enum prim__action_type type, size_t i)
+{
+    static const char *const names[] = {"length_m", "duration_s"};
+    if (i < 2)
+        return names[i];
+    return type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? "reach_height_m"
+                                                                    : "turn_rad";
+}
 
 static json_t *
-action_dump(const struct prim__action_model *a, size_t n_samples)
+action_dump(enum prim__action_type type, const struct prim__action_model *a, size_t n_samples)
 {
     size_t n_out = prim__action_outputs(a->n_sources);
     const struct prim__lwlr *l = &a->lwlr;
     json_t *inputs = json_array();
     for (size_t i = 0; i < a->n_inputs; i++)
-        json_array_append_new(inputs, json_string(input_names[i]));
+        json_array_append_new(inputs, json_string(input_name(type, i)));
     /* One instance has no leave-one-out error: null. */
     json_t *loo = isfinite(a->loo_rmse) ? json_real(a->loo_rmse) : json_null();
     json_t *lwlr = json_pack("{s:o, s:o, s:o, s:f, s:f, s:o}", "x", numbers(l->x, l->n * l->d_in),
@@ -200,7 +209,7 @@ model_dump(const struct prim_model *m)
     for (int t = 1; t < PRIM__ACTION_TYPES; t++)
         if (m->actions[t].present)
             json_object_set_new(actions, prim__action_name(t),
-                                action_dump(&m->actions[t], m->n_samples));
+                                action_dump((enum prim__action_type)t, &m->actions[t], m->n_samples));
     return json_pack(
         "{s:s, s:i, s:I, s:{s:o}, s:{s:f}, s:o, s:o, s:o, s:f, s:f, s:{s:I, s:o}, s:o, s:o}",
         "format", PRIM__MODEL_FORMAT, "version", PRIM__MODEL_VERSION, "samples",
@@ -441,8 +450,8 @@ load_sources(const struct where *w, json_t *doc, struct prim_model *m)
 }
 
 static int
-load_action(const struct where *w, json_t *obj, const char *parent, size_t model_sources,
-            size_t n_samples, struct prim__action_model *a)
+load_action(const struct where *w, json_t *obj, const char *parent, enum prim__action_type type,
+            size_t model_sources, size_t n_samples, struct prim__action_model *a)
 {
     int rc = get_size(w, obj, parent, "sources", 0, model_sources, &a->n_sources);
     if (rc == 0)
@@ -457,8 +466,9 @@ load_action(const struct where *w, json_t *obj, const char *parent, size_t model
         return bad(w, PRIM_EFORMAT, parent, "expected 1 to %d LWLR inputs", PRIM__LWLR_MAX_IN);
     for (size_t i = 0; i < a->n_inputs; i++) {
         json_t *e = json_array_get(inputs, i);
-        if (!json_is_string(e) || strcmp(json_string_value(e), input_names[i]) != 0)
-            return bad(w, PRIM_EFORMAT, parent, "input %zu: expected \"%s\"", i, input_names[i]);
+        const char *name = input_name(type, i);
+        if (!json_is_string(e) || strcmp(json_string_value(e), name) != 0)
+            return bad(w, PRIM_EFORMAT, parent, "input %zu: expected \"%s\"", i, name);
     }
     size_t n_out = prim__action_outputs(a->n_sources);
     rc = get_numbers(w, obj, parent, "defaults", n_out, -BIG, BIG, NULL, &a->defaults);
@@ -530,7 +540,8 @@ load_actions(const struct where *w, json_t *doc, struct prim_model *m)
         snprintf(parent, sizeof(parent), "actions.%s", key);
         if (t == PRIM__ACTION_TYPES)
             return bad(w, PRIM_EFORMAT, parent, "unknown action type");
-        rc = load_action(w, v, parent, m->n_sources, m->n_samples, &m->actions[t]);
+        rc = load_action(w, v, parent, (enum prim__action_type)t, m->n_sources, m->n_samples,
+                         &m->actions[t]);
         if (rc != 0)
             return rc;
     }

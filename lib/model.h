@@ -40,7 +40,8 @@ struct prim__action_model {
     bool present;             /* the data had instances of this type */
     size_t n_sources;         /* periodic sources it mixes: the first n of the model's */
     size_t n_instances;
-    size_t n_inputs;          /* LWLR inputs: length_m, duration_s[, reach_height_m] */
+    size_t n_inputs;          /* LWLR inputs: length_m, duration_s[, reach_height_m (ADAPT,
+                               * REACH) or turn_rad (START, STEP)] */
     double *defaults;         /* owned, n_outputs: the instances' mean */
     double *contact;          /* owned, 2 * n_samples, or NULL (a model before it): how often
                                * each foot (left, then right) is on the floor at each sample

@@ -3,12 +3,15 @@
  * planner.c - actions and step lengths to the comfort distance (see planner.h).
  */
 #include <math.h>
+#include <string.h>
 
 #include "planner.h"
 
 /* Cycles are planned this far below the longest the data has, so that the agent can still
  * lengthen the last one when it calibrates it. */
 #define HEADROOM 0.9
+/* Cycles are planned to turn this far below the most the data's turn. */
+#define TURN_HEADROOM 0.9
 
 double
 prim__plan_share(const struct prim__runtime *rt)
@@ -25,15 +28,69 @@ put(struct prim__planned *out, size_t max, size_t *n, const struct prim__runtime
     if (*n < max) {
         out[*n].type = type;
         out[*n].length_m = length_m;
-        out[*n].duration_s = prim__runtime_duration(rt, type, length_m);
+        out[*n].duration_s = prim__runtime_duration(rt, type, length_m, 0.0);
         out[*n].height_m =
             type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? height_m : 0.0;
+        out[*n].turn_rad = 0.0;
     }
     (*n)++;
 }
 
+/* A gait cycle p turns turn_rad: no longer than the data's cycles that turn so far, and as
+ * slow. */
+static void
+set_turn(const struct prim__runtime *rt, struct prim__planned *p, double turn_rad)
+{
+    p->turn_rad = turn_rad;
+    p->length_m = fmin(p->length_m, prim__runtime_turn_length(rt, p->type, turn_rad));
+    p->duration_s = prim__runtime_duration(rt, p->type, p->length_m, turn_rad);
+}
+
+static size_t plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m,
+                         double height_m, size_t keep_cycles, size_t extra_cycles,
+                         struct prim__planned *out, size_t max);
+
 size_t
-prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
+prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double turn_rad,
+           double height_m, size_t keep_cycles, size_t extra_cycles, struct prim__planned *out,
+           size_t max)
+{
+    /*
+     * Turning cycles first while more is left than the adaptive step aims by, each as far as
+     * its type turns in the data and as long as its turning cycles are; what they walk
+     * counts towards the goal by how far their mean heading points at it (a turn away from
+     * a goal behind takes the hips further off).
+     */
+    size_t n = 0;
+    double left = turn_rad;
+    while (fabs(left) > PRIM__PLAN_AIM_RAD && n < PRIM__PLAN_MAX / 2) {
+        enum prim__action_type type = n == 0 && standing ? PRIM__ACTION_START : PRIM__ACTION_STEP;
+        const struct prim__action_range *r = &rt->range[type];
+        if (!(r->turn_hi_rad > 0.0))
+            break;
+        double cap = TURN_HEADROOM * r->turn_hi_rad, t = fmax(-cap, fmin(cap, left));
+        struct prim__planned p = {.type = type, .length_m = HUGE_VAL};
+        set_turn(rt, &p, t);
+        walk_m -= p.length_m * cos(fabs(left) - 0.5 * fabs(t));
+        left -= t;
+        if (n < max)
+            out[n] = p;
+        n++;
+        keep_cycles = 0;
+    }
+    bool started = standing && n == 0;
+    size_t rest = plan_ahead(rt, started, walk_m, height_m, keep_cycles, extra_cycles,
+                             n < max ? out + n : out, n < max ? max - n : 0);
+    /* The rest of the turn: the next gait cycle's. */
+    if (n < max && rest > 0 && fabs(left) > 1e-9 &&
+        (out[n].type == PRIM__ACTION_START || out[n].type == PRIM__ACTION_STEP))
+        set_turn(rt, &out[n], left);
+    return n + rest;
+}
+
+/* prim__plan without the turn: the cycles, the adaptive step and the reach. */
+static size_t
+plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
            size_t keep_cycles, size_t extra_cycles, struct prim__planned *out, size_t max)
 {
     const struct prim__action_range *step = &rt->range[PRIM__ACTION_STEP];

@@ -32,17 +32,21 @@
 #include "segment.h"
 
 #define PRIM__PLAN_MAX 64
+/* The most an action whose map has no turn turns (rad): the adaptive step, aiming. */
+#define PRIM__PLAN_AIM_RAD 0.35
 
 struct prim__planned {
     enum prim__action_type type;
     double length_m;   /* hips' horizontal travel it should make */
     double duration_s; /* one period of the leading oscillator */
     double height_m;   /* ADAPT, REACH: the target's height above the floor; else 0 */
+    double turn_rad;   /* START, STEP: how far the hips turn over it, + to the left; else 0 */
 };
 
 /*
  * The actions left, the reach last, for hips that must still travel walk_m before the
- * reach (negative: the target is nearer than the comfort distance). standing: the walk
+ * reach (negative: the target is nearer than the comfort distance), facing turn_rad to the
+ * right of the way there (+: it lies to the left). standing: the walk
  * starts from standing (a START first). keep_cycles: the gait cycles the plan had (0: a new
  * plan), kept while they fit, so that a plan remade on the way does not swing between two
  * counts. extra_cycles: gait cycles to add to those (the agent asks when the last one could
@@ -50,9 +54,9 @@ struct prim__planned {
  * (>= 1) are written; returns how many the plan has in all (> max: the tail was cut, the
  * reach with it).
  */
-size_t prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double height_m,
-                  size_t keep_cycles, size_t extra_cycles, struct prim__planned *out,
-                  size_t max);
+size_t prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double turn_rad,
+                  double height_m, size_t keep_cycles, size_t extra_cycles,
+                  struct prim__planned *out, size_t max);
 
 /* The share g of the last gait cycle in the distance it and the adaptive step cover. */
 double prim__plan_share(const struct prim__runtime *rt);

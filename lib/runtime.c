@@ -14,14 +14,40 @@
 #include "private.h"
 #include "runtime.h"
 
+/* Least squares y = b[0] x0 + b[1] x1 (no intercept: the variables are centred); a
+ * regressor without spread gets 0. */
+static void
+least_squares2(const double *x0, const double *x1, const double *y, size_t n, double b[2])
+{
+    double s00 = 0.0, s01 = 0.0, s11 = 0.0, s0y = 0.0, s1y = 0.0;
+    for (size_t i = 0; i < n; i++) {
+        s00 += x0[i] * x0[i];
+        s01 += x0[i] * x1[i];
+        s11 += x1[i] * x1[i];
+        s0y += x0[i] * y[i];
+        s1y += x1[i] * y[i];
+    }
+    double det = s00 * s11 - s01 * s01;
+    if (s11 > 1e-9 && det > 1e-12 * s00 * s11) {
+        b[0] = (s0y * s11 - s1y * s01) / det;
+        b[1] = (s1y * s00 - s0y * s01) / det;
+    } else {
+        b[0] = s00 > 1e-9 ? s0y / s00 : 0.0;
+        b[1] = 0.0;
+    }
+}
+
 static int
-action_range(const struct prim__action_model *am, struct prim__action_range *r)
+action_range(enum prim__action_type type, const struct prim__action_model *am,
+             struct prim__action_range *r)
 {
     const struct prim__lwlr *l = &am->lwlr;
     size_t n = l->n;
-    double *v = prim__reallocarray(NULL, n, sizeof(double));
+    bool turns = (type == PRIM__ACTION_START || type == PRIM__ACTION_STEP) && l->d_in > 2;
+    double *v = prim__reallocarray(NULL, 4 * n, sizeof(double));
     if (v == NULL)
         return PRIM_ENOMEM;
+    double *dx = v + n, *dt = v + 2 * n, *dy = v + 3 * n;
     for (size_t i = 0; i < n; i++)
         v[i] = l->x[i * l->d_in];
     r->length_lo_m = prim__quantile(v, n, 0.1);
@@ -32,13 +58,18 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
     r->duration_typ_s = prim__quantile(v, n, 0.5);
     r->duration_lo_s = prim__quantile(v, n, 0.1);
     r->duration_hi_s = prim__quantile(v, n, 0.9);
+    r->turn_hi_rad = r->turn_typ_rad = 0.0;
     if (l->d_in > 2) {
         for (size_t i = 0; i < n; i++)
-            v[i] = l->x[i * l->d_in + 2];
-        r->height_lo_m = prim__quantile(v, n, 0.0);
-        r->height_hi_m = prim__quantile(v, n, 1.0);
+            v[i] = turns ? fabs(l->x[i * l->d_in + 2]) : l->x[i * l->d_in + 2];
+        if (turns) {
+            r->turn_typ_rad = prim__quantile(v, n, 0.5);
+            r->turn_hi_rad = prim__quantile(v, n, 1.0);
+        } else {
+            r->height_lo_m = prim__quantile(v, n, 0.0);
+            r->height_hi_m = prim__quantile(v, n, 1.0);
+        }
     }
-    free(v);
     for (size_t k = 0; k < l->d_in && k < 3; k++) {
         r->input_lo[k] = HUGE_VAL;
         r->input_hi[k] = -HUGE_VAL;
@@ -47,15 +78,26 @@ action_range(const struct prim__action_model *am, struct prim__action_range *r)
             r->input_hi[k] = fmax(r->input_hi[k], l->x[i * l->d_in + k]);
         }
     }
-    /* Cadence: longer strides take a little longer; the slope, by least squares. */
-    double sxx = 0.0, sxy = 0.0;
+    /* Cadence: longer strides take a little longer, and turning ones longer still. */
     for (size_t i = 0; i < n; i++) {
-        double dx = l->x[i * l->d_in] - r->length_typ_m;
-        double dy = l->x[i * l->d_in + 1] - r->duration_typ_s;
-        sxx += dx * dx;
-        sxy += dx * dy;
+        dx[i] = l->x[i * l->d_in] - r->length_typ_m;
+        dt[i] = turns ? fabs(l->x[i * l->d_in + 2]) - r->turn_typ_rad : 0.0;
+        dy[i] = l->x[i * l->d_in + 1] - r->duration_typ_s;
     }
-    r->duration_slope = sxx > 1e-9 ? sxy / sxx : 0.0;
+    double b[2];
+    least_squares2(dx, dt, dy, n, b);
+    r->duration_slope = b[0];
+    r->duration_turn_slope = b[1];
+    /* The lengths of turning cycles: from the longest (the 90th percentile) at no turn to
+     * the shortest of the type at the sharpest turn, as the data's sharpest turns are its
+     * shortest cycles (ACCAD's turn on the spot: 3.1 rad in 0.39 m). */
+    r->turn_length_m[0] = HUGE_VAL;
+    r->turn_length_m[1] = 0.0;
+    if (turns && r->turn_hi_rad > 0.0) {
+        r->turn_length_m[0] = r->length_hi_m;
+        r->turn_length_m[1] = -(r->length_hi_m - r->input_lo[0]) / r->turn_hi_rad;
+    }
+    free(v);
     return 0;
 }
 
@@ -78,7 +120,8 @@ static double
 table_duration(const struct prim__runtime *rt, enum prim__action_type type, int table,
                double length_m)
 {
-    return prim__runtime_duration(rt, type, table == 0 ? length_m : travel_of(rt, type, length_m));
+    return prim__runtime_duration(rt, type, table == 0 ? length_m : travel_of(rt, type, length_m),
+                                  0.0);
 }
 
 static int
@@ -86,9 +129,10 @@ tabulate_map(const struct prim_model *model, struct prim__runtime *rt, enum prim
              int table)
 {
     const struct prim__action_model *am = &model->actions[type];
-    if (!am->present || am->lwlr.n == 0 || am->n_inputs != 2)
-        return 0;
     const struct prim__action_range *r = &rt->range[type];
+    if (!am->present || am->lwlr.n == 0 || am->n_inputs < 2 ||
+        (am->n_inputs > 2 && !(r->turn_hi_rad > 0.0)))
+        return 0;
     size_t n_out = prim__action_outputs(am->n_sources);
     double *map = prim__reallocarray(NULL, PRIM__RUNTIME_MAP_GRID, n_out * sizeof(double));
     if (map == NULL)
@@ -96,7 +140,7 @@ tabulate_map(const struct prim_model *model, struct prim__runtime *rt, enum prim
     for (int k = 0; k < PRIM__RUNTIME_MAP_GRID; k++) {
         double len =
             r->input_lo[0] + (r->input_hi[0] - r->input_lo[0]) * k / (PRIM__RUNTIME_MAP_GRID - 1);
-        double q[2] = {len, table_duration(rt, type, table, len)};
+        double q[3] = {len, table_duration(rt, type, table, len), 0.0}; /* no turn */
         double *y = &map[(size_t)k * n_out];
         if (prim__lwlr_eval(&am->lwlr, q, y) != 0)
             memcpy(y, am->defaults, n_out * sizeof(double));
@@ -142,16 +186,16 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
         return PRIM_ENOMEM;
     rt->n_sources = model->n_sources;
     for (size_t j = 0; j < model->n_sources; j++)
-        for (size_t i = 0; i < PRIM__SIGNALS; i++)
-        {
-            double d = PRIM_TAU * model->delays[i * model->n_sources + j] / (double)model->n_samples;
+        for (size_t i = 0; i < PRIM__SIGNALS; i++) {
+            double d =
+                PRIM_TAU * model->delays[i * model->n_sources + j] / (double)model->n_samples;
             rt->delta[j * PRIM__SIGNALS + i] = d;
             rt->delta_turns[j * PRIM__SIGNALS + i] = prim__source_table_turns(d);
         }
     int rc = 0;
     for (int t = 1; rc == 0 && t < PRIM__ACTION_TYPES; t++)
         if (model->actions[t].present && model->actions[t].lwlr.n > 0)
-            rc = action_range(&model->actions[t], &rt->range[t]);
+            rc = action_range((enum prim__action_type)t, &model->actions[t], &rt->range[t]);
     if (rc == 0)
         rc = prim__source_table_build(model->svr, model->n_sources, &rt->table);
     static const enum prim__action_type tabulated[] = {PRIM__ACTION_START, PRIM__ACTION_STEP};
@@ -211,9 +255,26 @@ prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__action_typ
 }
 
 double
-prim__runtime_duration(const struct prim__runtime *rt, enum prim__action_type type, double length_m)
+prim__runtime_duration(const struct prim__runtime *rt, enum prim__action_type type, double length_m,
+                       double turn_rad)
 {
     const struct prim__action_range *r = &rt->range[type];
     double d = r->duration_typ_s + r->duration_slope * (length_m - r->length_typ_m);
-    return fmin(fmax(d, r->duration_lo_s), r->duration_hi_s);
+    if (r->turn_hi_rad > 0.0) {
+        double t = fmin(fabs(turn_rad), r->turn_hi_rad);
+        d += r->duration_turn_slope * (t - r->turn_typ_rad);
+    }
+    /* Turning cycles are the slowest in the data: up to its longest. */
+    double hi = turn_rad != 0.0 && r->turn_hi_rad > 0.0 ? r->input_hi[1] : r->duration_hi_s;
+    return fmin(fmax(d, r->duration_lo_s), hi);
+}
+
+double
+prim__runtime_turn_length(const struct prim__runtime *rt, enum prim__action_type type,
+                          double turn_rad)
+{
+    const struct prim__action_range *r = &rt->range[type];
+    if (!(r->turn_hi_rad > 0.0))
+        return HUGE_VAL;
+    return r->turn_length_m[0] + r->turn_length_m[1] * fmin(fabs(turn_rad), r->turn_hi_rad);
 }

@@ -26,8 +26,14 @@ struct prim__action_range {
     double length_typ_m;             /* the median */
     double duration_typ_s;           /* the median */
     double duration_lo_s, duration_hi_s;
-    double duration_slope;           /* least squares: duration = typ + slope (length - typ) */
+    /* least squares: duration = typ + slope (length - typ) + turn_slope (|turn| - turn_typ) */
+    double duration_slope, duration_turn_slope;
     double height_lo_m, height_hi_m; /* ADAPT, REACH: target heights trained on */
+    /* START, STEP: the largest turn in the data (either way; 0: the map has no turn input),
+     * the median |turn|, and the longest a cycle that turns is planned: the data's sharpest
+     * turns are its shortest cycles (runtime.c) */
+    double turn_hi_rad, turn_typ_rad;
+    double turn_length_m[2]; /* length = [0] + [1] |turn| */
     double input_lo[3], input_hi[3]; /* LWLR inputs' extremes in the data: maps are asked
                                       * within them, never extrapolated */
 };
@@ -87,8 +93,13 @@ double prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__act
 double prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
                           enum prim__action_type type, double length_m, double height_m);
 
-/* The duration the data gives a step of this length, within the type's range. */
+/* The duration the data gives a step of this length that turns turn_rad (0 for an action
+ * that cannot), within the type's range. */
 double prim__runtime_duration(const struct prim__runtime *rt, enum prim__action_type type,
-                              double length_m);
+                              double length_m, double turn_rad);
+
+/* The longest a cycle of the type that turns turn_rad is in the data, or HUGE_VAL. */
+double prim__runtime_turn_length(const struct prim__runtime *rt, enum prim__action_type type,
+                                 double turn_rad);
 
 #endif /* PRIM_RUNTIME_H */

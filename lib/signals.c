@@ -50,17 +50,22 @@ prim__signals_to_pose(const double sig[PRIM__SIGNALS], double psi_rad,
     prim__quat_mul(&rot[PRIM_JOINT_HIPS * 4], turn, &rot[PRIM_JOINT_HIPS * 4]);
 }
 
+double
+prim__clip_turn(const struct prim_clip *clip, size_t first, size_t last)
+{
+    double psi0 = prim__heading(&clip->rot[first * PRIM_JOINT_COUNT * 4]);
+    double psi1 = prim__heading(&clip->rot[last * PRIM_JOINT_COUNT * 4]);
+    return remainder(psi1 - psi0, PRIM_TAU); /* the shorter way round */
+}
+
 int
 prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t last, size_t n,
                           double *out)
 {
     if (clip == NULL || out == NULL || last <= first || last >= clip->n_frames || n < 4)
         return PRIM_EINVAL;
-    const double *q0 = &clip->rot[first * PRIM_JOINT_COUNT * 4];
-    const double *q1 = &clip->rot[last * PRIM_JOINT_COUNT * 4];
-    double psi0 = prim__heading(q0), psi1 = prim__heading(q1);
-    /* The turn over the action is the shorter way round. */
-    double turn = remainder(psi1 - psi0, PRIM_TAU);
+    double psi0 = prim__heading(&clip->rot[first * PRIM_JOINT_COUNT * 4]);
+    double turn = prim__clip_turn(clip, first, last);
     /*
      * A step's heading line runs along its travel: the pelvis of some actors faces up to
      * 30 degrees off the way they walk (ACCAD Male1), and synthesis walks where the

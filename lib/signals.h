@@ -33,6 +33,10 @@ void prim__pose_to_signals(const double rot[PRIM_JOINT_COUNT * 4], double psi_ra
 void prim__signals_to_pose(const double sig[PRIM__SIGNALS], double psi_rad,
                            double rot[PRIM_JOINT_COUNT * 4]);
 
+/* How far the hips turn from clip frame first to last (rad, + to the left), the shorter way
+ * round: the heading line prim__clip_sample_signals removes turns by this much. */
+double prim__clip_turn(const struct prim_clip *clip, size_t first, size_t last);
+
 /*
  * Time normalization: the signals of clip frames [first, last] resampled at n points,
  * sample k at frame first + (last - first) k / n (so phase 2 pi k / n of one period; the

@@ -57,6 +57,7 @@ struct trial {
     enum prim__action_type type;
     size_t take, actor;
     double length_m, duration_s, height_m;
+    double turn_rad;  /* how far the hips turn over it, + to the left after mirroring */
     double comfort_m; /* REACH: hips at the start to the hand's extreme, horizontal; or (double)NAN */
     int hand;         /* ADAPT, REACH: the reaching hand after mirroring, 0 left, 1 right; or -1 */
     double *x;        /* owned, PRIM__SIGNALS * n_samples */
@@ -228,6 +229,7 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         t->length_m = a->length_m;
         t->duration_s = a->duration_s;
         t->height_m = a->reach_height_m;
+        t->turn_rad = (mirror ? -1.0 : 1.0) * prim__clip_turn(clip, a->first, a->last);
         t->comfort_m = a->type == PRIM__ACTION_REACH ? reach_comfort(clip, a) : (double)NAN;
         tr->report->takes[take].counts[a->type]++;
     }
@@ -1070,7 +1072,12 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
             goto out;
     }
     size_t k = sources_for(sw, type), n_out = prim__action_outputs(k);
-    size_t n_in = type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH ? 3 : 2;
+    /* The third input: the target's height for the reach and the step before it, the turn
+     * for the gait cycles that turn in the data (a turning cycle is shorter and slower, and
+     * its legs twist as a straight one's never do). */
+    bool reaching = type == PRIM__ACTION_ADAPT || type == PRIM__ACTION_REACH;
+    bool turning = type == PRIM__ACTION_START || type == PRIM__ACTION_STEP;
+    size_t n_in = reaching || turning ? 3 : 2;
     rc = residual_of(tr, &sel, &res);
     w = prim__reallocarray(NULL, sel.n * PRIM__SIGNALS, (k ? k : 1) * sizeof(double));
     x = prim__reallocarray(NULL, sel.n, n_in * sizeof(double));
@@ -1105,12 +1112,12 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
         x[i * n_in] = t->length_m;
         x[i * n_in + 1] = t->duration_s;
         if (n_in == 3)
-            x[i * n_in + 2] = t->height_m;
+            x[i * n_in + 2] = reaching ? t->height_m : t->turn_rad;
         am->length_m[0] = fmin(am->length_m[0], t->length_m);
         am->length_m[1] = fmax(am->length_m[1], t->length_m);
         am->duration_s[0] = fmin(am->duration_s[0], t->duration_s);
         am->duration_s[1] = fmax(am->duration_s[1], t->duration_s);
-        double h = n_in == 3 ? t->height_m : 0.0;
+        double h = reaching ? t->height_m : 0.0;
         am->reach_height_m[0] = fmin(am->reach_height_m[0], h);
         am->reach_height_m[1] = fmax(am->reach_height_m[1], h);
     }

@@ -8,7 +8,9 @@
  * START from standing, then steps, then the adaptive step,
  * whose lengths add up to the walk, each cycle within the data's lengths and the adaptive
  * step within what it travels; farther walks never take fewer actions; an extra cycle adds
- * one and keeps the sum; a plan cut short still says how long it is.
+ * one and keeps the sum; a plan cut short still says how long it is. A goal to the side or
+ * behind is turned to in the first cycles, each within the turn its type has in the data and
+ * no longer than the data's cycles that turn so far; the rest of the plan is the straight one.
  */
 #include <math.h>
 #include <stdio.h>
@@ -37,12 +39,25 @@ range(struct prim__runtime *rt, enum prim__action_type t, double lo, double hi, 
     }
 }
 
+/* Cycles of type t turn up to turn_hi in the data, the sharpest in its shortest. */
+static void
+turns(struct prim__runtime *rt, enum prim__action_type t, double turn_hi)
+{
+    struct prim__action_range *r = &rt->range[t];
+    r->turn_hi_rad = turn_hi;
+    r->turn_length_m[0] = r->length_hi_m;
+    r->turn_length_m[1] = -(r->length_hi_m - r->input_lo[0]) / turn_hi;
+    r->input_hi[1] = 1.8;
+}
+
 static void
 make_runtime(struct prim__runtime *rt)
 {
     memset(rt, 0, sizeof(*rt));
     range(rt, PRIM__ACTION_STEP, 1.1, 1.6, 1.35);
     range(rt, PRIM__ACTION_START, 0.4, 1.2, 0.9);
+    turns(rt, PRIM__ACTION_STEP, 3.0);
+    turns(rt, PRIM__ACTION_START, 1.0);
     range(rt, PRIM__ACTION_ADAPT, 0.4, 0.9, 0.6);
     range(rt, PRIM__ACTION_REACH, 0.05, 0.3, 0.13);
 }
@@ -71,7 +86,7 @@ test_sweep(void)
         size_t prev = 0;
         for (double walk = -0.5; walk < 20.0; walk += 0.01) {
             struct prim__planned p[PRIM__PLAN_MAX];
-            size_t n = prim__plan(&rt, standing, walk, 1.0, 0, 0, p, PRIM__PLAN_MAX);
+            size_t n = prim__plan(&rt, standing, walk, 0.0, 1.0, 0, 0, p, PRIM__PLAN_MAX);
             ASSERT(n >= 1 && n <= PRIM__PLAN_MAX);
             ASSERT_EQ(p[n - 1].type, PRIM__ACTION_REACH);
             ASSERT_NEAR(p[n - 1].height_m, 1.0, 0.0);
@@ -116,17 +131,55 @@ test_extra_cycle_and_cut(void)
     struct prim__runtime rt;
     make_runtime(&rt);
     struct prim__planned p[PRIM__PLAN_MAX], q[PRIM__PLAN_MAX];
-    size_t n = prim__plan(&rt, false, 6.0, 1.0, 0, 0, p, PRIM__PLAN_MAX);
-    size_t m = prim__plan(&rt, false, 6.0, 1.0, 0, 1, q, PRIM__PLAN_MAX);
+    size_t n = prim__plan(&rt, false, 6.0, 0.0, 1.0, 0, 0, p, PRIM__PLAN_MAX);
+    size_t m = prim__plan(&rt, false, 6.0, 0.0, 1.0, 0, 1, q, PRIM__PLAN_MAX);
     size_t cp, cq;
     ASSERT_EQ(m, n + 1);
     ASSERT_NEAR(cycles_and_sum(q, m, &cq), cycles_and_sum(p, n, &cp), 1e-9);
     ASSERT_EQ(cq, cp + 1);
 
     struct prim__planned few[2];
-    ASSERT_EQ(prim__plan(&rt, false, 6.0, 1.0, 0, 0, few, 2), n);
+    ASSERT_EQ(prim__plan(&rt, false, 6.0, 0.0, 1.0, 0, 0, few, 2), n);
     ASSERT_EQ(few[0].type, p[0].type);
     ASSERT_NEAR(few[1].length_m, p[1].length_m, 0.0);
+}
+
+static void
+test_turns(void)
+{
+    struct prim__runtime rt;
+    make_runtime(&rt);
+    const double goal_turns[] = {-3.1, -2.0, -1.0, -0.3, 0.0, 0.2, 0.5, 1.5, 3.1};
+    for (int standing = 0; standing < 2; standing++)
+        for (size_t g = 0; g < sizeof(goal_turns) / sizeof(goal_turns[0]); g++) {
+            double want = goal_turns[g];
+            struct prim__planned p[PRIM__PLAN_MAX];
+            size_t n = prim__plan(&rt, standing, 3.0, want, 1.0, 0, 0, p, PRIM__PLAN_MAX);
+            double turned = 0.0;
+            size_t turning = 0, first_straight = n;
+            for (size_t i = 0; i < n; i++) {
+                const struct prim__action_range *r = &rt.range[p[i].type];
+                if (p[i].turn_rad == 0.0) {
+                    if (first_straight == n)
+                        first_straight = i;
+                    continue;
+                }
+                ASSERT(p[i].type == PRIM__ACTION_START || p[i].type == PRIM__ACTION_STEP);
+                ASSERT(first_straight == n); /* the turning cycles come first */
+                ASSERT(fabs(p[i].turn_rad) <= r->turn_hi_rad);
+                ASSERT(p[i].turn_rad * want > 0.0);
+                ASSERT(p[i].length_m <=
+                       r->turn_length_m[0] + r->turn_length_m[1] * fabs(p[i].turn_rad) + 1e-9);
+                turned += p[i].turn_rad;
+                turning++;
+            }
+            ASSERT_NEAR(turned, want, 1e-9);
+            /* As few turning cycles as the data's turns allow: a step or two to face the goal. */
+            ASSERT(turning <= (fabs(want) > 0.9 * 1.0 + 0.9 * 3.0 ? 3u : 2u));
+            if (standing)
+                ASSERT_EQ(p[0].type, PRIM__ACTION_START);
+            ASSERT_EQ(p[n - 1].type, PRIM__ACTION_REACH);
+        }
 }
 
 int
@@ -134,5 +187,6 @@ main(void)
 {
     RUN(test_sweep);
     RUN(test_extra_cycle_and_cut);
+    RUN(test_turns);
     return 0;
 }

@@ -24,7 +24,8 @@ table_error(enum prim__action_type type, double length_m, double duration_s)
 {
     const struct prim__action_model *am = &model->actions[type];
     size_t n_out = prim__action_outputs(am->n_sources);
-    double table[PRIM__SIGNALS * 8], exact[PRIM__SIGNALS * 8], q[2] = {length_m, duration_s};
+    double table[PRIM__SIGNALS * 8], exact[PRIM__SIGNALS * 8];
+    double q[3] = {length_m, duration_s, 0.0}; /* no turn: what the tables hold */
     ASSERT(n_out <= sizeof(table) / sizeof(table[0]));
     if (!prim__runtime_map(model->runtime, model, type, length_m, duration_s, table))
         FAIL("%s at %.4f m, %.4f s: no table answers", prim__action_name(type), length_m,
@@ -49,14 +50,15 @@ test_tables_match_lwlr(void)
         for (int k = 0; k < SAMPLES; k++) {
             double length = r->input_lo[0] + (r->input_hi[0] - r->input_lo[0]) * k / (SAMPLES - 1);
             /* A calibration's candidate: a length asked at its own duration. */
-            asked = fmax(asked, table_error(type, length,
-                                            prim__runtime_duration(model->runtime, type, length)));
+            asked =
+                fmax(asked, table_error(type, length,
+                                        prim__runtime_duration(model->runtime, type, length, 0.0)));
             /* A planned cycle: the length asked for a travel (within those the asked lengths
              * make), at the travel's duration. */
             double m = travel_lo + (travel_hi - travel_lo) * k / (SAMPLES - 1);
-            planned = fmax(planned, table_error(type,
-                                                prim__runtime_asked_length(model->runtime, type, m),
-                                                prim__runtime_duration(model->runtime, type, m)));
+            planned =
+                fmax(planned, table_error(type, prim__runtime_asked_length(model->runtime, type, m),
+                                          prim__runtime_duration(model->runtime, type, m, 0.0)));
         }
         fprintf(stderr, "%s: largest gap to LWLR %.2e (asked lengths), %.2e (planned cycles)\n",
                 prim__action_name(type), asked, planned);
@@ -72,7 +74,7 @@ test_other_duration_not_tabulated(void)
     const struct prim__action_range *r = &model->runtime->range[PRIM__ACTION_STEP];
     double y[PRIM__SIGNALS * 8];
     double length = r->length_typ_m;
-    double other = prim__runtime_duration(model->runtime, PRIM__ACTION_STEP, length) + 0.05;
+    double other = prim__runtime_duration(model->runtime, PRIM__ACTION_STEP, length, 0.0) + 0.05;
     ASSERT(!prim__runtime_map(model->runtime, model, PRIM__ACTION_STEP, length, other, y));
 }
 
