@@ -908,6 +908,11 @@ begin_action(struct prim_agent *a)
         double aim = cur->type == PRIM__ACTION_REACH ? 0.0 : PRIM__PLAN_AIM_RAD;
         double lo = gait ? cur->turn_rad - TURN_CORRECTION_RAD : -aim;
         double hi = gait ? cur->turn_rad + TURN_CORRECTION_RAD : aim;
+        double most = a->rt->range[cur->type].turn_hi_rad; /* never further than the data */
+        if (gait && most > 0.0) {
+            lo = fmax(lo, -most);
+            hi = fmin(hi, most);
+        }
         a->turn = fmax(lo, fmin(hi, want));
     }
     if (a->n_plan > 0 && (int)a->plan[0].type == cur->type) {
