@@ -57,7 +57,8 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
 {
     /*
      * Turning cycles first while more is left than the adaptive step aims by, each as far as
-     * its type turns in the data and as long as its turning cycles are; what they walk
+     * its type turns in the data and as long as its turning cycles are (and the walk left
+     * is, but for the type's shortest cycle in the data); what they walk
      * counts towards the goal by how far their mean heading points at it (a turn away from
      * a goal behind takes the hips further off).
      */
@@ -69,7 +70,8 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
         if (!(r->turn_hi_rad > 0.0))
             break;
         double cap = TURN_HEADROOM * r->turn_hi_rad, t = fmax(-cap, fmin(cap, left));
-        struct prim__planned p = {.type = type, .length_m = HUGE_VAL};
+        /* No longer than the walk left, but for the data's shortest cycle of the type. */
+        struct prim__planned p = {.type = type, .length_m = fmax(walk_m, r->input_lo[0])};
         set_turn(rt, &p, t);
         walk_m -= p.length_m * cos(fabs(left) - 0.5 * fabs(t));
         left -= t;
