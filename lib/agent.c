@@ -15,7 +15,8 @@
  *     ((alpha - 1) W0_prev + alpha W0_next) cos(phi / 2) on both sides: continuous.
  *  4. A critically damped follower smooths the signals (a non-periodic action rebuilt from
  *     periodic sources rings near its ends); exponential maps to quaternions; the hips
- *     turned to the heading, which swings towards the goal over each gait cycle.
+ *     turned to the heading, which swings towards the goal over each gait cycle, at the even
+ *     rate that training took out of the data's turns.
  *  5. The feet (feet.c): a foot meets the floor at its heel (learned from the data) and
  *     its toe; each of them on the floor keeps the place it was put down at (heel strike,
  *     foot flat, heel off, toe off as the pose rolls the foot). The root moves as those
@@ -1145,8 +1146,10 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     const struct prim__body_part *part = a->predicting ? &prim__body_legs : &prim__body_whole;
     signals_now(a, part, phi, sig);
     smooth_signals(a, part, dt, sig);
+    /* The heading turns along the line training took out of the data's hips (signals.h), so
+     * that the hips' own sway, learned about it, comes back as it was. */
     double u = phi / PRIM_TAU;
-    a->heading = a->heading0 + a->turn * u * u * (3.0 - 2.0 * u);
+    a->heading = a->heading0 + a->turn * u;
 
     double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
     double soles[4][3];
