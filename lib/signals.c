@@ -12,8 +12,10 @@
 
 static const double up[3] = {0.0, 1.0, 0.0};
 
-/* Root travel (m) above which an action's heading line follows its travel. */
+/* Root travel (m) above which an action's heading line follows its travel ... */
 #define TRAVEL_HEADING_M 0.3
+/* ... less as it turns, not at all from this turn (rad) on. */
+#define TRAVEL_HEADING_TURN_RAD 0.6
 
 double
 prim__heading(const double hips[4])
@@ -69,12 +71,17 @@ prim__clip_sample_signals(const struct prim_clip *clip, size_t first, size_t las
     /*
      * A step's heading line runs along its travel: the pelvis of some actors faces up to
      * 30 degrees off the way they walk (ACCAD Male1), and synthesis walks where the
-     * heading points. Reaches and steps on the spot keep the pelvis' own heading.
+     * heading points. Reaches and steps on the spot keep the pelvis' own heading, and so,
+     * more as they turn, do turning steps: their travel's chord is off their mean heading
+     * by how the turn is spread over the cycle (a start that turns late heads off the
+     * way it first goes), and a line shifted by that would start the cycle's hips off the
+     * heading the cycle before left them at.
      */
     const double *r0 = &clip->root[first * 3], *r1 = &clip->root[last * 3];
     double dx = r1[0] - r0[0], dz = r1[2] - r0[2];
+    double follow = fmax(0.0, 1.0 - fabs(turn) / TRAVEL_HEADING_TURN_RAD);
     if (hypot(dx, dz) > TRAVEL_HEADING_M)
-        psi0 += remainder(atan2(dx, dz) - (psi0 + 0.5 * turn), PRIM_TAU);
+        psi0 += follow * remainder(atan2(dx, dz) - (psi0 + 0.5 * turn), PRIM_TAU);
     double prev[PRIM__SIGNALS], cur[PRIM__SIGNALS];
     for (size_t k = 0; k < n; k++) {
         double u = (double)k / (double)n;
