@@ -2,11 +2,14 @@
 /*
  * eval.c - `prim eval`: how well a model reconstructs a take, against PCA.
  *
- * The take is cut into actions like a training take; each action's signals lose their
- * least-squares means and s0 weights (the Fig. 4 kind of residual), then are rebuilt from
- * the model's sources with its delays, weights re-fitted, and from as many of the model's
- * PCA components (learned from the same training takes), weights re-fitted: the fair
- * comparison on data neither has seen. Q = 1 - |R - Rhat|^2 / |R|^2 over all the actions.
+ * The take is cut into actions like a training take, and each action is seen in the frame
+ * training saw it in (trial.h: a gait cycle from left heel strike to left heel strike, a
+ * standing reach with the right hand), so a take and its mirror image score the same. Each
+ * action's signals lose their means and s0 weights as in training (the Fig. 4 kind of
+ * residual), then are rebuilt from the model's sources with its delays, weights re-fitted,
+ * and from as many of the model's PCA components (learned from the same training takes),
+ * weights re-fitted: the fair comparison on data neither has seen.
+ * Q = 1 - |R - Rhat|^2 / |R|^2 over all the actions.
  */
 #include <math.h>
 #include <string.h>
@@ -18,6 +21,7 @@
 #include "private.h"
 #include "segment.h"
 #include "signals.h"
+#include "trial.h"
 
 /* Squared errors of one action's residual rebuilt by the model and by PCA. */
 static int
@@ -35,7 +39,7 @@ eval_action(const struct prim_model *m, const struct prim_clip *clip,
     double means[PRIM__SIGNALS], w0[PRIM__SIGNALS];
     int rc = x && w && delays ? 0 : PRIM_ENOMEM;
     if (rc == 0)
-        rc = prim__clip_sample_signals(clip, a->first, a->last, n, x);
+        rc = prim__trial_sample(clip, a, n, x);
     if (rc != 0)
         goto out;
     double *res = x + len, *xhat = x + 2 * len, *phat = x + 3 * len;

@@ -17,6 +17,7 @@ libprim_sources = files(
   'svr.c',
   'take.c',
   'train.c',
+  'trial.c',
 )
 
 # What runs every frame of every agent (prim_agent_step and what it calls), at -O3: gcc then

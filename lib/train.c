@@ -35,6 +35,7 @@
 #include "runtime.h"
 #include "svr.h"
 #include "train.h"
+#include "trial.h"
 
 #define DEFAULT_SAMPLES 64
 #define STEP_SOURCES 3  /* the paper's action 1 */
@@ -209,17 +210,11 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         tr->n_trials++;
         if (t->x == NULL || t->contact == NULL)
             return PRIM_ENOMEM;
-        int rc = prim__clip_sample_signals(clip, a->first, a->last, tr->n, t->x);
+        /* One frame for all (trial.h); the feet and the hand follow the signals. */
+        int rc = prim__trial_sample(clip, a, tr->n, t->x);
         if (rc != 0)
             return rc;
-        /*
-         * One frame for all: gait cycles from left heel strike to left heel strike, reaches
-         * while standing with the right hand. Without it a map would average cycles half a
-         * period apart (the chain foot is either, take by take).
-         */
-        bool mirror = a->foot == 1 || (a->foot < 0 && a->hand == 0);
-        if (mirror)
-            prim__signals_mirror(t->x, tr->n);
+        bool mirror = prim__trial_mirrored(a);
         sample_contact(seg, a, mirror, tr->n, t->contact);
         t->hand = a->hand < 0 ? -1 : mirror ? 1 - a->hand : a->hand;
         t->type = a->type;
