@@ -27,6 +27,7 @@ unit_tests = [
   'planner',
   'runtime',
   'agent',
+  'eval',
 ]
 
 foreach name : unit_tests
