@@ -676,18 +676,21 @@ curve_plan_dump(const struct prim__curve_plan *p, const char *group)
                  : "actor a, in order of first appearance, in fold a mod %zu",
              p->folds);
     return json_pack(
-        "{s:s, s:I, s:s, s:{s:s, s:{s:I, s:I}}, s:{s:s, s:I, s:I, s:{s:I, s:I}}, "
-        "s:{s:I, s:I, s:I, s:I, s:s, s:I, s:{s:I, s:I}}}",
-        "held_out", group, "folds", (json_int_t)p->folds, "fold_of", rule, "pca", "train_trials",
-        "all", "scored", "action1", (json_int_t)p->scored[0], "all", (json_int_t)p->scored[1],
-        "constrained", "train_trials", "all", "starts", (json_int_t)1, "iterations",
-        (json_int_t)p->shared_iterations, "scored", "action1",
-        (json_int_t)p->scored[0], "all", (json_int_t)p->scored[1], "anechoic", "train_trials",
-        (json_int_t)p->free_train, "starts", (json_int_t)1, "iterations",
-        (json_int_t)p->free_iterations, "scored_per_fold", (json_int_t)p->free_test,
-        "held_out_delays", "one matching pursuit over the lag grid, then weights and delays "
-        "alternately", "held_out_rounds", (json_int_t)p->free_rounds, "scored",
-        "action1", (json_int_t)p->scored_free[0], "all", (json_int_t)p->scored_free[1]);
+        "{s:s, s:I, s:s, s:s, s:I, s:I, s:{s:I, s:I}, s:{s:I, s:I}, s:{s:s}, "
+        "s:{s:I, s:I, s:s}, s:{s:I, s:I, s:s, s:I}}",
+        "held_out", group, "folds", (json_int_t)p->folds, "fold_of", rule, "trials",
+        "the same for every method: it learns from the fold's training trials and is scored "
+        "on its held-out trials, each at most as many as stated, evenly spaced",
+        "train_trials_per_fold", (json_int_t)p->train, "scored_per_fold", (json_int_t)p->test,
+        "trained", "action1", (json_int_t)p->trained[0], "all", (json_int_t)p->trained[1], "scored",
+        "action1", (json_int_t)p->scored[0], "all", (json_int_t)p->scored[1], "pca", "held_out_fit",
+        "weights only: the projection on the learned components", "constrained", "starts",
+        (json_int_t)1, "iterations", (json_int_t)p->shared_iterations, "held_out_fit",
+        "weights only, the learned shared delays kept", "anechoic", "starts", (json_int_t)1,
+        "iterations", (json_int_t)p->free_iterations, "held_out_fit",
+        "delays and weights, fitted on each held-out trial: one matching pursuit over the lag "
+        "grid, then weights and delays alternately",
+        "held_out_rounds", (json_int_t)p->free_rounds);
 }
 
 static json_t *
@@ -802,15 +805,18 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                           (json_int_t)r->lwlr[ty].other_hand, "bandwidth",
                                           real_or_null(r->lwlr[ty].bandwidth), "loo_rmse",
                                           real_or_null(r->lwlr[ty].loo_rmse)));
-    char kind[640];
+    char kind[1024];
     snprintf(kind, sizeof(kind),
              "residual after each trial's means and non-periodic source are removed (Fig. 4); "
              "curves held out by %zu folds of whole actors (q, q_centred) and by %zu folds of "
              "whole takes (q_take, q_centred_take), each actor or take out exactly once "
-             "(takes[].curve_folds); PCA and shared delays scored on every held-out trial, free "
-             "delays on at most %zu evenly spaced ones a fold (curves); the chosen model with "
-             "each actor (q, cv) and each take (q_take, cv_take) left out alone",
-             r->curve_actor.folds, r->curve_take.folds, r->curve_actor.free_test);
+             "(takes[].curve_folds); in every fold PCA, shared delays and free delays learn "
+             "from the same training trials (at most %zu, evenly spaced) and are scored on the "
+             "same held-out trials (at most %zu, evenly spaced), PCA and shared delays fitting "
+             "only the weights of a held-out trial, free delays its delays as well (curves); "
+             "the chosen model with each actor (q, cv) and each take (q_take, cv_take) left "
+             "out alone, on every trial",
+             r->curve_actor.folds, r->curve_take.folds, r->curve_actor.train, r->curve_actor.test);
     json_t *doc = json_pack(
         "{s:I, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o}",
         "samples", (json_int_t)r->n_samples, "takes", takes, "q_kind", kind, "curves",

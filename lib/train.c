@@ -627,26 +627,29 @@ stepwise_eval(const struct trainer *tr, const struct stepwise *m, enum grouping 
 /* ---- Fig. 4: quality against the number of sources, actors or takes held out -------- */
 
 /*
- * The curves refit 1 to 8 sources for three models and two trial sets in every fold, and
- * the free-delay model's per-trial delays are slow to fit (nine tenths of the curves' time),
- * so both groupings use CURVE_FOLDS folds, every group held out exactly once: whole actors
+ * Fig. 4 compares its three methods like for like: in every fold PCA, the shared-delay model
+ * and the free-delay model learn from the same training trials and are scored on the same
+ * held-out trials. On a held-out trial each fits what it must: PCA and the shared-delay model
+ * its weights only (the components, or the sources with their shared delays, are learned),
+ * the free-delay model its weights and its delays (a delay per trial, signal and source is
+ * what that model is), by one matching pursuit then CURVE_FREE_ROUNDS rounds (not once more
+ * with each source first, as prim eval does); the report and the figures say so.
+ *
+ * The curves refit 1 to 8 sources for three models and two trial sets in every fold, and the
+ * free-delay model's per-trial delays are slow to fit (nine tenths of the curves' time), so
+ * both groupings use CURVE_FOLDS folds, every group held out exactly once: whole actors
  * (actor a, in order of first appearance, in fold a mod CURVE_FOLDS; the chosen model below
  * is checked leaving out each actor alone) and whole takes (the r-th take that gave actions,
  * in the order given, in fold r mod CURVE_FOLDS; the chosen model leaves out each take
- * alone). In a fold PCA and the shared-delay model learn from every training trial and are
- * scored on every held-out one; the free-delay model learns from at most CURVE_FREE_TRAIN of
- * the training trials and is scored on at most CURVE_TEST of the held-out ones, both evenly
- * spaced, its held-out delays found by one matching pursuit then CURVE_FREE_ROUNDS rounds
- * (not once more with each source first, as prim eval does). Before take folds were added it
- * was 24 and 16 trials with the thorough pursuit: the curves took as long for actor folds
- * alone as they now take for both, and its Q by actor folds was at most 0.016 higher (at one
- * source; 0.006 from two on; the lighter pursuit alone costs it at most 0.002).
+ * alone); and a fold learns from at most CURVE_TRAIN of its training trials and is scored on
+ * at most CURVE_TEST of its held-out ones, both evenly spaced in trial order. The chosen
+ * model's own held-out figures (chosen_cv) learn from and score every trial.
  * The report says all of this (prim__curve_plan).
  */
 #define CURVE_FOLDS 3
-#define CURVE_TEST 8          /* held-out trials the free-delay model is scored on, a fold */
-#define CURVE_FREE_TRAIN 12   /* trials the free-delay model learns from, a fold */
-#define CURVE_FREE_ROUNDS 20  /* rounds of its held-out delays and weights, at most */
+#define CURVE_TEST 8         /* held-out trials every method is scored on, a fold, at most */
+#define CURVE_TRAIN 12       /* training trials every method learns from, a fold, at most */
+#define CURVE_FREE_ROUNDS 20 /* rounds of the free-delay model's held-out delays and weights */
 
 static const struct budget free_budget = {1, 6};
 
@@ -665,26 +668,34 @@ curve_folds_of(const struct trainer *tr, enum grouping g, size_t *fold)
     }
 }
 
+/* Keeps at most m of the n indices, evenly spaced (the i-th kept is idx[i n / m]); the count. */
+static size_t
+evenly_spaced(size_t *idx, size_t n, size_t m)
+{
+    if (n <= m)
+        return n;
+    for (size_t i = 0; i < m; i++)
+        idx[i] = idx[i * n / m]; /* i n / m >= i: never a slot already overwritten */
+    return m;
+}
+
 /*
  * One fold of the curves: the trials of a type (0: all) of the takes in fold `fold` held out
- * (take_fold[take], curve_folds_of), tallied by method and source count. PCA and the
- * shared-delay model are scored on every held-out trial, the free-delay model (whose delays
- * are fitted trial by trial) on at most CURVE_TEST of them, evenly spaced; the trials scored
- * are added to scored[0] (every one) and scored[1] (the free-delay model's).
+ * (take_fold[take], curve_folds_of), at most CURVE_TEST of them, every method learning from
+ * the same at most CURVE_TRAIN of the others; tallied by method and source count. The trials
+ * learned from are added to counts[0], those scored to counts[1].
  */
 static int
 curve_fold(const struct trainer *tr, enum prim__action_type type, const size_t *take_fold,
            size_t fold, uint64_t stage0, struct tally tally[PRIM__METHODS][PRIM__CURVE_K],
-           size_t scored[2])
+           size_t counts[2])
 {
-    struct selection train = {0}, test = {0}, few = {0};
-    struct residual rtr = {0}, rte = {0}, rfew = {0};
-    double *comp = NULL, *xhat = NULL, *w = NULL, *dl = NULL, *free_x = NULL;
+    struct selection train = {0}, test = {0};
+    struct residual rtr = {0}, rte = {0};
+    double *comp = NULL, *xhat = NULL, *w = NULL, *dl = NULL;
     int rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &train);
     if (rc == 0)
         rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &test);
-    if (rc == 0)
-        rc = select_trials(tr, type, BY_ACTOR, SIZE_MAX, true, &few);
     if (rc != 0)
         goto out;
     /* Split by fold: training keeps the other folds' actors (takes). */
@@ -696,40 +707,28 @@ curve_fold(const struct trainer *tr, enum prim__action_type type, const size_t *
         else
             train.idx[n_train++] = t;
     }
-    train.n = n_train;
-    test.n = n_test;
-    few.n = 0;
-    size_t n_few = n_test < CURVE_TEST ? n_test : CURVE_TEST;
-    for (size_t i = 0; i < n_few; i++)
-        few.idx[few.n++] = test.idx[i * n_test / n_few];
+    train.n = evenly_spaced(train.idx, n_train, CURVE_TRAIN);
+    test.n = evenly_spaced(test.idx, n_test, CURVE_TEST);
     rc = residual_of(tr, &train, &rtr);
     if (rc == 0)
         rc = residual_of(tr, &test, &rte);
-    if (rc == 0)
-        rc = residual_of(tr, &few, &rfew);
     if (rc != 0 || test.n == 0 || train.n < 2)
         goto out;
-    scored[0] += test.n;
-    scored[1] += few.n;
+    counts[0] += train.n;
+    counts[1] += test.n;
     size_t len = PRIM__SIGNALS * tr->n, rows_tr = train.n * PRIM__SIGNALS;
     size_t rows_te = test.n * PRIM__SIGNALS;
     comp = prim__reallocarray(NULL, PRIM__CURVE_K, tr->n * sizeof(double));
     xhat = prim__reallocarray(NULL, test.n, len * sizeof(double));
     w = prim__reallocarray(NULL, rows_te, PRIM__CURVE_K * sizeof(double));
     dl = prim__reallocarray(NULL, rows_te, PRIM__CURVE_K * sizeof(double));
-    free_x = prim__reallocarray(NULL, CURVE_FREE_TRAIN, len * sizeof(double));
-    if (comp == NULL || xhat == NULL || w == NULL || dl == NULL || free_x == NULL) {
+    if (comp == NULL || xhat == NULL || w == NULL || dl == NULL) {
         rc = PRIM_ENOMEM;
         goto out;
     }
-    /* The unconstrained model learns from every (train.n / n_free)-th trial. */
-    size_t n_free = train.n < CURVE_FREE_TRAIN ? train.n : CURVE_FREE_TRAIN;
-    for (size_t i = 0; i < n_free; i++)
-        memcpy(&free_x[i * len], &rtr.r[(i * train.n / n_free) * len], len * sizeof(double));
     size_t kmax = PRIM__CURVE_K < tr->n ? PRIM__CURVE_K : tr->n;
     rc = prim__pca_fit(rtr.r, rows_tr, tr->n, kmax, comp);
     struct prim__demix_data dte = {test.n, PRIM__SIGNALS, tr->n, rte.r};
-    struct prim__demix_data dfew = {few.n, PRIM__SIGNALS, tr->n, rfew.r};
     for (size_t k = 1; rc == 0 && k <= kmax; k++) {
         double e[PRIM__METHODS];
         prim__pca_project(rte.r, rows_te, tr->n, k, comp, xhat);
@@ -746,21 +745,20 @@ curve_fold(const struct trainer *tr, enum prim__action_type type, const size_t *
         }
         prim__demix_model_fini(&m);
         if (rc == 0)
-            rc = demix(tr, free_x, n_free, k, false, free_budget, seed_for(tr, stage), &m);
+            rc = demix(tr, rtr.r, train.n, k, false, free_budget, seed_for(tr, stage), &m);
+        /* Its delays, unlike the others' weights only, are fitted on each held-out trial. */
         if (rc == 0)
-            rc = prim__demix_fit_weights_delays_budget(&dfew, k, m.sources, CURVE_FREE_ROUNDS,
-                                                       false, dl, w);
+            rc = prim__demix_fit_weights_delays_budget(&dte, k, m.sources, CURVE_FREE_ROUNDS, false,
+                                                       dl, w);
         if (rc == 0) {
-            prim__demix_reconstruct(few.n, PRIM__SIGNALS, tr->n, k, m.sources, dl, false, w,
-                                    xhat);
-            e[PRIM__METHOD_ANECHOIC] = sq_error(rfew.r, xhat, few.n * len);
+            prim__demix_reconstruct(test.n, PRIM__SIGNALS, tr->n, k, m.sources, dl, false, w, xhat);
+            e[PRIM__METHOD_ANECHOIC] = sq_error(rte.r, xhat, test.n * len);
         }
         prim__demix_model_fini(&m);
         for (int me = 0; rc == 0 && me < PRIM__METHODS; me++) {
-            const struct residual *on = me == PRIM__METHOD_ANECHOIC ? &rfew : &rte;
             tally[me][k - 1].err += e[me];
-            tally[me][k - 1].energy += on->energy;
-            tally[me][k - 1].energy_centred += on->energy_centred;
+            tally[me][k - 1].energy += rte.energy;
+            tally[me][k - 1].energy_centred += rte.energy_centred;
         }
     }
 out:
@@ -768,13 +766,10 @@ out:
     free(xhat);
     free(w);
     free(dl);
-    free(free_x);
     residual_fini(&rtr);
     residual_fini(&rte);
-    residual_fini(&rfew);
     free(train.idx);
     free(test.idx);
-    free(few.idx);
     return rc;
 }
 
@@ -783,7 +778,7 @@ struct curve_job {
     enum grouping g;
     size_t fold;
     struct tally t[PRIM__METHODS][PRIM__CURVE_K];
-    size_t scored[2]; /* every method, the free-delay model */
+    size_t counts[2]; /* trials learned from, trials scored (every method the same) */
     int rc;
 };
 
@@ -800,7 +795,7 @@ curve_job_run(void *ctx, size_t i)
     struct curve_jobs *cj = ctx;
     struct curve_job *job = &cj->jobs[i];
     job->rc = curve_fold(cj->tr, job->type, cj->take_fold[job->g], job->fold,
-                         job->g == BY_TAKE ? 20000 : 10000, job->t, job->scored);
+                         job->g == BY_TAKE ? 20000 : 10000, job->t, job->counts);
     char detail[64];
     snprintf(detail, sizeof(detail), "Fig. 4 curves, %s fold %zu, %s",
              job->g == BY_TAKE ? "take" : "actor", job->fold + 1,
@@ -819,8 +814,8 @@ curves_store(const struct curve_job *jobs, size_t n, enum grouping g, struct pri
         if (jobs[i].g != g)
             continue;
         struct tally(*sum)[PRIM__CURVE_K] = jobs[i].type ? t1 : ta;
-        plan->scored[jobs[i].type ? 0 : 1] += jobs[i].scored[0];
-        plan->scored_free[jobs[i].type ? 0 : 1] += jobs[i].scored[1];
+        plan->trained[jobs[i].type ? 0 : 1] += jobs[i].counts[0];
+        plan->scored[jobs[i].type ? 0 : 1] += jobs[i].counts[1];
         for (int me = 0; me < PRIM__METHODS; me++)
             for (int k = 0; k < PRIM__CURVE_K; k++) {
                 sum[me][k].err += jobs[i].t[me][k].err;
@@ -869,8 +864,8 @@ quality_curves(struct trainer *tr)
         if (jobs[i].rc != 0)
             return jobs[i].rc;
     struct prim__curve_plan plan = {.folds = CURVE_FOLDS,
-                                    .free_test = CURVE_TEST,
-                                    .free_train = CURVE_FREE_TRAIN,
+                                    .test = CURVE_TEST,
+                                    .train = CURVE_TRAIN,
                                     .free_rounds = CURVE_FREE_ROUNDS,
                                     .free_iterations = free_budget.iterations,
                                     .shared_iterations = cv_budget.iterations};

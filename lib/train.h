@@ -33,17 +33,19 @@ struct prim__take_summary {
     size_t curve_fold_actor, curve_fold_take;
 };
 
-/* How the Fig. 4 curves were held out, for the report to say exactly what was done. */
+/*
+ * How the Fig. 4 curves were held out, for the report to say exactly what was done. Every
+ * method learns from the same trials and is scored on the same trials in each fold.
+ */
 struct prim__curve_plan {
     size_t folds;          /* whole actors (q) or whole takes (q_take), each out exactly once */
-    size_t free_test;      /* held-out trials the free-delay model is scored on a fold, at most
-                            * (evenly spaced); PCA and shared delays are scored on all */
-    size_t free_train;     /* training trials the free-delay model learns from, at most */
-    int free_rounds;       /* rounds of its held-out delays and weights (one pursuit), at most */
+    size_t train;          /* training trials learned from a fold, at most (evenly spaced) */
+    size_t test;           /* held-out trials scored a fold, at most (evenly spaced) */
+    int free_rounds;       /* rounds of the free-delay model's held-out delays and weights */
     int free_iterations;   /* its iterations (one start, the principal components) */
     int shared_iterations; /* the shared-delay model's (one start, the principal components) */
-    size_t scored[2];      /* trials PCA and shared delays were scored on: action1, all */
-    size_t scored_free[2]; /* trials the free-delay model was scored on: action1, all */
+    size_t trained[2];     /* trials learned from, summed over the folds: action1, all */
+    size_t scored[2];      /* trials scored, summed over the folds: action1, all */
 };
 
 /* One cross-validation fold of the chosen model: an actor or a take held out. */

@@ -4,7 +4,8 @@
 # Fig. 4, held out both ways: q and q_centred by folds of whole actors, q_take and
 # q_centred_take by folds of whole takes, each an array of Q at 1..8 sources for every method
 # and set; `curves` says how, and every take that gave actions is out in exactly one fold of
-# each grouping (takes[].curve_folds), all takes of an actor in the same actor fold.
+# each grouping (takes[].curve_folds), all takes of an actor in the same actor fold. The three
+# methods are compared like for like: the same trials learned from, the same trials scored.
 # Usage: model-report.py SOURCE_ROOT
 import json
 import math
@@ -46,15 +47,32 @@ for key, held in (("q", "actor"), ("q_take", "take")):
     check(all(isinstance(f, int) and 0 <= f < folds for f in seen),
           f"takes[].curve_folds.{key}: every take with actions in one of {folds} folds")
     check(sorted(set(seen)) == list(range(folds)), f"curves.{key}: no empty fold")
-    # Every held-out trial is scored by PCA and shared delays, so each exactly once.
-    for method in ("pca", "constrained"):
-        scored = plan.get(method, {}).get("scored", {})
-        check(scored == instances, f"curves.{key}.{method}.scored == {instances}, got {scored}")
-    free = plan.get("anechoic", {})
-    per = free.get("scored_per_fold", 0)
+    # Every method learns from the same trials and is scored on the same trials.
+    per_train = plan.get("train_trials_per_fold", 0)
+    per_test = plan.get("scored_per_fold", 0)
     for subset in ("action1", "all"):
-        n = free.get("scored", {}).get(subset, -1)
-        check(0 < n <= per * folds, f"curves.{key}.anechoic.scored.{subset} in 1..{per * folds}")
+        n = plan.get("trained", {}).get(subset, -1)
+        check(0 < n <= per_train * folds, f"curves.{key}.trained.{subset} in 1..{per_train * folds}")
+        n = plan.get("scored", {}).get(subset, -1)
+        check(0 < n <= min(per_test * folds, instances[subset]),
+              f"curves.{key}.scored.{subset} in 1..{per_test * folds}")
+    for method in ("pca", "constrained", "anechoic"):
+        check(isinstance(plan.get(method, {}).get("held_out_fit"), str),
+              f"curves.{key}.{method}.held_out_fit says what is fitted on a held-out trial")
+    check("held-out trial" in plan.get("anechoic", {}).get("held_out_fit", ""),
+          f"curves.{key}.anechoic.held_out_fit says its delays are fitted on the held-out trial")
+    # The same trials give every method and source count the same energies, so
+    # (1 - Q) / (1 - Q_centred) = |X - m|^2 / |R|^2 is one number for the whole grouping and set.
+    centred = "q_centred" if key == "q" else "q_centred_take"
+    for subset in ("action1", "all"):
+        ratios = []
+        for method in ("pca", "anechoic", "constrained"):
+            q = report.get(key, {}).get(method, {}).get(subset) or []
+            qc = report.get(centred, {}).get(method, {}).get(subset) or []
+            ratios += [(1 - a) / (1 - b) for a, b in zip(q, qc) if b < 1]
+        check(len(ratios) == 24 and max(ratios) - min(ratios) <= 1e-4 * max(ratios),
+              f"{key} and {centred}.{subset}: every method scored on the same trials "
+              f"(energy ratios {min(ratios, default=0):.6f}..{max(ratios, default=0):.6f})")
 
 actor_fold = {}
 for t in cut:
