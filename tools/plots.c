@@ -2,8 +2,9 @@
 /*
  * plots.c - `prim train --plots DIR`: the paper's Fig. 4 to 7 drawn from the training
  * report, as SVG files a person can open in a browser:
- *   fig4-quality.svg   Q against the number of sources (PCA, anechoic, constrained), for
- *                      normal steps and all actions, whole actors held out (report "q")
+ *   fig4-quality.svg   Q against the number of sources (PCA, free and shared delays, each
+ *                      learning from and scored on the same trials), for normal steps and
+ *                      all actions, whole actors held out (report "q")
  *   fig4-quality-take.svg  the same, whole takes held out (report "q_take"; not written for
  *                      a report without it)
  *   fig5-sources.svg   the periodic sources over one period, and s0 = cos(phi / 2)
@@ -159,10 +160,16 @@ fig4(const char *dir, json_t *report, const char *key)
     if (a.y0 > 0.5)
         a.y0 = 0.5;
     frame(f, &a, "number of periodic sources", "Q", 7, 5);
+    /* What each method fits on a held-out trial: the free-delay model's Q owes to it. The
+     * legend column is narrow, so the delays are tau there and this line says the rest. */
+    fprintf(f,
+            "<text x='%g' y='35' font-size='9'>the same training and held-out trials for every "
+            "method; &#964;: delays; * &#964; also fitted on each held-out trial</text>\n",
+            ML);
     const char *colors[] = {"#2ca02c", "#1f77b4", "#9467bd"};
     const char *labels[3][2] = {{"PCA, step", "PCA, all"},
-                                {"anechoic, step", "anechoic, all"},
-                                {"constrained, step", "constrained, all"}};
+                                {"free &#964;*, step", "free &#964;*, all"},
+                                {"shared &#964;, step", "shared &#964;, all"}};
     int row = 0;
     for (int m = 0; m < 3; m++)
         for (int s = 0; s < 2; s++) {

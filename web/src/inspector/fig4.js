@@ -1,5 +1,7 @@
 // Fig. 4: Q against the number of periodic sources for PCA and for anechoic demixing with free
-// and with shared delays, for the normal steps (action 1) and for all actions. The top row is
+// and with shared delays, for the normal steps (action 1) and for all actions, every method
+// learning from the same trials and scored on the same held-out trials (the free-delay model
+// fitting a held-out trial's delays as well as its weights, as its name says). The top row is
 // the paper's kind (held out, on what is left after the means and s0), with the chosen model and
 // the paper's values marked; the bottom row is the same on the whole centred trajectories. Solid
 // lines hold whole actors out (q, q_centred), dashed ones whole takes (q_take, q_centred_take;
@@ -11,7 +13,7 @@ import { PAPER_Q } from './paper.js';
 import { axis, COLORS, draw, panelTitle } from './plot.js';
 
 const METHODS = [
-  ['anechoic', 'anechoic, free delays'],
+  ['anechoic', 'anechoic, free delays (fitted on each held-out trial)'],
   ['constrained', 'anechoic, delays shared across trials'],
   ['pca', 'PCA'],
 ];
