@@ -620,7 +620,8 @@ def synth_goals(quick):
     goals = [goal(f"d{d:g}", ["--distance", f"{d:g}"], rate_group=f"d{d:g}" if d in (3, 6) else None)
              for d in (0.8, 1.5, 2.5, 3, 4, 6, 10)]
     goals += [goal(f"d3 h{h:g}", ["--distance", "3", "--target-height", f"{h:g}"]) for h in (0.05, 0.3, 0.8, 1.2, 1.6)]
-    goals += [goal(f"a{a}", direction_args(a), rate_group="a90" if a == 90 else None) for a in (0, 45, 90, 135, 180)]
+    goals += [goal(f"a{a}", direction_args(a), rate_group="a90" if a == 90 else None)
+              for a in (0, 45, 90, 135, 180, -45, -90, -135)]
     goals += [goal(f"d3 jump{t:g}:{dx:+g}", ["--distance", "3", "--jump", f"{t:g}:{dx:g}"])
               for t, dx in ((1.0, 0.8), (1.0, -0.5), (2.0, 1.5))]
     for rate in (30, 120):
