@@ -1070,9 +1070,10 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     prim__hopf_step(&a->net, dt);
     double phi = prim__hopf_phase(a->net.leader);
 
-    /* A goal set while standing: the walk starts (start_walk), its first frame a step in. */
-    if (a->goal_pending && !a->rising && phi >= PRIM__AGENT_BETA &&
-        phi < PRIM_TAU - PRIM__AGENT_BETA) {
+    /* A goal set while standing: the walk starts (start_walk) at once, its first frame a step
+     * in, whatever the stand's phase (the stand's slots are one held pose, so no blend of
+     * them is cut short); only the rise after a reach is let finish first. */
+    if (a->goal_pending && !a->rising) {
         a->goal_pending = false;
         commit_next(a);
         start_walk(a);

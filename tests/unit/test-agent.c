@@ -60,6 +60,8 @@ realloc(void *p, size_t size)
 }
 #endif
 
+#define PI 3.14159265358979323846
+
 static struct prim_model *model;
 
 static double
@@ -124,6 +126,59 @@ test_standing_still(void)
     for (int j = 0; j < PRIM_JOINT_COUNT; j++)
         ASSERT(quat_angle(p.rot[j], first.rot[j]) < 1e-3);
     prim_agent_free(a);
+}
+
+/* The way the hips face on the floor, rad about +Y from +Z (towards +X). */
+static double
+hips_yaw(const struct prim_pose *p)
+{
+    const double *q = p->rot[PRIM_JOINT_HIPS];
+    double fx = 2.0 * (q[0] * q[2] + q[3] * q[1]), fz = 1.0 - 2.0 * (q[0] * q[0] + q[1] * q[1]);
+    return atan2(fx, fz);
+}
+
+/* A new agent faces its spawn heading exactly: 0 along +Z, pi/2 along +X. */
+static void
+test_spawn_heading(void)
+{
+    const double headings[] = {0.0, 0.5 * PI, -0.5 * PI, PI, 1.0};
+    for (size_t i = 0; i < sizeof(headings) / sizeof(headings[0]); i++) {
+        struct prim_agent_options opt = {.heading_rad = headings[i]};
+        struct prim_agent *a;
+        ASSERT_EQ(prim_agent_new(model, &opt, &a), 0);
+        for (int f = 0; f < 120; f++) {
+            struct prim_pose p;
+            ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+            ASSERT_NEAR(remainder(hips_yaw(&p) - headings[i], 2.0 * PI), 0.0, 1e-9);
+        }
+        prim_agent_free(a);
+    }
+}
+
+/*
+ * A goal given to a standing agent starts the walk on the next frame, whatever the stand's
+ * phase: the frame says "start" and the pose leaves the stand; until then it says "stand"
+ * and holds still.
+ */
+static void
+test_goal_starts_at_once(void)
+{
+    double goal[3] = {0.0, prim_model_reach_height_m(model, NULL), 3.0};
+    struct prim_error err;
+    for (int wait = 0; wait < 100; wait += 7) { /* the stand's period is 94 frames */
+        struct prim_agent *a;
+        struct prim_pose stand, p;
+        ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+        for (int f = 0; f <= wait; f++) {
+            ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &stand), 0);
+            ASSERT_STR_EQ(stand.action, "stand");
+        }
+        ASSERT_EQ(prim_agent_set_goal(a, goal, &err), 0);
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        ASSERT_STR_EQ(p.action, "start");
+        ASSERT((p.events & PRIM_EVENT_ACTION) != 0);
+        prim_agent_free(a);
+    }
 }
 
 /* A walk to (0, h, 3): its last pose; checks smoothness and events on the way. */
@@ -222,6 +277,8 @@ main(void)
     model = prim_test_shipped_model();
     RUN(test_bad_arguments);
     RUN(test_standing_still);
+    RUN(test_spawn_heading);
+    RUN(test_goal_starts_at_once);
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
     prim_model_unref(model);
