@@ -338,7 +338,7 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
         prim_agent_step(ss->agents[i].agent, dt, &f->pose);
         if (f->pose.events & PRIM_EVENT_REACHED)
             post_text(ss, 0, primd_encode_simple("reached", f->id, ""));
-        else if ((f->pose.events & PRIM_EVENT_PLAN) && !(f->pose.events & PRIM_EVENT_ACTION))
+        else if (f->pose.events & PRIM_EVENT_PLAN)
             send_plan(ss, "replanned", &ss->agents[i], 0, "");
     }
     struct primd_frame *frame = calloc(1, sizeof(*frame));

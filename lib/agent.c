@@ -408,6 +408,19 @@ walk_left(const struct prim_agent *a, const double at[3])
     return sqrt(d * d - aside * aside) - a->stance[0];
 }
 
+/* Whether two plans have the same actions of the same lengths and durations. */
+static bool
+same_plan(const struct prim__planned *a, size_t n_a, const struct prim__planned *b, size_t n_b)
+{
+    if (n_a != n_b)
+        return false;
+    for (size_t i = 0; i < n_a; i++)
+        if (a[i].type != b[i].type || a[i].length_m != b[i].length_m ||
+            a[i].duration_s != b[i].duration_s || a[i].height_m != b[i].height_m)
+            return false;
+    return true;
+}
+
 /* Replans from where the hips will be at the end of the current action. */
 static void
 replan(struct prim_agent *a)
@@ -432,11 +445,16 @@ replan(struct prim_agent *a)
     if (fabs(remainder(bearing(a, at, a->stance[1]) - a->heading, PRIM_TAU)) < KEEP_PLAN_RAD)
         for (size_t i = 0; i < a->n_plan; i++)
             cycles += a->plan[i].type == PRIM__ACTION_STEP || a->plan[i].type == PRIM__ACTION_START;
+    struct prim__planned was[PRIM__PLAN_MAX];
+    size_t n_was = a->n_plan;
+    memcpy(was, a->plan, n_was * sizeof(was[0]));
     a->n_plan = prim__plan(a->rt, standing, walk, a->reach_height, cycles, a->extra_cycles, a->plan,
                            PRIM__PLAN_MAX);
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
-    a->events |= PRIM_EVENT_PLAN;
+    /* Only a plan that differs is news: a replan at a gait cycle's end often finds the same. */
+    if (!same_plan(was, n_was, a->plan, a->n_plan))
+        a->events |= PRIM_EVENT_PLAN;
 }
 
 /*

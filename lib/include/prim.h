@@ -329,7 +329,8 @@ struct prim_agent_options {
 /* What prim_agent_step() reports besides the pose (bits of prim_pose.events). */
 enum prim_agent_event {
     PRIM_EVENT_ACTION = 1 << 0,  /* a new action began this frame */
-    PRIM_EVENT_PLAN = 1 << 1,    /* the plan changed (a goal was set, or it was replanned) */
+    PRIM_EVENT_PLAN = 1 << 1,    /* replanned to other actions or lengths (not raised for the
+                                  * plan prim_agent_set_goal() makes: read it then) */
     PRIM_EVENT_REACHED = 1 << 2, /* the reach for the current goal has ended */
 };
 

@@ -181,6 +181,57 @@ test_goal_starts_at_once(void)
     }
 }
 
+/* One planned action as a frame sees it: its type and length. */
+struct seen_action {
+    const char *type;
+    double length_m;
+};
+
+/*
+ * PRIM_EVENT_PLAN comes only with a plan that changed: never one that is what was left of the
+ * plan before (its actions done since taken off the front).
+ */
+static void
+test_plan_events_are_changes(void)
+{
+    const double goals[][3] = {{0.0, 0.9, 3.0}, {0.0, 0.9, 6.0}, {1.5, 1.1, 4.0}, {0.0, 0.6, 1.5}};
+    for (size_t g = 0; g < sizeof(goals) / sizeof(goals[0]); g++) {
+        struct prim_agent *a;
+        struct prim_error err;
+        ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+        ASSERT_EQ(prim_agent_set_goal(a, goals[g], &err), 0);
+        struct prim_plan_action plan[64];
+        struct seen_action last[64];
+        size_t n_last = prim_agent_plan(a, plan, 64);
+        for (size_t i = 0; i < n_last; i++)
+            last[i] = (struct seen_action){plan[i].type, plan[i].length_m};
+        int events = 0, reached = 0;
+        for (int f = 0; f < 60 * 20 && !reached; f++) {
+            struct prim_pose p;
+            ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+            reached = (p.events & PRIM_EVENT_REACHED) != 0;
+            if (!(p.events & PRIM_EVENT_PLAN))
+                continue;
+            events++;
+            size_t n = prim_agent_plan(a, plan, 64);
+            for (size_t k = 0; k <= n_last; k++) {
+                bool same = n_last - k == n;
+                for (size_t i = 0; same && i < n; i++)
+                    same = strcmp(plan[i].type, last[k + i].type) == 0 &&
+                           plan[i].length_m == last[k + i].length_m;
+                if (same)
+                    FAIL("goal %zu, frame %d: a plan event with the plan unchanged", g, f);
+            }
+            n_last = n;
+            for (size_t i = 0; i < n; i++)
+                last[i] = (struct seen_action){plan[i].type, plan[i].length_m};
+        }
+        ASSERT_EQ(reached, 1);
+        printf("goal %zu: %d plan events on the way\n", g, events);
+        prim_agent_free(a);
+    }
+}
+
 /* A walk to (0, h, 3): its last pose; checks smoothness and events on the way. */
 static void
 walk(struct prim_agent *a, struct prim_pose *last, long *allocs)
@@ -279,6 +330,7 @@ main(void)
     RUN(test_standing_still);
     RUN(test_spawn_heading);
     RUN(test_goal_starts_at_once);
+    RUN(test_plan_events_are_changes);
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
     prim_model_unref(model);
