@@ -36,6 +36,7 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -1011,6 +1012,24 @@ prim_agent_free(struct prim_agent *agent)
     free(agent);
 }
 
+/*
+ * The decimals (2 or more) at which value, beyond bound, still prints beyond it: rounded to
+ * fewer, a height just out of range would read as the bound itself, in range.
+ */
+static int
+decimals_apart(double value, double bound)
+{
+    for (int d = 2; d < 17; d++) {
+        char v[64], b[64];
+        snprintf(v, sizeof(v), "%.*f", d, value);
+        snprintf(b, sizeof(b), "%.*f", d, bound);
+        double pv = strtod(v, NULL), pb = strtod(b, NULL);
+        if (value > bound ? pv > pb : pv < pb)
+            return d;
+    }
+    return 17;
+}
+
 int
 prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct prim_error *err)
 {
@@ -1020,11 +1039,14 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
         if (!isfinite(target[k]))
             return prim__error(err, PRIM_EINVAL, NULL, 0, "expected a finite target position");
     const struct prim__action_range *r = &agent->rt->range[PRIM__ACTION_REACH];
-    if (target[1] < r->height_lo_m || target[1] > r->height_hi_m)
+    if (target[1] < r->height_lo_m || target[1] > r->height_hi_m) {
+        int d =
+            decimals_apart(target[1], target[1] < r->height_lo_m ? r->height_lo_m : r->height_hi_m);
         return prim__error(err, PRIM_ERANGE, NULL, 0,
-                           "expected a target height between %.2f and %.2f m (the reaches "
-                           "trained on), got %.2f",
-                           r->height_lo_m, r->height_hi_m, target[1]);
+                           "expected a target height between %.*f and %.*f m (the reaches "
+                           "trained on), got %.*f",
+                           d, r->height_lo_m, d, r->height_hi_m, d, target[1]);
+    }
     if (horizontal_distance(agent->root, target) > PRIM_AGENT_MAX_GOAL_M)
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);

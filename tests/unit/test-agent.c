@@ -232,6 +232,30 @@ test_plan_events_are_changes(void)
     }
 }
 
+/* An unreachable height is said with as many decimals as show it out of range. */
+static void
+test_unreachable_message(void)
+{
+    double range[2];
+    prim_model_reach_height_m(model, range);
+    struct prim_agent *a;
+    struct prim_error err;
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    const double beyond[] = {range[1] + 1e-4, range[1] + 0.004, range[0] - 2e-5, range[1] + 1.0};
+    for (size_t i = 0; i < sizeof(beyond) / sizeof(beyond[0]); i++) {
+        double goal[3] = {0.0, beyond[i], 2.0}, lo, hi, got;
+        ASSERT_EQ(prim_agent_set_goal(a, goal, &err), PRIM_ERANGE);
+        const char *at = strstr(err.text, "between ");
+        ASSERT(at != NULL);
+        ASSERT_EQ(sscanf(at, "between %lf and %lf m", &lo, &hi), 2);
+        at = strstr(err.text, "got ");
+        ASSERT(at != NULL && sscanf(at, "got %lf", &got) == 1);
+        if (got >= lo && got <= hi)
+            FAIL("\"%s\" reads as in range", err.text);
+    }
+    prim_agent_free(a);
+}
+
 /* A walk to (0, h, 3): its last pose; checks smoothness and events on the way. */
 static void
 walk(struct prim_agent *a, struct prim_pose *last, long *allocs)
@@ -331,6 +355,7 @@ main(void)
     RUN(test_spawn_heading);
     RUN(test_goal_starts_at_once);
     RUN(test_plan_events_are_changes);
+    RUN(test_unreachable_message);
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
     prim_model_unref(model);
