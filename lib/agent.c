@@ -885,13 +885,22 @@ begin_action(struct prim_agent *a)
     if (cur->type == PRIM__ACTION_REACH && !a->predicting)
         plan_reach(a);
     if (cur->type == PRIM__AGENT_STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
-        a->events |= PRIM_EVENT_REACHED;
+        if (a->has_goal) /* not for a goal dropped by prim_agent_stop */
+            a->events |= PRIM_EVENT_REACHED;
         a->has_goal = false;
         /* Up from the reach's last pose, held, over the stand's first period. */
         hold_slot(a, &a->slot[a->prev], PRIM_TAU, &a->slot[a->prev]);
         a->rising = true;
     }
-    if (cur->type != PRIM__AGENT_STAND || a->slot[a->prev].type != PRIM__AGENT_STAND)
+    int was = a->slot[a->prev].type;
+    if (cur->type == PRIM__AGENT_STAND && was != PRIM__AGENT_STAND && was != PRIM__ACTION_REACH) {
+        /* A walk stopped (prim_agent_stop) ends in its last cycle's last pose, held
+         * (commit_next): from it the agent rises into its stand, as after a reach. */
+        a->slot[a->prev] = *cur;
+        a->slot[a->cur] = a->stand;
+        a->rising = true;
+    }
+    if (cur->type != PRIM__AGENT_STAND || was != PRIM__AGENT_STAND)
         a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
 }
 
@@ -1191,4 +1200,27 @@ double
 prim_agent_stance_m(const struct prim_agent *agent)
 {
     return isnan(agent->stance_height) ? (double)NAN : hypot(agent->stance[0], agent->stance[1]);
+}
+
+bool
+prim_agent_goal(const struct prim_agent *agent, double target[3])
+{
+    if (agent->has_goal)
+        memcpy(target, agent->goal, sizeof(agent->goal));
+    return agent->has_goal;
+}
+
+int
+prim_agent_stop(struct prim_agent *agent)
+{
+    if (agent == NULL)
+        return PRIM_EINVAL;
+    /* No goal: the action in play ends as it was committed, and then the next is a stand
+     * (commit_next), risen into from the walk's last pose (begin_action). */
+    agent->has_goal = false;
+    agent->goal_pending = false;
+    agent->adapt_planned = false;
+    agent->extra_cycles = 0;
+    agent->n_plan = 0;
+    return 0;
 }

@@ -433,3 +433,11 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
         prim__limb_ik(rot, wr, pos, hip, ankle, target, true);
     }
 }
+
+void
+prim_agent_contacts(const struct prim_agent *agent, bool contacts[4])
+{
+    /* Held points are those on the floor: each keeps the place it was put down at. */
+    for (int p = 0; p < 4; p++)
+        contacts[p] = agent->locked[p];
+}

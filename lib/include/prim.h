@@ -404,6 +404,30 @@ void prim_agent_prefetch(const struct prim_agent *next, const struct prim_agent 
 size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
 
 /*
+ * The goal the agent walks to or reaches for (world metres) into target, if it has one:
+ * returns false (target untouched) before any goal, after prim_agent_stop() and once the
+ * reach for it has ended (PRIM_EVENT_REACHED).
+ */
+bool prim_agent_goal(const struct prim_agent *agent, double target[3]);
+
+/*
+ * Drops the agent's goal: it finishes the action in play (a gait cycle, or the reach; and
+ * the next one too if that was already blending in, the last tenth of the cycle) and then
+ * stands, rising into its stand from the walk's last pose over the stand's first period as
+ * after a reach. Its plan is then only the action in play; no PRIM_EVENT_REACHED follows.
+ * A standing agent stays as it is. Returns 0, or PRIM_EINVAL for a NULL agent.
+ */
+int prim_agent_stop(struct prim_agent *agent);
+
+/*
+ * Which of the feet's points stand on the floor, held where they were put down, after the
+ * last prim_agent_step(): contacts[0] the left heel, [1] the left toe, [2] the right heel,
+ * [3] the right toe (the points of prim_model_heels()). Standing, all four are; walking,
+ * those of the foot that carries the body.
+ */
+void prim_agent_contacts(const struct prim_agent *agent, bool contacts[4]);
+
+/*
  * For the last reach: how far the primitives alone would have left the hand from the target
  * (before the arm is corrected), metres; NaN before any reach.
  */

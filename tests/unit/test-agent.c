@@ -256,6 +256,135 @@ test_unreachable_message(void)
     prim_agent_free(a);
 }
 
+/* The largest joint turn between two poses (rad). */
+static double
+largest_turn(const struct prim_pose *a, const struct prim_pose *b)
+{
+    double worst = 0.0;
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        worst = fmax(worst, quat_angle(a->rot[j], b->rot[j]));
+    return worst;
+}
+
+/*
+ * prim_agent_stop: the gait cycle in play ends, then the agent stands (rising into its stand,
+ * all four foot points on the floor), with no goal, no plan, no reached, and stays there; a
+ * stop in the reach lets it end without PRIM_EVENT_REACHED; one before the walk starts keeps
+ * the agent standing; a goal after a stop is walked to and reached.
+ */
+static void
+test_stop(void)
+{
+    struct prim_error err;
+    double far[3] = {0.0, 0.9, 6.0}, near[3] = {0.0, 0.9, 2.0}, goal[3];
+    struct prim_plan_action plan[64];
+    ASSERT_EQ(prim_agent_stop(NULL), PRIM_EINVAL);
+
+    /* Mid-walk. */
+    struct prim_agent *a;
+    struct prim_pose p, prev;
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    ASSERT(!prim_agent_goal(a, goal));
+    ASSERT_EQ(prim_agent_set_goal(a, far, &err), 0);
+    ASSERT(prim_agent_goal(a, goal) && goal[2] == 6.0);
+    int f = 0, stood = -1;
+    for (; f < 120; f++)
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &prev), 0);
+    ASSERT_STR_EQ(prev.action, "step");
+    ASSERT_EQ(prim_agent_stop(a), 0);
+    ASSERT(!prim_agent_goal(a, goal));
+    ASSERT_EQ(prim_agent_plan(a, plan, 64), 1); /* the cycle in play */
+    double stood_at[3] = {0.0, 0.0, 0.0};
+    for (; f < 120 + 60 * 6; f++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        ASSERT_EQ(p.events & (PRIM_EVENT_PLAN | PRIM_EVENT_REACHED), 0);
+        ASSERT(largest_turn(&p, &prev) < 0.35);
+        if (stood < 0 && strcmp(p.action, "stand") == 0) {
+            stood = f;
+            memcpy(stood_at, p.root, sizeof(stood_at));
+            ASSERT_EQ(prim_agent_plan(a, plan, 64), 0);
+        }
+        if (stood >= 0)
+            ASSERT_STR_EQ(p.action, "stand");
+        prev = p;
+    }
+    printf("stopped mid-step: standing after %.2f s, %.3f m further on\n", (stood - 120) / 60.0,
+           hypot(p.root[0] - stood_at[0], p.root[2] - stood_at[2]));
+    ASSERT(stood > 120 && stood - 120 < 90); /* within the cycle in play */
+    ASSERT(hypot(p.root[0] - stood_at[0], p.root[2] - stood_at[2]) < 0.1);
+    bool contacts[4];
+    prim_agent_contacts(a, contacts);
+    ASSERT(contacts[0] && contacts[1] && contacts[2] && contacts[3]);
+    /* And off again. */
+    int reached = 0;
+    ASSERT_EQ(prim_agent_set_goal(a, far, &err), 0);
+    for (int k = 0; k < 60 * 20 && !reached; k++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        ASSERT(largest_turn(&p, &prev) < 0.35);
+        reached = (p.events & PRIM_EVENT_REACHED) != 0;
+        prev = p;
+    }
+    ASSERT_EQ(reached, 1);
+    prim_agent_free(a);
+
+    /* In the reach: it ends, no reached. */
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    ASSERT_EQ(prim_agent_set_goal(a, near, &err), 0);
+    bool stopped = false;
+    stood = -1;
+    for (f = 0; f < 60 * 15; f++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        ASSERT_EQ(p.events & PRIM_EVENT_REACHED, 0);
+        if (!stopped && strcmp(p.action, "reach") == 0) {
+            ASSERT_EQ(prim_agent_stop(a), 0);
+            stopped = true;
+        }
+        if (stopped && stood < 0 && strcmp(p.action, "stand") == 0)
+            stood = f;
+    }
+    ASSERT(stopped && stood > 0);
+    prim_agent_free(a);
+
+    /* Before the walk starts: it stays standing. */
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    ASSERT_EQ(prim_agent_set_goal(a, far, &err), 0);
+    ASSERT_EQ(prim_agent_stop(a), 0);
+    for (f = 0; f < 120; f++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        ASSERT_STR_EQ(p.action, "stand");
+    }
+    prim_agent_free(a);
+}
+
+/* Standing, both feet stand on the floor; walking, one foot at least, and at times one alone. */
+static void
+test_contacts(void)
+{
+    struct prim_agent *a;
+    struct prim_error err;
+    struct prim_pose p;
+    bool c[4];
+    ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+    ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+    prim_agent_contacts(a, c);
+    ASSERT(c[0] && c[1] && c[2] && c[3]);
+    double goal[3] = {0.0, 0.9, 6.0};
+    ASSERT_EQ(prim_agent_set_goal(a, goal, &err), 0);
+    int single[2] = {0, 0}, frames = 0;
+    for (int f = 0; f < 60 * 4; f++, frames++) {
+        ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+        prim_agent_contacts(a, c);
+        bool left = c[0] || c[1], right = c[2] || c[3];
+        ASSERT(left || right);
+        single[0] += left && !right;
+        single[1] += right && !left;
+    }
+    printf("walking 4 s: the left foot alone on the floor %d frames, the right %d, of %d\n",
+           single[0], single[1], frames);
+    ASSERT(single[0] > 30 && single[1] > 30);
+    prim_agent_free(a);
+}
+
 /* A walk to (0, h, 3): its last pose; checks smoothness and events on the way. */
 static void
 walk(struct prim_agent *a, struct prim_pose *last, long *allocs)
@@ -356,6 +485,8 @@ main(void)
     RUN(test_goal_starts_at_once);
     RUN(test_plan_events_are_changes);
     RUN(test_unreachable_message);
+    RUN(test_stop);
+    RUN(test_contacts);
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
     prim_model_unref(model);
