@@ -151,6 +151,16 @@ decode_hello(json_t *msg, struct primd_request *out, struct primd_refusal *why)
     }
     /* Only its form is checked here; a wrong secret gets the same answer as a session that
      * does not exist (primd_session_join), so that nobody learns which ones do. */
+    json_t *version = json_object_get(msg, "binary_version");
+    out->binary_version = 1;
+    if (version != NULL) {
+        if (!json_is_number(version))
+            return refuse(why, "bad_message", "expected \"binary_version\" to be a number");
+        double b = json_number_value(version);
+        if (b != 1.0 && b != 2.0)
+            return refuse(why, "out_of_range", "expected \"binary_version\" to be 1 or 2");
+        out->binary_version = (int)b;
+    }
     json_t *secret = json_object_get(msg, "secret");
     out->secret[0] = '\0';
     if (secret != NULL) {
@@ -231,12 +241,17 @@ primd_decode(const char *text, size_t len, struct primd_request *out, struct pri
         out->type = PRIMD_MSG_DESPAWN;
         why->type = (int)out->type;
         ok = read_id(msg, "id", true, out->id, why);
+    } else if (strcmp(type, "stop") == 0) {
+        out->type = PRIMD_MSG_STOP;
+        why->type = (int)out->type;
+        ok = read_id(msg, "id", true, out->id, why);
     } else if (strcmp(type, "bye") == 0) {
         out->type = PRIMD_MSG_BYE;
         ok = true;
     } else {
         refuse(why, "unknown_type",
-               "expected \"type\" to be hello, spawn, goal, despawn or bye, got \"%.40s\"", type);
+               "expected \"type\" to be hello, spawn, goal, stop, despawn or bye, got \"%.40s\"",
+               type);
     }
 out:
     json_decref(msg);
@@ -269,23 +284,53 @@ primd_encode_error(const char *code, const char *message, const char *req)
 }
 
 char *
-primd_encode_simple(const char *type, const char *id, const char *req)
+primd_encode_simple(const char *type, const char *id, uint32_t seq, const char *req)
 {
-    return dump_with_req(json_pack("{s:s, s:s}", "type", type, "id", id), req);
+    return dump_with_req(
+        json_pack("{s:s, s:s, s:I}", "type", type, "id", id, "seq", (json_int_t)seq), req);
 }
 
-char *
-primd_encode_plan(const char *type, const char *id, const struct prim_plan_action *plan, size_t n,
-                  const char *req)
+/* A plan's actions and step_lengths_m into obj. */
+static json_t *
+with_plan(json_t *obj, const struct prim_plan_action *plan, size_t n)
 {
     json_t *actions = json_array(), *lengths = json_array();
     for (size_t i = 0; i < n; i++) {
         json_array_append_new(actions, json_string(plan[i].type));
         json_array_append_new(lengths, json_real(plan[i].length_m));
     }
-    return dump_with_req(json_pack("{s:s, s:s, s:o, s:o}", "type", type, "id", id, "actions",
-                                   actions, "step_lengths_m", lengths),
-                         req);
+    if (obj != NULL) {
+        json_object_set_new(obj, "actions", actions);
+        json_object_set_new(obj, "step_lengths_m", lengths);
+    } else {
+        json_decref(actions);
+        json_decref(lengths);
+    }
+    return obj;
+}
+
+char *
+primd_encode_plan(const char *type, const char *id, uint32_t seq,
+                  const struct prim_plan_action *plan, size_t n, const char *req)
+{
+    json_t *obj = json_pack("{s:s, s:s, s:I}", "type", type, "id", id, "seq", (json_int_t)seq);
+    return dump_with_req(with_plan(obj, plan, n), req);
+}
+
+char *
+primd_encode_snapshot(uint32_t seq, const struct primd_agent_state *agents, size_t n)
+{
+    json_t *list = json_array();
+    for (size_t i = 0; i < n; i++) {
+        const struct primd_agent_state *a = &agents[i];
+        json_t *goal =
+            a->has_goal ? json_pack("[f, f, f]", a->goal[0], a->goal[1], a->goal[2]) : json_null();
+        json_array_append_new(list, with_plan(json_pack("{s:s, s:o}", "id", a->id, "goal", goal),
+                                              a->plan, a->n_plan));
+    }
+    return dump_with_req(
+        json_pack("{s:s, s:I, s:o}", "type", "snapshot", "seq", (json_int_t)seq, "agents", list),
+        "");
 }
 
 /* The model's skeleton: [{name, parent, offset}] in contract order. */
@@ -336,15 +381,18 @@ primd_encode_model(const struct prim_model *model, const char *path)
 
 char *
 primd_encode_welcome(const char *session, const char *secret, int rate_hz, enum primd_format format,
-                     const struct prim_model *model, const char *req)
+                     int binary_version, double t0_unix_s, const struct prim_model *model,
+                     const char *req)
 {
     json_t *joints = skeleton_joints(model);
-    json_t *welcome =
-        json_pack("{s:s, s:s, s:i, s:s, s:i, s:s, s:{s:o}}", "type", "welcome", "session", session,
-                  "rate_hz", rate_hz, "format", format == PRIMD_FORMAT_BINARY ? "binary" : "json",
-                  "protocol", 1, "coords", "gltf", "skeleton", "joints", joints);
+    json_t *welcome = json_pack(
+        "{s:s, s:s, s:i, s:s, s:i, s:s, s:f, s:{s:o}}", "type", "welcome", "session", session,
+        "rate_hz", rate_hz, "format", format == PRIMD_FORMAT_BINARY ? "binary" : "json", "protocol",
+        1, "coords", "gltf", "t0_unix_s", t0_unix_s, "skeleton", "joints", joints);
     if (welcome != NULL && secret != NULL)
         json_object_set_new(welcome, "secret", json_string(secret));
+    if (welcome != NULL && format == PRIMD_FORMAT_BINARY)
+        json_object_set_new(welcome, "binary_version", json_integer(binary_version));
     return dump_with_req(welcome, req);
 }
 
@@ -421,11 +469,30 @@ put_f32s(struct text *t, const double *v, size_t n)
     }
 }
 
+/* The way the hips face on the floor (rad about +Y from +Z): the ground's yaw. */
+static double
+ground_yaw(const struct prim_pose *p)
+{
+    const double *q = p->rot[PRIM_JOINT_HIPS];
+    return atan2(2.0 * (q[0] * q[2] + q[3] * q[1]), 1.0 - 2.0 * (q[0] * q[0] + q[1] * q[1]));
+}
+
+/* The ground of an agent as the binary section has it: x, z, yaw, vx, vz. */
+static void
+ground_of(const struct primd_agent_frame *a, double out[5])
+{
+    out[0] = a->pose.root[0];
+    out[1] = a->pose.root[2];
+    out[2] = ground_yaw(&a->pose);
+    out[3] = a->velocity[0];
+    out[4] = a->velocity[1];
+}
+
 char *
 primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
                         size_t pad, size_t *len)
 {
-    struct text out = {malloc(pad + 1024 + n * 1600), pad, pad + 1024 + n * 1600, false};
+    struct text out = {malloc(pad + 1024 + n * 1800), pad, pad + 1024 + n * 1800, false};
     if (out.s == NULL)
         return NULL;
     put(&out, "{\"type\":\"frame\",\"seq\":%u,\"t\":%.17g,\"agents\":[", seq, t);
@@ -441,7 +508,18 @@ primd_encode_frame_json(uint32_t seq, double t, const struct primd_agent_frame *
         }
         put(&out, "],\"action\":\"%s\",\"phase\":", p->action);
         put_f32s(&out, &p->phase, 1);
-        put_str(&out, "}");
+        const bool *c = agents[i].contacts;
+        put(&out, ",\"contacts\":[%s,%s,%s,%s],\"ground\":{\"position\":[", c[0] ? "true" : "false",
+            c[1] ? "true" : "false", c[2] ? "true" : "false", c[3] ? "true" : "false");
+        double g[5];
+        ground_of(&agents[i], g);
+        double position[3] = {g[0], 0.0, g[1]}, velocity[3] = {g[3], 0.0, g[4]};
+        put_f32s(&out, position, 3);
+        put_str(&out, "],\"yaw\":");
+        put_f32s(&out, &g[2], 1);
+        put_str(&out, ",\"velocity\":[");
+        put_f32s(&out, velocity, 3);
+        put_str(&out, "]}}");
     }
     put(&out, "]}");
     if (out.failed) {
@@ -479,13 +557,19 @@ action_code(const char *action)
     return 0;
 }
 
+/* Binary version 2's section after the records: its tag, then each agent's ground. */
+#define GROUND_TAG 0x31444E47u /* "GND1" */
+#define GROUND_BYTES 24        /* an agent's: contacts, 3 reserved, x, z, yaw, vx, vz */
+
 unsigned char *
 primd_encode_frame_binary(uint32_t seq, double t, const struct primd_agent_frame *agents, size_t n,
-                          size_t pad, size_t *len)
+                          size_t pad, size_t *len, size_t *v1_len)
 {
     size_t size = 24;
     for (size_t i = 0; i < n; i++)
         size += 4 + ((strlen(agents[i].id) + 3) & ~(size_t)3) + 4 * (1 + 3 + 4 * PRIM_JOINT_COUNT);
+    size_t records = size;
+    size += 8 + GROUND_BYTES * n;
     unsigned char *buf = calloc(1, pad + size), *p = buf + pad;
     if (buf == NULL)
         return NULL;
@@ -513,6 +597,20 @@ primd_encode_frame_binary(uint32_t seq, double t, const struct primd_agent_frame
             for (int k = 0; k < 4; k++)
                 p = put_f32(p, pose->rot[j][k]);
     }
+    /* Version 1 ends here; a reader of version 2 finds its sections after the records. */
+    p = put_u32(p, GROUND_TAG);
+    p = put_u32(p, (uint32_t)(GROUND_BYTES * n));
+    for (size_t i = 0; i < n; i++) {
+        const bool *c = agents[i].contacts;
+        *p++ = (unsigned char)(c[0] | c[1] << 1 | c[2] << 2 | c[3] << 3);
+        p += 3;
+        double g[5];
+        ground_of(&agents[i], g);
+        for (int k = 0; k < 5; k++)
+            p = put_f32(p, g[k]);
+    }
     *len = size;
+    if (v1_len != NULL)
+        *v1_len = records;
     return buf;
 }

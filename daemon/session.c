@@ -43,6 +43,8 @@ struct primd_share {
 struct agent_slot {
     char id[PRIMD_ID_MAX + 1];
     struct prim_agent *agent;
+    bool stepped;        /* last_root is set */
+    double last_root[2]; /* x, z at the tick before: the ground's velocity */
 };
 
 struct primd_session {
@@ -119,6 +121,7 @@ primd_outbound_new(uint64_t viewer, char *text)
         o->except = 0;
         o->len = len;
         o->close_after = false;
+        o->opens_frames = false;
         memcpy(o->data + PRIMD_PAD, text, len);
     }
     free(text);
@@ -167,7 +170,7 @@ find_agent(struct primd_session *ss, const char *id)
 }
 
 static void
-do_spawn(struct primd_session *ss, const struct command *c)
+do_spawn(struct primd_session *ss, const struct command *c, uint32_t seq)
 {
     const struct primd_config *cfg = ss->owner->cfg;
     if (find_agent(ss, c->req.id) != NULL) {
@@ -222,21 +225,36 @@ do_spawn(struct primd_session *ss, const struct command *c)
         return;
     }
     strcpy(slot->id, c->req.id);
+    slot->stepped = false;
     __atomic_store_n(&ss->n_agents, ss->n_agents + 1, __ATOMIC_RELAXED);
-    post_text(ss, c->viewer, primd_encode_simple("spawned", c->req.id, c->req.req));
+    post_text(ss, c->viewer, primd_encode_simple("spawned", c->req.id, seq, c->req.req));
 }
 
 static void
 send_plan(struct primd_session *ss, const char *type, const struct agent_slot *a, uint64_t viewer,
-          const char *req)
+          uint32_t seq, const char *req)
 {
     struct prim_plan_action plan[64];
     size_t n = prim_agent_plan(a->agent, plan, 64);
-    post_text(ss, viewer, primd_encode_plan(type, a->id, plan, n < 64 ? n : 64, req));
+    post_text(ss, viewer, primd_encode_plan(type, a->id, seq, plan, n < 64 ? n : 64, req));
+}
+
+/* A message to viewer and, without its req, to the session's other viewers. */
+static void
+post_to_all(struct primd_session *ss, uint64_t viewer, char *mine, char *theirs)
+{
+    struct primd_outbound *to_mine = primd_outbound_new(viewer, mine);
+    struct primd_outbound *to_others = primd_outbound_new(0, theirs);
+    if (to_others != NULL)
+        to_others->except = viewer;
+    pthread_mutex_lock(&ss->lock);
+    post(ss, to_mine);
+    post(ss, to_others);
+    pthread_mutex_unlock(&ss->lock);
 }
 
 static void
-do_goal(struct primd_session *ss, const struct command *c)
+do_goal(struct primd_session *ss, const struct command *c, uint32_t seq)
 {
     struct agent_slot *a = find_agent(ss, c->req.id);
     if (a == NULL) {
@@ -251,24 +269,57 @@ do_goal(struct primd_session *ss, const struct command *c)
                    c->req.req);
         return;
     }
-    /* The plan to the one who asked, and as replanned to the other viewers. */
+    /* The plan to the one who asked, and as replanned to the other viewers. The walk starts
+     * in this tick's frame (prim_agent_step), the first to show the plan. */
     struct prim_plan_action plan[64];
     size_t n = prim_agent_plan(a->agent, plan, 64);
     n = n < 64 ? n : 64;
-    struct primd_outbound *mine =
-        primd_outbound_new(c->viewer, primd_encode_plan("plan", a->id, plan, n, c->req.req));
-    struct primd_outbound *others =
-        primd_outbound_new(0, primd_encode_plan("replanned", a->id, plan, n, ""));
-    if (others != NULL)
-        others->except = c->viewer;
+    post_to_all(ss, c->viewer, primd_encode_plan("plan", a->id, seq, plan, n, c->req.req),
+                primd_encode_plan("replanned", a->id, seq, plan, n, ""));
+}
+
+static void
+do_stop(struct primd_session *ss, const struct command *c, uint32_t seq)
+{
+    struct agent_slot *a = find_agent(ss, c->req.id);
+    if (a == NULL) {
+        post_error(ss, c->viewer, "unknown_agent", "no agent of that id in this session",
+                   c->req.req);
+        return;
+    }
+    prim_agent_stop(a->agent);
+    post_to_all(ss, c->viewer, primd_encode_simple("stopped", a->id, seq, c->req.req),
+                primd_encode_simple("stopped", a->id, seq, ""));
+}
+
+/* The session's agents, their goals and plans, to a viewer that joined it. */
+static void
+send_snapshot(struct primd_session *ss, uint64_t viewer, uint32_t seq)
+{
+    struct primd_agent_state *states = calloc(ss->n_agents + 1, sizeof(*states));
+    struct primd_outbound *o = NULL;
+    if (states != NULL) {
+        for (size_t i = 0; i < ss->n_agents; i++) {
+            struct primd_agent_state *st = &states[i];
+            st->id = ss->agents[i].id;
+            st->has_goal = prim_agent_goal(ss->agents[i].agent, st->goal);
+            st->n_plan = prim_agent_plan(ss->agents[i].agent, st->plan, 64);
+            st->n_plan = st->n_plan < 64 ? st->n_plan : 64;
+        }
+        o = primd_outbound_new(viewer, primd_encode_snapshot(seq, states, ss->n_agents));
+        free(states);
+    }
+    if (o == NULL) /* out of memory: an empty one, so that its frames are not held for ever */
+        o = primd_outbound_new(viewer, primd_encode_snapshot(seq, NULL, 0));
+    if (o != NULL)
+        o->opens_frames = true;
     pthread_mutex_lock(&ss->lock);
-    post(ss, mine);
-    post(ss, others);
+    post(ss, o);
     pthread_mutex_unlock(&ss->lock);
 }
 
 static void
-do_despawn(struct primd_session *ss, const struct command *c)
+do_despawn(struct primd_session *ss, const struct command *c, uint32_t seq)
 {
     struct agent_slot *a = find_agent(ss, c->req.id);
     if (a == NULL) {
@@ -281,7 +332,7 @@ do_despawn(struct primd_session *ss, const struct command *c)
     __atomic_store_n(&ss->n_agents, ss->n_agents - 1, __ATOMIC_RELAXED);
     __atomic_sub_fetch(&ss->owner->counters.agents, 1, __ATOMIC_RELAXED);
     __atomic_sub_fetch(&ss->share->agents, 1, __ATOMIC_RELAXED);
-    post_text(ss, c->viewer, primd_encode_simple("despawned", c->req.id, c->req.req));
+    post_text(ss, c->viewer, primd_encode_simple("despawned", c->req.id, seq, c->req.req));
 }
 
 static void
@@ -317,48 +368,72 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
         last->next = NULL;
     }
     for (struct command *k = c; k != NULL; k = k->next)
-        ss->n_commands--;
+        ss->n_commands -= k->req.type != PRIMD_MSG_SNAPSHOT; /* those are not counted */
     pthread_mutex_unlock(&ss->lock);
+    uint32_t seq = (uint32_t)number;
+    struct command *snapshots = NULL;
     while (c != NULL) {
         struct command *next = c->next;
         if (c->req.type == PRIMD_MSG_SPAWN)
-            do_spawn(ss, c);
+            do_spawn(ss, c, seq);
         else if (c->req.type == PRIMD_MSG_GOAL)
-            do_goal(ss, c);
+            do_goal(ss, c, seq);
+        else if (c->req.type == PRIMD_MSG_STOP)
+            do_stop(ss, c, seq);
         else if (c->req.type == PRIMD_MSG_DESPAWN)
-            do_despawn(ss, c);
-        free(c);
+            do_despawn(ss, c, seq);
+        if (c->req.type == PRIMD_MSG_SNAPSHOT) {
+            c->next = snapshots;
+            snapshots = c;
+        } else {
+            free(c);
+        }
         c = next;
     }
     for (size_t i = 0; i < ss->n_agents; i++) {
         struct primd_agent_frame *f = &ss->scratch[i];
-        f->id = ss->agents[i].id;
+        struct agent_slot *a = &ss->agents[i];
+        f->id = a->id;
         prim_agent_prefetch(i + 1 < ss->n_agents ? ss->agents[i + 1].agent : NULL,
                             i + 2 < ss->n_agents ? ss->agents[i + 2].agent : NULL);
-        prim_agent_step(ss->agents[i].agent, dt, &f->pose);
+        prim_agent_step(a->agent, dt, &f->pose);
+        prim_agent_contacts(a->agent, f->contacts);
+        for (int k = 0; k < 2; k++) {
+            double now = f->pose.root[2 * k];
+            f->velocity[k] = a->stepped ? (now - a->last_root[k]) / dt : 0.0;
+            a->last_root[k] = now;
+        }
+        a->stepped = true;
         if (f->pose.events & PRIM_EVENT_REACHED)
-            post_text(ss, 0, primd_encode_simple("reached", f->id, ""));
+            post_text(ss, 0, primd_encode_simple("reached", f->id, seq, ""));
         else if (f->pose.events & PRIM_EVENT_PLAN)
-            send_plan(ss, "replanned", &ss->agents[i], 0, "");
+            send_plan(ss, "replanned", a, 0, seq, "");
+    }
+    /* After the step: the plans as this tick's frame shows them. */
+    while (snapshots != NULL) {
+        struct command *next = snapshots->next;
+        send_snapshot(ss, snapshots->viewer, seq);
+        free(snapshots);
+        snapshots = next;
     }
     struct primd_frame *frame = calloc(1, sizeof(*frame));
-    size_t jl = 0, bl = 0;
-    uint32_t seq = (uint32_t)number;
+    size_t jl = 0, bl = 0, bl1 = 0;
     double t = (double)number / ss->rate_hz, due = ss->t0_s + t;
     bool want_json = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_JSON], __ATOMIC_RELAXED) > 0;
     bool want_bin = __atomic_load_n(&ss->n_format[PRIMD_FORMAT_BINARY], __ATOMIC_RELAXED) > 0;
     char *json = want_json
                      ? primd_encode_frame_json(seq, t, ss->scratch, ss->n_agents, PRIMD_PAD, &jl)
                      : NULL;
-    unsigned char *bin =
-        want_bin ? primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents, PRIMD_PAD, &bl)
-                 : NULL;
+    unsigned char *bin = want_bin ? primd_encode_frame_binary(seq, t, ss->scratch, ss->n_agents,
+                                                              PRIMD_PAD, &bl, &bl1)
+                                  : NULL;
     if (frame != NULL && (json != NULL || !want_json) && (bin != NULL || !want_bin)) {
         *frame = (struct primd_frame){.refs = 1, .seq = seq, .due_s = due};
         frame->json = (unsigned char *)json;
         frame->bin = bin;
         frame->json_len = jl;
         frame->bin_len = bl;
+        frame->bin_v1_len = bl1;
         pthread_mutex_lock(&ss->lock);
         struct primd_frame *old = NULL;
         if (ss->ready != NULL) { /* not released in time: it is overdue, and goes now */
@@ -785,7 +860,7 @@ primd_session_command(struct primd_session *ss, const struct primd_request *req,
     pthread_mutex_lock(&ss->lock);
     size_t mine = 0;
     for (struct command *k = ss->commands; k != NULL && mine < share; k = k->next)
-        mine += k->viewer == viewer;
+        mine += k->viewer == viewer && k->req.type != PRIMD_MSG_SNAPSHOT;
     if (ss->n_commands >= bound || mine >= share) {
         pthread_mutex_unlock(&ss->lock);
         *code = "rate_limited";
@@ -812,6 +887,33 @@ primd_session_command(struct primd_session *ss, const struct primd_request *req,
     ss->n_commands++;
     pthread_mutex_unlock(&ss->lock);
     return true;
+}
+
+bool
+primd_session_snapshot(struct primd_session *ss, uint64_t viewer)
+{
+    struct command *c = calloc(1, sizeof(*c));
+    if (c == NULL)
+        return false;
+    c->req.type = PRIMD_MSG_SNAPSHOT;
+    c->viewer = viewer;
+    pthread_mutex_lock(&ss->lock);
+    if (ss->commands_tail != NULL)
+        ss->commands_tail->next = c;
+    else
+        ss->commands = c;
+    ss->commands_tail = c;
+    pthread_mutex_unlock(&ss->lock);
+    return true;
+}
+
+double
+primd_session_t0_unix_s(const struct primd_session *ss)
+{
+    struct timespec wall;
+    clock_gettime(CLOCK_REALTIME, &wall);
+    double now = primd_now();
+    return (double)wall.tv_sec + 1e-9 * (double)wall.tv_nsec - (now - ss->t0_s);
 }
 
 struct primd_frame *

@@ -44,7 +44,8 @@ struct primd_frame {
     uint32_t seq;
     double due_s;              /* when it is released to the viewers (primd_now's clock) */
     unsigned char *json, *bin; /* each PRIMD_PAD + len bytes; NULL when no viewer reads it */
-    size_t json_len, bin_len;
+    size_t json_len, bin_len;  /* bin: binary version 2, the records and the sections */
+    size_t bin_v1_len;         /* its first bytes that are the frame in binary version 1 */
 };
 
 struct primd_frame *primd_frame_ref(struct primd_frame *f);
@@ -56,6 +57,7 @@ struct primd_outbound {
     uint64_t viewer, except;
     size_t len;
     bool close_after;     /* the connection closes once it is sent */
+    bool opens_frames;    /* a joining viewer's snapshot: its frames are held until it is sent */
     unsigned char data[]; /* PRIMD_PAD + len bytes */
 };
 
@@ -127,12 +129,21 @@ void primd_session_viewer_joined(struct primd_session *ss, enum primd_format for
 void primd_session_viewer_left(struct primd_session *ss, enum primd_format format, double now_s);
 size_t primd_session_viewers(const struct primd_session *ss);
 
-/* Queues a client's spawn, goal or despawn for the next tick; the reply goes to viewer. False,
- * with *code and *message, when the session holds as many commands waiting as it takes (half a
- * second of its ticks), or viewer its share of them (the bound over the viewers):
- * "rate_limited"; or when memory ran out: "internal". */
+/* Queues a client's spawn, goal, stop or despawn for the next tick; the reply goes to viewer.
+ * False, with *code and *message, when the session holds as many commands waiting as it takes (half
+ * a second of its ticks), or viewer its share of them (the bound over the viewers): "rate_limited";
+ * or when memory ran out: "internal". */
 bool primd_session_command(struct primd_session *ss, const struct primd_request *req,
                            uint64_t viewer, const char **code, const char **message);
+
+/* A snapshot of the session's agents, their goals and plans, for a viewer that joined it: made
+ * at the next tick, after its agents stepped, and sent before that tick's frame. Not counted
+ * against the command limits. False when memory ran out. */
+bool primd_session_snapshot(struct primd_session *ss, uint64_t viewer);
+
+/* The wall-clock time (CLOCK_REALTIME, Unix seconds) at which the session's frame 0 was due,
+ * as the clock has it now. */
+double primd_session_t0_unix_s(const struct primd_session *ss);
 
 /* The newest frame (a reference), or NULL before the first tick. */
 struct primd_frame *primd_session_frame(struct primd_session *ss);

@@ -48,8 +48,8 @@
 #define NOTSENT_LOWAT (16 * 1024)
 #define NOTSENT_FRAMES 2
 #define NOTSENT_MAX (1024 * 1024)
-#define READ_PAUSE_S 0.25 /* a connection over its message budget is not read for this long */
-#define READ_DRAIN_S 0.01 /* then what waited is read, with no pause, for this long */
+#define READ_PAUSE_S 0.25  /* a connection over its message budget is not read for this long */
+#define READ_DRAIN_S 0.01  /* then what waited is read, with no pause, for this long */
 #define BACKOFF_SLOTS 1024 /* addresses whose wrong tokens are remembered */
 /*
  * Receive in 4 kB pieces (client messages are small); send each message to send() whole:
@@ -76,6 +76,8 @@ struct viewer {
     uint64_t id;
     struct primd_session *session; /* NULL until hello */
     enum primd_format format;
+    int binary_version;     /* of its binary frames: 1 or 2 */
+    bool awaiting_snapshot; /* joined a session: no frame before its snapshot */
     bool sent_frame;
     uint32_t last_seq;
     uint64_t dropped_in_row;
@@ -110,13 +112,13 @@ struct primd_ws {
     struct ip_count *ips;
     size_t n_ips;
     bool stop;
-    int listener;      /* the listening socket, ours: lws only serves what it accepts */
-    int release_timer; /* a timerfd in the service loop: the next frame's due time */
+    int listener;                  /* the listening socket, ours: lws only serves what it accepts */
+    int release_timer;             /* a timerfd in the service loop: the next frame's due time */
     struct primd_backoff *backoff; /* addresses refused after wrong tokens; NULL without one */
-    lws_sorted_usec_list_t sweep; /* sweep()'s timer */
-    int heads;                    /* an epoll of the connections whose head is being read */
-    struct head *reading;         /* those connections, newest first */
-    struct peer *adopting;        /* the connection lws is being given */
+    lws_sorted_usec_list_t sweep;  /* sweep()'s timer */
+    int heads;                     /* an epoll of the connections whose head is being read */
+    struct head *reading;          /* those connections, newest first */
+    struct peer *adopting;         /* the connection lws is being given */
     struct primd_ws_counters counters;
 };
 
@@ -466,6 +468,8 @@ writeable(struct primd_ws *ws, struct viewer *v)
         v->queued--;
         int n = lws_write(v->wsi, o->data + PRIMD_PAD, o->len, LWS_WRITE_TEXT);
         bool close_now = o->close_after;
+        if (o->opens_frames)
+            v->awaiting_snapshot = false;
         free(o);
         if (n < 0)
             return -1;
@@ -483,7 +487,7 @@ writeable(struct primd_ws *ws, struct viewer *v)
                          strlen(v->close_reason));
         return -1;
     }
-    if (v->session == NULL)
+    if (v->session == NULL || v->awaiting_snapshot)
         return 0;
     struct primd_frame *f = primd_session_frame(v->session);
     bool mine = f != NULL && (v->format == PRIMD_FORMAT_BINARY ? f->bin : f->json) != NULL;
@@ -498,10 +502,12 @@ writeable(struct primd_ws *ws, struct viewer *v)
     } else {
         v->dropped_in_row = 0;
     }
-    size_t len = v->format == PRIMD_FORMAT_BINARY ? f->bin_len : f->json_len;
+    /* Binary version 1 is version 2's first bytes: the records without the sections. */
+    size_t bin_len = v->binary_version == 2 ? f->bin_len : f->bin_v1_len;
+    size_t len = v->format == PRIMD_FORMAT_BINARY ? bin_len : f->json_len;
     fit_notsent_lowat(v, len);
     int n = v->format == PRIMD_FORMAT_BINARY
-                ? lws_write(v->wsi, f->bin + PRIMD_PAD, f->bin_len, LWS_WRITE_BINARY)
+                ? lws_write(v->wsi, f->bin + PRIMD_PAD, bin_len, LWS_WRITE_BINARY)
                 : lws_write(v->wsi, f->json + PRIMD_PAD, f->json_len, LWS_WRITE_TEXT);
     v->sent_frame = true;
     v->last_seq = f->seq;
@@ -593,12 +599,19 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
     }
     v->session = ss;
     v->format = r->format;
+    v->binary_version = r->binary_version;
     primd_session_viewer_joined(ss, v->format);
     __atomic_add_fetch(&ws->counters.viewers, 1, __ATOMIC_RELAXED);
     enqueue(ws, v,
-            primd_outbound_new(v->id, primd_encode_welcome(primd_session_id(ss), secret,
-                                                           primd_session_rate(ss), v->format,
-                                                           primd_session_model(ss), r->req)));
+            primd_outbound_new(v->id,
+                               primd_encode_welcome(
+                                   primd_session_id(ss), secret, primd_session_rate(ss), v->format,
+                                   v->format == PRIMD_FORMAT_BINARY ? v->binary_version : 0,
+                                   primd_session_t0_unix_s(ss), primd_session_model(ss), r->req)));
+    /* A session joined has agents a viewer has not seen made: their goals and plans come in
+     * a snapshot, and its frames after it. */
+    if (secret == NULL)
+        v->awaiting_snapshot = primd_session_snapshot(ss, v->id);
 }
 
 /*

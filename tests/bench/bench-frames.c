@@ -56,7 +56,7 @@ encode_us(const struct primd_agent_frame *agents, size_t n, bool json, int repea
         for (uint32_t f = 0; f < FRAMES; f++) {
             void *frame =
                 json ? (void *)primd_encode_frame_json(f, f / 60.0, agents, n, 16, bytes)
-                     : (void *)primd_encode_frame_binary(f, f / 60.0, agents, n, 16, bytes);
+                     : (void *)primd_encode_frame_binary(f, f / 60.0, agents, n, 16, bytes, NULL);
             if (frame == NULL) {
                 fprintf(stderr, "bench-frames: out of memory\n");
                 exit(1);

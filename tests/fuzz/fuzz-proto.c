@@ -19,8 +19,8 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     struct primd_request r;
     struct primd_refusal why;
     if (primd_decode((const char *)data, size, &r, &why)) {
-        if ((r.type == PRIMD_MSG_SPAWN || r.type == PRIMD_MSG_GOAL ||
-             r.type == PRIMD_MSG_DESPAWN) &&
+        if ((r.type == PRIMD_MSG_SPAWN || r.type == PRIMD_MSG_GOAL || r.type == PRIMD_MSG_DESPAWN ||
+             r.type == PRIMD_MSG_STOP) &&
             !primd_valid_id(r.id))
             abort();
     } else if (why.code == NULL || why.message[0] == '\0') {

@@ -71,7 +71,8 @@ async def test_walk(d):
           f"welcome: the leaves' bone ends: {leaves}")
     session = w["session"]
     r = await reply(a, {"type": "spawn", "id": "ann", "position": [0, 0], "req": "s1"})
-    check(r == {"type": "spawned", "id": "ann", "req": "s1"}, f"spawned: {r}")
+    check(r.get("type") == "spawned" and r.get("id") == "ann" and r.get("req") == "s1"
+          and isinstance(r.get("seq"), int), f"spawned: {r}")
     r = await reply(a, {"type": "goal", "id": "ann", "target": [0, 0.27, 2.0], "req": "g1"})
     check(r.get("type") == "plan" and r.get("actions", [None])[-1] == "reach"
           and len(r.get("step_lengths_m", [])) == len(r.get("actions", [])),
@@ -120,7 +121,8 @@ async def test_walk(d):
     print(f"binary vs JSON: {int(compared)} frames compared, largest difference {worst:.2e}")
 
     r = await reply(a, {"type": "despawn", "id": "ann"})
-    check(r == {"type": "despawned", "id": "ann"}, f"despawned: {r}")
+    check(r.get("type") == "despawned" and r.get("id") == "ann" and isinstance(r.get("seq"), int),
+          f"despawned: {r}")
     await send(a, {"type": "bye"})
     code = await closed(a)
     check(code == 1000, f"bye closes with 1000, got {code}")
