@@ -307,9 +307,9 @@ int prim_eval(const struct prim_model *model, const char *path, const char *asf,
  * Hopf oscillator with followers star-coupled to it produces the sources, the planner picks
  * the actions and their step lengths so that the reach starts where the learned reach brings
  * the hand to the target (prim_agent_stance_m), and weights learned by LWLR for each planned
- * step are blended at the transitions. It starts standing; it steps off with the left foot
- * and reaches with the right hand, or the left for a goal on its left, and then rises into
- * its stand again. An agent is plain memory of a few kilobytes with a reference to its model;
+ * step are blended at the transitions. It starts standing; its right foot steps first (each
+ * gait cycle runs from a heel strike of the left foot to its next), it reaches with the right
+ * hand, or the left for a goal on its left, and then rises into its stand again. An agent is plain memory of a few kilobytes with a reference to its model;
  * one thread at a time may use it. prim_agent_step() allocates nothing and takes no lock.
  */
 struct prim_agent;

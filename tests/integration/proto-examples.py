@@ -6,7 +6,7 @@
 # in proto/examples/invalid fails the schema its file name starts with; the definitions the
 # self-contained schemas repeat are identical everywhere; plans have one step length an action;
 # the annotated hex of each binary frame decodes, by the layout proto/README.md states, to its
-# JSON twin; the README's transcript is made of valid messages, names every message type and
+# JSON twin (and its records alone, binary_version 1, to the twin without contacts and ground); the README's transcript is made of valid messages, names every message type and
 # lists exactly the error codes of schemas/error.json.
 # Prints one line a failure and exits 1, or a summary and 0; 77 (skip) without python3-jsonschema.
 # Usage: proto-examples.py [SOURCE_ROOT]   (default: two folders above this script)
@@ -34,6 +34,7 @@ JOINTS = ["hips", "spine", "chest", "neck", "head", "l_shoulder", "l_elbow", "l_
           "r_ankle"]
 ACTIONS = ["stand", "start", "step", "adapt", "reach"]
 MAGIC = 0x314D5250
+GROUND_TAG = 0x31444E47  # "GND1", binary_version 2's section
 
 
 def fail(where, why):
@@ -209,9 +210,37 @@ def decode_frame(buf):
         agents.append({"id": ident, "root": rootv, "rot": rot, "action": ACTIONS[action],
                        "phase": phase})
         r += 292 + pad
+    # binary_version 2: sections after the records, each a tag and a length; unknown ones are
+    # skipped.
+    while r < len(buf):
+        if r + 8 > len(buf):
+            raise ValueError(f"a section header at {r} runs past the end")
+        tag, length = struct.unpack_from("<II", buf, r)
+        if r + 8 + length > len(buf):
+            raise ValueError(f"section {tag:#010x} of {length} bytes at {r} runs past the end")
+        if tag == GROUND_TAG:
+            if length != 24 * count:
+                raise ValueError(f"ground section of {length} bytes for {count} agents")
+            for i, a in enumerate(agents):
+                e = r + 8 + 24 * i
+                bits, res0, res1, res2 = struct.unpack_from("<4B", buf, e)
+                if bits > 15 or res0 or res1 or res2:
+                    raise ValueError(f"agent {i}: contacts {bits:#04x} or reserved bytes not 0")
+                x, z, yaw, vx, vz = struct.unpack_from("<5f", buf, e + 4)
+                a["contacts"] = [bool(bits >> k & 1) for k in range(4)]
+                a["ground"] = {"position": [x, 0, z], "yaw": yaw, "velocity": [vx, 0, vz]}
+        r += 8 + length
     if r != len(buf):
-        raise ValueError(f"{len(buf)} bytes, but the records end at {r}")
+        raise ValueError(f"{len(buf)} bytes, but the records and sections end at {r}")
     return {"type": "frame", "seq": seq, "t": t, "agents": agents}
+
+
+def records_end(buf):
+    """Where the agent records end: the length of the binary_version 1 frame."""
+    count, r = struct.unpack_from("<I", buf, 16)[0], 24
+    for _ in range(count):
+        r += 292 + ((struct.unpack_from("<H", buf, r)[0] + 3) & ~3)
+    return r
 
 
 def same(a, b, path="", tol=1e-6):
@@ -259,6 +288,15 @@ for name in sorted(os.listdir(bin_dir)) if os.path.isdir(bin_dir) else []:
     diff = same(decoded, expect)
     if diff:
         fail(path, f"decodes unlike {os.path.basename(twin)}: {diff}")
+    # Its records alone are the binary_version 1 frame: the twin without contacts and ground.
+    raw = read_hex(path)
+    v1 = decode_frame(raw[:records_end(raw)])
+    for a in expect.get("agents", []):
+        a.pop("contacts", None)
+        a.pop("ground", None)
+    diff = same(v1, expect)
+    if diff:
+        fail(path, f"its version 1 part decodes unlike {os.path.basename(twin)}: {diff}")
 
 # The catalogue.
 readme_path = os.path.join(proto, "README.md")
@@ -306,7 +344,7 @@ for block in transcripts:
         except ValueError as e:
             fail(where, f"not JSON: {e}")
             continue
-        direction = {"client": ("hello", "spawn", "goal", "despawn", "bye")}
+        direction = {"client": ("hello", "spawn", "goal", "stop", "despawn", "bye")}
         if line[0] == ">" and msg.get("type") not in direction["client"]:
             fail(where, "a client line with a server message type")
         check_valid(where, msg)
