@@ -6,7 +6,8 @@ Usage: primd-test.py PRIMD SOURCE_ROOT OUT_DIR
 
 Checks the handshake and skeleton; spawn, goal, plan and reached; frames in order without
 gaps for a client that keeps up; JSON and binary frames with the same content; two viewers
-of one session; every error path a client can reach (bad JSON, wrong types, unknown type,
+of one session; what an engine reads (spawn headings, contacts and ground in JSON and
+binary_version 2, events' seq and one per change, t0_unix_s, the snapshot, stop); every error path a client can reach (bad JSON, wrong types, unknown type,
 bad ids, out-of-range numbers, unknown agent, an unreachable goal, a message before hello,
 a second hello, an unknown session, a wrong token, flooding, a message too big); that a
 client which stops reading costs a reading one nothing; the HTTP endpoints; a reload with
@@ -127,6 +128,191 @@ async def test_walk(d):
     code = await closed(a)
     check(code == 1000, f"bye closes with 1000, got {code}")
     await b.close()
+
+
+def hips_yaw(q):
+    """The way a hips quaternion [x, y, z, w] faces on the floor, rad about +Y from +Z."""
+    x, y, z, w = q
+    return math.atan2(2 * (x * z + w * y), 1 - 2 * (x * x + y * y))
+
+
+def angle_between(a, b):
+    return abs(math.remainder(a - b, math.tau))
+
+
+def decode_sections(b):
+    """A binary_version 2 frame's ground section, by agent: (contacts, ground)."""
+    frame = decode_binary(b[:records_end(b)])
+    off, out = records_end(b), []
+    while off < len(b):
+        tag, length = struct.unpack_from("<II", b, off)
+        if tag == 0x31444E47:
+            for i in range(len(frame["agents"])):
+                e = off + 8 + 24 * i
+                bits = b[e]
+                x, z, yaw, vx, vz = struct.unpack_from("<5f", b, e + 4)
+                out.append(([bool(bits >> k & 1) for k in range(4)],
+                            {"position": [x, 0, z], "yaw": yaw, "velocity": [vx, 0, vz]}))
+        off += 8 + length
+    assert off == len(b), (off, len(b))
+    return frame, out
+
+
+def records_end(b):
+    n, off = struct.unpack_from("<I", b, 16)[0], 24
+    for _ in range(n):
+        off += 292 + ((struct.unpack_from("<H", b, off)[0] + 3) & ~3)
+    return off
+
+
+def remaining(plan):
+    return list(zip(plan["actions"], plan["step_lengths_m"]))
+
+
+async def test_engine_stream(d):
+    """What a game engine reads from the stream: spawn headings; contacts and ground in JSON
+    and binary_version 2 frames; events with the seq of their frame, one per change; t0_unix_s;
+    the snapshot a joining viewer gets; stop."""
+    a = await connect(d)
+    w = await reply(a, {"type": "hello"})
+    t0 = w.get("t0_unix_s")
+    check(isinstance(t0, float) and abs(t0 - time.time()) < 5, f"welcome: t0_unix_s {t0}")
+    r0 = await reply(a, {"type": "spawn", "id": "z", "position": [0, 0], "heading_rad": 0})
+    r1 = await reply(a, {"type": "spawn", "id": "x", "position": [3, 0],
+                         "heading_rad": math.pi / 2})
+    check(r0.get("seq") is not None and r1.get("seq") >= r0.get("seq"), f"spawned seq: {r0} {r1}")
+    # The first frame with them: seq of spawned; the hips face +Z and +X.
+    f = await until(a, lambda m: m.get("type") == "frame" and len(m["agents"]) == 2)
+    check(f["seq"] == r1["seq"], f"the first frame with both is spawned's seq: {f['seq']} {r1}")
+    late = time.time() - (t0 + f["t"])
+    check(-0.05 < late < 0.5, f"t0_unix_s + t is when the frame came: {late:.3f} s late")
+    by = {g["id"]: g for g in f["agents"]}
+    for ident, want in (("z", 0.0), ("x", math.pi / 2)):
+        yaw = hips_yaw(by[ident]["rot"][0])
+        check(angle_between(yaw, want) < math.radians(3) and
+              angle_between(by[ident]["ground"]["yaw"], want) < math.radians(3),
+              f"spawned with heading {want:.3f}: the hips face {yaw:.4f}, ground yaw "
+              f"{by[ident]['ground']['yaw']}")
+        check(by[ident]["contacts"] == [True] * 4 and
+              by[ident]["ground"]["position"] == [by[ident]["root"][0], 0, by[ident]["root"][2]],
+              f"standing: contacts {by[ident]['contacts']}, ground {by[ident]['ground']}")
+    print(f"headings: z faces {math.degrees(hips_yaw(by['z']['rot'][0])):.3f} deg, x faces "
+          f"{math.degrees(hips_yaw(by['x']['rot'][0])):.3f} deg")
+
+    # A second viewer, binary_version 2, and a third joining after the goal (the snapshot).
+    b = await connect(d)
+    wb = await reply(b, {"type": "hello", "session": w["session"], "secret": w["secret"],
+                         "format": "binary", "binary_version": 2})
+    check(wb.get("binary_version") == 2, f"binary_version 2 welcome: {wb}")
+    snap = await asyncio.wait_for(b.recv(), 5)
+    snap = json.loads(snap) if isinstance(snap, str) else {"binary": len(snap)}
+    check(snap.get("type") == "snapshot" and {s["id"] for s in snap.get("agents", [])} == {"z", "x"}
+          and all(s["goal"] is None and s["actions"] == [] for s in snap["agents"]),
+          f"a joining viewer's first message is the snapshot: {snap}")
+    heard_b = []  # what B receives, read all along so that it never falls behind
+
+    async def listen_b():
+        async for raw in b:
+            heard_b.append(raw)
+    listening = asyncio.ensure_future(listen_b())
+    plan = await reply(a, {"type": "goal", "id": "z", "target": [0, 0.9, 4.0], "req": "g"})
+    check(plan.get("type") == "plan" and isinstance(plan.get("seq"), int), f"plan: {plan}")
+    c = await connect(d)
+    await reply(c, {"type": "hello", "session": w["session"], "secret": w["secret"]})
+    snap = json.loads(await asyncio.wait_for(c.recv(), 5))
+    mine = {s["id"]: s for s in snap.get("agents", [])}
+    check(snap.get("type") == "snapshot" and mine.get("z", {}).get("goal") == [0, 0.9, 4.0]
+          and mine["z"]["actions"][-1] == "reach" and mine["x"]["goal"] is None,
+          f"the snapshot has the goal and the plan: {snap}")
+    await c.close()
+
+    # A's stream: the walk starts in plan's seq; each replanned is a change; reached's seq is the
+    # first frame standing; contacts true and the ground moving on the way.
+    plans_a, frames, reached, events_b = [remaining(plan)], {}, None, []
+    end = time.time() + 20
+    while time.time() < end and (reached is None or max(frames) < reached["seq"]):
+        m = json.loads(await asyncio.wait_for(a.recv(), 5))
+        if m["type"] == "frame":
+            frames[m["seq"]] = {g["id"]: g for g in m["agents"]}
+        elif m["type"] == "replanned":
+            now = remaining(m)
+            check(all(now != p[k:] for p in plans_a[-1:] for k in range(len(p) + 1)),
+                  f"replanned to what was left of the plan before: {m}")
+            plans_a.append(now)
+        elif m["type"] == "reached":
+            reached = m
+    check(reached is not None and isinstance(reached.get("seq"), int), f"reached: {reached}")
+    z = {s: fr["z"] for s, fr in frames.items()}
+    first_walking = min((s for s, g in z.items() if g["action"] != "stand"), default=None)
+    check(first_walking == plan["seq"], f"the walk starts in plan's seq {plan['seq']}: "
+          f"the first frame not standing is {first_walking}")
+    standing = min((s for s, g in z.items() if s > plan["seq"] + 60 and g["action"] == "stand"),
+                   default=None)
+    check(reached and standing == reached["seq"],
+          f"reached's seq is the first frame standing: {standing} vs {reached}")
+    walking = [g for s, g in z.items() if plan["seq"] <= s < reached["seq"]]
+    fast = max(math.hypot(g["ground"]["velocity"][0], g["ground"]["velocity"][2]) for g in walking)
+    one_foot = sum(1 for g in walking if (any(g["contacts"][:2]) != any(g["contacts"][2:])))
+    check(all(any(g["contacts"]) for g in walking) and one_foot > 30 and fast > 0.5,
+          f"walking: a foot on the floor always, one alone in {one_foot} frames, "
+          f"ground speed up to {fast:.2f} m/s")
+    print(f"walk: plan at seq {plan['seq']}, {len(plans_a) - 1} replanned, reached at seq "
+          f"{reached['seq']}; one foot alone in {one_foot} of {len(walking)} frames, ground speed "
+          f"up to {fast:.2f} m/s")
+
+    # B: one replanned a change, the binary sections equal A's JSON.
+    await asyncio.sleep(0.2)
+    compared = 0
+    for raw in list(heard_b):
+        if isinstance(raw, str):
+            events_b.append(json.loads(raw))
+            continue
+        frame, sections = decode_sections(raw)
+        g = frames.get(frame["seq"])
+        if g is None:
+            continue
+        for agent, (contacts, ground) in zip(frame["agents"], sections):
+            want = g[agent["id"]]
+            diff = max(abs(p - q) for p, q in zip(
+                ground["position"] + [ground["yaw"]] + ground["velocity"],
+                want["ground"]["position"] + [want["ground"]["yaw"]] + want["ground"]["velocity"]))
+            check(contacts == want["contacts"] and diff < 1e-6,
+                  f"binary sections = JSON at seq {frame['seq']}: {contacts} {ground} vs {want}")
+        compared += 1
+    check(compared > 20, f"binary_version 2 frames compared with JSON: {compared}")
+    kinds = collections.Counter(e["type"] for e in events_b)
+    check(kinds["replanned"] == len(plans_a) and kinds["reached"] == 1 and kinds["plan"] == 0,
+          f"the other viewer: one replanned for the goal and each change, one reached: {kinds}")
+
+    # Stop: on the way, the agent ends its cycle and stands there; no reached.
+    plan = await reply(a, {"type": "goal", "id": "x", "target": [9.0, 0.9, 0.0]})
+    await until(a, lambda m: m.get("type") == "frame" and m["seq"] > plan["seq"] + 90)
+    stopped = await reply(a, {"type": "stop", "id": "x", "req": 5})
+    check(stopped.get("type") == "stopped" and stopped.get("req") == 5 and
+          isinstance(stopped.get("seq"), int), f"stopped: {stopped}")
+    stood, last, end, events = None, None, time.time() + 4, []
+    while time.time() < end:
+        m = json.loads(await asyncio.wait_for(a.recv(), 5))
+        if m["type"] != "frame":
+            events.append(m)
+            continue
+        x = next(g for g in m["agents"] if g["id"] == "x")
+        if stood is None and x["action"] == "stand":
+            stood = (m["seq"], x["root"])
+        last = x
+    check(stood is not None and stood[0] - stopped["seq"] < 100 and
+          math.dist(stood[1], last["root"]) < 0.1 and not any(e.get("id") == "x" for e in events),
+          f"stopped: standing from seq {stood and stood[0]} (stop at {stopped['seq']}), moved "
+          f"{stood and math.dist(stood[1], last['root']):.3f} m after; events {events}")
+    r = await reply(a, {"type": "stop", "id": "nobody"})
+    check(r.get("code") == "unknown_agent", f"stop for nobody: {r}")
+    other = [json.loads(m) for m in heard_b if isinstance(m, str) and '"stopped"' in m]
+    check(len(other) == 1 and "req" not in other[0] and other[0].get("seq") == stopped["seq"],
+          f"stopped, to B: {other}")
+    print(f"stop: at seq {stopped['seq']}, standing from seq {stood and stood[0]}")
+    listening.cancel()
+    for ws in (a, b):
+        await ws.close()
 
 
 async def test_rejoin(d):
@@ -497,6 +683,7 @@ async def main():
     d = start_primd("primd", "--model", MODEL)
     try:
         await test_walk(d)
+        await test_engine_stream(d)
         await test_rejoin(d)
         await test_errors(d)
         await test_http(d)
