@@ -2,8 +2,9 @@
 //
 // web/src/prim-client.js against a real primd:
 //   node --experimental-websocket test-client.mjs PRIMD SOURCE_ROOT OUTDIR
-// A JSON viewer and a binary viewer of one session see the same frames as the same typed arrays;
-// spawn, goal and plan; errors reject with the server's code; a burst of requests larger than the
+// A JSON viewer and a binary viewer of one session see the same frames as the same typed arrays,
+// contacts and ground included; the joining viewer's snapshot; spawn, goal, plan and stop, the
+// events with their frame's seq; errors reject with the server's code; a burst of requests larger than the
 // server's rate budget is paced, not refused; a dropped connection (cut by a TCP proxy between
 // client and daemon) rejoins the same session and finds its agent.
 import net from 'node:net';
@@ -68,8 +69,13 @@ try {
   check(a.state === 'open' && welcome.skeleton.joints.length === JOINTS, 'json viewer: welcome with 17 joints');
   check(/^[0-9a-f]{32}$/.test(a.secret ?? ''), `the creator keeps the new session's secret: ${a.secret}`);
   const b = new PrimClient(d.stream, { format: 'binary', session: a.session, secret: a.secret });
+  const snapshot = next(b, 'snapshot');
   await b.connect();
-  check(b.session === a.session && b.welcome.format === 'binary', 'binary viewer joins the same session');
+  check(b.session === a.session && b.welcome.format === 'binary' && b.welcome.binary_version === 2,
+    'binary viewer joins the same session, binary_version 2');
+  const snap = await snapshot;
+  check(Array.isArray(snap.agents) && snap.agents.length === 0 && Number.isInteger(snap.seq),
+    `the joining viewer gets the session's snapshot: ${JSON.stringify(snap)}`);
 
   // Without the session's secret a client cannot join it: it is refused, and makes its own.
   const intruder = new PrimClient(d.stream, { session: a.session, secret: '0'.repeat(32) });
@@ -86,7 +92,9 @@ try {
   const plan = await a.goal('w1', [0, 0.27, 3]);
   check(plan.actions.at(-1) === 'reach' && plan.actions.length === plan.step_lengths_m.length,
     `goal resolves with the plan: ${plan.actions.join(' ')}`);
-  check((await replanned).actions.join() === plan.actions.join(), 'the other viewer gets it as replanned');
+  const theirs = await replanned;
+  check(theirs.actions.join() === plan.actions.join() && Number.isInteger(plan.seq) && theirs.seq === plan.seq,
+    `the other viewer gets it as replanned, with the plan's seq ${plan.seq}`);
 
   // Frames of both formats, kept by seq, over a second and a half of walking.
   const seen = { json: new Map(), binary: new Map() };
@@ -101,10 +109,12 @@ try {
     compared++;
     const same = fj.ids.join() === fb.ids.join() && fj.actions.join() === fb.actions.join()
       && fj.roots.every((v, i) => v === fb.roots[i]) && fj.rots.every((v, i) => v === fb.rots[i])
-      && fj.phases.every((v, i) => v === fb.phases[i]) && fj.t === fb.t;
+      && fj.phases.every((v, i) => v === fb.phases[i]) && fj.t === fb.t
+      && fj.hasGround && fb.hasGround && fj.contacts.every((v, i) => v === fb.contacts[i])
+      && fj.grounds.every((v, i) => v === fb.grounds[i]);
     if (same) equal++;
   }
-  check(compared >= 60 && equal === compared, `json and binary frames are equal as typed arrays (${equal} of ${compared})`);
+  check(compared >= 60 && equal === compared, `json and binary frames are equal as typed arrays, contacts and ground too (${equal} of ${compared})`);
   const seqs = [...seen.json.keys()];
   // In order always; a tick or two may be lost to the machine's load (primd-test holds the
   // daemon to no gaps; this checks the client counts them).
@@ -122,6 +132,18 @@ try {
     unit &&= Math.abs(Math.hypot(...q) - 1) < 1e-5;
   }
   check(unit, 'every rotation is a unit quaternion');
+  const speed = Math.max(...[...seen.binary.values()].filter((f) => f.count > 0)
+    .map((f) => Math.hypot(f.grounds[5 * f.indexOf('w1') + 3], f.grounds[5 * f.indexOf('w1') + 4])));
+  check(speed > 0.3, `the ground moves while the agent walks: up to ${speed.toFixed(2)} m/s`);
+
+  // stop: the reply to its sender, the event to the other viewer, with the same seq.
+  const theirStop = next(b, 'stopped', (m) => m.id === 'w1');
+  const stopped = await a.stop('w1');
+  check(stopped.type === 'stopped' && Number.isInteger(stopped.seq) && (await theirStop).seq === stopped.seq,
+    `stop resolves with stopped at seq ${stopped.seq}, and the other viewer hears it`);
+  const standing = await next(a, 'frame', (f) => f.actions[f.indexOf('w1')] === 'stand', 3000);
+  check(standing.contacts.subarray(4 * standing.indexOf('w1'), 4 * standing.indexOf('w1') + 4).some((c) => c === 1),
+    `stopped, it stands from seq ${standing.seq}`);
 
   // Errors reject with the server's code; the connection goes on.
   let err = await rejection(a.goal('nobody', [0, 0.27, 1]));

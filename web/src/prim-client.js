@@ -8,7 +8,7 @@
 //   prim.addEventListener('frame', (e) => draw(e.detail));   // a Frame, below
 //   const welcome = await prim.connect();                    // hello -> welcome
 //   await prim.spawn('alice', [0, 0]);                       // -> spawned
-//   const plan = await prim.goal('alice', [0, 0.27, 3]);     // -> plan {actions, step_lengths_m}
+//   const plan = await prim.goal('alice', [0, 0.27, 3]);     // -> plan {seq, actions, step_lengths_m}
 //
 // Frames arrive as typed arrays whatever the format, so that a renderer reads JSON and binary
 // frames alike (class Frame). Requests return promises settled by their reply (matched by `req`)
@@ -23,7 +23,7 @@
 //   state      'connecting' | 'open' | 'reconnecting' | 'closed', after each change
 //   welcome    the welcome message, after every (re)join
 //   frame      a Frame
-//   plan, replanned, reached, spawned, despawned   the server's message
+//   plan, replanned, reached, spawned, despawned, stopped, snapshot   the server's message
 //   error      a PrimError for an error the server sent that answered no pending request
 //   session    {previous, session}: the old session could not be joined (it ended, or the secret
 //              was not its) and a new one was made
@@ -35,6 +35,8 @@ export const ACTIONS = ['stand', 'start', 'step', 'adapt', 'reach'];
 const BINARY_MAGIC = 0x314d5250; // "PRM1" little-endian
 const HEADER_BYTES = 24;
 const RECORD_FIXED_BYTES = 292; // u16 + u8 + u8 + f32 phase + f32[3] root + f32[17][4] rot
+const GROUND_TAG = 0x31444e47; // "GND1": binary_version 2's section after the records
+const GROUND_BYTES = 24; // an agent's: u8 contacts, u8[3], f32 x, z, yaw, vx, vz
 const utf8 = new TextDecoder();
 
 export class PrimError extends Error {
@@ -47,7 +49,10 @@ export class PrimError extends Error {
 }
 
 // One tick of a session: agent i's root is roots[3i..3i+2], its joint j's quaternion
-// [x, y, z, w] is rots[68i + 4j .. 68i + 4j + 3], in the welcome's joint order.
+// [x, y, z, w] is rots[68i + 4j .. 68i + 4j + 3], in the welcome's joint order; its contacts
+// [l_heel, l_toe, r_heel, r_toe] are contacts[4i..4i+3] (1 on the floor), its ground x, z, yaw,
+// vx, vz grounds[5i..5i+4]. hasGround: the frame carried those (a JSON frame, or a binary one
+// of binary_version 2); else they are zeros.
 export class Frame {
   constructor(seq, t, count) {
     this.seq = seq;
@@ -58,6 +63,9 @@ export class Frame {
     this.phases = new Float32Array(count);
     this.roots = new Float32Array(count * 3);
     this.rots = new Float32Array(count * JOINTS * 4);
+    this.contacts = new Uint8Array(count * 4);
+    this.grounds = new Float32Array(count * 5);
+    this.hasGround = false;
   }
 
   indexOf(id) {
@@ -89,7 +97,21 @@ export function decodeBinaryFrame(buffer) {
     frame.rots.set(new Float32Array(buffer, f, JOINTS * 4), i * JOINTS * 4);
     r += RECORD_FIXED_BYTES + padded;
   }
-  if (r !== buffer.byteLength) throw new Error('binary frame: length does not match its records');
+  // binary_version 2: sections after the records, each a tag and a length; unknown ones skipped.
+  while (r !== buffer.byteLength) {
+    if (r + 8 > buffer.byteLength) throw new Error('binary frame: length does not match its records');
+    const tag = view.getUint32(r, true), length = view.getUint32(r + 4, true);
+    if (r + 8 + length > buffer.byteLength) throw new Error('binary frame: a section is cut short');
+    if (tag === GROUND_TAG && length === GROUND_BYTES * count) {
+      for (let i = 0; i < count; i++) {
+        const e = r + 8 + GROUND_BYTES * i, bits = view.getUint8(e);
+        for (let k = 0; k < 4; k++) frame.contacts[4 * i + k] = (bits >> k) & 1;
+        for (let k = 0; k < 5; k++) frame.grounds[5 * i + k] = view.getFloat32(e + 4 + 4 * k, true);
+      }
+      frame.hasGround = true;
+    }
+    r += 8 + length;
+  }
   return frame;
 }
 
@@ -102,11 +124,17 @@ export function frameFromJson(msg) {
     frame.phases[i] = a.phase;
     frame.roots.set(a.root, 3 * i);
     a.rot.forEach((q, j) => frame.rots.set(q, (i * JOINTS + j) * 4));
+    if (a.contacts && a.ground) {
+      a.contacts.forEach((c, k) => (frame.contacts[4 * i + k] = c ? 1 : 0));
+      const g = a.ground;
+      frame.grounds.set([g.position[0], g.position[2], g.yaw, g.velocity[0], g.velocity[2]], 5 * i);
+      frame.hasGround = true;
+    }
   });
   return frame;
 }
 
-const REPLIES = new Set(['welcome', 'spawned', 'plan', 'despawned', 'error']);
+const REPLIES = new Set(['welcome', 'spawned', 'plan', 'stopped', 'despawned', 'error']);
 
 export class PrimClient extends EventTarget {
   // options: format ('binary' | 'json', default 'binary'), session and secret (join this one:
@@ -160,6 +188,11 @@ export class PrimClient extends EventTarget {
     return this.request({ type: 'goal', id, target });
   }
 
+  // The agent finishes the action in play and stands; resolves with stopped.
+  stop(id) {
+    return this.request({ type: 'stop', id });
+  }
+
   despawn(id) {
     return this.request({ type: 'despawn', id });
   }
@@ -198,6 +231,7 @@ export class PrimClient extends EventTarget {
     const joined = new Promise((resolve, reject) => {
       ws.onopen = () => {
         const hello = { type: 'hello', format: this.format };
+        if (this.format === 'binary') hello.binary_version = 2; // contacts and ground too
         if (this.session && !this._refused) {
           hello.session = this.session;
           if (this.secret) hello.secret = this.secret;
