@@ -406,7 +406,7 @@ tick(struct primd_session *ss, uint64_t number, double dt, double lag_s)
         a->stepped = true;
         if (f->pose.events & PRIM_EVENT_REACHED)
             post_text(ss, 0, primd_encode_simple("reached", f->id, seq, ""));
-        else if (f->pose.events & PRIM_EVENT_PLAN)
+        if (f->pose.events & PRIM_EVENT_PLAN) /* with reached: a goal given during the reach */
             send_plan(ss, "replanned", a, 0, seq, "");
     }
     /* After the step: the plans as this tick's frame shows them. */

@@ -902,6 +902,12 @@ begin_action(struct prim_agent *a)
     }
     if (cur->type != PRIM__AGENT_STAND || was != PRIM__AGENT_STAND)
         a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
+    if (a->has_next_goal && cur->type == PRIM__AGENT_STAND && !a->predicting) {
+        double goal[3]; /* the goal given during the reach, now that it has ended */
+        memcpy(goal, a->next_goal, sizeof(goal));
+        a->has_next_goal = false;
+        prim_agent_set_goal(a, goal, NULL);
+    }
 }
 
 /* ---- The arm -------------------------------------------------------------------------- */
@@ -1059,6 +1065,14 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     if (horizontal_distance(agent->root, target) > PRIM_AGENT_MAX_GOAL_M)
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
+    /* Once the reach has begun, it goes on to its end for the goal it began for, and a new
+     * goal is taken then (begin_action): neither is lost. */
+    int in_play = agent->slot[agent->cur].type;
+    if (in_play == PRIM__ACTION_ADAPT || in_play == PRIM__ACTION_REACH) {
+        memcpy(agent->next_goal, target, sizeof(agent->next_goal));
+        agent->has_next_goal = true;
+        return 0;
+    }
     memcpy(agent->goal, target, sizeof(agent->goal));
     /* A goal on the left is reached with the left hand: the reach mirrored (one behind, with
      * the right, either way round). */
@@ -1218,6 +1232,7 @@ prim_agent_stop(struct prim_agent *agent)
     /* No goal: the action in play ends as it was committed, and then the next is a stand
      * (commit_next), risen into from the walk's last pose (begin_action). */
     agent->has_goal = false;
+    agent->has_next_goal = false;
     agent->goal_pending = false;
     agent->adapt_planned = false;
     agent->extra_cycles = 0;

@@ -119,6 +119,11 @@ struct prim_agent {
     /* A copy's: the slots of the actions after the one calibrated, borrowed. */
     const struct prefilled *prefilled;
     size_t n_prefilled;
+
+    /* A goal given once the reach had begun (the adaptive step or the reach in play), taken
+     * when the reach ends (begin_action). */
+    bool has_next_goal;
+    double next_goal[3];
 };
 
 /*

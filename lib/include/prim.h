@@ -367,6 +367,10 @@ void prim_agent_free(struct prim_agent *agent);
  * not behind it); a goal moved while it walks is replanned at the next gait cycle,
  * inserting steps. Returns 0, PRIM_EINVAL (not finite) or PRIM_ERANGE (a height outside what
  * the model was trained on, or farther than PRIM_AGENT_MAX_GOAL_M), with err saying why.
+ * A goal given once the reach has begun (the adaptive step or the reach in play) is taken
+ * when that reach ends: PRIM_EVENT_REACHED comes for the reach in play, with PRIM_EVENT_PLAN
+ * for the new goal's plan, and the walk to it begins once the agent has risen into its stand;
+ * until then prim_agent_goal() and prim_agent_plan() say the reach's.
  * A goal at a new height poses the learned reach for it (up to five maps asked, some 300
  * poses: measured 1.8 million instructions with the shipped model, a few hundred frames'
  * worth) to find the stance it is reached from (prim_agent_stance_m); one at the height

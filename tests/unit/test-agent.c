@@ -356,6 +356,49 @@ test_stop(void)
     prim_agent_free(a);
 }
 
+/*
+ * A goal given once the reach has begun (in the adaptive step or the reach) is taken when the
+ * reach ends: the reach in play goes on for its goal and ends with PRIM_EVENT_REACHED, the new
+ * goal's plan comes in that frame with PRIM_EVENT_PLAN, and the agent walks to it and reaches.
+ */
+static void
+test_goal_during_reach(void)
+{
+    const char *when[] = {"adapt", "reach"};
+    for (int w = 0; w < 2; w++) {
+        struct prim_agent *a;
+        struct prim_error err;
+        struct prim_pose p;
+        double first[3] = {0.0, 0.9, 2.0}, second[3] = {3.0, 0.9, 5.0}, goal[3];
+        ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
+        ASSERT_EQ(prim_agent_set_goal(a, first, &err), 0);
+        int sent = -1, reached[2] = {-1, -1}, n_reached = 0;
+        for (int f = 0; f < 60 * 30 && n_reached < 2; f++) {
+            ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
+            if (sent < 0 && strcmp(p.action, when[w]) == 0 && p.phase > 0.3) {
+                ASSERT_EQ(prim_agent_set_goal(a, second, &err), 0);
+                ASSERT(prim_agent_goal(a, goal) && goal[2] == 2.0); /* the reach's, until it ends */
+                sent = f;
+            }
+            if (p.events & PRIM_EVENT_REACHED) {
+                reached[n_reached++] = f;
+                if (n_reached == 1) {
+                    ASSERT(sent >= 0 && (p.events & PRIM_EVENT_PLAN) != 0);
+                    ASSERT(hypot(p.root[0] - first[0], p.root[2] - first[2]) < 0.9);
+                    ASSERT(prim_agent_goal(a, goal) && goal[2] == 5.0);
+                }
+            }
+        }
+        ASSERT_EQ(n_reached, 2);
+        double d = hypot(p.root[0] - second[0], p.root[2] - second[2]);
+        printf("a goal given in the %s: the first reached at %.2f s, the second at %.2f s, "
+               "%.2f m from it\n",
+               when[w], reached[0] / 60.0, reached[1] / 60.0, d);
+        ASSERT(d < 0.9);
+        prim_agent_free(a);
+    }
+}
+
 /* Standing, both feet stand on the floor; walking, one foot at least, and at times one alone. */
 static void
 test_contacts(void)
@@ -486,6 +529,7 @@ main(void)
     RUN(test_plan_events_are_changes);
     RUN(test_unreachable_message);
     RUN(test_stop);
+    RUN(test_goal_during_reach);
     RUN(test_contacts);
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
