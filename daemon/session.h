@@ -4,12 +4,12 @@
  *
  * A session holds agents and is watched by viewers (connections, ws.c). It ticks on
  * absolute deadlines at its rate on one worker thread (sessions are sharded over the
- * workers): it applies the commands the service thread queued (spawn, goal, despawn; at most
- * 8 a tick, in order, so a burst is spread over ticks; at most half a second of them waiting,
- * each viewer its share), steps every agent and encodes one
- * frame, in the formats its viewers read. A tick is made half a period before its frame is
- * due; the frame waits, ready, and the service thread releases it at its due time (its timer
- * set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
+ * workers): it applies the commands the service thread queued (spawn, goal, stop, despawn,
+ * and the snapshot owed to a viewer joining; at most 8 a tick, in order, so a burst is spread
+ * over ticks; at most half a second of them waiting, each viewer its share), steps every agent
+ * and encodes one frame, in the formats its viewers read. A tick is made half a period before its
+ * frame is due; the frame waits, ready, and the service thread releases it at its due time (its
+ * timer set by primd_sessions_release), so a tick that started late or ran long (a planning agent,
  * a busy machine) still has its frame out on time. The tick's replies and events go into
  * the session's outbox, addressed to one viewer or to all, and the service thread delivers
  * them at that wake, before the frame. The worker wakes the service thread itself, through

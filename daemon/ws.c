@@ -3,8 +3,9 @@
 /*
  * ws.c - WebSocket connections (see ws.h and proto/README.md).
  *
- * Each connection is a viewer. Its messages are decoded here (proto.c); spawn, goal and
- * despawn go to its session's worker, whose replies come back through the session's outbox.
+ * Each connection is a viewer. Its messages are decoded here (proto.c); spawn, goal, stop
+ * and despawn go to its session's worker, whose replies come back through the session's
+ * outbox, and so does the snapshot owed to a viewer that joins a session, before its frames.
  * A viewer has a queue of messages (replies, errors, events) and a last frame sent: when it
  * is writeable it gets the next message, else the session's newest frame if that is newer.
  * So a slow viewer loses frames, never delays anyone, and never holds more than one; one
