@@ -1135,7 +1135,7 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
 
     /* A goal set while standing: the walk starts (start_walk) at once, its first frame a step
      * in, whatever the stand's phase (the stand's slots are one held pose, so no blend of
-     * them is cut short); only the rise after a reach is let finish first. */
+     * them is cut short); only a rise (after a reach or a stop) is let finish first. */
     if (a->goal_pending && !a->rising) {
         a->goal_pending = false;
         commit_next(a);
