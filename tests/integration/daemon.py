@@ -99,9 +99,11 @@ async def until(ws, pred, timeout=10.0):
 
 
 async def reply(ws, msg, timeout=10.0):
-    """Sends msg and returns the first answer that is not a frame."""
+    """Sends msg and returns the first answer that is not a frame (nor the snapshot a viewer
+    joining a session is sent, which may come after the replies of its first commands)."""
     await send(ws, msg)
-    return await until(ws, lambda m: isinstance(m, dict) and m.get("type") != "frame", timeout)
+    return await until(ws, lambda m: isinstance(m, dict) and
+                       m.get("type") not in ("frame", "snapshot"), timeout)
 
 
 async def closed(ws, timeout=5.0):
