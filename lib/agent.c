@@ -37,6 +37,7 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -446,6 +447,20 @@ cycle_turn(const struct prim_agent *a, const struct slot *s, const double from[3
     return want;
 }
 
+/* Whether two plans have the same actions of the same lengths and durations. */
+static bool
+same_plan(const struct prim__planned *a, size_t n_a, const struct prim__planned *b, size_t n_b)
+{
+    if (n_a != n_b)
+        return false;
+    for (size_t i = 0; i < n_a; i++)
+        if (a[i].type != b[i].type || a[i].length_m != b[i].length_m ||
+            a[i].duration_s != b[i].duration_s || a[i].height_m != b[i].height_m ||
+            a[i].turn_rad != b[i].turn_rad)
+            return false;
+    return true;
+}
+
 /* Replans from where the hips will be at the end of the current action. */
 static void
 replan(struct prim_agent *a)
@@ -475,19 +490,35 @@ replan(struct prim_agent *a)
             cycles += a->plan[i].type == PRIM__ACTION_STEP || a->plan[i].type == PRIM__ACTION_START;
     if (cur->type == PRIM__ACTION_ADAPT)
         turn = 0.0;
+    struct prim__planned was[PRIM__PLAN_MAX];
+    size_t n_was = a->n_plan;
+    memcpy(was, a->plan, n_was * sizeof(was[0]));
     a->n_plan = prim__plan(a->rt, standing, walk, turn, a->reach_height, cycles, a->extra_cycles,
                            a->plan, PRIM__PLAN_MAX);
-    /* The first cycle turns as far as the arc it walks asks (planned again with that turn,
-     * its length the one the plan gave it). */
-    if (a->n_plan > 1 && a->plan[0].turn_rad != 0.0) {
+    /* The first cycle turns as far as the arc it walks asks: planned again with that turn,
+     * its length the one the plan gave it, as long as that keeps the plan's actions (a turn
+     * grown by the arc alone does not take a turning step where the adaptive step was). */
+    if (a->n_plan > 1 && a->n_plan <= PRIM__PLAN_MAX && a->plan[0].turn_rad != 0.0) {
+        struct prim__planned first_plan[PRIM__PLAN_MAX];
+        size_t n_first = a->n_plan;
+        memcpy(first_plan, a->plan, n_first * sizeof(first_plan[0]));
         struct slot first = {.type = (int)a->plan[0].type, .length_m = a->plan[0].length_m};
         turn = cycle_turn(a, &first, at, end_heading);
         a->n_plan = prim__plan(a->rt, standing, walk, turn, a->reach_height, cycles,
                                a->extra_cycles, a->plan, PRIM__PLAN_MAX);
+        bool same_actions = a->n_plan == n_first;
+        for (size_t i = 0; same_actions && i < n_first; i++)
+            same_actions = a->plan[i].type == first_plan[i].type;
+        if (!same_actions) {
+            memcpy(a->plan, first_plan, n_first * sizeof(first_plan[0]));
+            a->n_plan = n_first;
+        }
     }
     if (a->n_plan > PRIM__PLAN_MAX)
         a->n_plan = PRIM__PLAN_MAX;
-    a->events |= PRIM_EVENT_PLAN;
+    /* Only a plan that differs is news: a replan at a gait cycle's end often finds the same. */
+    if (!same_plan(was, n_was, a->plan, a->n_plan))
+        a->events |= PRIM_EVENT_PLAN;
 }
 
 /*
@@ -923,14 +954,29 @@ begin_action(struct prim_agent *a)
     if (cur->type == PRIM__ACTION_REACH && !a->predicting)
         plan_reach(a);
     if (cur->type == PRIM__AGENT_STAND && a->slot[a->prev].type == PRIM__ACTION_REACH) {
-        a->events |= PRIM_EVENT_REACHED;
+        if (a->has_goal) /* not for a goal dropped by prim_agent_stop */
+            a->events |= PRIM_EVENT_REACHED;
         a->has_goal = false;
         /* Up from the reach's last pose, held, over the stand's first period. */
         hold_slot(a, &a->slot[a->prev], PRIM_TAU, &a->slot[a->prev]);
         a->rising = true;
     }
-    if (cur->type != PRIM__AGENT_STAND || a->slot[a->prev].type != PRIM__AGENT_STAND)
+    int was = a->slot[a->prev].type;
+    if (cur->type == PRIM__AGENT_STAND && was != PRIM__AGENT_STAND && was != PRIM__ACTION_REACH) {
+        /* A walk stopped (prim_agent_stop) ends in its last cycle's last pose, held
+         * (commit_next): from it the agent rises into its stand, as after a reach. */
+        a->slot[a->prev] = *cur;
+        a->slot[a->cur] = a->stand;
+        a->rising = true;
+    }
+    if (cur->type != PRIM__AGENT_STAND || was != PRIM__AGENT_STAND)
         a->events |= PRIM_EVENT_ACTION; /* standing on is no new action */
+    if (a->has_next_goal && cur->type == PRIM__AGENT_STAND && !a->predicting) {
+        double goal[3]; /* the goal given during the reach, now that it has ended */
+        memcpy(goal, a->next_goal, sizeof(goal));
+        a->has_next_goal = false;
+        prim_agent_set_goal(a, goal, NULL);
+    }
 }
 
 /* ---- The arm -------------------------------------------------------------------------- */
@@ -1050,6 +1096,24 @@ prim_agent_free(struct prim_agent *agent)
     free(agent);
 }
 
+/*
+ * The decimals (2 or more) at which value, beyond bound, still prints beyond it: rounded to
+ * fewer, a height just out of range would read as the bound itself, in range.
+ */
+static int
+decimals_apart(double value, double bound)
+{
+    for (int d = 2; d < 17; d++) {
+        char v[64], b[64];
+        snprintf(v, sizeof(v), "%.*f", d, value);
+        snprintf(b, sizeof(b), "%.*f", d, bound);
+        double pv = strtod(v, NULL), pb = strtod(b, NULL);
+        if (value > bound ? pv > pb : pv < pb)
+            return d;
+    }
+    return 17;
+}
+
 int
 prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct prim_error *err)
 {
@@ -1059,14 +1123,25 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
         if (!isfinite(target[k]))
             return prim__error(err, PRIM_EINVAL, NULL, 0, "expected a finite target position");
     const struct prim__action_range *r = &agent->rt->range[PRIM__ACTION_REACH];
-    if (target[1] < r->height_lo_m || target[1] > r->height_hi_m)
+    if (target[1] < r->height_lo_m || target[1] > r->height_hi_m) {
+        int d =
+            decimals_apart(target[1], target[1] < r->height_lo_m ? r->height_lo_m : r->height_hi_m);
         return prim__error(err, PRIM_ERANGE, NULL, 0,
-                           "expected a target height between %.2f and %.2f m (the reaches "
-                           "trained on), got %.2f",
-                           r->height_lo_m, r->height_hi_m, target[1]);
+                           "expected a target height between %.*f and %.*f m (the reaches "
+                           "trained on), got %.*f",
+                           d, r->height_lo_m, d, r->height_hi_m, d, target[1]);
+    }
     if (horizontal_distance(agent->root, target) > PRIM_AGENT_MAX_GOAL_M)
         return prim__error(err, PRIM_ERANGE, NULL, 0,
                            "expected a target within %.0f m of the agent", PRIM_AGENT_MAX_GOAL_M);
+    /* Once the reach has begun, it goes on to its end for the goal it began for, and a new
+     * goal is taken then (begin_action): neither is lost. */
+    int in_play = agent->slot[agent->cur].type;
+    if (in_play == PRIM__ACTION_ADAPT || in_play == PRIM__ACTION_REACH) {
+        memcpy(agent->next_goal, target, sizeof(agent->next_goal));
+        agent->has_next_goal = true;
+        return 0;
+    }
     memcpy(agent->goal, target, sizeof(agent->goal));
     /* A goal on the left is reached with the left hand: the reach mirrored (one behind, with
      * the right, either way round). */
@@ -1127,9 +1202,10 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
     prim__hopf_step(&a->net, dt);
     double phi = prim__hopf_phase(a->net.leader);
 
-    /* A goal set while standing: the walk starts (start_walk), its first frame a step in. */
-    if (a->goal_pending && !a->rising && phi >= PRIM__AGENT_BETA &&
-        phi < PRIM_TAU - PRIM__AGENT_BETA) {
+    /* A goal set while standing: the walk starts (start_walk) at once, its first frame a step
+     * in, whatever the stand's phase (the stand's slots are one held pose, so no blend of
+     * them is cut short); only a rise (after a reach or a stop) is let finish first. */
+    if (a->goal_pending && !a->rising) {
         a->goal_pending = false;
         commit_next(a);
         start_walk(a);
@@ -1209,4 +1285,28 @@ double
 prim_agent_stance_m(const struct prim_agent *agent)
 {
     return isnan(agent->stance_height) ? (double)NAN : hypot(agent->stance[0], agent->stance[1]);
+}
+
+bool
+prim_agent_goal(const struct prim_agent *agent, double target[3])
+{
+    if (agent->has_goal)
+        memcpy(target, agent->goal, sizeof(agent->goal));
+    return agent->has_goal;
+}
+
+int
+prim_agent_stop(struct prim_agent *agent)
+{
+    if (agent == NULL)
+        return PRIM_EINVAL;
+    /* No goal: the action in play ends as it was committed, and then the next is a stand
+     * (commit_next), risen into from the walk's last pose (begin_action). */
+    agent->has_goal = false;
+    agent->has_next_goal = false;
+    agent->goal_pending = false;
+    agent->adapt_planned = false;
+    agent->extra_cycles = 0;
+    agent->n_plan = 0;
+    return 0;
 }

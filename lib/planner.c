@@ -46,6 +46,21 @@ set_turn(const struct prim__runtime *rt, struct prim__planned *p, double turn_ra
     p->duration_s = prim__runtime_duration(rt, p->type, p->length_m, turn_rad);
 }
 
+/* What the adaptive step travels: at least *lo, at most *hi; *fit: the longest its map is
+ * asked for (see plan_ahead). */
+static void
+adapt_span(const struct prim__runtime *rt, double *lo, double *hi, double *fit)
+{
+    const struct prim__action_range *adapt = &rt->range[PRIM__ACTION_ADAPT];
+    const double *at = rt->travel[PRIM__ACTION_ADAPT];
+    *lo = at[0] > 0.0 ? at[0] : adapt->length_lo_m;
+    *hi = at[PRIM__RUNTIME_GRID - 1] > *lo ? at[PRIM__RUNTIME_GRID - 1] : adapt->length_hi_m;
+    *hi = fmin(*hi, adapt->length_hi_m);
+    /* Its map holds a handful of instances (five in the shipped model) and swings between
+     * them past their median length: it is asked no longer than that. */
+    *fit = fmin(*hi, adapt->length_typ_m);
+}
+
 static size_t plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m,
                          double height_m, size_t keep_cycles, size_t extra_cycles,
                          struct prim__planned *out, size_t max);
@@ -73,7 +88,18 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
         /* No longer than the walk left, but for the data's shortest cycle of the type. */
         struct prim__planned p = {.type = type, .length_m = fmax(walk_m, r->input_lo[0])};
         set_turn(rt, &p, t);
-        walk_m -= p.length_m * cos(fabs(left) - 0.5 * fabs(t));
+        /* How far towards the goal it takes the hips: along its mean heading. */
+        double towards = cos(fabs(left) - 0.5 * fabs(t));
+        /* The last of them shorter if what it leaves is too long for the adaptive step alone
+         * and too short for a cycle before it. */
+        double a_lo, a_hi, a_fit, after = walk_m - p.length_m * towards;
+        adapt_span(rt, &a_lo, &a_hi, &a_fit);
+        if (fabs(left - t) <= PRIM__PLAN_AIM_RAD && after > a_fit &&
+            after < rt->travel[PRIM__ACTION_STEP][0] + a_lo && towards > 0.1) {
+            p.length_m = fmax(r->input_lo[0], p.length_m - (after - a_fit) / towards);
+            set_turn(rt, &p, t);
+        }
+        walk_m -= p.length_m * towards;
         left -= t;
         if (n < max)
             out[n] = p;
@@ -97,23 +123,23 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
 {
     const struct prim__action_range *step = &rt->range[PRIM__ACTION_STEP];
     const struct prim__action_range *start = &rt->range[PRIM__ACTION_START];
-    const struct prim__action_range *adapt = &rt->range[PRIM__ACTION_ADAPT];
     const struct prim__action_range *reach = &rt->range[PRIM__ACTION_REACH];
     double g = prim__plan_share(rt), rho = (1.0 - g) / g; /* L_adapt = rho L_last */
-    /* The adaptive step's travel: what its map gives over the lengths in the data. */
-    const double *at = rt->travel[PRIM__ACTION_ADAPT];
-    double a_lo = at[0] > 0.0 ? at[0] : adapt->length_lo_m;
-    double a_hi =
-        at[PRIM__RUNTIME_GRID - 1] > a_lo ? at[PRIM__RUNTIME_GRID - 1] : adapt->length_hi_m;
-    a_hi = fmin(a_hi, adapt->length_hi_m);
+    double a_lo, a_hi, a_fit; /* the adaptive step's travel: adapt_span */
+    adapt_span(rt, &a_lo, &a_hi, &a_fit);
     size_t n = 0;
     /* From standing, a start and the adaptive step as soon as both fit: the adaptive step
      * alone sets off at walking speed. */
     const double *sst = rt->travel[PRIM__ACTION_START];
     bool start_fits = standing && sst[0] > 0.0 && walk_m >= sst[0] + a_lo;
 
+    /* The adaptive step alone within what its map holds, or further where no gait cycle fits
+     * before it. */
+    double shortest_cycle = standing ? sst[0] : rt->travel[PRIM__ACTION_STEP][0];
+    bool alone = walk_m <= a_fit || (walk_m <= a_hi && walk_m < shortest_cycle + a_lo);
+
     if (walk_m > 0.5 * a_lo) {
-        if (walk_m <= a_hi && !start_fits) {
+        if (alone && !start_fits) {
             put(out, max, &n, rt, PRIM__ACTION_ADAPT, walk_m, height_m);
         } else {
             /* c gait cycles of length L, then the adaptive step: walk = (c + rho) L, the
@@ -121,7 +147,7 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
              * (the start) no longer than the data's starts, the others taking the rest. */
             double hi = HEADROOM * step->length_hi_m;
             double first_hi = standing ? HEADROOM * start->length_hi_m : hi;
-            double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_hi) - rho);
+            double c_min = ceil(fmax(walk_m / hi, walk_m * rho / a_fit) - rho);
             /* ... and no more than the shortest cycles the maps can travel fit. */
             const double *st = rt->travel[PRIM__ACTION_STEP];
             double shortest = fmax(st[0], standing ? sst[0] : 0.0);
@@ -131,7 +157,7 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
             /* The cycles the plan had, while they still fit within the data's lengths. */
             if (keep_cycles >= 1 && (double)keep_cycles <= c_max) {
                 double keep_len = walk_m / ((double)keep_cycles + rho);
-                double keep_last = fmin(fmax(rho * keep_len, a_lo), a_hi);
+                double keep_last = fmin(fmax(rho * keep_len, a_lo), a_fit);
                 keep_len = (walk_m - keep_last) / (double)keep_cycles;
                 if (keep_len >= shortest && keep_len * HEADROOM <= hi)
                     c_min = (double)keep_cycles;
@@ -158,13 +184,15 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
             double first_longest = standing ? sst[PRIM__RUNTIME_GRID - 1] : longest;
             double capped_first = first_longest > 0.0 ? fmin(first, first_longest) : first;
             double capped = longest > 0.0 ? fmin(len, longest) : len;
-            if (walk_m - capped_first - (double)(c - 1) * capped <= a_hi) {
+            if (walk_m - capped_first - (double)(c - 1) * capped <= a_fit) {
                 first = capped_first;
                 len = capped;
             }
             double last = walk_m - first - (double)(c - 1) * len;
-            if (last < a_lo || last > a_hi) { /* the cycles make up the difference, in proportion */
-                last = fmin(fmax(last, a_lo), a_hi);
+            /* Outside the adaptive step's span: the cycles make up the difference, in
+             * proportion. */
+            if (last < a_lo || last > a_fit) {
+                last = fmin(fmax(last, a_lo), a_fit);
                 double k = (walk_m - last) / (first + (double)(c - 1) * len);
                 first *= k;
                 len *= k;

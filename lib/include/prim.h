@@ -307,9 +307,9 @@ int prim_eval(const struct prim_model *model, const char *path, const char *asf,
  * Hopf oscillator with followers star-coupled to it produces the sources, the planner picks
  * the actions and their step lengths so that the reach starts where the learned reach brings
  * the hand to the target (prim_agent_stance_m), and weights learned by LWLR for each planned
- * step are blended at the transitions. It starts standing; it steps off with the left foot
- * and reaches with the right hand, or the left for a goal on its left, and then rises into
- * its stand again. An agent is plain memory of a few kilobytes with a reference to its model;
+ * step are blended at the transitions. It starts standing; its right foot steps first (each
+ * gait cycle runs from a heel strike of the left foot to its next), it reaches with the right
+ * hand, or the left for a goal on its left, and then rises into its stand again. An agent is plain memory of a few kilobytes with a reference to its model;
  * one thread at a time may use it. prim_agent_step() allocates nothing and takes no lock.
  */
 struct prim_agent;
@@ -329,7 +329,8 @@ struct prim_agent_options {
 /* What prim_agent_step() reports besides the pose (bits of prim_pose.events). */
 enum prim_agent_event {
     PRIM_EVENT_ACTION = 1 << 0,  /* a new action began this frame */
-    PRIM_EVENT_PLAN = 1 << 1,    /* the plan changed (a goal was set, or it was replanned) */
+    PRIM_EVENT_PLAN = 1 << 1,    /* replanned to other actions or lengths (not raised for the
+                                  * plan prim_agent_set_goal() makes: read it then) */
     PRIM_EVENT_REACHED = 1 << 2, /* the reach for the current goal has ended */
 };
 
@@ -366,6 +367,10 @@ void prim_agent_free(struct prim_agent *agent);
  * not behind it); a goal moved while it walks is replanned at the next gait cycle,
  * inserting steps. Returns 0, PRIM_EINVAL (not finite) or PRIM_ERANGE (a height outside what
  * the model was trained on, or farther than PRIM_AGENT_MAX_GOAL_M), with err saying why.
+ * A goal given once the reach has begun (the adaptive step or the reach in play) is taken
+ * when that reach ends: PRIM_EVENT_REACHED comes for the reach in play, with PRIM_EVENT_PLAN
+ * for the new goal's plan, and the walk to it begins once the agent has risen into its stand;
+ * until then prim_agent_goal() and prim_agent_plan() say the reach's.
  * A goal at a new height poses the learned reach for it (up to five maps asked, some 300
  * poses: measured 1.8 million instructions with the shipped model, a few hundred frames'
  * worth) to find the stance it is reached from (prim_agent_stance_m); one at the height
@@ -401,6 +406,30 @@ void prim_agent_prefetch(const struct prim_agent *next, const struct prim_agent 
 
 /* The plan: up to max actions into out; returns how many there are in all. */
 size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
+
+/*
+ * The goal the agent walks to or reaches for (world metres) into target, if it has one:
+ * returns false (target untouched) before any goal, after prim_agent_stop() and once the
+ * reach for it has ended (PRIM_EVENT_REACHED).
+ */
+bool prim_agent_goal(const struct prim_agent *agent, double target[3]);
+
+/*
+ * Drops the agent's goal: it finishes the action in play (a gait cycle, or the reach; and
+ * the next one too if that was already blending in, the last tenth of the cycle) and then
+ * stands, rising into its stand from the walk's last pose over the stand's first period as
+ * after a reach. Its plan is then only the action in play; no PRIM_EVENT_REACHED follows.
+ * A standing agent stays as it is. Returns 0, or PRIM_EINVAL for a NULL agent.
+ */
+int prim_agent_stop(struct prim_agent *agent);
+
+/*
+ * Which of the feet's points stand on the floor, held where they were put down, after the
+ * last prim_agent_step(): contacts[0] the left heel, [1] the left toe, [2] the right heel,
+ * [3] the right toe (the points of prim_model_heels()). Standing, all four are; walking,
+ * those of the foot that carries the body.
+ */
+void prim_agent_contacts(const struct prim_agent *agent, bool contacts[4]);
 
 /*
  * For the last reach: how far the primitives alone would have left the hand from the target
