@@ -6,6 +6,7 @@ libprim_sources = files(
   'demix.c',
   'error.c',
   'eval.c',
+  'gltf.c',
   'lexer.c',
   'lwlr.c',
   'model.c',

@@ -13,6 +13,7 @@ unit_tests = [
   'acclaim',
   'quat',
   'bvh',
+  'gltf',
   'lexer',
   'retarget',
   'demix',

@@ -228,6 +228,25 @@ int prim_clip_positions(const struct prim_clip *clip, size_t frame,
  */
 int prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err);
 
+/*
+ * Writes a clip as glTF 2.0 binary (GLB, one file): nodes 0..16 are the contract joints
+ * (names and hierarchy as above, rest offsets as translations), one skin over them with
+ * inverse bind matrices for the canonical rest pose, standing at the origin on the floor; a
+ * stick-figure mesh bound to the skin (one box a bone); and one animation named after the
+ * file: the hips' translation and every joint's rotation, LINEAR, one key a frame at the
+ * clip's rate, duration (frames - 1) / fps. Coordinates are glTF's, as the clip's already
+ * are: metres, +Y up, +Z forward. The file is written whole or not at all (a temporary file
+ * renamed into place).
+ *
+ * clip, path: borrowed. err: optional.
+ * Returns 0, PRIM_EINVAL (no clip, no file name, no frames, a rate outside 1 to 10000 Hz),
+ * PRIM_ENUMERIC (a root position, offset or rotation that is not finite, a position beyond
+ * 1e5 m, a rotation of zero length: err names the joint and frame), PRIM_ERANGE (more than
+ * one GLB file can hold, 4 GiB, or frames float32 times cannot tell apart), PRIM_EIO (err
+ * says which file and why) or PRIM_ENOMEM. Any thread.
+ */
+int prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err);
+
 /* ---- Models ---------------------------------------------------------------------------- */
 
 /*
