@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <time.h>
 
 #include "prim.h"
@@ -24,17 +25,18 @@ usage(FILE *out)
           "commands:\n"
           "  info [--asf SKELETON.asf] FILE       JSON: source joints, frames, fps, units,\n"
           "                                       retargeting, detected actions\n"
-          "  convert [--asf SKELETON.asf] IN OUT.bvh\n"
+          "  convert [--asf SKELETON.asf] IN OUT.bvh|OUT.glb\n"
           "                                       retarget a take to the 17 contract joints\n"
-          "                                       and write it as BVH in metres\n"
+          "                                       and write it as BVH in metres, or as glTF\n"
+          "                                       binary (skin, mesh, animation)\n"
           "  train --data DIR... --out MODEL.json [--report REPORT.json] [--plots DIR]\n"
           "        [--seed N] [--samples N]      learn a model from every take in the folders\n"
           "  eval --model MODEL.json [--asf SKELETON.asf] FILE...\n"
           "                                       JSON: Q of each take with the model and PCA\n"
           "  synth --model MODEL.json --distance D [--target-height H] [--target X,Y,Z]\n"
-          "        [--jump T:DX] [--rate HZ] --out OUT.bvh [--metrics M.json]\n"
+          "        [--jump T:DX] [--rate HZ] --out OUT.bvh|OUT.glb [--metrics M.json]\n"
           "                                       walk from the origin towards +Z and reach\n"
-          "                                       for the target; BVH and metrics JSON\n"
+          "                                       for the target; BVH or glTF, metrics JSON\n"
           "  bench [--agents N] [--seconds S] [--threads T] [--model MODEL.json]\n"
           "                                       JSON: the per-frame cost of N agents, with\n"
           "                                       the fast evaluator and with libsvm\n"
@@ -67,6 +69,33 @@ prim_tool_number(const char *arg, double *out)
         return false;
     *out = v;
     return true;
+}
+
+static bool
+has_extension(const char *path, const char *ext)
+{
+    size_t n = strlen(path), k = strlen(ext);
+    return n > k && strcasecmp(path + n - k, ext) == 0;
+}
+
+int
+prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err)
+{
+    if (path != NULL && has_extension(path, ".glb"))
+        return prim_clip_save_glb(clip, path, err);
+    return prim_clip_save_bvh(clip, path, err);
+}
+
+int
+prim_tool_check_clip_path(const char *command, const char *path)
+{
+    if (!has_extension(path, ".gltf"))
+        return 0;
+    fprintf(stderr,
+            "prim: %s: %s: expected OUT.glb or OUT.bvh; glTF is written as one binary file "
+            "(.glb)\n",
+            command, path);
+    return PRIM_TOOL_EXIT_INPUT;
 }
 
 const char *
@@ -217,6 +246,8 @@ cmd_convert(int argc, char **argv)
     char *files[2];
     if (parse_take_args(argc, argv, &asf, files, 2) != 0)
         return usage(stderr);
+    if (prim_tool_check_clip_path("convert", files[1]) != 0)
+        return PRIM_TOOL_EXIT_INPUT;
     struct timespec start;
     clock_gettime(CLOCK_MONOTONIC, &start);
     struct prim_error err = {0};
@@ -249,11 +280,12 @@ cmd_convert(int argc, char **argv)
                 "knees and ankles %.1f cm, head and wrists %.1f cm\n",
                 100.0 * legs, 100.0 * ends);
     }
-    rc = prim_clip_save_bvh(clip, files[1], &err);
+    rc = prim_tool_save_clip(clip, files[1], &err);
     int code = 0;
     if (rc != 0) {
         prim_tool_report(rc, &err);
-        code = 1; /* the input was good; writing the output failed */
+        /* The input was good and writing failed, unless the take is more than a GLB holds. */
+        code = rc == PRIM_ERANGE ? PRIM_TOOL_EXIT_INPUT : 1;
     } else
         fprintf(stderr, "prim: wrote %s (%.2f s)\n", files[1], seconds_since(&start));
     prim_clip_free(clip);

@@ -1,8 +1,9 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * synth.c - `prim synth --model MODEL.json (--distance D [--target-height H] | --target X,Y,Z)
- * [--jump T:DX] [--rate HZ] --out OUT.bvh [--metrics M.json]`: one walk-and-reach by an
- * agent (prim_agent_*), written as BVH on the model's skeleton, with metrics.
+ * [--jump T:DX] [--rate HZ] --out OUT.bvh|OUT.glb [--metrics M.json]`: one walk-and-reach by
+ * an agent (prim_agent_*), written on the model's skeleton as BVH, or as glTF binary when the
+ * file name ends in .glb, with metrics.
  *
  * The agent starts standing at the origin facing +Z. Frame k of the output is the pose
  * prim_agent_step() returns for the step from k / rate to (k + 1) / rate; a jump of the
@@ -165,9 +166,11 @@ parse_args(int argc, char **argv, struct synth_args *a)
         return PRIM_TOOL_EXIT_INPUT;
     }
     if (a->out == NULL) {
-        fprintf(stderr, "prim: synth expects --out OUT.bvh\n");
+        fprintf(stderr, "prim: synth expects --out OUT.bvh or --out OUT.glb\n");
         return PRIM_TOOL_EXIT_INPUT;
     }
+    if (prim_tool_check_clip_path("synth", a->out) != 0)
+        return PRIM_TOOL_EXIT_INPUT;
     if (a->model == NULL)
         a->model = prim_tool_default_model();
     return 0;
@@ -219,7 +222,7 @@ print_plan(const struct prim_agent *agent, const char *why, double t_s, char las
 }
 
 static int
-write_bvh(const struct synth_run *run, double rate_hz, const char *path)
+write_clip(const struct synth_run *run, double rate_hz, const char *path)
 {
     struct prim_clip *clip = prim__clip_new(run->n_frames, rate_hz);
     if (clip == NULL) {
@@ -236,7 +239,7 @@ write_bvh(const struct synth_run *run, double rate_hz, const char *path)
                sizeof(run->frames[i].rot));
     }
     struct prim_error err = {0};
-    int rc = prim_clip_save_bvh(clip, path, &err);
+    int rc = prim_tool_save_clip(clip, path, &err);
     prim_clip_free(clip);
     if (rc != 0) {
         prim_tool_report(rc, &err);
@@ -274,7 +277,7 @@ simulate(struct synth_run *run, const struct synth_args *a, struct prim_agent *a
         if (!reached && k >= limit) {
             /* The frames are written all the same: they show what went wrong. */
             const char *last = run->n_frames ? run->frames[run->n_frames - 1].action : "none";
-            bool kept = write_bvh(run, a->rate_hz, a->out) == 0;
+            bool kept = write_clip(run, a->rate_hz, a->out) == 0;
             fprintf(stderr, "prim: synth: no reach within %g s (last action \"%s\")%s%s\n",
                     SYNTH_TIMEOUT_S, last, kept ? "; frames written to " : "", kept ? a->out : "");
             return 1;
@@ -722,7 +725,7 @@ prim_tool_synth(int argc, char **argv)
     print_plan(agent, "plan", 0.0, run.plan_types);
     rc = simulate(&run, &a, agent);
     if (rc == 0)
-        rc = write_bvh(&run, a.rate_hz, a.out);
+        rc = write_clip(&run, a.rate_hz, a.out);
     if (rc == 0 && a.metrics != NULL)
         rc = write_metrics(&run, a.rate_hz, a.metrics);
     if (rc == 0)

@@ -15,6 +15,14 @@ int prim_tool_report(int status, const struct prim_error *err);
 /* Parses a whole argument as a finite number; false (out untouched) if it is not one. */
 bool prim_tool_number(const char *arg, double *out);
 
+/* Writes a clip in the format its file name asks for: glTF binary for .glb (any letter case),
+ * BVH otherwise. Returns what prim_clip_save_glb / prim_clip_save_bvh return. */
+int prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err);
+
+/* 0 if a clip can be written to path; else prints why (a .gltf would need its buffer in a
+ * second file: .glb is the one-file form) and returns PRIM_TOOL_EXIT_INPUT. */
+int prim_tool_check_clip_path(const char *command, const char *path);
+
 /* The model a subcommand uses without --model: $PRIM_MODEL, else the source tree's
  * models/default.json (borrowed, static). */
 const char *prim_tool_default_model(void);
