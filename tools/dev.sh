@@ -24,6 +24,7 @@ packages=(
   libmicrohttpd-dev libwebsockets-dev
   systemd
   blender
+  python3-numpy  # Blender's glTF importer imports it; Debian's blender does not pull it in
   chromium
 )
 

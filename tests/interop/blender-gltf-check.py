@@ -1,0 +1,221 @@
+# SPDX-License-Identifier: MIT
+"""blender-gltf-check.py - does a glTF binary written by prim import into Blender as a rigged
+character and show the motion prim meant?
+
+    blender -b --factory-startup --python-exit-code 1 \\
+        --python tests/interop/blender-gltf-check.py -- OUT.glb OUT.json
+
+OUT.glb and OUT.json come from run-check.py (export-expected --glb, or prim synth with the
+same walk's BVH as the truth). The file goes through Blender's own glTF importer
+(bpy.ops.import_scene.gltf) with its default options, as a user would import it, after the
+scene's frame rate is set to the file's: the importer places keys at time x scene fps and
+does not set the rate itself. For every frame the scene is set to it and each pose bone's
+head is taken in world space (matrix_world @ pose_bone.head of the evaluated armature),
+then turned back from Blender's axes to glTF's: (x, y, z)_gltf = (x, z, -y)_blender.
+
+What must hold:
+  - one armature with 17 bones of the contract names and parents, and one mesh parented to
+    it, deformed by it (an Armature modifier) through 17 vertex groups named after them;
+  - one action on the armature spanning frames 0 .. frames - 1, a key a frame on every curve;
+  - every joint within 1 mm of prim's own forward kinematics of the clip (OUT.json "clip");
+  - against the source (OUT.json "source"), as blender-bvh-check.py: knees and ankles within
+    2 cm, head and wrists 6 cm, root travel 1 cm.
+Prints the worst figure of each group; exits 1 when a check fails, 2 on bad usage.
+"""
+import json
+import math
+import sys
+
+import bpy
+
+LIMITS = {"legs": 0.02, "ends": 0.06, "root": 0.01, "reader": 0.001}
+LEGS = ("l_knee", "l_ankle", "r_knee", "r_ankle")
+ENDS = ("head", "l_wrist", "r_wrist")
+
+
+def dist(a, b):
+    return math.sqrt(sum((a[k] - b[k]) ** 2 for k in range(3)))
+
+
+def sub(a, b):
+    return [a[k] - b[k] for k in range(3)]
+
+
+class Checker:
+    def __init__(self):
+        self.failures = []
+
+    def fail(self, text):
+        self.failures.append(text)
+        print("FAIL: " + text)
+
+
+def work_around_np_bool():
+    """Debian 12's Blender 3.4.1 imports glTF meshes with numpy's `np.bool`, an alias that
+    numpy 1.24 (Debian 12's python3-numpy) removed, so every glTF file with a mesh fails with
+    "module 'numpy' has no attribute 'bool'" under the importer's default shading option
+    (Blender's own builds of 3.4 bundle numpy 1.23, where the alias still exists). Putting
+    the alias back (it was the builtin bool) leaves the importer's work exactly as written;
+    a user of Debian's Blender gets the same by choosing Shading "Flat" or "Smooth".
+
+    numpy itself is Debian's python3-numpy, in /usr/lib/python3/dist-packages. Blender's
+    embedded Python takes its prefix from the first python3.11 on PATH, so when another one
+    comes first (pyenv's, a virtualenv's) that folder is not on sys.path: it is added back,
+    as Debian's Blender is built against Debian's Python."""
+    debian = "/usr/lib/python3/dist-packages"
+    if debian not in sys.path:
+        sys.path.append(debian)
+    import numpy
+
+    if "bool" not in numpy.__dict__:
+        numpy.bool = bool
+        print("blender-gltf-check: numpy %s has no np.bool: the alias is put back for the "
+              "importer" % numpy.__version__)
+
+
+def import_gltf(path, fps, check):
+    """Imports the file; returns (armature, mesh), or None after reporting why."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    work_around_np_bool()
+    scene = bpy.context.scene
+    scene.render.fps = fps
+    scene.render.fps_base = 1.0
+    before = set(bpy.data.objects)
+    try:
+        result = bpy.ops.import_scene.gltf(filepath=path)
+    except Exception as e:  # the operator raises RuntimeError with the importer's error
+        check.fail("import_scene.gltf raised: %s" % e)
+        return None
+    if result != {"FINISHED"}:
+        check.fail("import_scene.gltf returned %s" % sorted(result))
+        return None
+    new = [o for o in bpy.data.objects if o not in before]
+    arms = [o for o in new if o.type == "ARMATURE"]
+    meshes = [o for o in new if o.type == "MESH"]
+    if len(arms) != 1 or len(meshes) != 1 or len(new) != 2:
+        check.fail("expected one new armature and one mesh, found %s"
+                   % [(o.name, o.type) for o in new])
+        return None
+    return arms[0], meshes[0]
+
+
+def main(argv):
+    if len(argv) != 2:
+        print("usage: blender -b --python blender-gltf-check.py -- OUT.glb OUT.json",
+              file=sys.stderr)
+        return 2
+    glb_path, json_path = argv
+    with open(json_path, encoding="utf-8") as f:
+        expected = json.load(f)
+    check = Checker()
+    fps = round(expected["fps"])
+    if abs(fps - expected["fps"]) > 1e-6 * fps:
+        check.fail("a take at %g Hz: Blender's scene rate (and the importer's keys) are "
+                   "whole frames per second" % expected["fps"])
+        return 1
+    imported = import_gltf(glb_path, fps, check)
+    if imported is None:
+        return 1
+    arm, mesh = imported
+    scene = bpy.context.scene
+    names = expected["joints"]
+
+    # Skeleton: bones in joint order, with the contract names and parents.
+    bones = arm.data.bones
+    got_names = [b.name for b in bones]
+    if got_names != names:
+        check.fail("bones %s, expected %s" % (got_names, names))
+        return 1
+    for j, name in enumerate(names):
+        p = expected["parents"][j]
+        want = names[p] if p >= 0 else None
+        got = bones[name].parent.name if bones[name].parent else None
+        if got != want:
+            check.fail("%s: parent %s, expected %s" % (name, got, want))
+    # The mesh: deformed by the armature through one vertex group a joint.
+    mods = [m for m in mesh.modifiers if m.type == "ARMATURE"]
+    if mesh.parent != arm or len(mods) != 1 or mods[0].object != arm:
+        check.fail("mesh %s: parent %s, armature modifiers %s" % (
+            mesh.name, mesh.parent.name if mesh.parent else None,
+            [m.object.name if m.object else None for m in mods]))
+    groups = sorted(g.name for g in mesh.vertex_groups)
+    if groups != sorted(names):
+        check.fail("vertex groups %s, expected one a joint" % groups)
+    if check.failures:
+        return 1
+
+    # Frames: one action, keys on frames 0 .. frames - 1, one a frame on every curve.
+    frames = expected["frames"]
+    action = arm.animation_data.action if arm.animation_data else None
+    if action is None:
+        check.fail("the armature has no action")
+        return 1
+    for fc in action.fcurves:
+        n = len(fc.keyframe_points)
+        if n != frames:
+            check.fail("%s[%d]: %d keyframes, expected %d" % (fc.data_path, fc.array_index,
+                                                              n, frames))
+            return 1
+    first, last = action.frame_range
+    if frames > 1 and (abs(first) > 1e-3 or abs(last - (frames - 1)) > 1e-3):
+        check.fail("action frames %g..%g, expected 0..%d" % (first, last, frames - 1))
+        return 1
+
+    worst = {g: (0.0, "", 0) for g in ("legs", "ends", "root", "reader", "other")}
+
+    def note(group, e, joint, frame):
+        if e > worst[group][0]:
+            worst[group] = (e, joint, frame)
+
+    hips = names.index("hips")
+    got0 = None
+    for f in range(frames):
+        scene.frame_set(f)
+        depsgraph = bpy.context.evaluated_depsgraph_get()
+        ev = arm.evaluated_get(depsgraph)
+        mw = ev.matrix_world
+        got = []
+        for name in names:
+            b = mw @ ev.pose.bones[name].head
+            got.append([b.x, b.z, -b.y])  # Blender Z-up, -Y forward -> glTF Y-up, +Z forward
+        if f == 0:
+            got0 = got[hips]
+        src, fk = expected["source"][f], expected["clip"][f]
+        for j, name in enumerate(names):
+            note("reader", dist(got[j], fk[j]), name, f)
+            if j == hips:
+                continue
+            e = dist(sub(got[j], got[hips]), sub(src[j], src[hips]))
+            note("legs" if name in LEGS else "ends" if name in ENDS else "other", e, name, f)
+        note("root", dist(sub(got[hips], got0), sub(src[hips], expected["source"][0][hips])),
+             "hips", f)
+
+    print("Blender %s %s: armature %s with %d bones, mesh %s with %d vertices; action %s, "
+          "frames %g..%g at %d fps (%d keys a curve, %.6f s)" % (
+              bpy.app.version_string, glb_path, arm.name, len(bones), mesh.name,
+              len(mesh.data.vertices), action.name, first, last, fps, frames,
+              (last - first) / fps))
+
+    def line(label, group, limit=None):
+        e, joint, frame = worst[group]
+        verdict = "info" if limit is None else "ok" if e <= limit else "FAIL"
+        lim = "" if limit is None else " (limit %.3f mm)" % (1000 * limit)
+        print("Blender %s: %.3f mm at %s, frame %d%s %s" % (label, 1000 * e, joint, frame,
+                                                          lim, verdict))
+        if verdict == "FAIL":
+            check.failures.append(label)
+
+    line("knees/ankles vs source, relative to hips", "legs", LIMITS["legs"])
+    line("head/wrists vs source, relative to hips", "ends", LIMITS["ends"])
+    line("root travel vs source", "root", LIMITS["root"])
+    line("other joints vs source, relative to hips", "other")
+    line("all joints vs prim FK of the clip", "reader", LIMITS["reader"])
+    return 1 if check.failures else 0
+
+
+if __name__ == "__main__":
+    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    code = main(args)
+    sys.stdout.flush()
+    if code != 0:
+        sys.exit(code)
