@@ -6,7 +6,7 @@
 // screenshots; a click on the floor sends a goal and the character's root approaches it; a drag
 // of the goal makes it replan; crowd mode renders 200 agents; the model inspector draws the
 // report. Screenshots go to OUTDIR.
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { chromium } from 'playwright-core';
 import { pixelDifference } from './png.mjs';
@@ -17,8 +17,9 @@ const CHROMIUM = process.env.PRIM_CHROMIUM ?? '/usr/bin/chromium';
 const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 const distance2d = (p, q) => Math.hypot(p[0] - q[0], p[2] - q[2]);
 
-if (!existsSync(`${webRoot}/index.html`)) {
-  console.log(`FAIL the preview client is not built in ${webRoot}: npm ci --prefix web, then reconfigure (bash tools/dev.sh test does both)`);
+// web/build-page.py leaves a stand-in page, marked, where it could not build the real one.
+if (!existsSync(`${webRoot}/index.html`) || readFileSync(`${webRoot}/index.html`, 'utf8').includes('name="prim-preview" content="not built"')) {
+  console.log(`FAIL the preview client is not built in ${webRoot}: npm ci --prefix web, then build again (bash tools/dev.sh test does both)`);
   process.exit(1);
 }
 const d = await startPrimd({ primd, model: `${root}/models/default.json`, webRoot, out });

@@ -56,3 +56,10 @@ test('security-transport', debian_python,
   args: [files('security-transport.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'security-transport'],
   suite: 'integration', env: test_env, timeout: 180, is_parallel: false)
+
+# A build without the preview client's node or node_modules says what is missing, and primd
+# serves a page at / that says the same (web/build-page.py).
+test('web-page', debian_python,
+  args: [files('web-page.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'web-page'],
+  suite: 'integration', env: test_env, timeout: 60)
