@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * agent.h - an agent's state, shared by agent.c (its actions: the oscillators, the weights
- * and their blending, the plan and its calibration) and feet.c (its feet and the root). One
+ * agent.h - an agent's state, shared by the files that make it move: agent.c (its state
+ * machine and the API), mix.c (its signals), slot.c (an action's weights), approach.c (the
+ * plan and its calibration), reach.c (the reach) and feet.c (its feet and the root). One
  * thread at a time per agent (prim.h).
  */
 #ifndef PRIM_AGENT_H
@@ -11,6 +12,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "body.h"
 #include "hopf.h"
 #include "model.h"
 #include "planner.h"
@@ -18,7 +20,8 @@
 
 #define PRIM__AGENT_BETA (PRIM_PI / 5.0) /* Eq. 2's half-width of the blend, rad of phase */
 #define PRIM__AGENT_MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
-#define PRIM__AGENT_STAND 0 /* action "type" of the held pose */
+#define PRIM__AGENT_STAND 0         /* action "type" of the held pose */
+#define PRIM__AGENT_STAND_OMEGA 4.0 /* rad/s: the oscillator idles at this rate while standing */
 
 /* One action's weights as LWLR gives them for its planned step. */
 struct slot {
@@ -127,11 +130,6 @@ struct prim_agent {
     double next_goal[3];
 };
 
-/*
- * The slots Eq. 2 blends at phase phi: the current one (to) alone, from NULL; or the current
- * into the next over [2 pi - beta, 2 pi), the previous into the current over [0, beta).
- * Returns phi counted from the transition (negative before it).
- */
 /* Eq. 2's alpha at phase signed_phi from the transition, in [-beta, beta]: 0 to 1, smooth. */
 static inline double
 prim__agent_blend_alpha(double signed_phi)
@@ -139,8 +137,87 @@ prim__agent_blend_alpha(double signed_phi)
     return 0.5 * (1.0 + sin(PRIM_PI * signed_phi / (2.0 * PRIM__AGENT_BETA)));
 }
 
+static inline double
+prim__horizontal_distance(const double a[3], const double b[3])
+{
+    return hypot(a[0] - b[0], a[2] - b[2]);
+}
+
+/* ---- agent.c ------------------------------------------------------------------------ */
+
+/* A new action begins at the phase wrap. */
+void prim__agent_begin_action(struct prim_agent *a);
+
+/* A walk from standing begins: the start (committed) becomes the action at phase 0. */
+void prim__agent_start_walk(struct prim_agent *a);
+
+/* ---- mix.c -------------------------------------------------------------------------- */
+
+/*
+ * The slots Eq. 2 blends at phase phi: the current one (to) alone, from NULL; or the current
+ * into the next over [2 pi - beta, 2 pi), the previous into the current over [0, beta).
+ * Returns phi counted from the transition (negative before it).
+ */
 double prim__agent_blend_window(const struct prim_agent *a, double phi, const struct slot **from,
                                 const struct slot **to);
+
+/* Eq. 1 for slot s alone on the cycle at phase phi, s0 = cos(phi / 2), the spans of part (poses
+ * computed ahead: holds, a slot's travel, the reach's path). */
+void prim__mix_slot_at(const struct prim_agent *a, const struct slot *s,
+                       const struct prim__body_part *part, double phi, double sig[PRIM__SIGNALS]);
+
+/* The signals at phase phi of the actions in play (Eq. 1 and 2) from the network's state. */
+void prim__mix_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
+                   double sig[PRIM__SIGNALS]);
+
+/* The signals smoothed by the agent's follower over dt; replaces sig with its state. */
+void prim__mix_smooth(struct prim_agent *a, const struct prim__body_part *part, double dt,
+                      double sig[PRIM__SIGNALS]);
+
+/* ---- slot.c ------------------------------------------------------------------------- */
+
+/* The weights of an action from its LWLR map asked for p's length (the type's defaults if
+ * it fails). */
+void prim__slot_fill_asked(const struct prim_agent *a, const struct prim__planned *p,
+                           struct slot *s);
+
+/* The weights of a planned action, whose length is the hips' travel. */
+void prim__slot_fill(const struct prim_agent *a, const struct prim__planned *p, struct slot *s);
+
+/* A held pose: the signals of slot `from` at phase phi, constant. */
+void prim__slot_hold(const struct prim_agent *a, const struct slot *from, double phi,
+                     struct slot *s);
+
+/* How far a held pose's hips face to the left of the heading (rad). */
+double prim__slot_held_yaw(const struct slot *held);
+
+/* ---- approach.c --------------------------------------------------------------------- */
+
+/* Replans from where the hips will be at the end of the current action. */
+void prim__approach_replan(struct prim_agent *a);
+
+/* Decides the next action, beta before the current one ends. */
+void prim__approach_commit(struct prim_agent *a);
+
+/* The turn of cycle s, begun with the hips at `from` facing `heading`, that leaves the goal
+ * where it should be when the cycle ends. */
+double prim__approach_turn(const struct prim_agent *a, const struct slot *s, const double from[3],
+                           double heading);
+
+/* ---- reach.c ------------------------------------------------------------------------ */
+
+/* The stance for the goal's height and hand: where the learned reach brings the palm there. */
+void prim__reach_stance(struct prim_agent *a);
+
+/* The reach begins: when its primitives bring the palm closest, and where its feet stand. */
+void prim__reach_plan(struct prim_agent *a);
+
+/* The arm (and the spine) drawn onto the target at phase phi of the reach; updates rot, wr and
+ * pos (hips-relative) of the whole pose. */
+void prim__reach_arm(const struct prim_agent *a, double phi, double rot[PRIM_JOINT_COUNT * 4],
+                     double wr[PRIM_JOINT_COUNT * 4], double pos[PRIM_JOINT_COUNT * 3]);
+
+/* ---- feet.c ------------------------------------------------------------------------- */
 
 /*
  * The root from the feet and the legs bent to them (feet.c): soles are the sole points of the

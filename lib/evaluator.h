@@ -105,7 +105,7 @@ uint32_t prim__source_table_turns(double angle_rad);
  * same cubic of the same node row as prim__source_table_eval_delayed at r = 1, evaluated in
  * float (as the table is kept: its values' rounding, 6e-8 of them, is far below its error)
  * and indexed by integer arithmetic: about a third of the instructions an evaluation
- * (agent.c calls it for every signal of every frame, and mixes the sources in float too).
+ * (mix.c calls it for every signal of every frame, and mixes the sources in float too).
  * Allocation-free, lock-free, thread-safe on a built table.
  */
 void prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j, uint32_t theta,

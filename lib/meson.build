@@ -26,14 +26,18 @@ libprim_sources = files(
 # (callgrind). No fast-math: the results are the same bits.
 libprim_frame_sources = files(
   'agent.c',
+  'approach.c',
   'body.c',
   'evaluator.c',
   'feet.c',
   'hopf.c',
   'limb.c',
+  'mix.c',
   'planner.c',
   'quat.c',
+  'reach.c',
   'runtime.c',
+  'slot.c',
 )
 
 libprim_inc = include_directories('include', '.')

@@ -87,7 +87,7 @@ double prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__act
 
 /*
  * The hips' travel over one cycle of a gait action asked for length_m (at the typical
- * duration, target height height_m), by the agent's own stance rule. In agent.c, which
+ * duration, target height height_m), by the agent's own stance rule. In approach.c, which
  * knows poses; rt needs its table and ranges.
  */
 double prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
