@@ -38,6 +38,13 @@ test('primd', debian_python,
     meson.current_build_dir() / 'primd'],
   suite: 'integration', env: test_env, timeout: 300)
 
+# The retargeting contract of proto/engines.md: streamed frames in Unity's, Unreal's and
+# Godot's conventions, and onto a rig of its own bone lengths and bind pose.
+test('engines', debian_python,
+  args: [files('engines-test.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'engines'],
+  suite: 'integration', env: test_env, timeout: 120)
+
 test('systemd', find_program('systemd.sh'),
   args: [primd_exe, meson.project_source_root(), meson.current_build_dir() / 'systemd'],
   suite: 'integration', env: test_env, timeout: 60)
