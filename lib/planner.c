@@ -3,7 +3,6 @@
  * planner.c - actions and step lengths to the comfort distance (see planner.h).
  */
 #include <math.h>
-#include <string.h>
 
 #include "planner.h"
 
@@ -72,10 +71,10 @@ prim__plan(const struct prim__runtime *rt, bool standing, double walk_m, double 
 {
     /*
      * Turning cycles first while more is left than the adaptive step aims by, each as far as
-     * its type turns in the data and as long as its turning cycles are (and the walk left
-     * is, but for the type's shortest cycle in the data); what they walk
-     * counts towards the goal by how far their mean heading points at it (a turn away from
-     * a goal behind takes the hips further off).
+     * its type turns in the data, as long as its turning cycles are and no longer than the
+     * walk left (but for the type's shortest cycle in the data). What they walk counts
+     * towards the goal by how far their mean heading points at it (a turn away from a goal
+     * behind takes the hips further off).
      */
     size_t n = 0;
     double left = turn_rad;

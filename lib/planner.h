@@ -14,7 +14,8 @@
  * margin lets the agent lengthen the last when it calibrates it), but never more than the
  * shortest cycle the maps travel leaves room for (then fewer, longer cycles), and none is
  * longer than the maps travel where the adaptive step can take the rest; the adaptive step
- * within the travel its map can give; a walk too short for one cycle is a single adaptive
+ * within the travel its map can give, and no longer than the median of its few instances
+ * where a gait cycle fits before it; a walk too short for one cycle is a single adaptive
  * step (near goals), but from standing a start and the adaptive step as soon as the
  * shortest start fits before it (the adaptive step alone sets off at walking speed); one
  * shorter than half the shortest adaptive step is reached for without stepping. A plan remade on the way keeps its number of cycles while they fit.

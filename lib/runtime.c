@@ -3,7 +3,7 @@
  * runtime.c - what synthesis derives from a model once (see runtime.h).
  *
  * The ranges come from the LWLR samples the model keeps (every training instance's length,
- * duration and reach height): percentiles rather than the extremes, because the extremes
+ * duration and reach height or turn): percentiles rather than the extremes, because the extremes
  * of a few hundred real steps include turning on the spot and near-running.
  */
 #include <math.h>
@@ -14,8 +14,8 @@
 #include "private.h"
 #include "runtime.h"
 
-/* Least squares y = b[0] x0 + b[1] x1 (no intercept: the variables are centred); a
- * regressor without spread gets 0. */
+/* Least squares y = b[0] x0 + b[1] x1 without an intercept (the variables are taken from
+ * their typical values); a regressor without spread gets 0. */
 static void
 least_squares2(const double *x0, const double *x1, const double *y, size_t n, double b[2])
 {
