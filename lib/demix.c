@@ -687,14 +687,15 @@ delay_cost_value(const struct delay_cost *o, double tau)
     return f[0];
 }
 
-/* A stationary point of F in (lo, hi) from x: Newton steps, bisection when they leave the
- * bracket or the curvature is not positive. */
+/* A stationary point of F in (lo, hi) from x, where F and its derivatives are f0: Newton
+ * steps, bisection when they leave the bracket or the curvature is not positive. */
 static double
-refine(const struct delay_cost *o, double x, double lo, double hi)
+refine(const struct delay_cost *o, double x, const double f0[3], double lo, double hi)
 {
     for (int it = 0; it < REFINE_STEPS; it++) {
-        double f[3];
-        delay_cost_eval(o, x, f);
+        double f[3] = {f0[0], f0[1], f0[2]};
+        if (it > 0)
+            delay_cost_eval(o, x, f);
         if (f[1] > 0.0)
             hi = x;
         else
@@ -714,17 +715,19 @@ refine(const struct delay_cost *o, double x, double lo, double hi)
 }
 
 /*
- * The best delay for one 1-D problem: the best lag of grid (F on the n integer lags) when it
- * is given and not within a sample of the current delay, refined below one sample when polish
- * is set (from the current delay when the grid's best is near it); the current delay itself
- * stays a candidate. Returns it with its F in *f_best.
+ * The best delay for one 1-D problem, given F and its derivatives at the current delay
+ * (f_cur): the best lag of grid (F on the n integer lags) when it is given and not within a
+ * sample of the current delay, refined below one sample when polish is set (from the current
+ * delay when the grid's best is near it); the current delay itself stays a candidate. Returns
+ * it with its F in *f_best. F is evaluated once a point: it is most of a search's cost.
  */
 static double
-best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool polish,
-           double *f_best)
+best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], const double *grid,
+           bool polish, double *f_best)
 {
     size_t n = o->d->n;
-    double best = tau_cur, fb = delay_cost_value(o, tau_cur), x0 = tau_cur;
+    double best = tau_cur, fb = f_cur[0], x0 = tau_cur;
+    double f0[3] = {f_cur[0], f_cur[1], f_cur[2]};
     if (grid) {
         size_t mb = 0;
         for (size_t m = 1; m < n; m++)
@@ -733,10 +736,10 @@ best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool 
         double m = (double)mb, half = 0.5 * (double)n;
         if (fabs(wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
             x0 = m;
-            double fm = delay_cost_value(o, m);
-            if (fm < fb) {
+            delay_cost_eval(o, m, f0);
+            if (f0[0] < fb) {
                 best = m;
-                fb = fm;
+                fb = f0[0];
             }
         }
     }
@@ -744,7 +747,7 @@ best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool 
         *f_best = fb;
         return best;
     }
-    double x = refine(o, x0, x0 - 1.0, x0 + 1.0);
+    double x = refine(o, x0, f0, x0 - 1.0, x0 + 1.0);
     double fx = delay_cost_value(o, x);
     if (fx < fb) {
         best = x;
@@ -1422,8 +1425,10 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
             F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
         }
     }
-    *f_cur = delay_cost_value(&o, tau_cur);
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, polish, f_best), n);
+    double fc[3];
+    delay_cost_eval(&o, tau_cur, fc);
+    *f_cur = fc[0];
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
     return 0;
 }
 
@@ -1772,8 +1777,10 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
         .ss = ss,
         .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
     };
-    *f_cur = delay_cost_value(&o, tau_cur);
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, true, f_best), n);
+    double fc[3];
+    delay_cost_eval(&o, tau_cur, fc);
+    *f_cur = fc[0];
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, true, f_best), n);
     return 0;
 }
 
