@@ -469,6 +469,38 @@ trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, 
     g[2] = -th * th * g2;
 }
 
+/*
+ * Two polynomials' trig_sum at once, a's in the first lane of a vector and b's in the second:
+ * each lane does trig_sum's arithmetic in trig_sum's order (no contraction, no reordering), so
+ * the results are trig_sum's bits, at close to the cost of one.
+ */
+typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
+
+static void
+trig_sum2(const struct dft *d, const double *ar, const double *ai, const double *br,
+          const double *bi, size_t count, const double *tc, const double *ts, double ga[3],
+          double gb[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    v2d g0 = {0.0, 0.0}, g1 = g0, g2 = g0;
+    for (size_t h = 0; h < count; h++) {
+        v2d c = {tc[h], tc[h]}, s = {ts[h], ts[h]};
+        v2d cr = {ar[h], br[h]}, ci = {ai[h], bi[h]};
+        v2d re = cr * c + ci * s;
+        v2d im = ci * c - cr * s;
+        v2d w = {(double)h, (double)h};
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+    }
+    ga[0] = g0[0];
+    ga[1] = th * g1[0];
+    ga[2] = -th * th * g2[0];
+    gb[0] = g0[1];
+    gb[1] = th * g1[1];
+    gb[2] = -th * th * g2[1];
+}
+
 /* The same without a table. */
 static void
 trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
@@ -602,18 +634,26 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         double g[3];
         size_t m = o->m;
         double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
+        /* g and the alphas, in pairs: (g, alpha_0) first when m is odd. */
+        size_t p = 0;
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
         } else {
             trig_table(c1, s1, nb, tc, ts);
-            trig_sum(o->d, o->vr, o->vi, nb, tc, ts, g);
+            if (m % 2 == 1) {
+                trig_sum2(o->d, o->vr, o->vi, o->ar, o->ai, nb, tc, ts, g, al);
+                p = 1;
+            } else {
+                trig_sum(o->d, o->vr, o->vi, nb, tc, ts, g);
+            }
         }
         num[0] = g[0] * g[0];
         num[1] = 2.0 * g[0] * g[1];
         num[2] = 2.0 * (g[1] * g[1] + g[0] * g[2]);
         /* den = D - alpha^T H alpha */
-        for (size_t q = 0; q < m; q++)
-            trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
+        for (; p < m; p += 2)
+            trig_sum2(o->d, o->ar + p * nb, o->ai + p * nb, o->ar + (p + 1) * nb,
+                      o->ai + (p + 1) * nb, nb, tc, ts, al + 3 * p, al + 3 * (p + 1));
         for (size_t q = 0; q < m; q++) {
             double ha[3] = {0};
             for (size_t r = 0; r < m; r++)
@@ -636,10 +676,9 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
     trig_table(c1, s1, o->d->n + 1, tc, ts);
     trig_sum(o->d, o->kr, o->ki, o->d->n + 1, tc, ts, num);
-    for (size_t q = 0; q < m; q++) {
-        trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
-        trig_sum(o->d, o->gr + q * nb, o->gi + q * nb, nb, tc, ts, ga + 3 * q);
-    }
+    for (size_t q = 0; q < m; q++)
+        trig_sum2(o->d, o->ar + q * nb, o->ai + q * nb, o->gr + q * nb, o->gi + q * nb, nb, tc, ts,
+                  al + 3 * q, ga + 3 * q);
     for (size_t q = 0; q < m; q++) {
         /* (H gamma)_q, (M alpha)_q, (H alpha)_q for derivative orders 0, 1, 2. */
         double hg[3] = {0}, ma[3] = {0}, ha[3] = {0};
