@@ -237,7 +237,11 @@ struct dft {
     bool even;   /* n even: z[n - 1] is the Nyquist harmonic n / 2 */
     double *cs;  /* 2 n: cos and sin of 2 pi m / n at [2 m], [2 m + 1] */
     size_t *rev; /* n: bit reversal when n is a power of two (FFT), else NULL (direct DFT) */
-    double *buf; /* 2 n: one complex sequence, for the FFT; NULL with rev NULL */
+    double *buf; /* 2 n: one complex sequence for the FFT, real parts then imaginary parts;
+                  * NULL with rev NULL */
+    double *tw;  /* 2 n: the FFT's twiddles exp(-i pi k / h), k < h, of its stage of half
+                  * length h at [h - 1 + k], real parts then (at + n) imaginary; NULL with rev
+                  * NULL */
 };
 
 static void
@@ -250,32 +254,68 @@ dft_table(struct dft *d)
     }
 }
 
-/* In place, a[2 m] + i a[2 m + 1] <- sum_k a_k exp(-2 pi i m k / n); n a power of two. */
+/* The twiddles of fft, from the cos and sin table (the same numbers, only gathered). */
 static void
-fft(const struct dft *d, double *a)
+fft_table(struct dft *d)
 {
     size_t n = d->n;
-    for (size_t k = 0; k < n; k++) {
-        size_t r = d->rev[k];
-        if (r > k) {
-            double t0 = a[2 * k], t1 = a[2 * k + 1];
-            a[2 * k] = a[2 * r];
-            a[2 * k + 1] = a[2 * r + 1];
-            a[2 * r] = t0;
-            a[2 * r + 1] = t1;
+    for (size_t half = 1; half < n; half <<= 1) {
+        size_t step = n / (2 * half);
+        for (size_t k = 0; k < half; k++) {
+            d->tw[half - 1 + k] = d->cs[2 * k * step];
+            d->tw[n + half - 1 + k] = -d->cs[2 * k * step + 1];
         }
     }
-    for (size_t len = 2; len <= n; len <<= 1) {
-        size_t half = len / 2, step = n / len;
-        for (size_t s = 0; s < n; s += len) {
-            for (size_t k = 0; k < half; k++) {
-                double wr = d->cs[2 * k * step], wi = -d->cs[2 * k * step + 1];
-                double *p = a + 2 * (s + k), *q = a + 2 * (s + k + half);
-                double tr = q[0] * wr - q[1] * wi, ti = q[0] * wi + q[1] * wr;
-                q[0] = p[0] - tr;
-                q[1] = p[1] - ti;
-                p[0] += tr;
-                p[1] += ti;
+}
+
+typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
+
+static v2d
+load2(const double *p)
+{
+    v2d v;
+    memcpy(&v, p, sizeof(v));
+    return v;
+}
+
+static void
+store2(double *p, v2d v)
+{
+    memcpy(p, &v, sizeof(v));
+}
+
+/*
+ * In place, re[m] + i im[m] <- sum_k a_k exp(-2 pi i m k / n), n a power of two, with a_k
+ * given at position rev[k] (bit-reversed order): radix 2, decimation in time. The real and
+ * imaginary parts lie apart so that neighbouring butterflies share a vector; each does
+ * t = q w, q = p - t, p = p + t in that order, lane by lane, so the bits are those of one
+ * butterfly at a time.
+ */
+static void
+fft(const struct dft *d, double *re, double *im)
+{
+    size_t n = d->n;
+    for (size_t half = 1; half < n; half <<= 1) {
+        const double *twr = d->tw + half - 1, *twi = twr + n;
+        for (size_t s = 0; s < n; s += 2 * half) {
+            double *pr = re + s, *pi = im + s, *qr = pr + half, *qi = pi + half;
+            size_t k = 0;
+            for (; k + 2 <= half; k += 2) {
+                v2d wr = load2(twr + k), wi = load2(twi + k);
+                v2d ar = load2(pr + k), ai = load2(pi + k), br = load2(qr + k), bi = load2(qi + k);
+                v2d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                store2(qr + k, ar - tr);
+                store2(qi + k, ai - ti);
+                store2(pr + k, ar + tr);
+                store2(pi + k, ai + ti);
+            }
+            for (; k < half; k++) {
+                double wr = twr[k], wi = twi[k];
+                double tr = qr[k] * wr - qi[k] * wi, ti = qr[k] * wi + qi[k] * wr;
+                qr[k] = pr[k] - tr;
+                qi[k] = pi[k] - ti;
+                pr[k] += tr;
+                pi[k] += ti;
             }
         }
     }
@@ -294,19 +334,19 @@ spec_forward(const struct dft *d, const double *x, double *z)
     size_t n = d->n, top = n / 2;
     double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
     if (d->rev) {
-        double *buf = d->buf;
+        double *re = d->buf, *im = re + n;
         for (size_t k = 0; k < n; k++) {
-            buf[2 * k] = x[k];
-            buf[2 * k + 1] = 0.0;
+            re[d->rev[k]] = x[k];
+            im[d->rev[k]] = 0.0;
         }
-        fft(d, buf);
-        z[0] = a * buf[0];
+        fft(d, re, im);
+        z[0] = a * re[0];
         for (size_t h = 1; h <= d->nh; h++) {
-            z[2 * h - 1] = b * buf[2 * h];
-            z[2 * h] = b * buf[2 * h + 1];
+            z[2 * h - 1] = b * re[h];
+            z[2 * h] = b * im[h];
         }
         if (d->even)
-            z[n - 1] = a * buf[2 * top];
+            z[n - 1] = a * re[top];
         return;
     }
     double s0 = 0.0;
@@ -408,15 +448,14 @@ lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, 
     if (count > n)
         count = n;
     if (d->rev) {
-        double *buf = d->buf;
+        double *re = d->buf, *im = re + n;
         for (size_t h = 0; h < n; h++) {
-            buf[2 * h] = h < count ? cr[h] : 0.0;
-            buf[2 * h + 1] = h < count ? ci[h] : 0.0;
+            re[d->rev[h]] = h < count ? cr[h] : 0.0;
+            im[d->rev[h]] = h < count ? ci[h] : 0.0;
         }
-        buf[0] += extra;
-        fft(d, buf);
-        for (size_t m = 0; m < n; m++)
-            g[m] = buf[2 * m];
+        re[0] += extra; /* rev[0] = 0 */
+        fft(d, re, im);
+        memcpy(g, re, n * sizeof(*g));
         return;
     }
     for (size_t m = 0; m < n; m++) {
@@ -474,8 +513,6 @@ trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, 
  * each lane does trig_sum's arithmetic in trig_sum's order (no contraction, no reordering), so
  * the results are trig_sum's bits, at close to the cost of one.
  */
-typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
-
 static void
 trig_sum2(const struct dft *d, const double *ar, const double *ai, const double *br,
           const double *bi, size_t count, const double *tc, const double *ts, double ga[3],
@@ -1004,6 +1041,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         shared ? 0 : 2 * (nh + 2) * jj, /* Nh */
         shared ? 0 : 2 * (nh + 2) * J,  /* bh */
         2 * n,                          /* cs */
+        2 * n,                          /* tw */
     };
     size_t total = 0;
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(sizes); k++) {
@@ -1022,7 +1060,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         &f->T,        &f->Z,      &f->rhs,  &f->sol,       &f->psd,      &f->cr,     &f->ci,
         &f->pr,       &f->pi,     &f->qr,   &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
         &f->grid,     &f->grids,  &f->work, &f->A2,        &f->CA2,      &f->tau2,   &f->V,
-        &f->E,        &f->ep,     &f->cur,  &f->Nh,        &f->bh,       &f->d.cs,
+        &f->E,        &f->ep,     &f->cur,  &f->Nh,        &f->bh,       &f->d.cs,   &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1054,6 +1092,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         }
         f->d.rev = f->rev;
         f->d.buf = f->fftbuf;
+        fft_table(&f->d);
     }
     return 0;
 }
