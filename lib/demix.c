@@ -940,6 +940,11 @@ struct fit {
     double *kgrid;             /* J n: their lag grids */
     double *grid;              /* n */
     double *grids;             /* (2 J + 1) n */
+    double *pgrid;             /* 2 J J n: a greedy re-assignment's lag grids of the pairs of a
+                                * chosen delayed source k (and, shared, of C times it) with
+                                * source j, at [(k J + j) n] (and [(J J + k J + j) n]) */
+    bool *pvalid;              /* J J: which of them are made */
+    const double **gp;         /* 2 J: the lag grids of the others in a search */
     double *work;              /* 6 J + 2 (n + 1) */
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
@@ -965,6 +970,8 @@ static void
 fit_fini(struct fit *f)
 {
     free(f->idx);
+    free(f->pvalid);
+    free(f->gp);
     free(f->used);
     free(f->block);
     free(f->rev);
@@ -1030,6 +1037,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         J * n,                          /* kgrid */
         n,                              /* grid */
         (2 * J + 1) * n,                /* grids */
+        2 * jj * n,                     /* pgrid */
         6 * J + 2 * (n + 1),            /* work */
         J * n,                          /* A2 */
         J * n,                          /* CA2 */
@@ -1054,13 +1062,14 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         return PRIM_ENOMEM;
     f->block = p;
     double **dest[] = {
-        &f->xs,       &f->xx,     &f->C,    &f->Ci,        &f->start,    &f->S,      &f->tau,
-        &f->w,        &f->Y,      &f->P,    &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
-        &f->tau_best, &f->w_best, &f->hist, &f->hist_best, &f->A,        &f->B,      &f->G,
-        &f->T,        &f->Z,      &f->rhs,  &f->sol,       &f->psd,      &f->cr,     &f->ci,
-        &f->pr,       &f->pi,     &f->qr,   &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
-        &f->grid,     &f->grids,  &f->work, &f->A2,        &f->CA2,      &f->tau2,   &f->V,
-        &f->E,        &f->ep,     &f->cur,  &f->Nh,        &f->bh,       &f->d.cs,   &f->d.tw,
+        &f->xs,       &f->xx,     &f->C,     &f->Ci,        &f->start,    &f->S,      &f->tau,
+        &f->w,        &f->Y,      &f->P,     &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
+        &f->tau_best, &f->w_best, &f->hist,  &f->hist_best, &f->A,        &f->B,      &f->G,
+        &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
+        &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
+        &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
+        &f->V,        &f->E,      &f->ep,    &f->cur,       &f->Nh,       &f->bh,     &f->d.cs,
+        &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1069,7 +1078,9 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
     }
     f->idx = prim__calloc(2 * J, sizeof(*f->idx));
     f->used = prim__calloc(J, sizeof(*f->used));
-    if (!f->idx || !f->used)
+    f->pvalid = prim__calloc(J * J, sizeof(*f->pvalid));
+    f->gp = prim__calloc(2 * J, sizeof(*f->gp));
+    if (!f->idx || !f->used || !f->pvalid || !f->gp)
         return PRIM_ENOMEM;
     f->d.n = n;
     f->d.nh = nh;
@@ -1793,12 +1804,19 @@ free_normalize(struct fit *f)
  * The best delay of source j in a row x (free delays) given m other delayed sources, rows
  * others[] of A: the lag grid when grid is set, and the refinement. Returns 0 or PRIM_ENUMERIC,
  * with the best delay, its F and F at tau_cur.
+ *
+ * What does not depend on j (the others' Gram inverse H and the row's residual r after them)
+ * is made when *ready is false, then *ready is set: searches for several sources against the
+ * same others (a greedy re-assignment's candidates) pass the same flag and share it. With
+ * cached set the others' lag grids with source j are kept in f->pgrid, to be reused while
+ * the rows of A they come from stay as they are (free_reassign).
  */
 static int
 row_search(struct fit *f, const double *x, const double *A, size_t j, const size_t *others,
-           size_t m, double tau_cur, bool grid, double *tau_best, double *f_best, double *f_cur)
+           size_t m, double tau_cur, bool grid, bool cached, bool *ready, double *tau_best,
+           double *f_best, double *f_cur)
 {
-    size_t n = f->n, nb = n / 2 + 1;
+    size_t n = f->n, nb = n / 2 + 1, J = f->J;
     double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
     const double *s = f->S + j * n;
     double ss = dot(s, s, n);
@@ -1806,39 +1824,50 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
     *f_best = *f_cur = 0.0;
     if (!(ss > DBL_MIN))
         return 0;
-    /* The others' Gram inverse H, r = x - A_o^T H A_o x, and their spectra. */
-    for (size_t q = 0; q < m; q++) {
-        size_t k = others[q];
-        for (size_t t = 0; t <= q; t++)
-            H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
-        beta[q] = dot(A + k * n, x, n);
-        cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
+    if (!*ready) {
+        /* The others' Gram inverse H and r = x - A_o^T H A_o x. */
+        for (size_t q = 0; q < m; q++) {
+            size_t k = others[q];
+            for (size_t t = 0; t <= q; t++)
+                H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
+            beta[q] = dot(A + k * n, x, n);
+        }
+        memcpy(r, x, n * sizeof(*r));
+        if (m > 0) {
+            int status = psd_inverse(m, H, f->psd);
+            if (status)
+                return status;
+            sym_mul(m, H, beta, b);
+            for (size_t q = 0; q < m; q++)
+                axpy(-b[q], A + others[q] * n, r, n);
+        }
+        *ready = true;
     }
-    memcpy(r, x, n * sizeof(*r));
-    if (m > 0) {
-        int status = psd_inverse(m, H, f->psd);
-        if (status)
-            return status;
-        sym_mul(m, H, beta, b);
-        for (size_t q = 0; q < m; q++)
-            axpy(-b[q], A + others[q] * n, r, n);
-    }
+    for (size_t q = 0; q < m; q++)
+        cross_spectrum(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
     cross_spectrum(&f->d, r, s, f->cr, f->ci);
     double *F = NULL;
     if (grid) {
         /* Integer lags, D = |s|^2: F = -g^2 / (D - alpha^T H alpha). */
-        double *ag = f->grids;
-        F = ag + m * n;
+        const double **ag = f->gp;
+        F = f->grids + m * n;
         lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
-        for (size_t q = 0; q < m; q++)
-            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
+        for (size_t q = 0; q < m; q++) {
+            size_t pair = others[q] * J + j;
+            double *g = cached ? f->pgrid + pair * n : f->grids + q * n;
+            if (!cached || !f->pvalid[pair])
+                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, g);
+            if (cached)
+                f->pvalid[pair] = true;
+            ag[q] = g;
+        }
         for (size_t lag = 0; lag < n; lag++) {
             double den = ss;
             for (size_t q = 0; q < m; q++) {
                 double ha = 0.0;
                 for (size_t t = 0; t < m; t++)
-                    ha += H[q * m + t] * ag[t * n + lag];
-                den -= ag[q * n + lag] * ha;
+                    ha += H[q * m + t] * ag[t][lag];
+                den -= ag[q][lag] * ha;
             }
             F[lag] = den > 1e-12 * ss ? -f->grid[lag] * f->grid[lag] / den : 0.0;
         }
@@ -1889,14 +1918,17 @@ free_reassign(struct fit *f, size_t row, double *A, size_t first)
         e_cur += b[j] * dot(G + j * J, b, J);
     double total = 0.0;
     memset(used, 0, J * sizeof(*used));
+    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
     for (size_t step = 0; step < J; step++) {
         size_t bj = J;
         double bf = HUGE_VAL, bt = 0.0;
+        bool ready = false;
         for (size_t j = 0; j < J; j++) {
             if (used[j] || (step == 0 && first < J && j != first))
                 continue;
             double t, fb, fc;
-            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, &t, &fb, &fc);
+            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, true, &ready,
+                                &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -1946,7 +1978,9 @@ free_delays(struct fit *f, bool global, bool thorough)
             for (size_t q = 0; q + 1 < J; q++)
                 others[q] = q < j ? q : q + 1;
             double t, fb, fc;
-            status = row_search(f, x, A, j, others, J - 1, tau[j], global, &t, &fb, &fc);
+            bool ready = false;
+            status =
+                row_search(f, x, A, j, others, J - 1, tau[j], global, false, &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
