@@ -1424,13 +1424,18 @@ shared_normalize(struct fit *f)
  * shared_delays prepared, given m other delayed sources, rows others[] of A (and of CA =
  * C A): the lag grid when grid is set, refined when polish is set (best_delay). Returns 0 or
  * PRIM_ENUMERIC, with the best delay and its F (minus the energy it adds) and F at tau_cur.
+ *
+ * What does not depend on j (the others' H and M) is made when *ready is false, then *ready
+ * is set: searches against the same others pass the same flag and share it. With cached set
+ * the others' lag grids with source j are kept in f->pgrid for as long as the rows of A and
+ * CA they come from stay as they are (shared_reassign).
  */
 static int
 delay_search(struct fit *f, const double *A, const double *CA, size_t j, const size_t *others,
-             size_t m, double tau_cur, bool grid, bool polish, double *tau_best, double *f_best,
-             double *f_cur)
+             size_t m, double tau_cur, bool grid, bool polish, bool cached, bool *ready,
+             double *tau_best, double *f_best, double *f_cur)
 {
-    size_t n = f->n, nb = n / 2 + 1;
+    size_t n = f->n, nb = n / 2 + 1, J = f->J;
     double *H = f->T, *K = f->Z, *M = f->G;
     const double *s = f->S + j * n;
     double ss = dot(s, s, n);
@@ -1438,38 +1443,44 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
     *f_best = *f_cur = 0.0;
     if (!(ss > DBL_MIN))
         return 0;
+    if (!*ready) {
+        for (size_t q = 0; q < m; q++) {
+            size_t k = others[q];
+            for (size_t r = 0; r <= q; r++) {
+                size_t l = others[r];
+                H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
+                K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
+            }
+        }
+        if (m > 0) {
+            int status = psd_inverse(m, H, f->psd);
+            if (status)
+                return status;
+            /* M = H K H, through KH in the (now free) inverse's scratch. */
+            double *KH = f->psd;
+            for (size_t q = 0; q < m; q++) {
+                for (size_t r = 0; r < m; r++) {
+                    double v = 0.0;
+                    for (size_t t = 0; t < m; t++)
+                        v += K[q * m + t] * H[t * m + r];
+                    KH[q * m + r] = v;
+                }
+            }
+            for (size_t q = 0; q < m; q++) {
+                for (size_t r = 0; r < m; r++) {
+                    double v = 0.0;
+                    for (size_t t = 0; t < m; t++)
+                        v += H[q * m + t] * KH[t * m + r];
+                    M[q * m + r] = v;
+                }
+            }
+        }
+        *ready = true;
+    }
     for (size_t q = 0; q < m; q++) {
         size_t k = others[q];
-        for (size_t r = 0; r <= q; r++) {
-            size_t l = others[r];
-            H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
-            K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
-        }
         cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
         cross_spectrum(&f->d, CA + k * n, s, f->qr + q * nb, f->qi + q * nb);
-    }
-    if (m > 0) {
-        int status = psd_inverse(m, H, f->psd);
-        if (status)
-            return status;
-        /* M = H K H, through KH in the (now free) inverse's scratch. */
-        double *KH = f->psd;
-        for (size_t q = 0; q < m; q++) {
-            for (size_t r = 0; r < m; r++) {
-                double v = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    v += K[q * m + t] * H[t * m + r];
-                KH[q * m + r] = v;
-            }
-        }
-        for (size_t q = 0; q < m; q++) {
-            for (size_t r = 0; r < m; r++) {
-                double v = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    v += H[q * m + t] * KH[t * m + r];
-                M[q * m + r] = v;
-            }
-        }
     }
     const double *kr = f->kr + j * (n + 1), *ki = f->ki + j * (n + 1);
     struct delay_cost o = {
@@ -1492,22 +1503,31 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
     if (grid) {
         /* Integer lags: D = |s|^2. */
         const double *kg = f->kgrid + j * n;
-        double *ag = f->grids, *gg = ag + m * n;
-        F = gg + m * n;
+        const double **ag = f->gp, **gg = ag + m;
+        F = f->grids + 2 * m * n;
         for (size_t q = 0; q < m; q++) {
-            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
-            lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, gg + q * n);
+            size_t pair = others[q] * J + j;
+            double *a = cached ? f->pgrid + pair * n : f->grids + q * n;
+            double *g = cached ? f->pgrid + (J * J + pair) * n : f->grids + (m + q) * n;
+            if (!cached || !f->pvalid[pair]) {
+                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
+                lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
+            }
+            if (cached)
+                f->pvalid[pair] = true;
+            ag[q] = a;
+            gg[q] = g;
         }
         for (size_t lag = 0; lag < n; lag++) {
             double num = kg[lag], den = ss;
             for (size_t q = 0; q < m; q++) {
                 double hg = 0.0, ma = 0.0, ha = 0.0;
                 for (size_t r = 0; r < m; r++) {
-                    hg += H[q * m + r] * gg[r * n + lag];
-                    ma += M[q * m + r] * ag[r * n + lag];
-                    ha += H[q * m + r] * ag[r * n + lag];
+                    hg += H[q * m + r] * gg[r][lag];
+                    ma += M[q * m + r] * ag[r][lag];
+                    ha += H[q * m + r] * ag[r][lag];
                 }
-                double a = ag[q * n + lag];
+                double a = ag[q][lag];
                 num += a * (ma - 2.0 * hg);
                 den -= a * ha;
             }
@@ -1561,15 +1581,17 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         return status;
     double total = 0.0;
     memset(used, 0, J * sizeof(*used));
+    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
     for (size_t step = 0; step < J; step++) {
         size_t bj = J;
         double bf = HUGE_VAL, bt = 0.0;
+        bool ready = false;
         for (size_t j = 0; j < J; j++) {
             if (used[j])
                 continue;
             double t, fb, fc;
-            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, &t,
-                                  &fb, &fc);
+            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, true,
+                                  &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -1580,7 +1602,8 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         }
         /* Only the chosen one is refined below a sample. */
         double fc;
-        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, &bt, &bf, &fc);
+        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, true, &ready, &bt, &bf,
+                              &fc);
         if (status)
             return status;
         used[bj] = true;
@@ -1633,7 +1656,9 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
             for (size_t q = 0; q + 1 < J; q++)
                 others[q] = q < j ? q : q + 1;
             double *tau = f->tau + i * J + j, t, fb, fc;
-            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, &t, &fb, &fc);
+            bool ready = false;
+            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, false, &ready, &t,
+                                  &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
