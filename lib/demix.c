@@ -471,37 +471,27 @@ lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, 
     }
 }
 
-/* tc[h] + i ts[h] = exp(i h a), h < count, by recurrence from (c1, s1) = (cos a, sin a). */
-static void
-trig_table(double c1, double s1, size_t count, double *tc, double *ts)
-{
-    double c = 1.0, s = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        tc[h] = c;
-        ts[h] = s;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-}
-
 /*
- * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives,
- * given the table of exp(2 pi i d tau / n).
+ * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives, with
+ * exp(2 pi i d tau / n) = c + i s by recurrence from (c1, s1) = (cos, sin)(2 pi tau / n).
  */
 static void
-trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, const double *tc,
-         const double *ts, double g[3])
+trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
+             double s1, double g[3])
 {
     double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
     double g0 = 0.0, g1 = 0.0, g2 = 0.0;
     for (size_t h = 0; h < count; h++) {
-        double re = cr[h] * tc[h] + ci[h] * ts[h];
-        double im = ci[h] * tc[h] - cr[h] * ts[h];
+        double re = cr[h] * c + ci[h] * s;
+        double im = ci[h] * c - cr[h] * s;
         double w = (double)h;
         g0 += re;
         g1 += w * im;
         g2 += w * w * re;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
     }
     g[0] = g0;
     g[1] = th * g1;
@@ -509,10 +499,73 @@ trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, 
 }
 
 /*
- * Two polynomials' trig_sum at once, a's in the first lane of a vector and b's in the second:
- * each lane does trig_sum's arithmetic in trig_sum's order (no contraction, no reordering), so
- * the results are trig_sum's bits, at close to the cost of one.
+ * trig_eval_at that also writes the recurrence's c and s to tc[h] and ts[h] for the
+ * polynomials evaluated at the same tau after it (trig_sum2): the recurrence's chain of
+ * multiplications then runs beside the sums instead of before them.
  */
+static void
+trig_sum_table(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
+               double s1, double *tc, double *ts, double g[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        double re = cr[h] * c + ci[h] * s;
+        double im = ci[h] * c - cr[h] * s;
+        double w = (double)h;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    g[0] = g0;
+    g[1] = th * g1;
+    g[2] = -th * th * g2;
+}
+
+/*
+ * Two polynomials a and b at once, a in the first lane of a vector and b in the second, and
+ * the table written as in trig_sum_table: each lane does trig_eval_at's arithmetic in its
+ * order (no contraction, no reordering), so the results are its bits, at close to the cost
+ * of one polynomial.
+ */
+static void
+trig_sum2_table(const struct dft *d, const double *ar, const double *ai, const double *br,
+                const double *bi, size_t count, double c1, double s1, double *tc, double *ts,
+                double ga[3], double gb[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    v2d g0 = {0.0, 0.0}, g1 = g0, g2 = g0;
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        v2d cv = {c, c}, sv = {s, s};
+        v2d cr = {ar[h], br[h]}, ci = {ai[h], bi[h]};
+        v2d re = cr * cv + ci * sv;
+        v2d im = ci * cv - cr * sv;
+        v2d w = {(double)h, (double)h};
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    ga[0] = g0[0];
+    ga[1] = th * g1[0];
+    ga[2] = -th * th * g2[0];
+    gb[0] = g0[1];
+    gb[1] = th * g1[1];
+    gb[2] = -th * th * g2[1];
+}
+
+/* Two polynomials at once as trig_sum2_table evaluates them, from the table it wrote. */
 static void
 trig_sum2(const struct dft *d, const double *ar, const double *ai, const double *br,
           const double *bi, size_t count, const double *tc, const double *ts, double ga[3],
@@ -536,30 +589,6 @@ trig_sum2(const struct dft *d, const double *ar, const double *ai, const double 
     gb[0] = g0[1];
     gb[1] = th * g1[1];
     gb[2] = -th * th * g2[1];
-}
-
-/* The same without a table. */
-static void
-trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
-             double s1, double g[3])
-{
-    double th = PRIM_TAU / (double)d->n;
-    double c = 1.0, s = 0.0;
-    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        double re = cr[h] * c + ci[h] * s;
-        double im = ci[h] * c - cr[h] * s;
-        double w = (double)h;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    g[0] = g0;
-    g[1] = th * g1;
-    g[2] = -th * th * g2;
 }
 
 /* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */
@@ -675,14 +704,11 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         size_t p = 0;
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
+        } else if (m % 2 == 1) {
+            trig_sum2_table(o->d, o->vr, o->vi, o->ar, o->ai, nb, c1, s1, tc, ts, g, al);
+            p = 1;
         } else {
-            trig_table(c1, s1, nb, tc, ts);
-            if (m % 2 == 1) {
-                trig_sum2(o->d, o->vr, o->vi, o->ar, o->ai, nb, tc, ts, g, al);
-                p = 1;
-            } else {
-                trig_sum(o->d, o->vr, o->vi, nb, tc, ts, g);
-            }
+            trig_sum_table(o->d, o->vr, o->vi, nb, c1, s1, tc, ts, g);
         }
         num[0] = g[0] * g[0];
         num[1] = 2.0 * g[0] * g[1];
@@ -711,8 +737,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
-    trig_table(c1, s1, o->d->n + 1, tc, ts);
-    trig_sum(o->d, o->kr, o->ki, o->d->n + 1, tc, ts, num);
+    trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
     for (size_t q = 0; q < m; q++)
         trig_sum2(o->d, o->ar + q * nb, o->ai + q * nb, o->gr + q * nb, o->gi + q * nb, nb, tc, ts,
                   al + 3 * q, ga + 3 * q);
