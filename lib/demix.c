@@ -172,22 +172,42 @@ restart_seed(uint64_t seed, int restart)
 
 /* ---- Small vector helpers ----------------------------------------------------------------- */
 
+/*
+ * Two doubles as one vector, for loops whose lanes are independent sums or butterflies: each
+ * lane does what the scalar code would in the same order (vectors are never reduced inside a
+ * loop, and ISO C mode contracts nothing into fused multiply-adds), so the bits are the same.
+ */
+typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
+
+static v2d
+load2(const double *p)
+{
+    v2d v;
+    memcpy(&v, p, sizeof(v));
+    return v;
+}
+
+static void
+store2(double *p, v2d v)
+{
+    memcpy(p, &v, sizeof(v));
+}
+
 /* Four partial sums: the dependency chain of one would bound the speed (and the order is
- * fixed, so results stay bit-identical run to run). */
+ * fixed, so results stay bit-identical run to run); sums 0 and 1, 2 and 3 share vectors. */
 static double
 dot(const double *a, const double *b, size_t n)
 {
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    v2d s01 = {0.0, 0.0}, s23 = s01;
     size_t k = 0;
     for (; k + 4 <= n; k += 4) {
-        s0 += a[k] * b[k];
-        s1 += a[k + 1] * b[k + 1];
-        s2 += a[k + 2] * b[k + 2];
-        s3 += a[k + 3] * b[k + 3];
+        s01 += load2(a + k) * load2(b + k);
+        s23 += load2(a + k + 2) * load2(b + k + 2);
     }
+    double s0 = s01[0];
     for (; k < n; k++)
         s0 += a[k] * b[k];
-    return (s0 + s1) + (s2 + s3);
+    return (s0 + s01[1]) + (s23[0] + s23[1]);
 }
 
 static void
@@ -266,22 +286,6 @@ fft_table(struct dft *d)
             d->tw[n + half - 1 + k] = -d->cs[2 * k * step + 1];
         }
     }
-}
-
-typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
-
-static v2d
-load2(const double *p)
-{
-    v2d v;
-    memcpy(&v, p, sizeof(v));
-    return v;
-}
-
-static void
-store2(double *p, v2d v)
-{
-    memcpy(p, &v, sizeof(v));
 }
 
 /*
