@@ -722,10 +722,12 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
             trig_sum2(o->d, o->ar + p * nb, o->ai + p * nb, o->ar + (p + 1) * nb,
                       o->ai + (p + 1) * nb, nb, tc, ts, al + 3 * p, al + 3 * (p + 1));
         for (size_t q = 0; q < m; q++) {
-            double ha[3] = {0};
-            for (size_t r = 0; r < m; r++)
-                for (int k = 0; k < 3; k++)
-                    ha[k] += o->H[q * m + r] * al[3 * r + k];
+            /* (H alpha)_q for derivative orders 0 and 1 (order 2 is not needed), a lane each. */
+            v2d ha = {0.0, 0.0};
+            for (size_t r = 0; r < m; r++) {
+                double h = o->H[q * m + r];
+                ha += (v2d){h, h} * load2(al + 3 * r);
+            }
             const double *aq = al + 3 * q;
             den[0] -= aq[0] * ha[0];
             den[1] -= 2.0 * aq[1] * ha[0];
@@ -746,16 +748,19 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         trig_sum2(o->d, o->ar + q * nb, o->ai + q * nb, o->gr + q * nb, o->gi + q * nb, nb, tc, ts,
                   al + 3 * q, ga + 3 * q);
     for (size_t q = 0; q < m; q++) {
-        /* (H gamma)_q, (M alpha)_q, (H alpha)_q for derivative orders 0, 1, 2. */
-        double hg[3] = {0}, ma[3] = {0}, ha[3] = {0};
+        /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
+         * and 1 (order 2 is not needed); orders 0 and 1 a lane each. */
+        v2d hg01 = {0.0, 0.0}, ma = hg01, ha = hg01;
+        double hg2 = 0.0;
         for (size_t r = 0; r < m; r++) {
             double h = o->H[q * m + r], mm = o->M[q * m + r];
-            for (int k = 0; k < 3; k++) {
-                hg[k] += h * ga[3 * r + k];
-                ma[k] += mm * al[3 * r + k];
-                ha[k] += h * al[3 * r + k];
-            }
+            v2d hv = {h, h}, ar = load2(al + 3 * r);
+            hg01 += hv * load2(ga + 3 * r);
+            hg2 += h * ga[3 * r + 2];
+            ma += (v2d){mm, mm} * ar;
+            ha += hv * ar;
         }
+        double hg[3] = {hg01[0], hg01[1], hg2};
         const double *aq = al + 3 * q;
         num[0] += -2.0 * aq[0] * hg[0] + aq[0] * ma[0];
         num[1] += -2.0 * (aq[1] * hg[0] + aq[0] * hg[1]) + 2.0 * aq[1] * ma[0];
@@ -1547,7 +1552,27 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
             ag[q] = a;
             gg[q] = g;
         }
-        for (size_t lag = 0; lag < n; lag++) {
+        /* Two lags a vector, each lane the scalar loop's arithmetic (the tail's). */
+        size_t lag = 0;
+        for (; lag + 2 <= n; lag += 2) {
+            v2d num = load2(kg + lag), den = {ss, ss};
+            for (size_t q = 0; q < m; q++) {
+                v2d hg = {0.0, 0.0}, ma = hg, ha = hg;
+                for (size_t r = 0; r < m; r++) {
+                    double h = H[q * m + r], mm = M[q * m + r];
+                    v2d hv = {h, h}, mv = {mm, mm}, ar = load2(ag[r] + lag);
+                    hg += hv * load2(gg[r] + lag);
+                    ma += mv * ar;
+                    ha += hv * ar;
+                }
+                v2d a = load2(ag[q] + lag), two = {2.0, 2.0};
+                num += a * (ma - two * hg);
+                den -= a * ha;
+            }
+            for (size_t u = 0; u < 2; u++)
+                F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
+        }
+        for (; lag < n; lag++) {
             double num = kg[lag], den = ss;
             for (size_t q = 0; q < m; q++) {
                 double hg = 0.0, ma = 0.0, ha = 0.0;
@@ -1915,7 +1940,28 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
                 f->pvalid[pair] = true;
             ag[q] = g;
         }
-        for (size_t lag = 0; lag < n; lag++) {
+        /* Four lags in two vectors, each lane the scalar loop's arithmetic (the tail's). */
+        const double *g = f->grid;
+        size_t lag = 0;
+        for (; lag + 4 <= n; lag += 4) {
+            v2d d0 = {ss, ss}, d1 = d0;
+            for (size_t q = 0; q < m; q++) {
+                v2d h0 = {0.0, 0.0}, h1 = h0;
+                for (size_t t = 0; t < m; t++) {
+                    v2d hv = {H[q * m + t], H[q * m + t]};
+                    h0 += hv * load2(ag[t] + lag);
+                    h1 += hv * load2(ag[t] + lag + 2);
+                }
+                d0 -= load2(ag[q] + lag) * h0;
+                d1 -= load2(ag[q] + lag + 2) * h1;
+            }
+            double den[4] = {d0[0], d0[1], d1[0], d1[1]};
+            for (size_t u = 0; u < 4; u++) {
+                size_t l = lag + u;
+                F[l] = den[u] > 1e-12 * ss ? -g[l] * g[l] / den[u] : 0.0;
+            }
+        }
+        for (; lag < n; lag++) {
             double den = ss;
             for (size_t q = 0; q < m; q++) {
                 double ha = 0.0;
@@ -1923,7 +1969,7 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
                     ha += H[q * m + t] * ag[t][lag];
                 den -= ag[q][lag] * ha;
             }
-            F[lag] = den > 1e-12 * ss ? -f->grid[lag] * f->grid[lag] / den : 0.0;
+            F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
         }
     }
     struct delay_cost o = {
