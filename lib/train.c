@@ -13,9 +13,9 @@
  * Quality is measured on data the fit has not seen: the Fig. 4 curves (PCA, unconstrained and
  * constrained anechoic demixing at 1..8 sources) over folds of whole actors and, separately,
  * of whole takes; the chosen model with every actor, and every take, left out alone.
- * Everything runs in a fixed order with seeds derived from the options' seed (imports, SVR
- * maps and folds on two threads, their results combined in take, source and fold order), so
- * the same options give the same model, bit for bit.
+ * Everything runs in a fixed order with seeds derived from the options' seed (imports on two
+ * threads, then the model and every fold as jobs on two threads, their results combined in
+ * take and fold order), so the same options give the same model, bit for bit.
  */
 #include <math.h>
 #include <pthread.h>
@@ -92,7 +92,7 @@ progress(struct trainer *tr, const char *stage, const char *detail, size_t done,
 /* ---- Jobs on two threads ------------------------------------------------------------- */
 
 /*
- * Imports, SVR maps and cross-validation folds are independent, so they run on up to
+ * Imports, the model and the cross-validation folds are independent, so they run on up to
  * CV_THREADS threads (the machines prim trains on have two cores). Each job writes only its
  * own result; results are combined in job order afterwards, so nothing depends on which
  * thread ran what.
@@ -786,8 +786,9 @@ struct curve_job {
 
 struct curve_jobs {
     struct trainer *tr;
-    const size_t *take_fold[2]; /* by grouping: curve_folds_of */
-    struct curve_job *jobs;
+    const size_t *take_fold[2]; /* by grouping: curve_folds_of, into fold_of */
+    size_t *fold_of;            /* owned, 2 n_takes */
+    struct curve_job jobs[2 * 2 * CURVE_FOLDS];
     size_t n;
 };
 
@@ -834,12 +835,14 @@ curves_store(const struct curve_job *jobs, size_t n, enum grouping g, struct pri
         }
 }
 
+/* The curves' folds as jobs (curve_job_run); curves_end stores what they found. */
 static int
-quality_curves(struct trainer *tr)
+curves_begin(struct trainer *tr, struct curve_jobs *cj)
 {
     struct prim__train_report *rep = tr->report;
     size_t n_takes = tr->opt->n_takes;
     size_t *take_fold = prim__calloc(2 * n_takes, sizeof(size_t));
+    memset(cj, 0, sizeof(*cj));
     if (take_fold == NULL)
         return PRIM_ENOMEM;
     curve_folds_of(tr, BY_ACTOR, take_fold);
@@ -848,23 +851,30 @@ quality_curves(struct trainer *tr)
         rep->takes[i].curve_fold_actor = take_fold[i];
         rep->takes[i].curve_fold_take = take_fold[n_takes + i];
     }
-    /* Both groupings' folds in one pool, so two threads stay busy to the end. */
-    struct curve_job jobs[2 * 2 * CURVE_FOLDS];
-    memset(jobs, 0, sizeof(jobs));
     size_t n = 0;
     for (int g = BY_ACTOR; g <= BY_TAKE; g++)
         for (size_t f = 0; f < CURVE_FOLDS; f++)
             for (int all = 0; all <= 1; all++) {
-                jobs[n].type = all ? 0 : PRIM__ACTION_STEP;
-                jobs[n].g = (enum grouping)g;
-                jobs[n++].fold = f;
+                cj->jobs[n].type = all ? 0 : PRIM__ACTION_STEP;
+                cj->jobs[n].g = (enum grouping)g;
+                cj->jobs[n++].fold = f;
             }
-    struct curve_jobs cj = {tr, {take_fold, take_fold + n_takes}, jobs, n};
-    run_parallel(cj.n, curve_job_run, &cj);
-    free(take_fold);
-    for (size_t i = 0; i < n; i++)
-        if (jobs[i].rc != 0)
-            return jobs[i].rc;
+    cj->tr = tr;
+    cj->fold_of = take_fold;
+    cj->take_fold[0] = take_fold;
+    cj->take_fold[1] = take_fold + n_takes;
+    cj->n = n;
+    return 0;
+}
+
+static int
+curves_end(struct trainer *tr, struct curve_jobs *cj)
+{
+    struct prim__train_report *rep = tr->report;
+    free(cj->fold_of);
+    for (size_t i = 0; i < cj->n; i++)
+        if (cj->jobs[i].rc != 0)
+            return cj->jobs[i].rc;
     struct prim__curve_plan plan = {.folds = CURVE_FOLDS,
                                     .test = CURVE_TEST,
                                     .train = CURVE_TRAIN,
@@ -872,8 +882,8 @@ quality_curves(struct trainer *tr)
                                     .free_iterations = free_budget.iterations,
                                     .shared_iterations = cv_budget.iterations};
     rep->curve_actor = rep->curve_take = plan;
-    curves_store(jobs, n, BY_ACTOR, rep->q, rep->q_centred, &rep->curve_actor);
-    curves_store(jobs, n, BY_TAKE, rep->q_take, rep->q_centred_take, &rep->curve_take);
+    curves_store(cj->jobs, cj->n, BY_ACTOR, rep->q, rep->q_centred, &rep->curve_actor);
+    curves_store(cj->jobs, cj->n, BY_TAKE, rep->q_take, rep->q_centred_take, &rep->curve_take);
     return 0;
 }
 
@@ -919,24 +929,36 @@ cv_job_run(void *ctx, size_t a)
                     name, a + 1, cj->n);
 }
 
+/* The chosen model with each group (actor or take) held out in turn, as jobs (cv_job_run). */
+static int
+cv_begin(struct trainer *tr, enum grouping g, size_t n_groups, struct cv_jobs *cj)
+{
+    memset(cj, 0, sizeof(*cj));
+    cj->jobs = prim__calloc(n_groups, sizeof(*cj->jobs));
+    if (cj->jobs == NULL)
+        return PRIM_ENOMEM;
+    cj->tr = *tr;
+    cj->tr.err = NULL;
+    cj->g = g;
+    cj->n = n_groups;
+    return 0;
+}
+
 /*
- * The chosen model with each group (actor or take) held out in turn: folds and the Q of each
- * action type over all held-out trials (action1, action2, action3, all).
+ * What the held-out groups found: folds and the Q of each action type over all held-out
+ * trials (action1, action2, action3, all).
  */
 static int
-chosen_cv(struct trainer *tr, enum grouping g, size_t n_groups, struct prim__fold **folds_out,
-          size_t *n_folds, double q[4])
+cv_end(struct trainer *tr, struct cv_jobs *cj, struct prim__fold **folds_out, size_t *n_folds,
+       double q[4])
 {
-    struct prim__fold *folds = prim__calloc(n_groups, sizeof(*folds));
-    struct cv_job *jobs = prim__calloc(n_groups, sizeof(*jobs));
-    if (folds == NULL || jobs == NULL) {
-        free(folds);
+    size_t n_groups = cj->n;
+    struct cv_job *jobs = cj->jobs;
+    struct prim__fold *folds = prim__calloc(n_groups ? n_groups : 1, sizeof(*folds));
+    if (folds == NULL) {
         free(jobs);
         return PRIM_ENOMEM;
     }
-    struct cv_jobs cj = {*tr, g, jobs, n_groups};
-    cj.tr.err = NULL;
-    run_parallel(n_groups, cv_job_run, &cj);
     struct tally by_type[4] = {{0}};
     int rc = 0;
     *folds_out = folds;
@@ -953,7 +975,7 @@ chosen_cv(struct trainer *tr, enum grouping g, size_t n_groups, struct prim__fol
             by_type[i].energy_centred += job->f[i].energy_centred;
         }
         struct prim__fold *fold = &folds[(*n_folds)++];
-        fold->actor = g == BY_TAKE ? tr->report->takes[a].name : tr->actors[a];
+        fold->actor = cj->g == BY_TAKE ? tr->report->takes[a].name : tr->actors[a];
         fold->q_action1 = job->f[0].energy > 0 ? q_of(&job->f[0], false) : (double)NAN;
         fold->q_all = q_of(&job->f[3], false);
         fold->instances = job->instances;
@@ -1154,32 +1176,12 @@ chosen_train_q(struct trainer *tr, const struct stepwise *sw)
     return rc;
 }
 
-struct svr_job {
-    int rc;
-};
-
-struct svr_jobs {
-    struct trainer *tr;
-    const struct stepwise *sw;
-    struct prim_model *m;
-    struct svr_job *jobs;
-};
-
-static void
-svr_job_run(void *ctx, size_t j)
-{
-    struct svr_jobs *sj = ctx;
-    char detail[32];
-    snprintf(detail, sizeof(detail), "source %zu", j + 1);
-    progress_locked(sj->tr, "svr", detail, j, sj->sw->n_sources);
-    sj->jobs[j].rc = train_svr(sj->tr, &sj->sw->sources[j * sj->tr->n], j, &sj->m->svr[j]);
-}
-
+/* The model, one step after the other (one of training's jobs: the others run beside it). */
 static int
 build_model(struct trainer *tr, struct prim_model *m)
 {
     struct stepwise sw;
-    progress(tr, "demix", "step-wise model, all takes", 0, 1);
+    progress_locked(tr, "demix", "step-wise model, all takes", 0, 1);
     int rc = stepwise_fit(tr, BY_ACTOR, SIZE_MAX, model_budget, &sw);
     if (rc != 0)
         return rc;
@@ -1192,17 +1194,16 @@ build_model(struct trainer *tr, struct prim_model *m)
     memcpy(m->delays, sw.delays, PRIM__SIGNALS * sw.n_sources * sizeof(double));
     tr->report->n_sources = sw.n_sources;
     rc = chosen_train_q(tr, &sw);
-    if (rc == 0) {
-        /* libsvm training is reentrant (svr.c), and each map writes only its own slots. */
-        struct svr_job jobs[PRIM__MODEL_MAX_SOURCES] = {{0}};
-        struct svr_jobs sj = {tr, &sw, m, jobs};
-        run_parallel(sw.n_sources, svr_job_run, &sj);
-        for (size_t j = 0; rc == 0 && j < sw.n_sources; j++)
-            rc = jobs[j].rc;
+    /* libsvm training is reentrant (svr.c): the folds' jobs may run beside it. */
+    for (size_t j = 0; rc == 0 && j < sw.n_sources; j++) {
+        char detail[32];
+        snprintf(detail, sizeof(detail), "source %zu", j + 1);
+        progress_locked(tr, "svr", detail, j, sw.n_sources);
+        rc = train_svr(tr, &sw.sources[j * tr->n], j, &m->svr[j]);
     }
     for (int t = 1; rc == 0 && t < PRIM__ACTION_TYPES; t++) {
-        progress(tr, "lwlr", prim__action_name((enum prim__action_type)t), (size_t)t - 1,
-                 PRIM__ACTION_TYPES - 1);
+        progress_locked(tr, "lwlr", prim__action_name((enum prim__action_type)t), (size_t)t - 1,
+                        PRIM__ACTION_TYPES - 1);
         rc = fit_action(tr, &sw, (enum prim__action_type)t, &m->actions[t]);
     }
     if (rc != 0)
@@ -1405,6 +1406,107 @@ provenance_text(const struct trainer *tr)
     return text;
 }
 
+/* ---- Training's jobs ------------------------------------------------------------------ */
+
+/*
+ * After the import, everything is one pool of jobs on CV_THREADS threads, the longest first:
+ * the model (demixing, SVR maps, LWLR maps, then the report's figures of it, in that order),
+ * the Fig. 4 curves' folds, the chosen model with each actor and then each take held out.
+ * They learn from the trials and write only their own parts of the report, so one thread
+ * never waits for a stage of another to end, and the results are those of running them one
+ * after the other. Their errors are reported in that order too.
+ */
+struct model_job {
+    struct trainer *tr;
+    struct prim_model *m;
+    int rc;
+};
+
+static void
+model_job_run(void *ctx, size_t i)
+{
+    struct model_job *mj = ctx;
+    (void)i;
+    mj->rc = build_model(mj->tr, mj->m);
+    if (mj->rc == 0)
+        mj->rc = figures(mj->tr, mj->m);
+}
+
+struct task {
+    void (*run)(void *ctx, size_t i);
+    void *ctx;
+    size_t i;
+};
+
+struct tasks {
+    struct task *t;
+    size_t n;
+};
+
+static void
+task_run(void *ctx, size_t k)
+{
+    struct tasks *ts = ctx;
+    ts->t[k].run(ts->t[k].ctx, ts->t[k].i);
+}
+
+static void
+add_tasks(struct tasks *ts, void (*run)(void *ctx, size_t i), void *ctx, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        ts->t[ts->n++] = (struct task){run, ctx, i};
+}
+
+static int
+train_jobs(struct trainer *tr, struct prim_model *m)
+{
+    struct prim__train_report *rep = tr->report;
+    struct model_job mj = {tr, m, 0};
+    struct curve_jobs *cj = prim__calloc(1, sizeof(*cj));
+    struct cv_jobs by_actor = {0}, by_take = {0};
+    struct tasks ts = {0};
+    int rc = cj ? 0 : PRIM_ENOMEM;
+    if (rc == 0)
+        rc = curves_begin(tr, cj);
+    if (rc == 0)
+        rc = cv_begin(tr, BY_ACTOR, tr->n_actors, &by_actor);
+    if (rc == 0)
+        rc = cv_begin(tr, BY_TAKE, tr->opt->n_takes, &by_take);
+    if (rc == 0 && (ts.t = prim__calloc(1 + cj->n + by_actor.n + by_take.n, sizeof(*ts.t))) == NULL)
+        rc = PRIM_ENOMEM;
+    if (rc != 0) {
+        if (cj != NULL)
+            free(cj->fold_of);
+        free(cj);
+        free(by_actor.jobs);
+        free(by_take.jobs);
+        return rc;
+    }
+    add_tasks(&ts, model_job_run, &mj, 1);
+    add_tasks(&ts, curve_job_run, cj, cj->n);
+    add_tasks(&ts, cv_job_run, &by_actor, by_actor.n);
+    add_tasks(&ts, cv_job_run, &by_take, by_take.n);
+    run_parallel(ts.n, task_run, &ts);
+    free(ts.t);
+    rc = mj.rc;
+    int rc_curves = curves_end(tr, cj);
+    if (rc == 0)
+        rc = rc_curves;
+    double q[4];
+    int rc_cv = cv_end(tr, &by_actor, &rep->folds, &rep->n_folds, q);
+    for (int i = 0; rc == 0 && rc_cv == 0 && i < 4; i++)
+        rep->chosen[i].q = q[i];
+    if (rc == 0)
+        rc = rc_cv;
+    rc_cv = cv_end(tr, &by_take, &rep->take_folds, &rep->n_take_folds, q);
+    for (int i = 0; rc == 0 && rc_cv == 0 && i < 4; i++)
+        rep->chosen[i].q_take = q[i];
+    if (rc == 0)
+        rc = rc_cv;
+    free(cj);
+    return rc;
+}
+
 /* ---- Entry points --------------------------------------------------------------------- */
 
 int
@@ -1430,20 +1532,7 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     if (rc == 0)
         rc = import_takes(&tr);
     if (rc == 0)
-        rc = build_model(&tr, m);
-    if (rc == 0)
-        rc = figures(&tr, m);
-    if (rc == 0)
-        rc = quality_curves(&tr);
-    double q[4];
-    if (rc == 0)
-        rc = chosen_cv(&tr, BY_ACTOR, tr.n_actors, &rep.folds, &rep.n_folds, q);
-    for (int i = 0; rc == 0 && i < 4; i++)
-        rep.chosen[i].q = q[i];
-    if (rc == 0)
-        rc = chosen_cv(&tr, BY_TAKE, opt->n_takes, &rep.take_folds, &rep.n_take_folds, q);
-    for (int i = 0; rc == 0 && i < 4; i++)
-        rep.chosen[i].q_take = q[i];
+        rc = train_jobs(&tr, m);
     if (rc == 0) {
         m->provenance = provenance_text(&tr);
         m->report = prim__report_dump(&rep, 0);

@@ -269,8 +269,8 @@ struct prim_train_options {
     unsigned long seed;    /* of every random start; 0 = 1 */
     const char *arguments; /* borrowed: the command line, recorded in the provenance */
     /* Optional progress: a stage ("import", "demix", "svr", "lwlr", "cross-validation"),
-     * what is being done, and a count. Calls come one at a time, but during the
-     * cross-validation from training's worker threads. */
+     * what is being done, and a count. Calls come one at a time, but from training's worker
+     * threads, the model's stages interleaved with the cross-validation's. */
     void (*progress)(void *ctx, const char *stage, const char *detail, size_t done,
                      size_t total);
     void *progress_ctx;
