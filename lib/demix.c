@@ -173,11 +173,21 @@ restart_seed(uint64_t seed, int restart)
 /* ---- Small vector helpers ----------------------------------------------------------------- */
 
 /*
- * Two doubles as one vector, for loops whose lanes are independent sums or butterflies: each
- * lane does what the scalar code would in the same order (vectors are never reduced inside a
- * loop, and ISO C mode contracts nothing into fused multiply-adds), so the bits are the same.
+ * Two or four doubles as one vector, for loops whose lanes are independent sums or
+ * butterflies: each lane does what the scalar code would in the same order (vectors are never
+ * reduced inside a loop, and ISO C mode contracts nothing into fused multiply-adds), so the
+ * bits are the same. A four-lane vector is two SSE2 instructions, or one where the kernels'
+ * AVX2 versions run: with GCC or clang on x86-64 Linux the functions marked KERNEL are built
+ * twice and the C library picks one at load time (AVX2 has no fused multiply-add either).
  */
 typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
+typedef double v4d __attribute__((vector_size(4 * sizeof(double))));
+
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+#define KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define KERNEL
+#endif
 
 static v2d
 load2(const double *p)
@@ -193,21 +203,26 @@ store2(double *p, v2d v)
     memcpy(p, &v, sizeof(v));
 }
 
+/* Four doubles at p, any alignment; macros, since passing a v4d by value to a function not
+ * built for AVX would change the ABI. */
+typedef double v4d_at
+    __attribute__((vector_size(4 * sizeof(double)), aligned(sizeof(double)), may_alias));
+#define LOAD4(p) (*(const v4d_at *)(p))
+#define STORE4(p, v) (*(v4d_at *)(p) = (v))
+
 /* Four partial sums: the dependency chain of one would bound the speed (and the order is
- * fixed, so results stay bit-identical run to run); sums 0 and 1, 2 and 3 share vectors. */
-static double
+ * fixed, so results stay bit-identical run to run); the four share a vector. */
+KERNEL static double
 dot(const double *a, const double *b, size_t n)
 {
-    v2d s01 = {0.0, 0.0}, s23 = s01;
+    v4d s = {0.0, 0.0, 0.0, 0.0};
     size_t k = 0;
-    for (; k + 4 <= n; k += 4) {
-        s01 += load2(a + k) * load2(b + k);
-        s23 += load2(a + k + 2) * load2(b + k + 2);
-    }
-    double s0 = s01[0];
+    for (; k + 4 <= n; k += 4)
+        s += LOAD4(a + k) * LOAD4(b + k);
+    double s0 = s[0];
     for (; k < n; k++)
         s0 += a[k] * b[k];
-    return (s0 + s01[1]) + (s23[0] + s23[1]);
+    return (s0 + s[1]) + (s[2] + s[3]);
 }
 
 static void
@@ -295,7 +310,7 @@ fft_table(struct dft *d)
  * t = q w, q = p - t, p = p + t in that order, lane by lane, so the bits are those of one
  * butterfly at a time.
  */
-static void
+KERNEL static void
 fft(const struct dft *d, double *re, double *im)
 {
     size_t n = d->n;
@@ -304,6 +319,15 @@ fft(const struct dft *d, double *re, double *im)
         for (size_t s = 0; s < n; s += 2 * half) {
             double *pr = re + s, *pi = im + s, *qr = pr + half, *qi = pi + half;
             size_t k = 0;
+            for (; k + 4 <= half; k += 4) {
+                v4d wr = LOAD4(twr + k), wi = LOAD4(twi + k);
+                v4d ar = LOAD4(pr + k), ai = LOAD4(pi + k), br = LOAD4(qr + k), bi = LOAD4(qi + k);
+                v4d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                STORE4(qr + k, ar - tr);
+                STORE4(qi + k, ai - ti);
+                STORE4(pr + k, ar + tr);
+                STORE4(pi + k, ai + ti);
+            }
             for (; k + 2 <= half; k += 2) {
                 v2d wr = load2(twr + k), wi = load2(twi + k);
                 v2d ar = load2(pr + k), ai = load2(pi + k), br = load2(qr + k), bi = load2(qi + k);
