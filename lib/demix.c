@@ -557,66 +557,47 @@ trig_sum_table(const struct dft *d, const double *cr, const double *ci, size_t c
 }
 
 /*
- * Two polynomials a and b at once, a in the first lane of a vector and b in the second, and
- * the table written as in trig_sum_table: each lane does trig_eval_at's arithmetic in its
- * order (no contraction, no reordering), so the results are its bits, at close to the cost
- * of one polynomial.
+ * Four polynomials at once, polynomial u (coefficients cr[u], ci[u]) in lane u of a vector,
+ * its g in g[u]; the table of c and s written as in trig_sum_table when make_table is set,
+ * read from tc and ts otherwise. Each lane does trig_eval_at's arithmetic in its order (no
+ * contraction, no reordering), so the results are its bits, at close to the cost of one
+ * polynomial.
  */
-static void
-trig_sum2_table(const struct dft *d, const double *ar, const double *ai, const double *br,
-                const double *bi, size_t count, double c1, double s1, double *tc, double *ts,
-                double ga[3], double gb[3])
+KERNEL static void
+trig_sum4(const struct dft *d, const double *const cr[4], const double *const ci[4], size_t count,
+          double c1, double s1, bool make_table, double *tc, double *ts, double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
     double c = 1.0, s = 0.0;
-    v2d g0 = {0.0, 0.0}, g1 = g0, g2 = g0;
+    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
     for (size_t h = 0; h < count; h++) {
-        tc[h] = c;
-        ts[h] = s;
-        v2d cv = {c, c}, sv = {s, s};
-        v2d cr = {ar[h], br[h]}, ci = {ai[h], bi[h]};
-        v2d re = cr * cv + ci * sv;
-        v2d im = ci * cv - cr * sv;
-        v2d w = {(double)h, (double)h};
+        if (make_table) {
+            tc[h] = c;
+            ts[h] = s;
+        } else {
+            c = tc[h];
+            s = ts[h];
+        }
+        v4d cv = {c, c, c, c}, sv = {s, s, s, s};
+        v4d r = {cr[0][h], cr[1][h], cr[2][h], cr[3][h]};
+        v4d i = {ci[0][h], ci[1][h], ci[2][h], ci[3][h]};
+        v4d re = r * cv + i * sv;
+        v4d im = i * cv - r * sv;
         g0 += re;
         g1 += w * im;
         g2 += w * w * re;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
+        w += one; /* (double)h: exact for any count a table can have */
+        if (make_table) {
+            double cn = c * c1 - s * s1;
+            s = s * c1 + c * s1;
+            c = cn;
+        }
     }
-    ga[0] = g0[0];
-    ga[1] = th * g1[0];
-    ga[2] = -th * th * g2[0];
-    gb[0] = g0[1];
-    gb[1] = th * g1[1];
-    gb[2] = -th * th * g2[1];
-}
-
-/* Two polynomials at once as trig_sum2_table evaluates them, from the table it wrote. */
-static void
-trig_sum2(const struct dft *d, const double *ar, const double *ai, const double *br,
-          const double *bi, size_t count, const double *tc, const double *ts, double ga[3],
-          double gb[3])
-{
-    double th = PRIM_TAU / (double)d->n;
-    v2d g0 = {0.0, 0.0}, g1 = g0, g2 = g0;
-    for (size_t h = 0; h < count; h++) {
-        v2d c = {tc[h], tc[h]}, s = {ts[h], ts[h]};
-        v2d cr = {ar[h], br[h]}, ci = {ai[h], bi[h]};
-        v2d re = cr * c + ci * s;
-        v2d im = ci * c - cr * s;
-        v2d w = {(double)h, (double)h};
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
+    for (int u = 0; u < 4; u++) {
+        g[u][0] = g0[u];
+        g[u][1] = th * g1[u];
+        g[u][2] = -th * th * g2[u];
     }
-    ga[0] = g0[0];
-    ga[1] = th * g1[0];
-    ga[2] = -th * th * g2[0];
-    gb[0] = g0[1];
-    gb[1] = th * g1[1];
-    gb[2] = -th * th * g2[1];
 }
 
 /* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */
@@ -728,23 +709,28 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         double g[3];
         size_t m = o->m;
         double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
-        /* g and the alphas, in pairs: (g, alpha_0) first when m is odd. */
-        size_t p = 0;
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
-        } else if (m % 2 == 1) {
-            trig_sum2_table(o->d, o->vr, o->vi, o->ar, o->ai, nb, c1, s1, tc, ts, g, al);
-            p = 1;
         } else {
-            trig_sum_table(o->d, o->vr, o->vi, nb, c1, s1, tc, ts, g);
+            /* g and the alphas four at a time, the first four writing the table; the last
+             * group's spare lanes repeat its last polynomial into a scratch result. */
+            double spare[4][3];
+            for (size_t p0 = 0; p0 <= m; p0 += 4) {
+                const double *cr[4], *ci[4];
+                double *out[4];
+                for (size_t u = 0; u < 4; u++) {
+                    size_t p = p0 + u <= m ? p0 + u : m;
+                    cr[u] = p == 0 ? o->vr : o->ar + (p - 1) * nb;
+                    ci[u] = p == 0 ? o->vi : o->ai + (p - 1) * nb;
+                    out[u] = p0 + u > m ? spare[u] : p == 0 ? g : al + 3 * (p - 1);
+                }
+                trig_sum4(o->d, cr, ci, nb, c1, s1, p0 == 0, tc, ts, out);
+            }
         }
         num[0] = g[0] * g[0];
         num[1] = 2.0 * g[0] * g[1];
         num[2] = 2.0 * (g[1] * g[1] + g[0] * g[2]);
         /* den = D - alpha^T H alpha */
-        for (; p < m; p += 2)
-            trig_sum2(o->d, o->ar + p * nb, o->ai + p * nb, o->ar + (p + 1) * nb,
-                      o->ai + (p + 1) * nb, nb, tc, ts, al + 3 * p, al + 3 * (p + 1));
         for (size_t q = 0; q < m; q++) {
             /* (H alpha)_q for derivative orders 0 and 1 (order 2 is not needed), a lane each. */
             v2d ha = {0.0, 0.0};
@@ -768,9 +754,19 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
     trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
-    for (size_t q = 0; q < m; q++)
-        trig_sum2(o->d, o->ar + q * nb, o->ai + q * nb, o->gr + q * nb, o->gi + q * nb, nb, tc, ts,
-                  al + 3 * q, ga + 3 * q);
+    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (spare lanes as above). */
+    double spare[4][3];
+    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
+        const double *cr[4], *ci[4];
+        double *out[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u < 2 * m ? p0 + u : 2 * m - 1, q = p / 2;
+            cr[u] = (p % 2 ? o->gr : o->ar) + q * nb;
+            ci[u] = (p % 2 ? o->gi : o->ai) + q * nb;
+            out[u] = p0 + u >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
+        }
+        trig_sum4(o->d, cr, ci, nb, c1, s1, false, tc, ts, out);
+    }
     for (size_t q = 0; q < m; q++) {
         /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
          * and 1 (order 2 is not needed); orders 0 and 1 a lane each. */
