@@ -1474,6 +1474,92 @@ shared_normalize(struct fit *f)
 }
 
 /*
+ * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
+ * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
+                 const double *const *ag, const double *const *gg, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 4 <= n; lag += 4) {
+        v4d num = LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
+        for (size_t q = 0; q < m; q++) {
+            v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
+            for (size_t r = 0; r < m; r++) {
+                double h = H[q * m + r], mm = M[q * m + r];
+                v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = LOAD4(ag[r] + lag);
+                hg += hv * LOAD4(gg[r] + lag);
+                ma += mv * ar;
+                ha += hv * ar;
+            }
+            v4d a = LOAD4(ag[q] + lag);
+            num += a * (ma - two * hg);
+            den -= a * ha;
+        }
+        for (size_t u = 0; u < 4; u++)
+            F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
+    }
+    for (; lag < n; lag++) {
+        double num = kg[lag], den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double hg = 0.0, ma = 0.0, ha = 0.0;
+            for (size_t r = 0; r < m; r++) {
+                hg += H[q * m + r] * gg[r][lag];
+                ma += M[q * m + r] * ag[r][lag];
+                ha += H[q * m + r] * ag[r][lag];
+            }
+            double a = ag[q][lag];
+            num += a * (ma - 2.0 * hg);
+            den -= a * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
+    }
+}
+
+/*
+ * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
+ * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
+               const double *const *ag, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 8 <= n; lag += 8) {
+        v4d d0 = {ss, ss, ss, ss}, d1 = d0;
+        for (size_t q = 0; q < m; q++) {
+            v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
+            for (size_t t = 0; t < m; t++) {
+                double h = H[q * m + t];
+                v4d hv = {h, h, h, h};
+                h0 += hv * LOAD4(ag[t] + lag);
+                h1 += hv * LOAD4(ag[t] + lag + 4);
+            }
+            d0 -= LOAD4(ag[q] + lag) * h0;
+            d1 -= LOAD4(ag[q] + lag + 4) * h1;
+        }
+        for (size_t u = 0; u < 4; u++) {
+            size_t l = lag + u;
+            F[l] = d0[u] > 1e-12 * ss ? -g[l] * g[l] / d0[u] : 0.0;
+            F[l + 4] = d1[u] > 1e-12 * ss ? -g[l + 4] * g[l + 4] / d1[u] : 0.0;
+        }
+    }
+    for (; lag < n; lag++) {
+        double den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double ha = 0.0;
+            for (size_t t = 0; t < m; t++)
+                ha += H[q * m + t] * ag[t][lag];
+            den -= ag[q][lag] * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
+    }
+}
+
+/*
  * The best delay of source j in the signal whose kappa polynomials and lag grids
  * shared_delays prepared, given m other delayed sources, rows others[] of A (and of CA =
  * C A): the lag grid when grid is set, refined when polish is set (best_delay). Returns 0 or
@@ -1572,41 +1658,7 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
             ag[q] = a;
             gg[q] = g;
         }
-        /* Two lags a vector, each lane the scalar loop's arithmetic (the tail's). */
-        size_t lag = 0;
-        for (; lag + 2 <= n; lag += 2) {
-            v2d num = load2(kg + lag), den = {ss, ss};
-            for (size_t q = 0; q < m; q++) {
-                v2d hg = {0.0, 0.0}, ma = hg, ha = hg;
-                for (size_t r = 0; r < m; r++) {
-                    double h = H[q * m + r], mm = M[q * m + r];
-                    v2d hv = {h, h}, mv = {mm, mm}, ar = load2(ag[r] + lag);
-                    hg += hv * load2(gg[r] + lag);
-                    ma += mv * ar;
-                    ha += hv * ar;
-                }
-                v2d a = load2(ag[q] + lag), two = {2.0, 2.0};
-                num += a * (ma - two * hg);
-                den -= a * ha;
-            }
-            for (size_t u = 0; u < 2; u++)
-                F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
-        }
-        for (; lag < n; lag++) {
-            double num = kg[lag], den = ss;
-            for (size_t q = 0; q < m; q++) {
-                double hg = 0.0, ma = 0.0, ha = 0.0;
-                for (size_t r = 0; r < m; r++) {
-                    hg += H[q * m + r] * gg[r][lag];
-                    ma += M[q * m + r] * ag[r][lag];
-                    ha += H[q * m + r] * ag[r][lag];
-                }
-                double a = ag[q][lag];
-                num += a * (ma - 2.0 * hg);
-                den -= a * ha;
-            }
-            F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
-        }
+        shared_grid_cost(n, m, ss, kg, H, M, ag, gg, F);
     }
     double fc[3];
     delay_cost_eval(&o, tau_cur, fc);
@@ -1960,37 +2012,7 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
                 f->pvalid[pair] = true;
             ag[q] = g;
         }
-        /* Four lags in two vectors, each lane the scalar loop's arithmetic (the tail's). */
-        const double *g = f->grid;
-        size_t lag = 0;
-        for (; lag + 4 <= n; lag += 4) {
-            v2d d0 = {ss, ss}, d1 = d0;
-            for (size_t q = 0; q < m; q++) {
-                v2d h0 = {0.0, 0.0}, h1 = h0;
-                for (size_t t = 0; t < m; t++) {
-                    v2d hv = {H[q * m + t], H[q * m + t]};
-                    h0 += hv * load2(ag[t] + lag);
-                    h1 += hv * load2(ag[t] + lag + 2);
-                }
-                d0 -= load2(ag[q] + lag) * h0;
-                d1 -= load2(ag[q] + lag + 2) * h1;
-            }
-            double den[4] = {d0[0], d0[1], d1[0], d1[1]};
-            for (size_t u = 0; u < 4; u++) {
-                size_t l = lag + u;
-                F[l] = den[u] > 1e-12 * ss ? -g[l] * g[l] / den[u] : 0.0;
-            }
-        }
-        for (; lag < n; lag++) {
-            double den = ss;
-            for (size_t q = 0; q < m; q++) {
-                double ha = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    ha += H[q * m + t] * ag[t][lag];
-                den -= ag[q][lag] * ha;
-            }
-            F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
-        }
+        free_grid_cost(n, m, ss, f->grid, H, ag, F);
     }
     struct delay_cost o = {
         .d = &f->d,
