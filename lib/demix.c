@@ -422,13 +422,27 @@ spec_inverse(const struct dft *d, const double *z, double *x)
     }
 }
 
-/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
+/* What R(tau) needs of the trigonometric functions: exp(-i theta tau), theta = 2 pi / n, as
+ * (c1, s1), and cos(pi tau) for the Nyquist coordinate (0 for odd n). */
+struct rot {
+    double c1, s1, cn;
+};
+
 static void
-rotate(const struct dft *d, const double *z, double tau, double *out)
+rot_of(const struct dft *d, double tau, struct rot *r)
+{
+    double th = PRIM_TAU * tau / (double)d->n;
+    r->c1 = cos(th);
+    r->s1 = -sin(th);
+    r->cn = d->even ? cos(PRIM_PI * tau) : 0.0;
+}
+
+/* out = R(tau) z from rot_of(tau). out may be z. */
+static void
+rotate_by(const struct dft *d, const double *z, const struct rot *r, double *out)
 {
     size_t n = d->n;
-    double th = PRIM_TAU * tau / (double)n;
-    double c1 = cos(th), s1 = -sin(th);
+    double c1 = r->c1, s1 = r->s1;
     double c = c1, s = s1;
     out[0] = z[0];
     for (size_t h = 1; h <= d->nh; h++) {
@@ -440,7 +454,16 @@ rotate(const struct dft *d, const double *z, double tau, double *out)
         c = cn;
     }
     if (d->even)
-        out[n - 1] = z[n - 1] * cos(PRIM_PI * tau);
+        out[n - 1] = z[n - 1] * r->cn;
+}
+
+/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
+static void
+rotate(const struct dft *d, const double *z, double tau, double *out)
+{
+    struct rot r;
+    rot_of(d, tau, &r);
+    rotate_by(d, z, &r, out);
 }
 
 /*
@@ -1002,6 +1025,8 @@ struct fit {
     double *work;              /* 6 J + 2 (n + 1) */
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
+    double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
+                                * (NaN: none yet) and that tau's rot, for rotate_slot */
     size_t *idx;               /* 2 J */
     bool *used;                /* J */
     double *V, *E;             /* n */
@@ -1096,6 +1121,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         J * n,                          /* A2 */
         J * n,                          /* CA2 */
         J,                              /* tau2 */
+        4 * taus,                       /* rc */
         n,                              /* V */
         n,                              /* E */
         2 * ep,                         /* ep */
@@ -1122,8 +1148,8 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
         &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
         &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
-        &f->V,        &f->E,      &f->ep,    &f->cur,       &f->Nh,       &f->bh,     &f->d.cs,
-        &f->d.tw,
+        &f->rc,       &f->V,      &f->E,     &f->ep,        &f->cur,      &f->Nh,     &f->bh,
+        &f->d.cs,     &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1140,6 +1166,8 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
     f->d.nh = nh;
     f->d.even = n % 2 == 0;
     dft_table(&f->d);
+    for (size_t k = 0; k < taus; k++)
+        f->rc[4 * k] = (double)NAN;
     if (is_pow2(n)) {
         f->rev = prim__calloc(n, sizeof(*f->rev));
         f->fftbuf = prim__calloc(2 * n, sizeof(*f->fftbuf));
@@ -1239,12 +1267,33 @@ out:
 
 /* ---- Shared delays ------------------------------------------------------------------------- */
 
+/*
+ * out = R(tau) z for the fit's delay k (f->tau[k]): a delay is rotated by many times between
+ * its changes (every weights step, every delays step, the cost), so its trigonometric
+ * functions are kept with the tau they are of, compared bit for bit.
+ */
+static void
+rotate_slot(struct fit *f, const double *z, size_t k, double *out)
+{
+    double tau = f->tau[k], *c = f->rc + 4 * k;
+    if (memcmp(&c[0], &tau, sizeof(tau)) != 0) {
+        struct rot r;
+        rot_of(&f->d, tau, &r);
+        c[0] = tau;
+        c[1] = r.c1;
+        c[2] = r.s1;
+        c[3] = r.cn;
+    }
+    struct rot r = {c[1], c[2], c[3]};
+    rotate_by(&f->d, z, &r, out);
+}
+
 /* A (J x n) <- the sources delayed as for signal i. */
 static void
 shared_delayed(struct fit *f, size_t i, double *A)
 {
     for (size_t j = 0; j < f->J; j++)
-        rotate(&f->d, f->S + j * f->n, f->tau[i * f->J + j], A + j * f->n);
+        rotate_slot(f, f->S + j * f->n, i * f->J + j, A + j * f->n);
 }
 
 /*
@@ -1790,7 +1839,7 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
             if (!(fb < fc))
                 continue;
             *tau = t;
-            rotate(&f->d, f->S + j * n, t, A + j * n);
+            rotate_slot(f, f->S + j * n, i * J + j, A + j * n);
             sym_apply(C, A + j * n, n, CA + j * n);
         }
         double c;
@@ -1809,7 +1858,7 @@ static void
 free_delayed(struct fit *f, size_t row, double *A)
 {
     for (size_t j = 0; j < f->J; j++)
-        rotate(&f->d, f->S + j * f->n, f->tau[row * f->J + j], A + j * f->n);
+        rotate_slot(f, f->S + j * f->n, row * f->J + j, A + j * f->n);
 }
 
 /* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
@@ -2128,7 +2177,7 @@ free_delays(struct fit *f, bool global, bool thorough)
             if (!(fb < fc))
                 continue;
             tau[j] = t;
-            rotate(&f->d, f->S + j * n, t, A + j * n);
+            rotate_slot(f, f->S + j * n, row * J + j, A + j * n);
         }
     }
     return 0;
