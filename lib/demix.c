@@ -580,41 +580,70 @@ trig_sum_table(const struct dft *d, const double *cr, const double *ci, size_t c
 }
 
 /*
- * Four polynomials at once, polynomial u (coefficients cr[u], ci[u]) in lane u of a vector,
- * its g in g[u]; the table of c and s written as in trig_sum_table when make_table is set,
- * read from tc and ts otherwise. Each lane does trig_eval_at's arithmetic in its order (no
- * contraction, no reordering), so the results are its bits, at close to the cost of one
- * polynomial.
+ * Four polynomials' coefficients interleaved as trig_sum4 reads them: at il[8 h + u] the real
+ * part of polynomial u's coefficient h, at il[8 h + 4 + u] its imaginary part, h < count.
+ */
+static void
+pack4(const double *const cr[4], const double *const ci[4], size_t count, double *il)
+{
+    for (size_t h = 0; h < count; h++)
+        for (size_t u = 0; u < 4; u++) {
+            il[8 * h + u] = cr[u][h];
+            il[8 * h + 4 + u] = ci[u][h];
+        }
+}
+
+/*
+ * Four polynomials at once (pack4's il), polynomial u in lane u of a vector, its g in g[u],
+ * from the table of c and s that trig_sum_table or trig_sum4_table wrote. Each lane does
+ * trig_eval_at's arithmetic in its order (no contraction, no reordering), so the results are
+ * its bits, at close to the cost of one polynomial.
  */
 KERNEL static void
-trig_sum4(const struct dft *d, const double *const cr[4], const double *const ci[4], size_t count,
-          double c1, double s1, bool make_table, double *tc, double *ts, double *const g[4])
+trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc, const double *ts,
+          double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
-    double c = 1.0, s = 0.0;
     v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
     for (size_t h = 0; h < count; h++) {
-        if (make_table) {
-            tc[h] = c;
-            ts[h] = s;
-        } else {
-            c = tc[h];
-            s = ts[h];
-        }
-        v4d cv = {c, c, c, c}, sv = {s, s, s, s};
-        v4d r = {cr[0][h], cr[1][h], cr[2][h], cr[3][h]};
-        v4d i = {ci[0][h], ci[1][h], ci[2][h], ci[3][h]};
+        v4d cv = {tc[h], tc[h], tc[h], tc[h]}, sv = {ts[h], ts[h], ts[h], ts[h]};
+        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
         v4d re = r * cv + i * sv;
         v4d im = i * cv - r * sv;
         g0 += re;
         g1 += w * im;
         g2 += w * w * re;
         w += one; /* (double)h: exact for any count a table can have */
-        if (make_table) {
-            double cn = c * c1 - s * s1;
-            s = s * c1 + c * s1;
-            c = cn;
-        }
+    }
+    for (int u = 0; u < 4; u++) {
+        g[u][0] = g0[u];
+        g[u][1] = th * g1[u];
+        g[u][2] = -th * th * g2[u];
+    }
+}
+
+/* trig_sum4 that writes the table as it goes, as trig_sum_table does. */
+KERNEL static void
+trig_sum4_table(const struct dft *d, const double *il, size_t count, double c1, double s1,
+                double *tc, double *ts, double *const g[4])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        v4d cv = {c, c, c, c}, sv = {s, s, s, s};
+        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
+        v4d re = r * cv + i * sv;
+        v4d im = i * cv - r * sv;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        w += one;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
     }
     for (int u = 0; u < 4; u++) {
         g[u][0] = g0[u];
@@ -710,6 +739,8 @@ struct delay_cost {
     const double *kr, *ki;           /* shared: kappa, n + 1 frequencies */
     const double *ar, *ai, *gr, *gi; /* alpha_k (and, shared, gamma_k), m x (n / 2 + 1) */
     const double *H, *M;             /* m x m; M only for shared delays */
+    const double *il;                /* the polynomials but kappa, four to a group (pack4):
+                                      * free g, alpha_0, ...; shared alpha_0, gamma_0, ... */
     double *work;                    /* 6 m + 2 (n + 1) */
     double ss;                       /* |s|^2 */
     double sn2;                      /* s_N^2, 0 for odd n */
@@ -735,19 +766,20 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
         } else {
-            /* g and the alphas four at a time, the first four writing the table; the last
-             * group's spare lanes repeat its last polynomial into a scratch result. */
+            /* g and the alphas four at a time (o->il, pack_free), the first four writing the
+             * table; a last group's spare lanes go to a scratch result. */
             double spare[4][3];
             for (size_t p0 = 0; p0 <= m; p0 += 4) {
-                const double *cr[4], *ci[4];
                 double *out[4];
                 for (size_t u = 0; u < 4; u++) {
-                    size_t p = p0 + u <= m ? p0 + u : m;
-                    cr[u] = p == 0 ? o->vr : o->ar + (p - 1) * nb;
-                    ci[u] = p == 0 ? o->vi : o->ai + (p - 1) * nb;
-                    out[u] = p0 + u > m ? spare[u] : p == 0 ? g : al + 3 * (p - 1);
+                    size_t p = p0 + u;
+                    out[u] = p > m ? spare[u] : p == 0 ? g : al + 3 * (p - 1);
                 }
-                trig_sum4(o->d, cr, ci, nb, c1, s1, p0 == 0, tc, ts, out);
+                const double *il = o->il + 2 * p0 * nb;
+                if (p0 == 0)
+                    trig_sum4_table(o->d, il, nb, c1, s1, tc, ts, out);
+                else
+                    trig_sum4(o->d, il, nb, tc, ts, out);
             }
         }
         num[0] = g[0] * g[0];
@@ -777,18 +809,16 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
     trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
-    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (spare lanes as above). */
+    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack_shared;
+     * spare lanes as above). */
     double spare[4][3];
     for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
-        const double *cr[4], *ci[4];
         double *out[4];
         for (size_t u = 0; u < 4; u++) {
-            size_t p = p0 + u < 2 * m ? p0 + u : 2 * m - 1, q = p / 2;
-            cr[u] = (p % 2 ? o->gr : o->ar) + q * nb;
-            ci[u] = (p % 2 ? o->gi : o->ai) + q * nb;
-            out[u] = p0 + u >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
+            size_t p = p0 + u, q = p / 2;
+            out[u] = p >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
         }
-        trig_sum4(o->d, cr, ci, nb, c1, s1, false, tc, ts, out);
+        trig_sum4(o->d, o->il + 2 * p0 * nb, nb, tc, ts, out);
     }
     for (size_t q = 0; q < m; q++) {
         /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
@@ -1025,6 +1055,7 @@ struct fit {
     double *work;              /* 6 J + 2 (n + 1) */
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
+    double *il;                /* (4 J + 8) (n / 2 + 1): pack_free's or pack_shared's groups */
     double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
                                 * (NaN: none yet) and that tau's rot, for rotate_slot */
     size_t *idx;               /* 2 J */
@@ -1121,6 +1152,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         J * n,                          /* A2 */
         J * n,                          /* CA2 */
         J,                              /* tau2 */
+        (4 * J + 8) * (n / 2 + 1),      /* il */
         4 * taus,                       /* rc */
         n,                              /* V */
         n,                              /* E */
@@ -1148,8 +1180,8 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
         &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
         &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
-        &f->rc,       &f->V,      &f->E,     &f->ep,        &f->cur,      &f->Nh,     &f->bh,
-        &f->d.cs,     &f->d.tw,
+        &f->il,       &f->rc,     &f->V,     &f->E,         &f->ep,       &f->cur,    &f->Nh,
+        &f->bh,       &f->d.cs,   &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1523,6 +1555,42 @@ shared_normalize(struct fit *f)
 }
 
 /*
+ * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
+ * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
+ * f->ci) and the m alphas (f->pr, f->pi); for shared delays alpha_q and gamma_q (f->qr, f->qi)
+ * in turn. Once a search, for all of its evaluations.
+ */
+static void
+pack_free(struct fit *f, size_t m)
+{
+    size_t nb = f->n / 2 + 1;
+    for (size_t p0 = 0; p0 <= m; p0 += 4) {
+        const double *cr[4], *ci[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u <= m ? p0 + u : m;
+            cr[u] = p == 0 ? f->cr : f->pr + (p - 1) * nb;
+            ci[u] = p == 0 ? f->ci : f->pi + (p - 1) * nb;
+        }
+        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+    }
+}
+
+static void
+pack_shared(struct fit *f, size_t m)
+{
+    size_t nb = f->n / 2 + 1;
+    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
+        const double *cr[4], *ci[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u < 2 * m ? p0 + u : 2 * m - 1, q = p / 2;
+            cr[u] = (p % 2 ? f->qr : f->pr) + q * nb;
+            ci[u] = (p % 2 ? f->qi : f->pi) + q * nb;
+        }
+        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+    }
+}
+
+/*
  * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
  * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
  * tail's scalar arithmetic in its order.
@@ -1684,6 +1752,7 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
         .gi = f->qi,
         .H = H,
         .M = M,
+        .il = f->il,
         .work = f->work,
         .ss = ss,
         .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
@@ -1709,6 +1778,7 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
         }
         shared_grid_cost(n, m, ss, kg, H, M, ag, gg, F);
     }
+    pack_shared(f, m);
     double fc[3];
     delay_cost_eval(&o, tau_cur, fc);
     *f_cur = fc[0];
@@ -2071,10 +2141,13 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
         .ar = f->pr,
         .ai = f->pi,
         .H = H,
+        .il = f->il,
         .work = f->work,
         .ss = ss,
         .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
     };
+    if (m > 0)
+        pack_free(f, m);
     double fc[3];
     delay_cost_eval(&o, tau_cur, fc);
     *f_cur = fc[0];
