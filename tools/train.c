@@ -10,6 +10,9 @@
  * ASF of its actor (HDM_<actor>_... uses HDM_<actor>.asf), or the folder's only ASF.
  */
 #include <dirent.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -251,6 +254,22 @@ write_text(const char *path, const char *text)
     return 0;
 }
 
+/*
+ * Every fold of the cross-validation allocates and frees some 16 MB of work arrays; glibc's
+ * allocator would hand them back to the kernel after each (its trim threshold follows the
+ * largest block freed) and fault them in again, zeroed, for the next: a few per cent of
+ * training's time, most of it in the kernel. Kept within the process instead, they are
+ * reused (the peak stays some tens of MB a thread). Values are untouched: the same model.
+ */
+static void
+keep_freed_memory(void)
+{
+#ifdef __GLIBC__
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 int
 prim_tool_train(int argc, char **argv)
 {
@@ -284,6 +303,7 @@ prim_tool_train(int argc, char **argv)
     char *args = NULL, *report = NULL;
     struct prim_model *model = NULL;
     if (rc == 0) {
+        keep_freed_memory();
         args = model_arguments(argc, argv);
         opt.takes = list.takes;
         opt.n_takes = list.n;
