@@ -3005,14 +3005,9 @@ seam_jump(const double *x, size_t n)
     return line_at(x, count, -0.5) - line_at(x + n - count, count, (double)count - 0.5);
 }
 
-/*
- * prim__demix_remove_nonperiodic's s0 weight: the one that closes x - w0 s0 into a period
- * (their seam_jump is 0); exact when x is m + w0 s0. A least-squares weight would leave the
- * seam in the residual, and the periodic sources would learn it as a jump (a sawtooth),
- * which every action then shows, shifted by its delays, as a pose that jumps in a frame.
- */
+/* seam_jump of s0 itself, for n samples. */
 static double
-closing_weight(const double *x, size_t n)
+s0_seam_jump(size_t n)
 {
     size_t count = n / 2 < SEAM_SAMPLES ? n / 2 : SEAM_SAMPLES;
     double first[SEAM_SAMPLES], last[SEAM_SAMPLES];
@@ -3020,7 +3015,19 @@ closing_weight(const double *x, size_t n)
         first[k] = cos(PRIM_PI * (double)k / (double)n);
         last[k] = cos(PRIM_PI * (double)(n - count + k) / (double)n);
     }
-    double s0_jump = line_at(first, count, -0.5) - line_at(last, count, (double)count - 0.5);
+    return line_at(first, count, -0.5) - line_at(last, count, (double)count - 0.5);
+}
+
+/*
+ * prim__demix_remove_nonperiodic's s0 weight: the one that closes x - w0 s0 into a period
+ * (their seam_jump is 0; s0_jump is s0_seam_jump(n)); exact when x is m + w0 s0. A
+ * least-squares weight would leave the seam in the residual, and the periodic sources would
+ * learn it as a jump (a sawtooth), which every action then shows, shifted by its delays, as a
+ * pose that jumps in a frame.
+ */
+static double
+closing_weight(const double *x, size_t n, double s0_jump)
+{
     return seam_jump(x, n) / s0_jump;
 }
 
@@ -3031,23 +3038,32 @@ prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *mean
     assert(data && data->x && means && w0);
     size_t n = data->n_samples, rows = data->n_trials * data->n_signals;
     assert(n >= 2);
+    /* s0 at every sample, once for all rows where the stack holds it. */
+    double s0[STACK_N];
+    bool table = n <= STACK_N;
     double mean_s0 = 0.0;
-    for (size_t k = 0; k < n; k++)
-        mean_s0 += cos(PRIM_PI * (double)k / (double)n);
+    for (size_t k = 0; k < n; k++) {
+        double v = cos(PRIM_PI * (double)k / (double)n);
+        if (table)
+            s0[k] = v;
+        mean_s0 += v;
+    }
     mean_s0 /= (double)n;
+    double s0_jump = s0_seam_jump(n);
     for (size_t row = 0; row < rows; row++) {
         const double *x = data->x + row * n;
         double mx = 0.0;
         for (size_t k = 0; k < n; k++)
             mx += x[k];
         mx /= (double)n;
-        double b = closing_weight(x, n);
+        double b = closing_weight(x, n, s0_jump);
         double m = mx - b * mean_s0;
         means[row] = m;
         w0[row] = b;
         if (residual)
             for (size_t k = 0; k < n; k++)
-                residual[row * n + k] = x[k] - m - b * cos(PRIM_PI * (double)k / (double)n);
+                residual[row * n + k] =
+                    x[k] - m - b * (table ? s0[k] : cos(PRIM_PI * (double)k / (double)n));
     }
 }
 
