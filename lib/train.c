@@ -372,28 +372,27 @@ residual_of(const struct trainer *tr, const struct selection *sel, struct residu
     size_t n = sel->n, len = PRIM__SIGNALS * tr->n;
     memset(out, 0, sizeof(*out));
     out->n = n;
-    double *x = prim__reallocarray(NULL, n ? n : 1, len * sizeof(double));
     out->r = prim__reallocarray(NULL, n ? n : 1, len * sizeof(double));
     out->means = prim__reallocarray(NULL, n ? n : 1, PRIM__SIGNALS * sizeof(double));
     out->w0 = prim__reallocarray(NULL, n ? n : 1, PRIM__SIGNALS * sizeof(double));
-    if (x == NULL || out->r == NULL || out->means == NULL || out->w0 == NULL) {
-        free(x);
+    if (out->r == NULL || out->means == NULL || out->w0 == NULL)
         return PRIM_ENOMEM;
+    /* Trial by trial from the trials themselves: the first step is row by row. */
+    for (size_t i = 0; i < n; i++) {
+        struct prim__demix_data d = {1, PRIM__SIGNALS, tr->n, tr->trials[sel->idx[i]].x};
+        prim__demix_remove_nonperiodic(&d, &out->means[i * PRIM__SIGNALS],
+                                       &out->w0[i * PRIM__SIGNALS], &out->r[i * len]);
     }
-    for (size_t i = 0; i < n; i++)
-        memcpy(&x[i * len], tr->trials[sel->idx[i]].x, len * sizeof(double));
-    struct prim__demix_data d = {n, PRIM__SIGNALS, tr->n, x};
-    if (n > 0)
-        prim__demix_remove_nonperiodic(&d, out->means, out->w0, out->r);
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < n; i++) {
+        const double *x = tr->trials[sel->idx[i]].x;
         for (size_t s = 0; s < PRIM__SIGNALS; s++)
             for (size_t k = 0; k < tr->n; k++) {
                 size_t at = (i * PRIM__SIGNALS + s) * tr->n + k;
-                double c = x[at] - out->means[i * PRIM__SIGNALS + s];
+                double c = x[s * tr->n + k] - out->means[i * PRIM__SIGNALS + s];
                 out->energy_centred += c * c;
                 out->energy += out->r[at] * out->r[at];
             }
-    free(x);
+    }
     return 0;
 }
 
