@@ -172,22 +172,57 @@ restart_seed(uint64_t seed, int restart)
 
 /* ---- Small vector helpers ----------------------------------------------------------------- */
 
+/*
+ * Two or four doubles as one vector, for loops whose lanes are independent sums or
+ * butterflies: each lane does what the scalar code would in the same order (vectors are never
+ * reduced inside a loop, and ISO C mode contracts nothing into fused multiply-adds), so the
+ * bits are the same. A four-lane vector is two SSE2 instructions, or one where the kernels'
+ * AVX2 versions run: with GCC or clang on x86-64 Linux the functions marked KERNEL are built
+ * twice and the C library picks one at load time (AVX2 has no fused multiply-add either).
+ */
+typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
+typedef double v4d __attribute__((vector_size(4 * sizeof(double))));
+
+#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
+#define KERNEL __attribute__((target_clones("avx2", "default")))
+#else
+#define KERNEL
+#endif
+
+static v2d
+load2(const double *p)
+{
+    v2d v;
+    memcpy(&v, p, sizeof(v));
+    return v;
+}
+
+static void
+store2(double *p, v2d v)
+{
+    memcpy(p, &v, sizeof(v));
+}
+
+/* Four doubles at p, any alignment; macros, since passing a v4d by value to a function not
+ * built for AVX would change the ABI. */
+typedef double v4d_at
+    __attribute__((vector_size(4 * sizeof(double)), aligned(sizeof(double)), may_alias));
+#define LOAD4(p) (*(const v4d_at *)(p))
+#define STORE4(p, v) (*(v4d_at *)(p) = (v))
+
 /* Four partial sums: the dependency chain of one would bound the speed (and the order is
- * fixed, so results stay bit-identical run to run). */
-static double
+ * fixed, so results stay bit-identical run to run); the four share a vector. */
+KERNEL static double
 dot(const double *a, const double *b, size_t n)
 {
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    v4d s = {0.0, 0.0, 0.0, 0.0};
     size_t k = 0;
-    for (; k + 4 <= n; k += 4) {
-        s0 += a[k] * b[k];
-        s1 += a[k + 1] * b[k + 1];
-        s2 += a[k + 2] * b[k + 2];
-        s3 += a[k + 3] * b[k + 3];
-    }
+    for (; k + 4 <= n; k += 4)
+        s += LOAD4(a + k) * LOAD4(b + k);
+    double s0 = s[0];
     for (; k < n; k++)
         s0 += a[k] * b[k];
-    return (s0 + s1) + (s2 + s3);
+    return (s0 + s[1]) + (s[2] + s[3]);
 }
 
 static void
@@ -237,7 +272,11 @@ struct dft {
     bool even;   /* n even: z[n - 1] is the Nyquist harmonic n / 2 */
     double *cs;  /* 2 n: cos and sin of 2 pi m / n at [2 m], [2 m + 1] */
     size_t *rev; /* n: bit reversal when n is a power of two (FFT), else NULL (direct DFT) */
-    double *buf; /* 2 n: one complex sequence, for the FFT; NULL with rev NULL */
+    double *buf; /* 2 n: one complex sequence for the FFT, real parts then imaginary parts;
+                  * NULL with rev NULL */
+    double *tw;  /* 2 n: the FFT's twiddles exp(-i pi k / h), k < h, of its stage of half
+                  * length h at [h - 1 + k], real parts then (at + n) imaginary; NULL with rev
+                  * NULL */
 };
 
 static void
@@ -250,32 +289,61 @@ dft_table(struct dft *d)
     }
 }
 
-/* In place, a[2 m] + i a[2 m + 1] <- sum_k a_k exp(-2 pi i m k / n); n a power of two. */
+/* The twiddles of fft, from the cos and sin table (the same numbers, only gathered). */
 static void
-fft(const struct dft *d, double *a)
+fft_table(struct dft *d)
 {
     size_t n = d->n;
-    for (size_t k = 0; k < n; k++) {
-        size_t r = d->rev[k];
-        if (r > k) {
-            double t0 = a[2 * k], t1 = a[2 * k + 1];
-            a[2 * k] = a[2 * r];
-            a[2 * k + 1] = a[2 * r + 1];
-            a[2 * r] = t0;
-            a[2 * r + 1] = t1;
+    for (size_t half = 1; half < n; half <<= 1) {
+        size_t step = n / (2 * half);
+        for (size_t k = 0; k < half; k++) {
+            d->tw[half - 1 + k] = d->cs[2 * k * step];
+            d->tw[n + half - 1 + k] = -d->cs[2 * k * step + 1];
         }
     }
-    for (size_t len = 2; len <= n; len <<= 1) {
-        size_t half = len / 2, step = n / len;
-        for (size_t s = 0; s < n; s += len) {
-            for (size_t k = 0; k < half; k++) {
-                double wr = d->cs[2 * k * step], wi = -d->cs[2 * k * step + 1];
-                double *p = a + 2 * (s + k), *q = a + 2 * (s + k + half);
-                double tr = q[0] * wr - q[1] * wi, ti = q[0] * wi + q[1] * wr;
-                q[0] = p[0] - tr;
-                q[1] = p[1] - ti;
-                p[0] += tr;
-                p[1] += ti;
+}
+
+/*
+ * In place, re[m] + i im[m] <- sum_k a_k exp(-2 pi i m k / n), n a power of two, with a_k
+ * given at position rev[k] (bit-reversed order): radix 2, decimation in time. The real and
+ * imaginary parts lie apart so that neighbouring butterflies share a vector; each does
+ * t = q w, q = p - t, p = p + t in that order, lane by lane, so the bits are those of one
+ * butterfly at a time.
+ */
+KERNEL static void
+fft(const struct dft *d, double *re, double *im)
+{
+    size_t n = d->n;
+    for (size_t half = 1; half < n; half <<= 1) {
+        const double *twr = d->tw + half - 1, *twi = twr + n;
+        for (size_t s = 0; s < n; s += 2 * half) {
+            double *pr = re + s, *pi = im + s, *qr = pr + half, *qi = pi + half;
+            size_t k = 0;
+            for (; k + 4 <= half; k += 4) {
+                v4d wr = LOAD4(twr + k), wi = LOAD4(twi + k);
+                v4d ar = LOAD4(pr + k), ai = LOAD4(pi + k), br = LOAD4(qr + k), bi = LOAD4(qi + k);
+                v4d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                STORE4(qr + k, ar - tr);
+                STORE4(qi + k, ai - ti);
+                STORE4(pr + k, ar + tr);
+                STORE4(pi + k, ai + ti);
+            }
+            for (; k + 2 <= half; k += 2) {
+                v2d wr = load2(twr + k), wi = load2(twi + k);
+                v2d ar = load2(pr + k), ai = load2(pi + k), br = load2(qr + k), bi = load2(qi + k);
+                v2d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                store2(qr + k, ar - tr);
+                store2(qi + k, ai - ti);
+                store2(pr + k, ar + tr);
+                store2(pi + k, ai + ti);
+            }
+            for (; k < half; k++) {
+                double wr = twr[k], wi = twi[k];
+                double tr = qr[k] * wr - qi[k] * wi, ti = qr[k] * wi + qi[k] * wr;
+                qr[k] = pr[k] - tr;
+                qi[k] = pi[k] - ti;
+                pr[k] += tr;
+                pi[k] += ti;
             }
         }
     }
@@ -294,19 +362,19 @@ spec_forward(const struct dft *d, const double *x, double *z)
     size_t n = d->n, top = n / 2;
     double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
     if (d->rev) {
-        double *buf = d->buf;
+        double *re = d->buf, *im = re + n;
         for (size_t k = 0; k < n; k++) {
-            buf[2 * k] = x[k];
-            buf[2 * k + 1] = 0.0;
+            re[d->rev[k]] = x[k];
+            im[d->rev[k]] = 0.0;
         }
-        fft(d, buf);
-        z[0] = a * buf[0];
+        fft(d, re, im);
+        z[0] = a * re[0];
         for (size_t h = 1; h <= d->nh; h++) {
-            z[2 * h - 1] = b * buf[2 * h];
-            z[2 * h] = b * buf[2 * h + 1];
+            z[2 * h - 1] = b * re[h];
+            z[2 * h] = b * im[h];
         }
         if (d->even)
-            z[n - 1] = a * buf[2 * top];
+            z[n - 1] = a * re[top];
         return;
     }
     double s0 = 0.0;
@@ -354,13 +422,27 @@ spec_inverse(const struct dft *d, const double *z, double *x)
     }
 }
 
-/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
+/* What R(tau) needs of the trigonometric functions: exp(-i theta tau), theta = 2 pi / n, as
+ * (c1, s1), and cos(pi tau) for the Nyquist coordinate (0 for odd n). */
+struct rot {
+    double c1, s1, cn;
+};
+
 static void
-rotate(const struct dft *d, const double *z, double tau, double *out)
+rot_of(const struct dft *d, double tau, struct rot *r)
+{
+    double th = PRIM_TAU * tau / (double)d->n;
+    r->c1 = cos(th);
+    r->s1 = -sin(th);
+    r->cn = d->even ? cos(PRIM_PI * tau) : 0.0;
+}
+
+/* out = R(tau) z from rot_of(tau). out may be z. */
+static void
+rotate_by(const struct dft *d, const double *z, const struct rot *r, double *out)
 {
     size_t n = d->n;
-    double th = PRIM_TAU * tau / (double)n;
-    double c1 = cos(th), s1 = -sin(th);
+    double c1 = r->c1, s1 = r->s1;
     double c = c1, s = s1;
     out[0] = z[0];
     for (size_t h = 1; h <= d->nh; h++) {
@@ -372,7 +454,16 @@ rotate(const struct dft *d, const double *z, double tau, double *out)
         c = cn;
     }
     if (d->even)
-        out[n - 1] = z[n - 1] * cos(PRIM_PI * tau);
+        out[n - 1] = z[n - 1] * r->cn;
+}
+
+/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
+static void
+rotate(const struct dft *d, const double *z, double tau, double *out)
+{
+    struct rot r;
+    rot_of(d, tau, &r);
+    rotate_by(d, z, &r, out);
 }
 
 /*
@@ -408,15 +499,14 @@ lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, 
     if (count > n)
         count = n;
     if (d->rev) {
-        double *buf = d->buf;
+        double *re = d->buf, *im = re + n;
         for (size_t h = 0; h < n; h++) {
-            buf[2 * h] = h < count ? cr[h] : 0.0;
-            buf[2 * h + 1] = h < count ? ci[h] : 0.0;
+            re[d->rev[h]] = h < count ? cr[h] : 0.0;
+            im[d->rev[h]] = h < count ? ci[h] : 0.0;
         }
-        buf[0] += extra;
-        fft(d, buf);
-        for (size_t m = 0; m < n; m++)
-            g[m] = buf[2 * m];
+        re[0] += extra; /* rev[0] = 0 */
+        fft(d, re, im);
+        memcpy(g, re, n * sizeof(*g));
         return;
     }
     for (size_t m = 0; m < n; m++) {
@@ -432,44 +522,10 @@ lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, 
     }
 }
 
-/* tc[h] + i ts[h] = exp(i h a), h < count, by recurrence from (c1, s1) = (cos a, sin a). */
-static void
-trig_table(double c1, double s1, size_t count, double *tc, double *ts)
-{
-    double c = 1.0, s = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        tc[h] = c;
-        ts[h] = s;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-}
-
 /*
- * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives,
- * given the table of exp(2 pi i d tau / n).
+ * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives, with
+ * exp(2 pi i d tau / n) = c + i s by recurrence from (c1, s1) = (cos, sin)(2 pi tau / n).
  */
-static void
-trig_sum(const struct dft *d, const double *cr, const double *ci, size_t count, const double *tc,
-         const double *ts, double g[3])
-{
-    double th = PRIM_TAU / (double)d->n;
-    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        double re = cr[h] * tc[h] + ci[h] * ts[h];
-        double im = ci[h] * tc[h] - cr[h] * ts[h];
-        double w = (double)h;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-    }
-    g[0] = g0;
-    g[1] = th * g1;
-    g[2] = -th * th * g2;
-}
-
-/* The same without a table. */
 static void
 trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
              double s1, double g[3])
@@ -491,6 +547,109 @@ trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t cou
     g[0] = g0;
     g[1] = th * g1;
     g[2] = -th * th * g2;
+}
+
+/*
+ * trig_eval_at that also writes the recurrence's c and s to tc[h] and ts[h] for the
+ * polynomials evaluated at the same tau after it (trig_sum2): the recurrence's chain of
+ * multiplications then runs beside the sums instead of before them.
+ */
+static void
+trig_sum_table(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
+               double s1, double *tc, double *ts, double g[3])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        double re = cr[h] * c + ci[h] * s;
+        double im = ci[h] * c - cr[h] * s;
+        double w = (double)h;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    g[0] = g0;
+    g[1] = th * g1;
+    g[2] = -th * th * g2;
+}
+
+/*
+ * Four polynomials' coefficients interleaved as trig_sum4 reads them: at il[8 h + u] the real
+ * part of polynomial u's coefficient h, at il[8 h + 4 + u] its imaginary part, h < count.
+ */
+static void
+pack4(const double *const cr[4], const double *const ci[4], size_t count, double *il)
+{
+    for (size_t h = 0; h < count; h++)
+        for (size_t u = 0; u < 4; u++) {
+            il[8 * h + u] = cr[u][h];
+            il[8 * h + 4 + u] = ci[u][h];
+        }
+}
+
+/*
+ * Four polynomials at once (pack4's il), polynomial u in lane u of a vector, its g in g[u],
+ * from the table of c and s that trig_sum_table or trig_sum4_table wrote. Each lane does
+ * trig_eval_at's arithmetic in its order (no contraction, no reordering), so the results are
+ * its bits, at close to the cost of one polynomial.
+ */
+KERNEL static void
+trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc, const double *ts,
+          double *const g[4])
+{
+    double th = PRIM_TAU / (double)d->n;
+    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
+    for (size_t h = 0; h < count; h++) {
+        v4d cv = {tc[h], tc[h], tc[h], tc[h]}, sv = {ts[h], ts[h], ts[h], ts[h]};
+        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
+        v4d re = r * cv + i * sv;
+        v4d im = i * cv - r * sv;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        w += one; /* (double)h: exact for any count a table can have */
+    }
+    for (int u = 0; u < 4; u++) {
+        g[u][0] = g0[u];
+        g[u][1] = th * g1[u];
+        g[u][2] = -th * th * g2[u];
+    }
+}
+
+/* trig_sum4 that writes the table as it goes, as trig_sum_table does. */
+KERNEL static void
+trig_sum4_table(const struct dft *d, const double *il, size_t count, double c1, double s1,
+                double *tc, double *ts, double *const g[4])
+{
+    double th = PRIM_TAU / (double)d->n;
+    double c = 1.0, s = 0.0;
+    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
+    for (size_t h = 0; h < count; h++) {
+        tc[h] = c;
+        ts[h] = s;
+        v4d cv = {c, c, c, c}, sv = {s, s, s, s};
+        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
+        v4d re = r * cv + i * sv;
+        v4d im = i * cv - r * sv;
+        g0 += re;
+        g1 += w * im;
+        g2 += w * w * re;
+        w += one;
+        double cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    for (int u = 0; u < 4; u++) {
+        g[u][0] = g0[u];
+        g[u][1] = th * g1[u];
+        g[u][2] = -th * th * g2[u];
+    }
 }
 
 /* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */
@@ -580,6 +739,8 @@ struct delay_cost {
     const double *kr, *ki;           /* shared: kappa, n + 1 frequencies */
     const double *ar, *ai, *gr, *gi; /* alpha_k (and, shared, gamma_k), m x (n / 2 + 1) */
     const double *H, *M;             /* m x m; M only for shared delays */
+    const double *il;                /* the polynomials but kappa, four to a group (pack4):
+                                      * free g, alpha_0, ...; shared alpha_0, gamma_0, ... */
     double *work;                    /* 6 m + 2 (n + 1) */
     double ss;                       /* |s|^2 */
     double sn2;                      /* s_N^2, 0 for odd n */
@@ -605,20 +766,33 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
         } else {
-            trig_table(c1, s1, nb, tc, ts);
-            trig_sum(o->d, o->vr, o->vi, nb, tc, ts, g);
+            /* g and the alphas four at a time (o->il, pack_free), the first four writing the
+             * table; a last group's spare lanes go to a scratch result. */
+            double spare[4][3];
+            for (size_t p0 = 0; p0 <= m; p0 += 4) {
+                double *out[4];
+                for (size_t u = 0; u < 4; u++) {
+                    size_t p = p0 + u;
+                    out[u] = p > m ? spare[u] : p == 0 ? g : al + 3 * (p - 1);
+                }
+                const double *il = o->il + 2 * p0 * nb;
+                if (p0 == 0)
+                    trig_sum4_table(o->d, il, nb, c1, s1, tc, ts, out);
+                else
+                    trig_sum4(o->d, il, nb, tc, ts, out);
+            }
         }
         num[0] = g[0] * g[0];
         num[1] = 2.0 * g[0] * g[1];
         num[2] = 2.0 * (g[1] * g[1] + g[0] * g[2]);
         /* den = D - alpha^T H alpha */
-        for (size_t q = 0; q < m; q++)
-            trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
         for (size_t q = 0; q < m; q++) {
-            double ha[3] = {0};
-            for (size_t r = 0; r < m; r++)
-                for (int k = 0; k < 3; k++)
-                    ha[k] += o->H[q * m + r] * al[3 * r + k];
+            /* (H alpha)_q for derivative orders 0 and 1 (order 2 is not needed), a lane each. */
+            v2d ha = {0.0, 0.0};
+            for (size_t r = 0; r < m; r++) {
+                double h = o->H[q * m + r];
+                ha += (v2d){h, h} * load2(al + 3 * r);
+            }
             const double *aq = al + 3 * q;
             den[0] -= aq[0] * ha[0];
             den[1] -= 2.0 * aq[1] * ha[0];
@@ -634,23 +808,32 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
-    trig_table(c1, s1, o->d->n + 1, tc, ts);
-    trig_sum(o->d, o->kr, o->ki, o->d->n + 1, tc, ts, num);
-    for (size_t q = 0; q < m; q++) {
-        trig_sum(o->d, o->ar + q * nb, o->ai + q * nb, nb, tc, ts, al + 3 * q);
-        trig_sum(o->d, o->gr + q * nb, o->gi + q * nb, nb, tc, ts, ga + 3 * q);
+    trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
+    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack_shared;
+     * spare lanes as above). */
+    double spare[4][3];
+    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
+        double *out[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u, q = p / 2;
+            out[u] = p >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
+        }
+        trig_sum4(o->d, o->il + 2 * p0 * nb, nb, tc, ts, out);
     }
     for (size_t q = 0; q < m; q++) {
-        /* (H gamma)_q, (M alpha)_q, (H alpha)_q for derivative orders 0, 1, 2. */
-        double hg[3] = {0}, ma[3] = {0}, ha[3] = {0};
+        /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
+         * and 1 (order 2 is not needed); orders 0 and 1 a lane each. */
+        v2d hg01 = {0.0, 0.0}, ma = hg01, ha = hg01;
+        double hg2 = 0.0;
         for (size_t r = 0; r < m; r++) {
             double h = o->H[q * m + r], mm = o->M[q * m + r];
-            for (int k = 0; k < 3; k++) {
-                hg[k] += h * ga[3 * r + k];
-                ma[k] += mm * al[3 * r + k];
-                ha[k] += h * al[3 * r + k];
-            }
+            v2d hv = {h, h}, ar = load2(al + 3 * r);
+            hg01 += hv * load2(ga + 3 * r);
+            hg2 += h * ga[3 * r + 2];
+            ma += (v2d){mm, mm} * ar;
+            ha += hv * ar;
         }
+        double hg[3] = {hg01[0], hg01[1], hg2};
         const double *aq = al + 3 * q;
         num[0] += -2.0 * aq[0] * hg[0] + aq[0] * ma[0];
         num[1] += -2.0 * (aq[1] * hg[0] + aq[0] * hg[1]) + 2.0 * aq[1] * ma[0];
@@ -687,14 +870,15 @@ delay_cost_value(const struct delay_cost *o, double tau)
     return f[0];
 }
 
-/* A stationary point of F in (lo, hi) from x: Newton steps, bisection when they leave the
- * bracket or the curvature is not positive. */
+/* A stationary point of F in (lo, hi) from x, where F and its derivatives are f0: Newton
+ * steps, bisection when they leave the bracket or the curvature is not positive. */
 static double
-refine(const struct delay_cost *o, double x, double lo, double hi)
+refine(const struct delay_cost *o, double x, const double f0[3], double lo, double hi)
 {
     for (int it = 0; it < REFINE_STEPS; it++) {
-        double f[3];
-        delay_cost_eval(o, x, f);
+        double f[3] = {f0[0], f0[1], f0[2]};
+        if (it > 0)
+            delay_cost_eval(o, x, f);
         if (f[1] > 0.0)
             hi = x;
         else
@@ -714,17 +898,19 @@ refine(const struct delay_cost *o, double x, double lo, double hi)
 }
 
 /*
- * The best delay for one 1-D problem: the best lag of grid (F on the n integer lags) when it
- * is given and not within a sample of the current delay, refined below one sample when polish
- * is set (from the current delay when the grid's best is near it); the current delay itself
- * stays a candidate. Returns it with its F in *f_best.
+ * The best delay for one 1-D problem, given F and its derivatives at the current delay
+ * (f_cur): the best lag of grid (F on the n integer lags) when it is given and not within a
+ * sample of the current delay, refined below one sample when polish is set (from the current
+ * delay when the grid's best is near it); the current delay itself stays a candidate. Returns
+ * it with its F in *f_best. F is evaluated once a point: it is most of a search's cost.
  */
 static double
-best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool polish,
-           double *f_best)
+best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], const double *grid,
+           bool polish, double *f_best)
 {
     size_t n = o->d->n;
-    double best = tau_cur, fb = delay_cost_value(o, tau_cur), x0 = tau_cur;
+    double best = tau_cur, fb = f_cur[0], x0 = tau_cur;
+    double f0[3] = {f_cur[0], f_cur[1], f_cur[2]};
     if (grid) {
         size_t mb = 0;
         for (size_t m = 1; m < n; m++)
@@ -733,10 +919,10 @@ best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool 
         double m = (double)mb, half = 0.5 * (double)n;
         if (fabs(wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
             x0 = m;
-            double fm = delay_cost_value(o, m);
-            if (fm < fb) {
+            delay_cost_eval(o, m, f0);
+            if (f0[0] < fb) {
                 best = m;
-                fb = fm;
+                fb = f0[0];
             }
         }
     }
@@ -744,7 +930,7 @@ best_delay(const struct delay_cost *o, double tau_cur, const double *grid, bool 
         *f_best = fb;
         return best;
     }
-    double x = refine(o, x0, x0 - 1.0, x0 + 1.0);
+    double x = refine(o, x0, f0, x0 - 1.0, x0 + 1.0);
     double fx = delay_cost_value(o, x);
     if (fx < fb) {
         best = x;
@@ -861,9 +1047,17 @@ struct fit {
     double *kgrid;             /* J n: their lag grids */
     double *grid;              /* n */
     double *grids;             /* (2 J + 1) n */
+    double *pgrid;             /* 2 J J n: a greedy re-assignment's lag grids of the pairs of a
+                                * chosen delayed source k (and, shared, of C times it) with
+                                * source j, at [(k J + j) n] (and [(J J + k J + j) n]) */
+    bool *pvalid;              /* J J: which of them are made */
+    const double **gp;         /* 2 J: the lag grids of the others in a search */
     double *work;              /* 6 J + 2 (n + 1) */
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
+    double *il;                /* (4 J + 8) (n / 2 + 1): pack_free's or pack_shared's groups */
+    double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
+                                * (NaN: none yet) and that tau's rot, for rotate_slot */
     size_t *idx;               /* 2 J */
     bool *used;                /* J */
     double *V, *E;             /* n */
@@ -886,6 +1080,8 @@ static void
 fit_fini(struct fit *f)
 {
     free(f->idx);
+    free(f->pvalid);
+    free(f->gp);
     free(f->used);
     free(f->block);
     free(f->rev);
@@ -951,10 +1147,13 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         J * n,                          /* kgrid */
         n,                              /* grid */
         (2 * J + 1) * n,                /* grids */
+        2 * jj * n,                     /* pgrid */
         6 * J + 2 * (n + 1),            /* work */
         J * n,                          /* A2 */
         J * n,                          /* CA2 */
         J,                              /* tau2 */
+        (4 * J + 8) * (n / 2 + 1),      /* il */
+        4 * taus,                       /* rc */
         n,                              /* V */
         n,                              /* E */
         2 * ep,                         /* ep */
@@ -962,6 +1161,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         shared ? 0 : 2 * (nh + 2) * jj, /* Nh */
         shared ? 0 : 2 * (nh + 2) * J,  /* bh */
         2 * n,                          /* cs */
+        2 * n,                          /* tw */
     };
     size_t total = 0;
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(sizes); k++) {
@@ -974,13 +1174,14 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         return PRIM_ENOMEM;
     f->block = p;
     double **dest[] = {
-        &f->xs,       &f->xx,     &f->C,    &f->Ci,        &f->start,    &f->S,      &f->tau,
-        &f->w,        &f->Y,      &f->P,    &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
-        &f->tau_best, &f->w_best, &f->hist, &f->hist_best, &f->A,        &f->B,      &f->G,
-        &f->T,        &f->Z,      &f->rhs,  &f->sol,       &f->psd,      &f->cr,     &f->ci,
-        &f->pr,       &f->pi,     &f->qr,   &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
-        &f->grid,     &f->grids,  &f->work, &f->A2,        &f->CA2,      &f->tau2,   &f->V,
-        &f->E,        &f->ep,     &f->cur,  &f->Nh,        &f->bh,       &f->d.cs,
+        &f->xs,       &f->xx,     &f->C,     &f->Ci,        &f->start,    &f->S,      &f->tau,
+        &f->w,        &f->Y,      &f->P,     &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
+        &f->tau_best, &f->w_best, &f->hist,  &f->hist_best, &f->A,        &f->B,      &f->G,
+        &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
+        &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
+        &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
+        &f->il,       &f->rc,     &f->V,     &f->E,         &f->ep,       &f->cur,    &f->Nh,
+        &f->bh,       &f->d.cs,   &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -989,12 +1190,16 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
     }
     f->idx = prim__calloc(2 * J, sizeof(*f->idx));
     f->used = prim__calloc(J, sizeof(*f->used));
-    if (!f->idx || !f->used)
+    f->pvalid = prim__calloc(J * J, sizeof(*f->pvalid));
+    f->gp = prim__calloc(2 * J, sizeof(*f->gp));
+    if (!f->idx || !f->used || !f->pvalid || !f->gp)
         return PRIM_ENOMEM;
     f->d.n = n;
     f->d.nh = nh;
     f->d.even = n % 2 == 0;
     dft_table(&f->d);
+    for (size_t k = 0; k < taus; k++)
+        f->rc[4 * k] = (double)NAN;
     if (is_pow2(n)) {
         f->rev = prim__calloc(n, sizeof(*f->rev));
         f->fftbuf = prim__calloc(2 * n, sizeof(*f->fftbuf));
@@ -1012,6 +1217,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         }
         f->d.rev = f->rev;
         f->d.buf = f->fftbuf;
+        fft_table(&f->d);
     }
     return 0;
 }
@@ -1093,12 +1299,33 @@ out:
 
 /* ---- Shared delays ------------------------------------------------------------------------- */
 
+/*
+ * out = R(tau) z for the fit's delay k (f->tau[k]): a delay is rotated by many times between
+ * its changes (every weights step, every delays step, the cost), so its trigonometric
+ * functions are kept with the tau they are of, compared bit for bit.
+ */
+static void
+rotate_slot(struct fit *f, const double *z, size_t k, double *out)
+{
+    double tau = f->tau[k], *c = f->rc + 4 * k;
+    if (memcmp(&c[0], &tau, sizeof(tau)) != 0) {
+        struct rot r;
+        rot_of(&f->d, tau, &r);
+        c[0] = tau;
+        c[1] = r.c1;
+        c[2] = r.s1;
+        c[3] = r.cn;
+    }
+    struct rot r = {c[1], c[2], c[3]};
+    rotate_by(&f->d, z, &r, out);
+}
+
 /* A (J x n) <- the sources delayed as for signal i. */
 static void
 shared_delayed(struct fit *f, size_t i, double *A)
 {
     for (size_t j = 0; j < f->J; j++)
-        rotate(&f->d, f->S + j * f->n, f->tau[i * f->J + j], A + j * f->n);
+        rotate_slot(f, f->S + j * f->n, i * f->J + j, A + j * f->n);
 }
 
 /*
@@ -1328,17 +1555,144 @@ shared_normalize(struct fit *f)
 }
 
 /*
+ * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
+ * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
+ * f->ci) and the m alphas (f->pr, f->pi); for shared delays alpha_q and gamma_q (f->qr, f->qi)
+ * in turn. Once a search, for all of its evaluations.
+ */
+static void
+pack_free(struct fit *f, size_t m)
+{
+    size_t nb = f->n / 2 + 1;
+    for (size_t p0 = 0; p0 <= m; p0 += 4) {
+        const double *cr[4], *ci[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u <= m ? p0 + u : m;
+            cr[u] = p == 0 ? f->cr : f->pr + (p - 1) * nb;
+            ci[u] = p == 0 ? f->ci : f->pi + (p - 1) * nb;
+        }
+        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+    }
+}
+
+static void
+pack_shared(struct fit *f, size_t m)
+{
+    size_t nb = f->n / 2 + 1;
+    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
+        const double *cr[4], *ci[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u < 2 * m ? p0 + u : 2 * m - 1, q = p / 2;
+            cr[u] = (p % 2 ? f->qr : f->pr) + q * nb;
+            ci[u] = (p % 2 ? f->qi : f->pi) + q * nb;
+        }
+        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+    }
+}
+
+/*
+ * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
+ * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
+                 const double *const *ag, const double *const *gg, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 4 <= n; lag += 4) {
+        v4d num = LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
+        for (size_t q = 0; q < m; q++) {
+            v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
+            for (size_t r = 0; r < m; r++) {
+                double h = H[q * m + r], mm = M[q * m + r];
+                v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = LOAD4(ag[r] + lag);
+                hg += hv * LOAD4(gg[r] + lag);
+                ma += mv * ar;
+                ha += hv * ar;
+            }
+            v4d a = LOAD4(ag[q] + lag);
+            num += a * (ma - two * hg);
+            den -= a * ha;
+        }
+        for (size_t u = 0; u < 4; u++)
+            F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
+    }
+    for (; lag < n; lag++) {
+        double num = kg[lag], den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double hg = 0.0, ma = 0.0, ha = 0.0;
+            for (size_t r = 0; r < m; r++) {
+                hg += H[q * m + r] * gg[r][lag];
+                ma += M[q * m + r] * ag[r][lag];
+                ha += H[q * m + r] * ag[r][lag];
+            }
+            double a = ag[q][lag];
+            num += a * (ma - 2.0 * hg);
+            den -= a * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
+    }
+}
+
+/*
+ * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
+ * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
+               const double *const *ag, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 8 <= n; lag += 8) {
+        v4d d0 = {ss, ss, ss, ss}, d1 = d0;
+        for (size_t q = 0; q < m; q++) {
+            v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
+            for (size_t t = 0; t < m; t++) {
+                double h = H[q * m + t];
+                v4d hv = {h, h, h, h};
+                h0 += hv * LOAD4(ag[t] + lag);
+                h1 += hv * LOAD4(ag[t] + lag + 4);
+            }
+            d0 -= LOAD4(ag[q] + lag) * h0;
+            d1 -= LOAD4(ag[q] + lag + 4) * h1;
+        }
+        for (size_t u = 0; u < 4; u++) {
+            size_t l = lag + u;
+            F[l] = d0[u] > 1e-12 * ss ? -g[l] * g[l] / d0[u] : 0.0;
+            F[l + 4] = d1[u] > 1e-12 * ss ? -g[l + 4] * g[l + 4] / d1[u] : 0.0;
+        }
+    }
+    for (; lag < n; lag++) {
+        double den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double ha = 0.0;
+            for (size_t t = 0; t < m; t++)
+                ha += H[q * m + t] * ag[t][lag];
+            den -= ag[q][lag] * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
+    }
+}
+
+/*
  * The best delay of source j in the signal whose kappa polynomials and lag grids
  * shared_delays prepared, given m other delayed sources, rows others[] of A (and of CA =
  * C A): the lag grid when grid is set, refined when polish is set (best_delay). Returns 0 or
  * PRIM_ENUMERIC, with the best delay and its F (minus the energy it adds) and F at tau_cur.
+ *
+ * What does not depend on j (the others' H and M) is made when *ready is false, then *ready
+ * is set: searches against the same others pass the same flag and share it. With cached set
+ * the others' lag grids with source j are kept in f->pgrid for as long as the rows of A and
+ * CA they come from stay as they are (shared_reassign).
  */
 static int
 delay_search(struct fit *f, const double *A, const double *CA, size_t j, const size_t *others,
-             size_t m, double tau_cur, bool grid, bool polish, double *tau_best, double *f_best,
-             double *f_cur)
+             size_t m, double tau_cur, bool grid, bool polish, bool cached, bool *ready,
+             double *tau_best, double *f_best, double *f_cur)
 {
-    size_t n = f->n, nb = n / 2 + 1;
+    size_t n = f->n, nb = n / 2 + 1, J = f->J;
     double *H = f->T, *K = f->Z, *M = f->G;
     const double *s = f->S + j * n;
     double ss = dot(s, s, n);
@@ -1346,38 +1700,44 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
     *f_best = *f_cur = 0.0;
     if (!(ss > DBL_MIN))
         return 0;
+    if (!*ready) {
+        for (size_t q = 0; q < m; q++) {
+            size_t k = others[q];
+            for (size_t r = 0; r <= q; r++) {
+                size_t l = others[r];
+                H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
+                K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
+            }
+        }
+        if (m > 0) {
+            int status = psd_inverse(m, H, f->psd);
+            if (status)
+                return status;
+            /* M = H K H, through KH in the (now free) inverse's scratch. */
+            double *KH = f->psd;
+            for (size_t q = 0; q < m; q++) {
+                for (size_t r = 0; r < m; r++) {
+                    double v = 0.0;
+                    for (size_t t = 0; t < m; t++)
+                        v += K[q * m + t] * H[t * m + r];
+                    KH[q * m + r] = v;
+                }
+            }
+            for (size_t q = 0; q < m; q++) {
+                for (size_t r = 0; r < m; r++) {
+                    double v = 0.0;
+                    for (size_t t = 0; t < m; t++)
+                        v += H[q * m + t] * KH[t * m + r];
+                    M[q * m + r] = v;
+                }
+            }
+        }
+        *ready = true;
+    }
     for (size_t q = 0; q < m; q++) {
         size_t k = others[q];
-        for (size_t r = 0; r <= q; r++) {
-            size_t l = others[r];
-            H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
-            K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
-        }
         cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
         cross_spectrum(&f->d, CA + k * n, s, f->qr + q * nb, f->qi + q * nb);
-    }
-    if (m > 0) {
-        int status = psd_inverse(m, H, f->psd);
-        if (status)
-            return status;
-        /* M = H K H, through KH in the (now free) inverse's scratch. */
-        double *KH = f->psd;
-        for (size_t q = 0; q < m; q++) {
-            for (size_t r = 0; r < m; r++) {
-                double v = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    v += K[q * m + t] * H[t * m + r];
-                KH[q * m + r] = v;
-            }
-        }
-        for (size_t q = 0; q < m; q++) {
-            for (size_t r = 0; r < m; r++) {
-                double v = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    v += H[q * m + t] * KH[t * m + r];
-                M[q * m + r] = v;
-            }
-        }
     }
     const double *kr = f->kr + j * (n + 1), *ki = f->ki + j * (n + 1);
     struct delay_cost o = {
@@ -1392,6 +1752,7 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
         .gi = f->qi,
         .H = H,
         .M = M,
+        .il = f->il,
         .work = f->work,
         .ss = ss,
         .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
@@ -1400,30 +1761,28 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
     if (grid) {
         /* Integer lags: D = |s|^2. */
         const double *kg = f->kgrid + j * n;
-        double *ag = f->grids, *gg = ag + m * n;
-        F = gg + m * n;
+        const double **ag = f->gp, **gg = ag + m;
+        F = f->grids + 2 * m * n;
         for (size_t q = 0; q < m; q++) {
-            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
-            lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, gg + q * n);
-        }
-        for (size_t lag = 0; lag < n; lag++) {
-            double num = kg[lag], den = ss;
-            for (size_t q = 0; q < m; q++) {
-                double hg = 0.0, ma = 0.0, ha = 0.0;
-                for (size_t r = 0; r < m; r++) {
-                    hg += H[q * m + r] * gg[r * n + lag];
-                    ma += M[q * m + r] * ag[r * n + lag];
-                    ha += H[q * m + r] * ag[r * n + lag];
-                }
-                double a = ag[q * n + lag];
-                num += a * (ma - 2.0 * hg);
-                den -= a * ha;
+            size_t pair = others[q] * J + j;
+            double *a = cached ? f->pgrid + pair * n : f->grids + q * n;
+            double *g = cached ? f->pgrid + (J * J + pair) * n : f->grids + (m + q) * n;
+            if (!cached || !f->pvalid[pair]) {
+                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
+                lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
             }
-            F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
+            if (cached)
+                f->pvalid[pair] = true;
+            ag[q] = a;
+            gg[q] = g;
         }
+        shared_grid_cost(n, m, ss, kg, H, M, ag, gg, F);
     }
-    *f_cur = delay_cost_value(&o, tau_cur);
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, polish, f_best), n);
+    pack_shared(f, m);
+    double fc[3];
+    delay_cost_eval(&o, tau_cur, fc);
+    *f_cur = fc[0];
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
     return 0;
 }
 
@@ -1467,15 +1826,17 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         return status;
     double total = 0.0;
     memset(used, 0, J * sizeof(*used));
+    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
     for (size_t step = 0; step < J; step++) {
         size_t bj = J;
         double bf = HUGE_VAL, bt = 0.0;
+        bool ready = false;
         for (size_t j = 0; j < J; j++) {
             if (used[j])
                 continue;
             double t, fb, fc;
-            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, &t,
-                                  &fb, &fc);
+            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, true,
+                                  &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -1486,7 +1847,8 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         }
         /* Only the chosen one is refined below a sample. */
         double fc;
-        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, &bt, &bf, &fc);
+        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, true, &ready, &bt, &bf,
+                              &fc);
         if (status)
             return status;
         used[bj] = true;
@@ -1539,13 +1901,15 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
             for (size_t q = 0; q + 1 < J; q++)
                 others[q] = q < j ? q : q + 1;
             double *tau = f->tau + i * J + j, t, fb, fc;
-            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, &t, &fb, &fc);
+            bool ready = false;
+            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, false, &ready, &t,
+                                  &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
                 continue;
             *tau = t;
-            rotate(&f->d, f->S + j * n, t, A + j * n);
+            rotate_slot(f, f->S + j * n, i * J + j, A + j * n);
             sym_apply(C, A + j * n, n, CA + j * n);
         }
         double c;
@@ -1564,7 +1928,7 @@ static void
 free_delayed(struct fit *f, size_t row, double *A)
 {
     for (size_t j = 0; j < f->J; j++)
-        rotate(&f->d, f->S + j * f->n, f->tau[row * f->J + j], A + j * f->n);
+        rotate_slot(f, f->S + j * f->n, row * f->J + j, A + j * f->n);
 }
 
 /* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
@@ -1710,12 +2074,19 @@ free_normalize(struct fit *f)
  * The best delay of source j in a row x (free delays) given m other delayed sources, rows
  * others[] of A: the lag grid when grid is set, and the refinement. Returns 0 or PRIM_ENUMERIC,
  * with the best delay, its F and F at tau_cur.
+ *
+ * What does not depend on j (the others' Gram inverse H and the row's residual r after them)
+ * is made when *ready is false, then *ready is set: searches for several sources against the
+ * same others (a greedy re-assignment's candidates) pass the same flag and share it. With
+ * cached set the others' lag grids with source j are kept in f->pgrid, to be reused while
+ * the rows of A they come from stay as they are (free_reassign).
  */
 static int
 row_search(struct fit *f, const double *x, const double *A, size_t j, const size_t *others,
-           size_t m, double tau_cur, bool grid, double *tau_best, double *f_best, double *f_cur)
+           size_t m, double tau_cur, bool grid, bool cached, bool *ready, double *tau_best,
+           double *f_best, double *f_cur)
 {
-    size_t n = f->n, nb = n / 2 + 1;
+    size_t n = f->n, nb = n / 2 + 1, J = f->J;
     double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
     const double *s = f->S + j * n;
     double ss = dot(s, s, n);
@@ -1723,42 +2094,44 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
     *f_best = *f_cur = 0.0;
     if (!(ss > DBL_MIN))
         return 0;
-    /* The others' Gram inverse H, r = x - A_o^T H A_o x, and their spectra. */
-    for (size_t q = 0; q < m; q++) {
-        size_t k = others[q];
-        for (size_t t = 0; t <= q; t++)
-            H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
-        beta[q] = dot(A + k * n, x, n);
-        cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
+    if (!*ready) {
+        /* The others' Gram inverse H and r = x - A_o^T H A_o x. */
+        for (size_t q = 0; q < m; q++) {
+            size_t k = others[q];
+            for (size_t t = 0; t <= q; t++)
+                H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
+            beta[q] = dot(A + k * n, x, n);
+        }
+        memcpy(r, x, n * sizeof(*r));
+        if (m > 0) {
+            int status = psd_inverse(m, H, f->psd);
+            if (status)
+                return status;
+            sym_mul(m, H, beta, b);
+            for (size_t q = 0; q < m; q++)
+                axpy(-b[q], A + others[q] * n, r, n);
+        }
+        *ready = true;
     }
-    memcpy(r, x, n * sizeof(*r));
-    if (m > 0) {
-        int status = psd_inverse(m, H, f->psd);
-        if (status)
-            return status;
-        sym_mul(m, H, beta, b);
-        for (size_t q = 0; q < m; q++)
-            axpy(-b[q], A + others[q] * n, r, n);
-    }
+    for (size_t q = 0; q < m; q++)
+        cross_spectrum(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
     cross_spectrum(&f->d, r, s, f->cr, f->ci);
     double *F = NULL;
     if (grid) {
         /* Integer lags, D = |s|^2: F = -g^2 / (D - alpha^T H alpha). */
-        double *ag = f->grids;
-        F = ag + m * n;
+        const double **ag = f->gp;
+        F = f->grids + m * n;
         lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
-        for (size_t q = 0; q < m; q++)
-            lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, ag + q * n);
-        for (size_t lag = 0; lag < n; lag++) {
-            double den = ss;
-            for (size_t q = 0; q < m; q++) {
-                double ha = 0.0;
-                for (size_t t = 0; t < m; t++)
-                    ha += H[q * m + t] * ag[t * n + lag];
-                den -= ag[q * n + lag] * ha;
-            }
-            F[lag] = den > 1e-12 * ss ? -f->grid[lag] * f->grid[lag] / den : 0.0;
+        for (size_t q = 0; q < m; q++) {
+            size_t pair = others[q] * J + j;
+            double *g = cached ? f->pgrid + pair * n : f->grids + q * n;
+            if (!cached || !f->pvalid[pair])
+                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, g);
+            if (cached)
+                f->pvalid[pair] = true;
+            ag[q] = g;
         }
+        free_grid_cost(n, m, ss, f->grid, H, ag, F);
     }
     struct delay_cost o = {
         .d = &f->d,
@@ -1768,12 +2141,17 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
         .ar = f->pr,
         .ai = f->pi,
         .H = H,
+        .il = f->il,
         .work = f->work,
         .ss = ss,
         .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
     };
-    *f_cur = delay_cost_value(&o, tau_cur);
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, F, true, f_best), n);
+    if (m > 0)
+        pack_free(f, m);
+    double fc[3];
+    delay_cost_eval(&o, tau_cur, fc);
+    *f_cur = fc[0];
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, true, f_best), n);
     return 0;
 }
 
@@ -1804,14 +2182,17 @@ free_reassign(struct fit *f, size_t row, double *A, size_t first)
         e_cur += b[j] * dot(G + j * J, b, J);
     double total = 0.0;
     memset(used, 0, J * sizeof(*used));
+    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
     for (size_t step = 0; step < J; step++) {
         size_t bj = J;
         double bf = HUGE_VAL, bt = 0.0;
+        bool ready = false;
         for (size_t j = 0; j < J; j++) {
             if (used[j] || (step == 0 && first < J && j != first))
                 continue;
             double t, fb, fc;
-            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, &t, &fb, &fc);
+            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, true, &ready,
+                                &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -1861,13 +2242,15 @@ free_delays(struct fit *f, bool global, bool thorough)
             for (size_t q = 0; q + 1 < J; q++)
                 others[q] = q < j ? q : q + 1;
             double t, fb, fc;
-            status = row_search(f, x, A, j, others, J - 1, tau[j], global, &t, &fb, &fc);
+            bool ready = false;
+            status =
+                row_search(f, x, A, j, others, J - 1, tau[j], global, false, &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
                 continue;
             tau[j] = t;
-            rotate(&f->d, f->S + j * n, t, A + j * n);
+            rotate_slot(f, f->S + j * n, row * J + j, A + j * n);
         }
     }
     return 0;
@@ -2622,14 +3005,9 @@ seam_jump(const double *x, size_t n)
     return line_at(x, count, -0.5) - line_at(x + n - count, count, (double)count - 0.5);
 }
 
-/*
- * prim__demix_remove_nonperiodic's s0 weight: the one that closes x - w0 s0 into a period
- * (their seam_jump is 0); exact when x is m + w0 s0. A least-squares weight would leave the
- * seam in the residual, and the periodic sources would learn it as a jump (a sawtooth),
- * which every action then shows, shifted by its delays, as a pose that jumps in a frame.
- */
+/* seam_jump of s0 itself, for n samples. */
 static double
-closing_weight(const double *x, size_t n)
+s0_seam_jump(size_t n)
 {
     size_t count = n / 2 < SEAM_SAMPLES ? n / 2 : SEAM_SAMPLES;
     double first[SEAM_SAMPLES], last[SEAM_SAMPLES];
@@ -2637,7 +3015,19 @@ closing_weight(const double *x, size_t n)
         first[k] = cos(PRIM_PI * (double)k / (double)n);
         last[k] = cos(PRIM_PI * (double)(n - count + k) / (double)n);
     }
-    double s0_jump = line_at(first, count, -0.5) - line_at(last, count, (double)count - 0.5);
+    return line_at(first, count, -0.5) - line_at(last, count, (double)count - 0.5);
+}
+
+/*
+ * prim__demix_remove_nonperiodic's s0 weight: the one that closes x - w0 s0 into a period
+ * (their seam_jump is 0; s0_jump is s0_seam_jump(n)); exact when x is m + w0 s0. A
+ * least-squares weight would leave the seam in the residual, and the periodic sources would
+ * learn it as a jump (a sawtooth), which every action then shows, shifted by its delays, as a
+ * pose that jumps in a frame.
+ */
+static double
+closing_weight(const double *x, size_t n, double s0_jump)
+{
     return seam_jump(x, n) / s0_jump;
 }
 
@@ -2648,23 +3038,32 @@ prim__demix_remove_nonperiodic(const struct prim__demix_data *data, double *mean
     assert(data && data->x && means && w0);
     size_t n = data->n_samples, rows = data->n_trials * data->n_signals;
     assert(n >= 2);
+    /* s0 at every sample, once for all rows where the stack holds it. */
+    double s0[STACK_N];
+    bool table = n <= STACK_N;
     double mean_s0 = 0.0;
-    for (size_t k = 0; k < n; k++)
-        mean_s0 += cos(PRIM_PI * (double)k / (double)n);
+    for (size_t k = 0; k < n; k++) {
+        double v = cos(PRIM_PI * (double)k / (double)n);
+        if (table)
+            s0[k] = v;
+        mean_s0 += v;
+    }
     mean_s0 /= (double)n;
+    double s0_jump = s0_seam_jump(n);
     for (size_t row = 0; row < rows; row++) {
         const double *x = data->x + row * n;
         double mx = 0.0;
         for (size_t k = 0; k < n; k++)
             mx += x[k];
         mx /= (double)n;
-        double b = closing_weight(x, n);
+        double b = closing_weight(x, n, s0_jump);
         double m = mx - b * mean_s0;
         means[row] = m;
         w0[row] = b;
         if (residual)
             for (size_t k = 0; k < n; k++)
-                residual[row * n + k] = x[k] - m - b * cos(PRIM_PI * (double)k / (double)n);
+                residual[row * n + k] =
+                    x[k] - m - b * (table ? s0[k] : cos(PRIM_PI * (double)k / (double)n));
     }
 }
 
