@@ -199,8 +199,8 @@ void prim__approach_replan(struct prim_agent *a);
 /* Decides the next action, beta before the current one ends. */
 void prim__approach_commit(struct prim_agent *a);
 
-/* The turn of cycle s, begun with the hips at `from` facing `heading`, that leaves the goal
- * where it should be when the cycle ends. */
+/* The turn of cycle s (its type, length and drift), begun with the hips at `from` facing
+ * `heading`, that leaves the goal where it should be when the cycle ends. */
 double prim__approach_turn(const struct prim_agent *a, const struct slot *s, const double from[3],
                            double heading);
 

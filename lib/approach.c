@@ -48,8 +48,8 @@ walk_left(const struct prim_agent *a, const double at[3])
  * where it should be when the cycle ends, the hips travelling the arc the turn makes (along
  * its mean heading, as they drift): a gait cycle ends facing the goal as far as its length
  * takes it; the adaptive step ends at the stance's distance from the goal, with the goal at
- * the stance's side (and the bias the calibration found). NULL s: a cycle the plan has not
- * filled yet, of length_m.
+ * the stance's side (and the bias the calibration found). s needs only its type, length and
+ * drift: a cycle not yet filled is asked about with those alone.
  */
 double
 prim__approach_turn(const struct prim_agent *a, const struct slot *s, const double from[3],
@@ -71,7 +71,7 @@ prim__approach_turn(const struct prim_agent *a, const struct slot *s, const doub
     return want;
 }
 
-/* Whether two plans have the same actions of the same lengths and durations. */
+/* Whether two plans have the same actions, of the same lengths, durations, heights and turns. */
 static bool
 same_plan(const struct prim__planned *a, size_t n_a, const struct prim__planned *b, size_t n_b)
 {
