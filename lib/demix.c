@@ -912,10 +912,14 @@ best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], co
     double best = tau_cur, fb = f_cur[0], x0 = tau_cur;
     double f0[3] = {f_cur[0], f_cur[1], f_cur[2]};
     if (grid) {
+        /* The first lowest lag; its value kept at hand, not loaded again at every lag. */
         size_t mb = 0;
+        double low = grid[0];
         for (size_t m = 1; m < n; m++)
-            if (grid[m] < grid[mb])
+            if (grid[m] < low) {
+                low = grid[m];
                 mb = m;
+            }
         double m = (double)mb, half = 0.5 * (double)n;
         if (fabs(wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
             x0 = m;
