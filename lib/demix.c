@@ -39,7 +39,8 @@
  *      symmetric 2J x 2J system (J x J and real at h = 0 and n / 2, so the sources stay real),
  *      over-relaxed by OMEGA (a convex quadratic, so any factor in (0, 2) still lowers it);
  *      then each source is scaled to unit norm, the scale moved into the weights.
- * Every solve is LAPACK's Cholesky (dpotrf/dpotri); singular or nearly singular normal
+ * Every solve is LAPACK's Cholesky (dpotrf/dpotri, for orders up to 64 as cholesky.c
+ * computes them, LAPACK's arithmetic without its calls); singular or nearly singular normal
  * equations fall back to the eigen-decomposition's pseudo-inverse (dsyev), which still gives
  * a minimizer.
  *
@@ -69,6 +70,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "cholesky.h"
 #include "demix.h"
 #include "private.h"
 
@@ -953,6 +955,27 @@ psd_work_size(size_t m)
     return m * m + 4 * m + 1;
 }
 
+/* LAPACK's dpotrf, then dpotri, of f (m x m, upper): cholesky.c's for the small ones. */
+static lapack_int
+cholesky_factor(size_t m, double *f)
+{
+    if (m <= PRIM__CHOLESKY_MAX)
+        return (lapack_int)prim__cholesky_factor(m, f);
+    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
+    assert(info >= 0);
+    return info;
+}
+
+static lapack_int
+cholesky_invert(size_t m, double *f)
+{
+    if (m <= PRIM__CHOLESKY_MAX)
+        return (lapack_int)prim__cholesky_invert(m, f);
+    lapack_int info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
+    assert(info >= 0);
+    return info;
+}
+
 /*
  * a (m x m, symmetric) <- its inverse by Cholesky, or when it is singular or nearly so its
  * eigen-decomposition's pseudo-inverse, which keeps least squares solutions exact minimizers.
@@ -964,8 +987,7 @@ psd_inverse(size_t m, double *a, double *work)
     lapack_int mi = (lapack_int)m;
     double *f = work;
     memcpy(f, a, m * m * sizeof(*f));
-    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', mi, f, mi);
-    assert(info >= 0);
+    lapack_int info = cholesky_factor(m, f);
     if (info == 0) {
         double dmin = HUGE_VAL, dmax = 0.0;
         for (size_t k = 0; k < m; k++) {
@@ -975,8 +997,7 @@ psd_inverse(size_t m, double *a, double *work)
         }
         /* cond(a) = (dmax / dmin)^2 roughly; beyond 1 / PINV_RCOND use the pseudo-inverse. */
         if (dmin * dmin > PINV_RCOND * dmax * dmax) {
-            info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', mi, f, mi);
-            assert(info >= 0);
+            info = cholesky_invert(m, f);
             if (info == 0) {
                 for (size_t c = 0; c < m; c++)
                     for (size_t r = 0; r <= c; r++)

@@ -15,7 +15,8 @@
  * sources' Fourier coefficients (complex, per harmonic, over all trials and signals) and the
  * delays (a grid search over the cross-spectrum, refined below one sample); each step can
  * only lower the cost, so the cost never rises. Several restarts; the best is kept with its
- * seed. LAPACKE does every solve. Single-threaded, any thread; no global state.
+ * seed. LAPACK does every solve (the small Cholesky inverses in LAPACK's own arithmetic,
+ * cholesky.h). Single-threaded, any thread; no global state.
  */
 #ifndef PRIM_DEMIX_H
 #define PRIM_DEMIX_H

@@ -2,6 +2,7 @@
 libprim_sources = files(
   'acclaim.c',
   'bvh.c',
+  'cholesky.c',
   'clip.c',
   'demix.c',
   'error.c',

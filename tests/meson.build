@@ -11,6 +11,7 @@ harness = static_library('harness', 'harness.c',
 # Unit tests mirror lib/: tests/unit/test-<module>.c.
 unit_tests = [
   'acclaim',
+  'cholesky',
   'quat',
   'bvh',
   'lexer',
