@@ -459,6 +459,37 @@ rotate_by(const struct dft *d, const double *z, const struct rot *r, double *out
         out[n - 1] = z[n - 1] * r->cn;
 }
 
+/*
+ * Four rotations at once, out[u] = R(tau_u) z[u] from r[u] = rot_of(tau_u): lane u of the
+ * vectors does rotate_by's arithmetic in its order (so its bits), the four recurrences'
+ * chains of multiplications side by side. out[u] may not be any z.
+ */
+KERNEL static void
+rotate4_by(const struct dft *d, const double *const z[4], const struct rot r[4],
+           double *const out[4])
+{
+    size_t n = d->n;
+    v4d c1 = {r[0].c1, r[1].c1, r[2].c1, r[3].c1}, s1 = {r[0].s1, r[1].s1, r[2].s1, r[3].s1};
+    v4d c = c1, s = s1;
+    for (size_t u = 0; u < 4; u++)
+        out[u][0] = z[u][0];
+    for (size_t h = 1; h <= d->nh; h++) {
+        v4d re = {z[0][2 * h - 1], z[1][2 * h - 1], z[2][2 * h - 1], z[3][2 * h - 1]};
+        v4d im = {z[0][2 * h], z[1][2 * h], z[2][2 * h], z[3][2 * h]};
+        v4d a = re * c - im * s, b = re * s + im * c;
+        for (size_t u = 0; u < 4; u++) {
+            out[u][2 * h - 1] = a[u];
+            out[u][2 * h] = b[u];
+        }
+        v4d cn = c * c1 - s * s1;
+        s = s * c1 + c * s1;
+        c = cn;
+    }
+    if (d->even)
+        for (size_t u = 0; u < 4; u++)
+            out[u][n - 1] = z[u][n - 1] * r[u].cn;
+}
+
 /* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
 static void
 rotate(const struct dft *d, const double *z, double tau, double *out)
@@ -1081,6 +1112,7 @@ struct fit {
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
     double *il;                /* (4 J + 8) (n / 2 + 1): pack_free's or pack_shared's groups */
+    double *spare;             /* 4 n: delayed's spare lanes */
     double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
                                 * (NaN: none yet) and that tau's rot, for rotate_slot */
     size_t *idx;               /* 2 J */
@@ -1178,6 +1210,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         J * n,                          /* CA2 */
         J,                              /* tau2 */
         (4 * J + 8) * (n / 2 + 1),      /* il */
+        4 * n,                          /* spare */
         4 * taus,                       /* rc */
         n,                              /* V */
         n,                              /* E */
@@ -1205,8 +1238,8 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
         &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
         &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
-        &f->il,       &f->rc,     &f->V,     &f->E,         &f->ep,       &f->cur,    &f->Nh,
-        &f->bh,       &f->d.cs,   &f->d.tw,
+        &f->il,       &f->spare,  &f->rc,    &f->V,         &f->E,        &f->ep,     &f->cur,
+        &f->Nh,       &f->bh,     &f->d.cs,  &f->d.tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1330,27 +1363,56 @@ out:
  * functions are kept with the tau they are of, compared bit for bit.
  */
 static void
-rotate_slot(struct fit *f, const double *z, size_t k, double *out)
+slot_rot(struct fit *f, size_t k, struct rot *r)
 {
     double tau = f->tau[k], *c = f->rc + 4 * k;
     if (memcmp(&c[0], &tau, sizeof(tau)) != 0) {
-        struct rot r;
-        rot_of(&f->d, tau, &r);
+        rot_of(&f->d, tau, r);
         c[0] = tau;
-        c[1] = r.c1;
-        c[2] = r.s1;
-        c[3] = r.cn;
+        c[1] = r->c1;
+        c[2] = r->s1;
+        c[3] = r->cn;
     }
-    struct rot r = {c[1], c[2], c[3]};
+    *r = (struct rot){c[1], c[2], c[3]};
+}
+
+static void
+rotate_slot(struct fit *f, const double *z, size_t k, double *out)
+{
+    struct rot r;
+    slot_rot(f, k, &r);
     rotate_by(&f->d, z, &r, out);
+}
+
+/*
+ * A (J x n) <- the sources delayed by the fit's delays k0 .. k0 + J - 1, four at a time
+ * (rotate4_by; a last group of two or three has its spare lanes written to f->spare).
+ */
+static void
+delayed(struct fit *f, size_t k0, double *A)
+{
+    size_t n = f->n, J = f->J, j = 0;
+    for (; j + 2 <= J; j += 4) {
+        const double *z[4];
+        struct rot r[4];
+        double *out[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t q = j + u < J ? j + u : J - 1;
+            z[u] = f->S + q * n;
+            slot_rot(f, k0 + q, &r[u]);
+            out[u] = j + u < J ? A + q * n : f->spare + u * n;
+        }
+        rotate4_by(&f->d, z, r, out);
+    }
+    for (; j < J; j++)
+        rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
 }
 
 /* A (J x n) <- the sources delayed as for signal i. */
 static void
 shared_delayed(struct fit *f, size_t i, double *A)
 {
-    for (size_t j = 0; j < f->J; j++)
-        rotate_slot(f, f->S + j * f->n, i * f->J + j, A + j * f->n);
+    delayed(f, i * f->J, A);
 }
 
 /*
@@ -1952,8 +2014,7 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
 static void
 free_delayed(struct fit *f, size_t row, double *A)
 {
-    for (size_t j = 0; j < f->J; j++)
-        rotate_slot(f, f->S + j * f->n, row * f->J + j, A + j * f->n);
+    delayed(f, row * f->J, A);
 }
 
 /* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
