@@ -39,7 +39,6 @@
  * Tokens are views into the text; the parser allocates per joint, never per token.
  * Pure functions of their inputs, any thread.
  */
-#include <errno.h>
 #include <float.h>
 #include <math.h>
 #include <stdarg.h>
@@ -48,6 +47,7 @@
 #include <string.h>
 
 #include "clip.h"
+#include "file.h"
 #include "lexer.h"
 #include "private.h"
 #include "quat.h"
@@ -949,42 +949,16 @@ write_bvh(FILE *f, const struct prim_clip *clip)
     }
 }
 
+/* write_bvh through prim__file_replace. */
+static void
+write_bvh_file(FILE *f, const void *clip)
+{
+    write_bvh(f, clip);
+}
+
 int
 prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
-    if (clip == NULL || path == NULL || path[0] == '\0')
-        return prim__error(err, PRIM_EINVAL, path, 0, "expected a clip and a file name");
-    if (clip->n_frames == 0 || clip->root == NULL || clip->rot == NULL ||
-        !(clip->fps >= 1.0 && clip->fps <= 10000.0))
-        return prim__error(err, PRIM_EINVAL, path, 0,
-                           "expected a clip with frames at 1 to 10000 Hz, found %zu frames at "
-                           "%g Hz",
-                           clip->n_frames, clip->fps);
-    char tmp[4096];
-    size_t n = strlen(path);
-    if (n + sizeof(".tmp") > sizeof(tmp))
-        return prim__error(err, PRIM_EIO, path, 0, "cannot create a file: %s",
-                           strerror(ENAMETOOLONG));
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp", sizeof(".tmp"));
-
-    FILE *f = fopen(tmp, "wb");
-    if (f == NULL)
-        return prim__error(err, PRIM_EIO, path, 0, "cannot create %s: %s", tmp, strerror(errno));
-    errno = 0;
-    write_bvh(f, clip);
-    int saved = ferror(f) ? (errno ? errno : EIO) : 0;
-    if (fclose(f) != 0 && saved == 0)
-        saved = errno ? errno : EIO;
-    const char *what = "cannot write";
-    if (saved == 0 && rename(tmp, path) != 0) {
-        saved = errno;
-        what = "cannot rename into place";
-    }
-    if (saved != 0) {
-        int rc = prim__error(err, PRIM_EIO, path, 0, "%s %s: %s", what, tmp, strerror(saved));
-        remove(tmp);
-        return rc;
-    }
-    return 0;
+    int rc = prim__clip_check_frames(clip, path, err);
+    return rc != 0 ? rc : prim__file_replace(path, write_bvh_file, clip, err);
 }

@@ -163,3 +163,17 @@ prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **
     *out = r;
     return 0;
 }
+
+int
+prim__clip_check_frames(const struct prim_clip *clip, const char *path, struct prim_error *err)
+{
+    if (clip == NULL || path == NULL || path[0] == '\0')
+        return prim__error(err, PRIM_EINVAL, path, 0, "expected a clip and a file name");
+    if (clip->n_frames == 0 || clip->root == NULL || clip->rot == NULL ||
+        !(clip->fps >= 1.0 && clip->fps <= 10000.0))
+        return prim__error(err, PRIM_EINVAL, path, 0,
+                           "expected a clip with frames at 1 to 10000 Hz, found %zu frames at "
+                           "%g Hz",
+                           clip->n_frames, clip->fps);
+    return 0;
+}

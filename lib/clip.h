@@ -23,6 +23,11 @@ struct prim_clip {
     double *rot;                             /* owned, n_frames * 17 * 4: local [x y z w] */
 };
 
+/* For a writer: a clip and a file name given, the clip with frames at 1 to 10000 Hz. Returns
+ * 0 or PRIM_EINVAL, err saying which. */
+int prim__clip_check_frames(const struct prim_clip *clip, const char *path,
+                            struct prim_error *err);
+
 /* A clip with room for n_frames frames (contents zero); NULL on allocation failure. */
 struct prim_clip *prim__clip_new(size_t n_frames, double fps);
 

@@ -25,7 +25,6 @@
  * Besides model.c this is the only file of lib/ that speaks JSON; it writes, never reads.
  * Pure function of its inputs apart from the file it writes; any thread.
  */
-#include <errno.h>
 #include <jansson.h>
 #include <math.h>
 #include <stdint.h>
@@ -33,6 +32,7 @@
 #include <string.h>
 
 #include "clip.h"
+#include "file.h"
 #include "private.h"
 #include "quat.h"
 
@@ -162,14 +162,9 @@ finite3(const double v[3], double bound)
 static int
 check_clip(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
-    if (clip == NULL || path == NULL || path[0] == '\0')
-        return prim__error(err, PRIM_EINVAL, path, 0, "expected a clip and a file name");
-    if (clip->n_frames == 0 || clip->root == NULL || clip->rot == NULL ||
-        !(clip->fps >= 1.0 && clip->fps <= 10000.0))
-        return prim__error(err, PRIM_EINVAL, path, 0,
-                           "expected a clip with frames at 1 to 10000 Hz, found %zu frames at "
-                           "%g Hz",
-                           clip->n_frames, clip->fps);
+    int rc = prim__clip_check_frames(clip, path, err);
+    if (rc != 0)
+        return rc;
     for (int j = 0; j < PRIM_JOINT_COUNT; j++)
         if (!finite3(clip->offsets[j], MAX_VALUE_M) || !finite3(clip->ends[j], MAX_VALUE_M))
             return prim__error(err, PRIM_ENUMERIC, path, 0,
@@ -600,20 +595,25 @@ write_glb(FILE *f, const char *json_text, const struct glb *g)
     fwrite(g->bin, 1, g->len, f);
 }
 
+/* What write_glb writes, for prim__file_replace. */
+struct glb_file {
+    const char *json_text;
+    const struct glb *g;
+};
+
+static void
+write_glb_file(FILE *f, const void *ctx)
+{
+    const struct glb_file *file = ctx;
+    write_glb(f, file->json_text, file->g);
+}
+
 int
 prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
     int rc = check_clip(clip, path, err);
     if (rc != 0)
         return rc;
-    char tmp[4096];
-    size_t n = strlen(path);
-    if (n + sizeof(".tmp") > sizeof(tmp))
-        return prim__error(err, PRIM_EIO, path, 0, "cannot create a file: %s",
-                           strerror(ENAMETOOLONG));
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp", sizeof(".tmp"));
-
     struct glb g = {.ok = true};
     char *json_text = NULL;
     rc = build(clip, path, &g, &json_text, err);
@@ -622,25 +622,8 @@ prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_e
     if (rc != 0)
         goto out;
 
-    FILE *f = fopen(tmp, "wb");
-    if (f == NULL) {
-        rc = prim__error(err, PRIM_EIO, path, 0, "cannot create %s: %s", tmp, strerror(errno));
-        goto out;
-    }
-    errno = 0;
-    write_glb(f, json_text, &g);
-    int saved = ferror(f) ? (errno ? errno : EIO) : 0;
-    if (fclose(f) != 0 && saved == 0)
-        saved = errno ? errno : EIO;
-    const char *what = "cannot write";
-    if (saved == 0 && rename(tmp, path) != 0) {
-        saved = errno;
-        what = "cannot rename into place";
-    }
-    if (saved != 0) {
-        rc = prim__error(err, PRIM_EIO, path, 0, "%s %s: %s", what, tmp, strerror(saved));
-        remove(tmp);
-    }
+    struct glb_file file = {json_text, &g};
+    rc = prim__file_replace(path, write_glb_file, &file, err);
 out:
     free(json_text);
     free(g.bin);

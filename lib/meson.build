@@ -7,6 +7,7 @@ libprim_sources = files(
   'demix.c',
   'error.c',
   'eval.c',
+  'file.c',
   'gltf.c',
   'lexer.c',
   'lwlr.c',
