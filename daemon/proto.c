@@ -43,7 +43,7 @@ primd_valid_id(const char *s)
 }
 
 /* The number of code points in len bytes of UTF-8: the text is valid (jansson checks it), so
- * every byte that is not a continuation byte (10xxxxxx) begins one. */
+ * every byte that is not a continuation byte (0x80 to 0xbf) begins one. */
 static size_t
 utf8_length(const char *s, size_t len)
 {

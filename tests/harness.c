@@ -6,6 +6,7 @@
 #include <strings.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "harness.h"
 #include "prim.h"
@@ -77,4 +78,33 @@ prim_test_shipped_model(void)
     if (prim_model_load(path, &model, &err) != 0)
         FAIL("%s: %s", path, err.text);
     return model;
+}
+
+/* out: mkdtemp's and mkstemp's pattern for a name under $TMPDIR. */
+static void
+temp_pattern(char out[PRIM_TEST_PATH_MAX], const char *name)
+{
+    const char *dir = getenv("TMPDIR");
+    if (dir == NULL || dir[0] == '\0')
+        dir = "/tmp";
+    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-XXXXXX", dir, name) >=
+        PRIM_TEST_PATH_MAX)
+        FAIL("temporary path for %s too long under %s", name, dir);
+}
+
+void
+prim_test_temp_dir(char out[PRIM_TEST_PATH_MAX], const char *name)
+{
+    temp_pattern(out, name);
+    if (mkdtemp(out) == NULL)
+        FAIL("cannot make a temporary folder %s", out);
+}
+
+void
+prim_test_temp_file(char out[PRIM_TEST_PATH_MAX], const char *name)
+{
+    temp_pattern(out, name);
+    int fd = mkstemp(out);
+    if (fd < 0 || close(fd) != 0)
+        FAIL("cannot make a temporary file %s", out);
 }

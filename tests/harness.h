@@ -85,4 +85,13 @@ const char *prim_test_mocap_dir(void);
 /* The shipped models/default.json, loaded (one reference); a failure ends the test. */
 struct prim_model *prim_test_shipped_model(void);
 
+/* Room for a temporary path from the functions below. */
+#define PRIM_TEST_PATH_MAX 4096
+
+/* A new empty folder, or a new empty file (its descriptor closed), in $TMPDIR (/tmp without
+ * one) named prim-test-NAME- and six random characters; its path in out. Fails the test if
+ * it cannot be made. The test removes it. */
+void prim_test_temp_dir(char out[PRIM_TEST_PATH_MAX], const char *name);
+void prim_test_temp_file(char out[PRIM_TEST_PATH_MAX], const char *name);
+
 #endif /* PRIM_HARNESS_H */

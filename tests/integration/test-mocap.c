@@ -206,8 +206,8 @@ main(void)
         fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
         return PRIM_TEST_SKIP;
     }
-    char out_dir[] = "/tmp/prim-test-mocap-XXXXXX";
-    ASSERT(mkdtemp(out_dir) != NULL);
+    char out_dir[PRIM_TEST_PATH_MAX];
+    prim_test_temp_dir(out_dir, "mocap");
     /* Every folder of takes, whatever it is called: unseen takes are checked as well. */
     DIR *dir = opendir(mocap);
     ASSERT(dir != NULL);

@@ -683,9 +683,9 @@ make_clip(size_t n_frames, double fps)
 static void
 round_trip(double fps)
 {
-    char dir[] = "/tmp/prim-test-bvh-XXXXXX";
-    ASSERT(mkdtemp(dir) != NULL);
-    char path[256], tmp[320];
+    char dir[PRIM_TEST_PATH_MAX];
+    prim_test_temp_dir(dir, "bvh");
+    char path[PRIM_TEST_PATH_MAX + 64], tmp[PRIM_TEST_PATH_MAX + 128];
     snprintf(path, sizeof(path), "%s/clip.bvh", dir);
     snprintf(tmp, sizeof(tmp), "%s/clip.bvh.tmp", dir);
     struct prim_clip *clip = make_clip(40, fps);
@@ -742,16 +742,16 @@ round_trip(double fps)
     /* Failures: bad arguments, and a folder that does not exist (nothing is left behind). */
     ASSERT_EQ(prim_clip_save_bvh(NULL, path, &err), PRIM_EINVAL);
     ASSERT_EQ(prim_clip_save_bvh(clip, NULL, &err), PRIM_EINVAL);
-    char missing[300];
+    char missing[PRIM_TEST_PATH_MAX + 64];
     snprintf(missing, sizeof(missing), "%s/no/such/dir/clip.bvh", dir);
     ASSERT_EQ(prim_clip_save_bvh(clip, missing, &err), PRIM_EIO);
     ASSERT_STR_EQ(err.path, missing);
     ASSERT(strstr(err.text, "clip.bvh.tmp") != NULL);
     /* A directory in the way of the rename: EIO, the temporary file removed. */
-    char blocked[300];
+    char blocked[PRIM_TEST_PATH_MAX + 64];
     snprintf(blocked, sizeof(blocked), "%s/blocked", dir);
     ASSERT_EQ(mkdir(blocked, 0700), 0);
-    char inner[320];
+    char inner[PRIM_TEST_PATH_MAX + 128];
     snprintf(inner, sizeof(inner), "%s/x", blocked);
     FILE *fp = fopen(inner, "w");
     ASSERT(fp != NULL);

@@ -30,7 +30,7 @@
 #define KNOWN_TOL 1e-6   /* eval's Q against training's own, the same sums in another order */
 
 static const char *mocap;
-static char tmp_dir[] = "/tmp/prim-test-eval-XXXXXX";
+static char tmp_dir[PRIM_TEST_PATH_MAX];
 
 /* The joint on the other side, by the contract's names (l_ and r_), itself for the trunk. */
 static int
@@ -133,7 +133,7 @@ test_mirror_same_q(void)
     fprintf(stderr, "   %-46s %7s %7s %7s %7s\n", "take (shipped model)", "Q", "mirror", "PCA",
             "mirror");
     for (size_t i = 0; i < sizeof(takes) / sizeof(takes[0]); i++) {
-        char path[4096], out[4096];
+        char path[4096], out[PRIM_TEST_PATH_MAX + 64];
         snprintf(path, sizeof(path), "%s/%s", mocap, takes[i]);
         snprintf(out, sizeof(out), "%s/mirror.bvh", tmp_dir);
         write_mirror(path, out);
@@ -170,7 +170,7 @@ static void
 test_known_answer(void)
 {
     const char *name = "accad-male1/Male1_B24_WalkToCrouch.bvh";
-    char path[4096], out[4096];
+    char path[4096], out[PRIM_TEST_PATH_MAX + 64];
     snprintf(path, sizeof(path), "%s/%s", mocap, name);
     struct prim_train_take take = {path, NULL, name, "accad-Male1", "CC BY 3.0"};
     struct prim_train_options opt = {.takes = &take, .n_takes = 1};
@@ -205,7 +205,7 @@ main(void)
         fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
         return PRIM_TEST_SKIP;
     }
-    ASSERT(mkdtemp(tmp_dir) != NULL);
+    prim_test_temp_dir(tmp_dir, "eval");
     RUN(test_mirror_same_q);
     RUN(test_known_answer);
     rmdir(tmp_dir);

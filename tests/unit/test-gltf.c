@@ -388,11 +388,11 @@ check_mesh(const struct glb_file *g)
 static void
 test_round_trip(void)
 {
-    char dir[] = "/tmp/prim-test-gltf-XXXXXX";
-    ASSERT(mkdtemp(dir) != NULL);
+    char dir[PRIM_TEST_PATH_MAX];
+    prim_test_temp_dir(dir, "gltf");
     const double rates[] = {30.0, 120.0, 29.97};
     for (size_t r = 0; r < PRIM_ARRAY_SIZE(rates); r++) {
-        char path[256], tmp[320];
+        char path[PRIM_TEST_PATH_MAX + 64], tmp[PRIM_TEST_PATH_MAX + 128];
         snprintf(path, sizeof(path), "%s/walk.glb", dir);
         snprintf(tmp, sizeof(tmp), "%s.tmp", path);
         struct prim_clip *clip = make_clip(r == 0 ? 1 : 50, rates[r]);
@@ -417,9 +417,9 @@ test_round_trip(void)
 static void
 test_no_mesh(void)
 {
-    char dir[] = "/tmp/prim-test-gltf-XXXXXX";
-    ASSERT(mkdtemp(dir) != NULL);
-    char path[256];
+    char dir[PRIM_TEST_PATH_MAX];
+    prim_test_temp_dir(dir, "gltf");
+    char path[PRIM_TEST_PATH_MAX + 64];
     snprintf(path, sizeof(path), "%s/Point.gLb", dir);
     struct prim_clip *clip = make_clip(3, 60.0);
     memset(clip->offsets, 0, sizeof(clip->offsets));
@@ -441,9 +441,9 @@ test_no_mesh(void)
 static void
 test_rejections(void)
 {
-    char dir[] = "/tmp/prim-test-gltf-XXXXXX";
-    ASSERT(mkdtemp(dir) != NULL);
-    char path[256];
+    char dir[PRIM_TEST_PATH_MAX];
+    prim_test_temp_dir(dir, "gltf");
+    char path[PRIM_TEST_PATH_MAX + 64];
     snprintf(path, sizeof(path), "%s/bad.glb", dir);
     struct prim_clip *clip = make_clip(10, 60.0);
     struct prim_error err = {0};
@@ -483,12 +483,12 @@ test_rejections(void)
 
     /* A folder that does not exist, and a directory in the way of the rename: EIO, nothing
      * left behind. */
-    char missing[300], tmp[320];
+    char missing[PRIM_TEST_PATH_MAX + 64], tmp[PRIM_TEST_PATH_MAX + 128];
     snprintf(missing, sizeof(missing), "%s/no/such/dir/walk.glb", dir);
     ASSERT_EQ(prim_clip_save_glb(clip, missing, &err), PRIM_EIO);
     ASSERT_STR_EQ(err.path, missing);
     ASSERT(strstr(err.text, "walk.glb.tmp") != NULL);
-    char blocked[300], inner[320];
+    char blocked[PRIM_TEST_PATH_MAX + 64], inner[PRIM_TEST_PATH_MAX + 128];
     snprintf(blocked, sizeof(blocked), "%s/blocked.glb", dir);
     ASSERT_EQ(mkdir(blocked, 0700), 0);
     snprintf(inner, sizeof(inner), "%s/x", blocked);

@@ -86,17 +86,11 @@ slurp(const char *path, size_t *len)
     return text;
 }
 
-/* mkstemp()'s template for a model file: it replaces the six Xs with a new file's name. */
-#define TEMP_MODEL_TEMPLATE "/tmp/prim-test-model-XXXXXX"
-
 /* make_model(), saved to a new temporary file whose name saved_model() writes into path. */
 static struct prim_model *
-saved_model(char path[sizeof(TEMP_MODEL_TEMPLATE)])
+saved_model(char path[PRIM_TEST_PATH_MAX])
 {
-    memcpy(path, TEMP_MODEL_TEMPLATE, sizeof(TEMP_MODEL_TEMPLATE));
-    int fd = mkstemp(path);
-    ASSERT(fd >= 0);
-    close(fd);
+    prim_test_temp_file(path, "model");
     struct prim_model *m = make_model();
     struct prim_error err = {0};
     ASSERT_EQ(prim__model_save(m, path, &err), 0);
@@ -106,7 +100,7 @@ saved_model(char path[sizeof(TEMP_MODEL_TEMPLATE)])
 static void
 test_round_trip(void)
 {
-    char path[sizeof(TEMP_MODEL_TEMPLATE)];
+    char path[PRIM_TEST_PATH_MAX];
     struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
     struct prim_model *back = NULL;
@@ -187,7 +181,7 @@ parse_edit(const char *text, const char *from, const char *to, struct prim_error
 static void
 test_bad_files(void)
 {
-    char path[sizeof(TEMP_MODEL_TEMPLATE)];
+    char path[PRIM_TEST_PATH_MAX];
     prim_model_unref(saved_model(path));
     size_t len;
     char *text = slurp(path, &len);
@@ -265,7 +259,7 @@ test_default_model_loads(void)
 static void
 test_model_without_heels(void)
 {
-    char path[sizeof(TEMP_MODEL_TEMPLATE)];
+    char path[PRIM_TEST_PATH_MAX];
     struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
     size_t len;
