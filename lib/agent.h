@@ -72,7 +72,7 @@ struct prim_agent {
     double root[3];
     /* The feet: each sole point (foot * 2 + 0 heel, 1 toe) on the floor keeps the place it
      * was put down at. */
-    bool placed; /* soles_prev is set */
+    bool placed; /* soles_prev and pose_soles_prev are set */
     bool locked[4];
     bool flat[2];             /* each foot has stood flat since it was put down */
     double lock_xz[4][2];     /* world (x, z) */
@@ -81,6 +81,7 @@ struct prim_agent {
     double said_root[4][2];   /* (x, z) where each held point put the hips, the frame before */
     double foot_w[2];         /* how much each foot held the body, the frame before */
     double soles_prev[4][3];  /* the sole points relative to the hips, the frame before */
+    double pose_soles_prev[4][3]; /* ... as the pose had them, before the feet were flattened */
     /* What the legs add to each foot's pose: (x, z) of the ankle and a turn about the
      * vertical through it (rad), and their rates. A foot with a point on the floor is
      * placed by them; a foot let go returns to the pose's swing as a critically damped

@@ -27,7 +27,7 @@
 #define HOLD_REACH_M 0.08 /* the data holds a foot the legs keep within this of the pose's */
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.02 /* a sole point this far above its foot's lower one is off the floor */
-#define RELEASE_S 0.06    /* s: a foot let go returns to the pose's swing this fast */
+#define RELEASE_S 0.10    /* s: a foot let go returns to the pose's swing this fast */
 /* s: over the reach's first this, both feet come to stand fully on the floor */
 #define PLANT_S 0.25
 /* A foot on the floor is pitched towards flat by up to about this much heel-over-toe height
@@ -98,19 +98,20 @@ prim__feet_data_hold(double contact)
  * How much foot f holds the body by the pose, 0 to 1: full on the floor (its lowest sole
  * point within CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when
  * it swings forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster
- * than SWING_SPEED_M_S; *still: that second factor alone (1: not swinging forward).
+ * than SWING_SPEED_M_S (measured on pose_soles, the soles before flattening); *still: that
+ * second factor alone (1: not swinging forward).
  */
 static double
-contact_weight(const struct prim_agent *a, double dt, double soles[4][3], int f, double floor_y,
-               const double ahead[2], double *still)
+contact_weight(const struct prim_agent *a, double dt, double soles[4][3], double pose_soles[4][3],
+               int f, double floor_y, const double ahead[2], double *still)
 {
     int p = prim__body_lower_point(soles, f);
     double u = (soles[p][1] - floor_y) / CONTACT_BAND_M;
     double w = u <= 0.0 ? 1.0 : u >= 1.0 ? 0.0 : 1.0 - u * u * (3.0 - 2.0 * u);
     *still = 1.0;
     if (a->placed) {
-        double forward = (ahead[0] * (soles[p][0] - a->soles_prev[p][0]) +
-                          ahead[1] * (soles[p][2] - a->soles_prev[p][2])) /
+        double forward = (ahead[0] * (pose_soles[p][0] - a->pose_soles_prev[p][0]) +
+                          ahead[1] * (pose_soles[p][2] - a->pose_soles_prev[p][2])) /
                          dt;
         *still = fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
     }
@@ -150,13 +151,13 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
     double spring = 1.0 / RELEASE_S, fade = exp(-dt * spring);
     memcpy(was, fs, sizeof(was));
     if (a->locked[heel] || a->locked[toe]) {
-        /* Flat, and on the toe after it was flat: turned so that heel-to-toe points as the
-         * locks do (the heel's where it was last put down); on the heel alone, the turn it
-         * had is kept (let go, the foot would spin about the point it stands on). Then moved
-         * so that the held points are where they were put down, as much as each holds the
-         * foot. */
+        /* From foot flat on, turned so that heel-to-toe points as the locks do (each where
+         * it was last put down), on the toe alone and on the heel alone too: a stance foot
+         * the pose rolls up onto either point does not spin about it. Before flat, on the
+         * heel at strike, the turn it had is kept. Then moved so that the held points are
+         * where they were put down, as much as each holds the foot. */
         a->flat[f] = a->flat[f] || (a->locked[heel] && a->locked[toe]);
-        if (a->locked[toe] && a->flat[f]) {
+        if (a->flat[f]) {
             double pose_dir = atan2(soles[toe][0] - soles[heel][0], soles[toe][2] - soles[heel][2]);
             double lock_dir = atan2(a->lock_xz[toe][0] - a->lock_xz[heel][0],
                                     a->lock_xz[toe][1] - a->lock_xz[heel][1]);
@@ -256,6 +257,11 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
                  double rot[PRIM_JOINT_COUNT * 4], double wr[PRIM_JOINT_COUNT * 4],
                  const double pos[PRIM_JOINT_COUNT * 3])
 {
+    /* How fast a foot swings forward is the pose's: measured on the flattened soles, it
+     * would change with the flattening that depends on it, and the two flipped each other
+     * from one frame to the next (a foot put down and lifted every other frame). */
+    double pose_soles[4][3];
+    memcpy(pose_soles, soles, sizeof(pose_soles));
     double plant = planted(a);
     double pitch[2] = {flatten_foot(a, 0, plant, soles, wr, pos),
                        flatten_foot(a, 1, plant, soles, wr, pos)};
@@ -266,7 +272,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     int lower[2];
     for (int f = 0; f < 2; f++) {
         lower[f] = prim__body_lower_point(soles, f);
-        w[f] = contact_weight(a, dt, soles, f, floor_y, ahead, &still[f]);
+        w[f] = contact_weight(a, dt, soles, pose_soles, f, floor_y, ahead, &still[f]);
         w[f] = fmax(w[f], plant);
         still[f] = fmax(still[f], plant);
         sum += w[f];
@@ -385,6 +391,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     }
     a->placed = true;
     memcpy(a->soles_prev, soles, sizeof(a->soles_prev));
+    memcpy(a->pose_soles_prev, pose_soles, sizeof(a->pose_soles_prev));
     if (a->predicting) /* the legs bend for the pose alone: a copy run ahead needs the root */
         return;
 
