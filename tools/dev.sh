@@ -26,6 +26,7 @@ packages=(
   blender
   python3-numpy  # Blender's glTF importer imports it; Debian's blender does not pull it in
   chromium
+  godot3-server  # runs the Godot client (clients/godot) headless in its test
 )
 
 as_root() {

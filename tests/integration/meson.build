@@ -45,6 +45,13 @@ test('engines', debian_python,
     meson.current_build_dir() / 'engines'],
   suite: 'integration', env: test_env, timeout: 120)
 
+# The Godot client (clients/godot) run headless by Debian's godot3-server against a real primd:
+# its bones' global transforms against the stream's own forward kinematics.
+test('godot', debian_python,
+  args: [files('godot-test.py'), primd_exe, meson.project_source_root(),
+    meson.current_build_dir() / 'godot'],
+  suite: 'integration', env: test_env, timeout: 180)
+
 test('systemd', find_program('systemd.sh'),
   args: [primd_exe, meson.project_source_root(), meson.current_build_dir() / 'systemd'],
   suite: 'integration', env: test_env, timeout: 60)
