@@ -7,9 +7,10 @@
 # each read the BVH and compare. The glTF binary of a synthesized walk and of a take from
 # each source family, written by prim synth and prim convert, goes through the Khronos
 # glTF-Validator (validate-gltf.mjs), three.js's GLTFLoader (check-three-gltf.mjs) and
-# Blender's glTF importer (blender-gltf-check.py), compared with the same truth. The
-# tests skip (77) without the motion capture (the walk needs none), without node or
-# tests/interop/node_modules (npm ci --prefix tests/interop), or without blender.
+# Blender's glTF importer (blender-gltf-check.py) and Godot's (godot-gltf-check.py), compared
+# with the same truth. The tests skip (77) without the motion capture (the walk needs none),
+# without node or tests/interop/node_modules (npm ci --prefix tests/interop), without blender
+# or without godot3-server.
 export_expected = executable('export-expected', 'export-expected.c',
   dependencies: [libprim_dep, jansson_dep],
 )
@@ -17,6 +18,7 @@ export_expected = executable('export-expected', 'export-expected.c',
 interop_python = find_program('python3')
 interop_node = find_program('node', 'nodejs', required: false)
 interop_blender = find_program('blender', required: false)
+interop_godot = find_program('godot3-server', required: false)
 
 # [take, ASF skeleton or ''] relative to the motion-capture folder: every source family.
 interop_takes = [
@@ -69,6 +71,7 @@ gltf_tools = {
   'validator': interop_node,
   'three': interop_node,
   'blender': interop_blender,
+  'godot': interop_godot,
 }
 
 foreach tool, program : gltf_tools

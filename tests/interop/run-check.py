@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 """run-check.py - one interoperability test: export a real take with prim, then check the
 BVH prim wrote in an independent reader (three.js or Blender); or, with --format glb, the
-glTF binary prim wrote, in the Khronos glTF-Validator, three.js or Blender. meson runs it,
+glTF binary prim wrote, in the Khronos glTF-Validator, three.js, Blender or Godot. meson runs it,
 see meson.build; by hand:
 
     python3 tests/interop/run-check.py --tool three --program "$(command -v node)" \\
@@ -18,7 +18,7 @@ from the prim command, as a user makes it: `prim convert TAKE OUT.glb`, or with 
 `prim synth --out walk.glb` (the shipped model, SYNTH_ARGS below) and the same walk as BVH,
 which export-expected reads back as the truth the glTF is compared with. Exit codes as
 meson reads them: 0 pass, 1 fail, 77 skipped (no motion capture, no node or node_modules,
-no blender).
+no blender, no godot3-server).
 """
 import argparse
 import os
@@ -52,8 +52,9 @@ def run(argv):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--format", choices=("bvh", "glb"), default="bvh")
-    ap.add_argument("--tool", choices=("three", "blender", "validator"), required=True)
-    ap.add_argument("--program", default="", help="node or blender; empty when not found")
+    ap.add_argument("--tool", choices=("three", "blender", "validator", "godot"), required=True)
+    ap.add_argument("--program", default="",
+                    help="node, blender or godot3-server; empty when not found")
     ap.add_argument("--export", required=True, help="the export-expected program")
     ap.add_argument("--source-root", required=True)
     ap.add_argument("--out", required=True, help="folder for OUT.bvh, OUT.glb and OUT.json")
@@ -63,8 +64,8 @@ def main():
     ap.add_argument("--asf")
     ap.add_argument("--prim", help="the prim program, which writes the glTF")
     args = ap.parse_args()
-    if args.format == "bvh" and args.tool == "validator":
-        ap.error("the validator checks glTF: --format glb")
+    if args.format == "bvh" and args.tool in ("validator", "godot"):
+        ap.error("the validator and Godot check glTF: --format glb")
     if args.synth and args.format != "glb":
         ap.error("--synth checks the glTF prim synth writes: --format glb")
     if args.format == "glb" and not args.prim:
@@ -76,6 +77,8 @@ def main():
         package = NODE_PACKAGES[args.tool]
         if not os.path.isfile(os.path.join(HERE, "node_modules", package, "package.json")):
             skip("%s not installed: run npm ci --prefix tests/interop" % package)
+    elif not args.program and args.tool == "godot":
+        skip("godot3-server not found (Debian: apt-get install godot3-server)")
     elif not args.program:
         skip("blender not found (Debian: apt-get install --no-install-recommends blender)")
 
@@ -132,6 +135,10 @@ def check_glb(args, files):
         check = [args.program, os.path.join(HERE, "validate-gltf.mjs"), glb, expected]
     elif args.tool == "three":
         check = [args.program, os.path.join(HERE, "check-three-gltf.mjs"), glb, expected]
+    elif args.tool == "godot":
+        work = os.path.join(args.out, os.path.splitext(os.path.basename(glb))[0])
+        check = [sys.executable, os.path.join(HERE, "godot-gltf-check.py"), args.program, glb,
+                 expected, work]
     else:
         check = [args.program, "-b", "--factory-startup", "--python-exit-code", "1",
                  "--python", os.path.join(HERE, "blender-gltf-check.py"), "--", glb, expected]
