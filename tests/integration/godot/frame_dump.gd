@@ -3,12 +3,13 @@
 # The Godot side of tests/integration/godot-test.py, which copies this folder into a copy of
 # clients/godot as res://test/ and runs this scene headless. With the client of clients/godot it
 # joins the session the test made, spawns agents (agent k at x = 1.5 k, turned 2.2 k rad),
-# lets them stand for a second, sends each a goal 3 m ahead and to the side, and writes, for
-# each frame that shows every agent, one JSON line: the frame's seq and, per agent, its action,
-# contacts and ground as the client decoded them, the Skeleton's global transform and every
-# bone's get_bone_global_pose, as the engine computed them. After the frames asked for it says
-# bye and quits with 0 once the server closes; on an error, or when nothing is left to wait for
-# by --timeout seconds, it quits with 1.
+# lets them stand for a second, sends each a goal 3 m ahead and to the side, stops the last
+# one 4 s into the walk, and writes, for each frame that shows every agent, one JSON line: the
+# frame's seq and, per agent, its action, contacts and ground as the client decoded them, the
+# Skeleton's global transform and every bone's get_bone_global_pose, as the engine computed
+# them. After the frames asked for it despawns the agents and, once their Skeletons are gone
+# and the stop was answered, says bye and quits with 0 when the server closes; on an error, or
+# when not done by --timeout seconds, it quits with 1.
 #
 # Options after `--`: --url=WS_URL --session=ID --secret=HEX --agents=N --frames=N
 # --out=FILE --timeout=SECONDS
@@ -18,11 +19,13 @@ const UserArgs = preload("res://user_args.gd")
 const PrimClient = preload("res://prim/client.gd")
 
 const STAND_FRAMES = 60
+const STOP_FRAME = STAND_FRAMES + 240
 
 var client
 var agents := 0
 var frames_wanted := 0
 var frames_written := 0
+var stopped := false
 var out := File.new()
 
 
@@ -42,6 +45,7 @@ func _ready() -> void:
 	client.connect("welcomed", self, "_on_welcomed")
 	client.connect("frame_received", self, "_on_frame")
 	client.connect("message_received", self, "_on_message")
+	client.connect("character_removed", self, "_on_character_removed")
 	client.connect("closed", self, "_on_closed")
 	add_child(client)
 
@@ -65,6 +69,8 @@ func _on_welcomed(welcome: Dictionary) -> void:
 func _on_message(message: Dictionary) -> void:
 	if message.type == "error":
 		fail("error: " + to_json(message))
+	elif message.type == "stopped":
+		stopped = true
 
 
 func _on_frame(frame: Dictionary) -> void:
@@ -76,6 +82,8 @@ func _on_frame(frame: Dictionary) -> void:
 			var basis := Basis(Vector3.UP, start_yaw(k))
 			var target := start_position(k) - 3.0 * basis.z + 1.0 * basis.x
 			client.goal("g%d" % k, Vector3(target.x, 0.6 + 0.3 * k, target.z))
+	if frames_written == STOP_FRAME:
+		client.stop("g%d" % (agents - 1))
 	var lines := []
 	for agent in frame.agents:
 		var skeleton: Skeleton = client.characters[agent.id]
@@ -93,11 +101,20 @@ func _on_frame(frame: Dictionary) -> void:
 	frames_written += 1
 	if frames_written == frames_wanted:
 		out.close()
-		client.bye()
+		for k in range(agents):
+			client.despawn("g%d" % k)
+
+
+func _on_character_removed(_character: Skeleton) -> void:
+	if client.characters.empty():
+		if stopped:
+			client.bye()
+		else:
+			fail("no stopped for the stop sent")
 
 
 func _on_closed(reason: String) -> void:
-	if frames_written < frames_wanted:
+	if frames_written < frames_wanted or not client.characters.empty():
 		fail(reason)
 	else:
 		get_tree().quit(0)
