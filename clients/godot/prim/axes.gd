@@ -5,7 +5,8 @@
 # so the map is a half turn about +Y: a point (x, y, z) becomes (-x, y, -z) and a rotation
 # [x, y, z, w] becomes (-x, y, -z, w). A half turn is its own inverse, so the same map takes
 # Godot's points back to the stream's. Headings need no map: the stream's heading h faces
-# (sin h, 0, cos h), which is -basis.z of a Godot node whose rotation.y is h.
+# (sin h, 0, cos h), in Godot's axes (-sin h, 0, -cos h), the -basis.z (the front) of a node
+# whose rotation.y is h.
 
 
 static func point(v: Vector3) -> Vector3:

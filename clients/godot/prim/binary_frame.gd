@@ -33,6 +33,8 @@ static func decode(bytes: PoolByteArray):
 	var t := buf.get_double()
 	var count := buf.get_u32()
 	var frame := {"seq": seq, "t": t, "agents": []}
+	if count * (RECORD_BYTES + 4) > size - HEADER_BYTES:
+		return null  # more agents than the message has room for
 
 	var r := HEADER_BYTES
 	for i in range(count):
