@@ -11,7 +11,8 @@ transform as the engine computed it; it exits 0 only once the stop was answered 
 despawned, their Skeletons are gone. This viewer's JSON frames of the same seqs, through forward kinematics of
 their own (proto/engines.md, "Composition") and the Godot row of engines.md's table, must give
 the same bones: positions within 1 mm and rotations within 0.05 degrees, standing and walking;
-the contacts and ground the client decoded from its binary frames must be the JSON frames'.
+the time, action, phase, contacts and ground the client decoded from its binary frames must be
+the JSON frames'.
 Skips (exit 77) where godot3-server is not installed.
 """
 import asyncio
@@ -180,6 +181,7 @@ def compare(joints, frames, dumped):
         if m is None:
             continue
         streamed = {a["id"]: a for a in m["agents"]}
+        check(abs(line["t"] - m["t"]) < 1e-9, f"seq {line['seq']}: t {line['t']}, JSON {m['t']}")
         compared += 1
         walking += any(a["action"] != "stand" for a in line["agents"])
         for a in line["agents"]:
@@ -187,8 +189,9 @@ def compare(joints, frames, dumped):
             if not check(a["names"] == names and a["parents"] == parents,
                          f"seq {line['seq']} {a['id']}: Godot's bones are welcome's"):
                 continue
-            check(a["action"] == s["action"] and a["contacts"] == s["contacts"],
-                  f"seq {line['seq']} {a['id']}: action and contacts as the JSON frame's")
+            check(a["action"] == s["action"] and a["contacts"] == s["contacts"]
+                  and abs(a["phase"] - s["phase"]) < 1e-6,
+                  f"seq {line['seq']} {a['id']}: action, phase and contacts as the JSON frame's")
             g = s["ground"]
             want = (to_godot_point(g["position"])[0:3:2] + [g["yaw"]]
                     + to_godot_point(g["velocity"])[0:3:2])

@@ -5,7 +5,8 @@
 # joins the session the test made, spawns agents (agent k at x = 1.5 k, turned 2.2 k rad),
 # lets them stand for a second, sends each a goal 3 m ahead and to the side, stops the last
 # one 4 s into the walk, and writes, for each frame that shows every agent, one JSON line: the
-# frame's seq and, per agent, its action, contacts and ground as the client decoded them, the
+# frame's seq and t and, per agent, its action, phase, contacts and ground as the client decoded
+# them, the
 # Skeleton's global transform and every bone's get_bone_global_pose, as the engine computed
 # them. After the frames asked for it despawns the agents and, once their Skeletons are gone
 # and the stop was answered, says bye and quits with 0 when the server closes; on an error, or
@@ -90,14 +91,15 @@ func _on_frame(frame: Dictionary) -> void:
 		var bones := []
 		for i in range(skeleton.get_bone_count()):
 			bones.append(transform_json(skeleton.get_bone_global_pose(i)))
-		lines.append(('{"id": %s, "action": %s, "contacts": %s, "ground": %s, "skeleton": %s, '
-				+ '"names": %s, "parents": %s, "bones": [%s]}') % [
-			to_json(agent.id), to_json(skeleton.action), to_json(skeleton.contacts),
+		lines.append(('{"id": %s, "action": %s, "phase": %.9f, "contacts": %s, "ground": %s, '
+				+ '"skeleton": %s, "names": %s, "parents": %s, "bones": [%s]}') % [
+			to_json(agent.id), to_json(skeleton.action), skeleton.phase, to_json(skeleton.contacts),
 			numbers([skeleton.ground_position.x, skeleton.ground_position.z,
 				skeleton.ground_yaw, skeleton.ground_velocity.x, skeleton.ground_velocity.z]),
 			transform_json(skeleton.global_transform), to_json(bone_names(skeleton)),
 			to_json(bone_parents(skeleton)), PoolStringArray(bones).join(", ")])
-	out.store_line('{"seq": %d, "agents": [%s]}' % [frame.seq, PoolStringArray(lines).join(", ")])
+	out.store_line('{"seq": %d, "t": %.9f, "agents": [%s]}'
+			% [frame.seq, frame.t, PoolStringArray(lines).join(", ")])
 	frames_written += 1
 	if frames_written == frames_wanted:
 		out.close()
