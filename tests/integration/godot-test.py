@@ -8,12 +8,11 @@ Makes a session as a JSON viewer, then runs a copy of the client's project with 
 tests/integration/godot/ (frame_dump.gd), which joins that session with the client, spawns two
 agents, sends them goals, stops one, and writes, for every frame it got, each bone's global
 transform as the engine computed it; it exits 0 only once the stop was answered and, the agents
-despawned, their Skeletons are gone. This viewer's JSON frames of the same seqs, through forward kinematics of
-their own (proto/engines.md, "Composition") and the Godot row of engines.md's table, must give
-the same bones: positions within 1 mm and rotations within 0.05 degrees, standing and walking;
-the time, action, phase, contacts and ground the client decoded from its binary frames must be
-the JSON frames'.
-Skips (exit 77) where godot3-server is not installed.
+despawned, their Skeletons are gone. This viewer's JSON frames of the same seqs, through forward
+kinematics of their own (proto/engines.md, "Composition") and the Godot row of engines.md's
+table, must give the same bones: positions within 1 mm and rotations within 0.05 degrees,
+standing and walking; the time, action, phase, contacts and ground the client decoded from its
+binary frames must be the JSON frames'. Skips (exit 77) where godot3-server is not installed.
 """
 import asyncio
 import json

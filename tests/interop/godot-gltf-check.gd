@@ -6,11 +6,12 @@
 #
 #   godot3-server --path PROJECT -s res://godot-gltf-check.gd -- res://NAME.glb FRAMES FPS OUT.json
 #
-# OUT.json: {skeletons: [{name, bones, parents}], meshes: [{name, skeleton}] (the skeleton a
-# skinned mesh is bound to, "" for none), animations: [{name, length, tracks: [{path, keys}]}],
-# frames: [frame][joint] [x, y, z]}, the frames played by the first AnimationPlayer's first
-# animation, seeking to frame / FPS, each joint the first skeleton's bone in world space
-# (its global transform times get_bone_global_pose). Exits 1 when the scene does not load.
+# OUT.json holds JSON lines. The first: {skeletons: [{name, bones, parents}], meshes: [{name,
+# skeleton}] (the skeleton a skinned mesh is bound to, "" for none), animations: [{name,
+# length, tracks: [{path, keys}]}]}. Then one a frame played by the first AnimationPlayer's
+# first animation, seeking to frame / FPS: [joint] [x, y, z], each joint the first skeleton's
+# bone in world space (its global transform times get_bone_global_pose), with 9 decimals
+# (Godot's JSON writer keeps 6 significant digits). Exits 1 when the scene does not load.
 extends SceneTree
 
 
@@ -38,7 +39,7 @@ func _init() -> void:
 			players.append(node)
 		stack += node.get_children()
 
-	var doc := {"skeletons": [], "meshes": [], "animations": [], "frames": []}
+	var doc := {"skeletons": [], "meshes": [], "animations": []}
 	for skeleton in skeletons:
 		var names := []
 		var parents := []
@@ -70,10 +71,10 @@ func _init() -> void:
 				var p := (skeleton.global_transform * skeleton.get_bone_global_pose(j)).origin
 				joints.append("[%.9f, %.9f, %.9f]" % [p.x, p.y, p.z])
 			frames.append("[" + PoolStringArray(joints).join(", ") + "]")
-	# Godot's JSON writer keeps 6 significant digits: the frames are written with 9 decimals.
-	doc.frames = "@FRAMES@"
 	var out := File.new()
 	out.open(args[at + 4], File.WRITE)
-	out.store_string(to_json(doc).replace('"@FRAMES@"', "[" + PoolStringArray(frames).join(",\n") + "]"))
+	out.store_line(to_json(doc))
+	for frame in frames:
+		out.store_line(frame)
 	out.close()
 	quit(0)

@@ -110,7 +110,9 @@ def inspect(godot, path, name, expected):
         print("FAIL: godot-gltf-check.gd exited %d:\n%s" % (run.returncode, run.stdout[-4000:]))
         return None
     with open(out) as f:
-        return json.load(f)
+        doc, *frames = [json.loads(line) for line in f]
+    doc["frames"] = frames
+    return doc
 
 
 def judge(variant, doc, expected, failures):
@@ -152,15 +154,18 @@ def judge(variant, doc, expected, failures):
                 worst, at = e, (name, f)
     if len(doc["frames"]) != frames:
         fail("%d frames played, expected %d" % (len(doc["frames"]), frames))
-    verdict = "info" if variant == "default" else "ok" if worst <= READER_LIMIT_M else "FAIL"
-    print("Godot %s import: skeleton %s with %d bones, meshes bound %s; animation %s %.6f s, "
-          "%d tracks, %d to %d keys a track; joints vs prim's FK of the clip: %.3f mm at %s, frame %d"
-          "%s %s" % (variant, skeleton["name"], len(skeleton["bones"]), bound, animation["name"],
-                     animation["length"], len(animation["tracks"]), min(keys), max(keys), 1000 * worst,
-                     at[0] if at else "-", at[1] if at else 0,
-                     "" if variant == "default" else " (limit %.3f mm)" % (1000 * READER_LIMIT_M),
-                     verdict))
-    if verdict == "FAIL":
+    print("Godot %s import: skeleton %s with %d bones, meshes bound to it %s; animation %s "
+          "%.6f s, %d tracks, %d to %d keys a track"
+          % (variant, skeleton["name"], len(skeleton["bones"]), bound, animation["name"],
+             animation["length"], len(animation["tracks"]), min(keys), max(keys)))
+    if variant == "default":
+        verdict = "info"
+    else:
+        verdict = "(limit %.3f mm) %s" % (1000 * READER_LIMIT_M,
+                                          "ok" if worst <= READER_LIMIT_M else "FAIL")
+    print("Godot %s import: joints vs prim's FK of the clip: %.3f mm at %s, frame %d %s"
+          % (variant, 1000 * worst, at[0] if at else "-", at[1] if at else 0, verdict))
+    if variant != "default" and worst > READER_LIMIT_M:
         failures.append("%s: joints %.3f mm from prim's FK" % (variant, 1000 * worst))
 
 

@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: MIT
 """run-check.py - one interoperability test: export a real take with prim, then check the
 BVH prim wrote in an independent reader (three.js or Blender); or, with --format glb, the
-glTF binary prim wrote, in the Khronos glTF-Validator, three.js, Blender or Godot. meson runs it,
-see meson.build; by hand:
+glTF binary prim wrote, in the Khronos glTF-Validator, three.js, Blender or Godot. meson runs
+it, see meson.build; by hand:
 
     python3 tests/interop/run-check.py --tool three --program "$(command -v node)" \\
         --export build/tests/interop/export-expected --source-root . \\

@@ -5,12 +5,11 @@
 # joins the session the test made, spawns agents (agent k at x = 1.5 k, turned 2.2 k rad),
 # lets them stand for a second, sends each a goal 3 m ahead and to the side, stops the last
 # one 4 s into the walk, and writes, for each frame that shows every agent, one JSON line: the
-# frame's seq and t and, per agent, its action, phase, contacts and ground as the client decoded
-# them, the
-# Skeleton's global transform and every bone's get_bone_global_pose, as the engine computed
-# them. After the frames asked for it despawns the agents and, once their Skeletons are gone
-# and the stop was answered, says bye and quits with 0 when the server closes; on an error, or
-# when not done by --timeout seconds, it quits with 1.
+# frame's seq and t and, per agent, its action, phase, contacts and ground as the client
+# decoded them, the Skeleton's global transform and every bone's get_bone_global_pose, as the
+# engine computed them. After the frames asked for it despawns the agents and, once their
+# Skeletons are gone and the stop was answered, says bye and quits with 0 when the server
+# closes; on an error, or when not done by --timeout seconds, it quits with 1.
 #
 # Options after `--`: --url=WS_URL --session=ID --secret=HEX --agents=N --frames=N
 # --out=FILE --timeout=SECONDS
