@@ -403,7 +403,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
         /* On the floor as much as the foot holds the body; never under it; clear of it
          * when it swings. */
         double height = a->root[1] + soles[lower[f]][1], lift = -w[f] * height;
-        double clear = hold[f] == 0.0 ? SWING_CLEARANCE_M : 0.0;
+        double clear = (1.0 - hold[f]) * SWING_CLEARANCE_M;
         if (height + lift < clear)
             lift = clear - height;
         want[f][0] = a->root[0] + ankle[0] + fs[0];
