@@ -796,6 +796,20 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
                                         real_or_null(fold->q_all), "q_action1",
                                         real_or_null(fold->q_action1)));
     }
+    json_t *paper_actors = json_array();
+    for (size_t i = 0; i < r->n_paper; i++) {
+        const struct prim__paper_actor *p = &r->paper[i];
+        json_array_append_new(paper_actors,
+                              json_pack("{s:s, s:I, s:I, s:o, s:o}", "actor", p->actor, "takes",
+                                        (json_int_t)p->takes, "instances", (json_int_t)p->instances,
+                                        "q_train", real_or_null(p->q_train), "q_take",
+                                        real_or_null(p->q_take)));
+    }
+    /* Sect. 2.3 of the paper: one subject's straight approach walks, in-sample. */
+    json_t *like_for_like = json_pack(
+        "{s:s, s:{s:f, s:i, s:i, s:s}, s:o, s:{s:o}}", "kind", r->paper_kind, "paper", "q", 0.956,
+        "periodic", 3, "nonperiodic", 1, "what", "one subject, straight approach walks, in-sample",
+        "actors", paper_actors, "pooled", "q", real_or_null(r->chosen[3].q));
     json_t *svr = json_array();
     for (size_t j = 0; j < r->n_sources; j++) {
         const struct prim__svr_summary *s = &r->svr[j];
@@ -838,6 +852,10 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
         chosen, "cv_kind", "leave one actor out", "cv", cv, "cv_take", cv_take, "svr", svr,
         "lwlr", lwlr, "comfort_m", real_or_null(r->comfort_m), "omega_rad_s",
         real_or_null(r->omega_rad_s));
+    if (doc != NULL)
+        json_object_set_new(doc, "like_for_like", like_for_like);
+    else
+        json_decref(like_for_like);
     if (doc != NULL)
         json_object_set_new(doc, "figures", figures_dump(r));
     if (doc != NULL && with_timing)

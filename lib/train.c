@@ -60,6 +60,7 @@ struct trial {
     double length_m, duration_s, height_m;
     double turn_rad;  /* how far the hips turn over it, + to the left after mirroring */
     double comfort_m; /* REACH: hips at the start to the hand's extreme, horizontal; or (double)NAN */
+    bool straight;    /* a STEP of a straight walk (is_straight_step) */
     int hand;         /* ADAPT, REACH: the reaching hand after mirroring, 0 left, 1 right; or -1 */
     double *x;        /* owned, PRIM__SIGNALS * n_samples */
     double *contact;  /* owned, 2 * n_samples: each foot (left, right after mirroring) on the
@@ -181,6 +182,25 @@ sample_contact(const struct prim__segmentation *seg, const struct prim__action *
     }
 }
 
+/*
+ * A step of a straight walk, as the paper's approach walks are: it turns the hips less than
+ * STRAIGHT_TURN_RAD and travels within STRAIGHT_AIM_RAD of where they face (no side steps).
+ */
+#define STRAIGHT_TURN_RAD 0.15
+#define STRAIGHT_AIM_RAD 0.35
+
+static bool
+is_straight_step(const struct prim_clip *clip, const struct prim__action *a)
+{
+    if (a->type != PRIM__ACTION_STEP)
+        return false;
+    double turn = prim__clip_turn(clip, a->first, a->last);
+    const double *r0 = &clip->root[a->first * 3], *r1 = &clip->root[a->last * 3];
+    double facing = prim__heading(&clip->rot[a->first * PRIM_JOINT_COUNT * 4]) + 0.5 * turn;
+    double aim = remainder(atan2(r1[0] - r0[0], r1[2] - r0[2]) - facing, PRIM_TAU);
+    return fabs(turn) < STRAIGHT_TURN_RAD && fabs(aim) < STRAIGHT_AIM_RAD;
+}
+
 /* The horizontal distance from the hips at a reach's start to the hand at its extreme. */
 static double
 reach_comfort(const struct prim_clip *clip, const struct prim__action *a)
@@ -226,6 +246,7 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         t->height_m = a->reach_height_m;
         t->turn_rad = (mirror ? -1.0 : 1.0) * prim__clip_turn(clip, a->first, a->last);
         t->comfort_m = a->type == PRIM__ACTION_REACH ? reach_comfort(clip, a) : (double)NAN;
+        t->straight = is_straight_step(clip, a);
         tr->report->takes[take].counts[a->type]++;
     }
     return 0;
@@ -1175,6 +1196,110 @@ chosen_train_q(struct trainer *tr, const struct stepwise *sw)
     return rc;
 }
 
+/*
+ * ---- The paper's Q like for like ------------------------------------------------------
+ *
+ * One actor's straight steps (is_straight_step), the step sources fitted to them as a fold
+ * of cross-validation is (cv_budget) and scored as every Q in the report is (the residual
+ * after each trial's means and non-periodic source, weights re-fitted): in-sample, and with
+ * each of the actor's takes held out in turn (every other take of the actor learned from).
+ * One job an actor.
+ */
+struct paper_jobs {
+    struct trainer tr;              /* a copy without an error sink: jobs never report into it */
+    struct prim__paper_actor *rows; /* n_actors */
+    int *rc;
+};
+
+/* The actor's straight steps, less those of take `skip` (SIZE_MAX: none) or only them. */
+static int
+straight_steps(const struct trainer *tr, size_t actor, size_t skip, bool only_skip,
+               struct selection *out)
+{
+    out->n = 0;
+    out->idx = prim__calloc(tr->n_trials ? tr->n_trials : 1, sizeof(size_t));
+    if (out->idx == NULL)
+        return PRIM_ENOMEM;
+    for (size_t i = 0; i < tr->n_trials; i++) {
+        const struct trial *t = &tr->trials[i];
+        if (t->straight && t->actor == actor &&
+            (skip == SIZE_MAX || (t->take == skip) == only_skip))
+            out->idx[out->n++] = i;
+    }
+    return 0;
+}
+
+/* Step sources learned from `train`, scored on `test`: error and energy added to *t. */
+static int
+paper_fold(const struct trainer *tr, const struct selection *train, const struct selection *test,
+           uint64_t seed, struct tally *t)
+{
+    struct residual rs = {0}, res = {0};
+    struct prim__demix_model dm = {0};
+    int rc = residual_of(tr, train, &rs);
+    if (rc == 0)
+        rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, cv_budget, seed, &dm);
+    if (rc == 0)
+        rc = residual_of(tr, test, &res);
+    if (rc == 0) {
+        struct stepwise m = {STEP_SOURCES, dm.sources, {0}, dm.q};
+        memcpy(m.delays, dm.delays, sizeof(double) * PRIM__SIGNALS * STEP_SOURCES);
+        double e = 0.0;
+        rc = refit_error(&m, STEP_SOURCES, &res, tr->n, NULL, &e);
+        t->err += e;
+        t->energy += res.energy;
+    }
+    prim__demix_model_fini(&dm);
+    residual_fini(&rs);
+    residual_fini(&res);
+    return rc;
+}
+
+static void
+paper_job_run(void *ctx, size_t actor)
+{
+    struct paper_jobs *pj = ctx;
+    const struct trainer *tr = &pj->tr;
+    struct prim__paper_actor *row = &pj->rows[actor];
+    struct selection all = {0};
+    row->actor = tr->actors[actor];
+    row->q_train = row->q_take = (double)NAN;
+    int rc = straight_steps(tr, actor, SIZE_MAX, false, &all);
+    bool *seen = rc == 0 ? prim__calloc(tr->opt->n_takes, sizeof(bool)) : NULL;
+    if (rc == 0 && seen == NULL)
+        rc = PRIM_ENOMEM;
+    for (size_t i = 0; rc == 0 && i < all.n; i++) {
+        size_t take = tr->trials[all.idx[i]].take;
+        row->takes += !seen[take];
+        seen[take] = true;
+    }
+    row->instances = all.n;
+    /* Fewer trials than sources fit anything: such an actor is left out. */
+    if (rc == 0 && all.n > STEP_SOURCES) {
+        struct tally in = {0}, out = {0};
+        rc = paper_fold(tr, &all, &all, seed_for(tr, 300000 + actor), &in);
+        row->q_train = q_of(&in, false);
+        for (size_t take = 0; rc == 0 && row->takes > 1 && take < tr->opt->n_takes; take++) {
+            struct selection train = {0}, test = {0};
+            if (!seen[take])
+                continue;
+            rc = straight_steps(tr, actor, take, false, &train);
+            if (rc == 0)
+                rc = straight_steps(tr, actor, take, true, &test);
+            if (rc == 0 && train.n > STEP_SOURCES)
+                rc = paper_fold(tr, &train, &test, seed_for(tr, 400000 + take), &out);
+            free(train.idx);
+            free(test.idx);
+        }
+        if (out.energy > 0.0)
+            row->q_take = q_of(&out, false);
+    }
+    free(seen);
+    free(all.idx);
+    pj->rc[actor] = rc;
+    progress_locked(&pj->tr, "like for like", row->actor, actor + 1, tr->n_actors);
+}
+
 /* The model, one step after the other (one of training's jobs: the others run beside it). */
 static int
 build_model(struct trainer *tr, struct prim_model *m)
@@ -1463,15 +1588,20 @@ train_jobs(struct trainer *tr, struct prim_model *m)
     struct model_job mj = {tr, m, 0};
     struct curve_jobs *cj = prim__calloc(1, sizeof(*cj));
     struct cv_jobs by_actor = {0}, by_take = {0};
+    struct paper_jobs pj = {*tr, NULL, NULL};
+    pj.tr.err = NULL;
+    pj.rows = rep->paper = prim__calloc(tr->n_actors, sizeof(*rep->paper));
+    pj.rc = prim__calloc(tr->n_actors, sizeof(*pj.rc));
     struct tasks ts = {0};
-    int rc = cj ? 0 : PRIM_ENOMEM;
+    int rc = cj && pj.rows && pj.rc ? 0 : PRIM_ENOMEM;
     if (rc == 0)
         rc = curves_begin(tr, cj);
     if (rc == 0)
         rc = cv_begin(tr, BY_ACTOR, tr->n_actors, &by_actor);
     if (rc == 0)
         rc = cv_begin(tr, BY_TAKE, tr->opt->n_takes, &by_take);
-    if (rc == 0 && (ts.t = prim__calloc(1 + cj->n + by_actor.n + by_take.n, sizeof(*ts.t))) == NULL)
+    if (rc == 0 && (ts.t = prim__calloc(1 + cj->n + by_actor.n + by_take.n + tr->n_actors,
+                                        sizeof(*ts.t))) == NULL)
         rc = PRIM_ENOMEM;
     if (rc != 0) {
         if (cj != NULL)
@@ -1479,12 +1609,14 @@ train_jobs(struct trainer *tr, struct prim_model *m)
         free(cj);
         free(by_actor.jobs);
         free(by_take.jobs);
+        free(pj.rc);
         return rc;
     }
     add_tasks(&ts, model_job_run, &mj, 1);
     add_tasks(&ts, curve_job_run, cj, cj->n);
     add_tasks(&ts, cv_job_run, &by_actor, by_actor.n);
     add_tasks(&ts, cv_job_run, &by_take, by_take.n);
+    add_tasks(&ts, paper_job_run, &pj, tr->n_actors);
     run_parallel(ts.n, task_run, &ts);
     free(ts.t);
     rc = mj.rc;
@@ -1502,6 +1634,22 @@ train_jobs(struct trainer *tr, struct prim_model *m)
         rep->chosen[i].q_take = q[i];
     if (rc == 0)
         rc = rc_cv;
+    /* The actors with enough straight steps, in order. */
+    for (size_t a = 0; a < tr->n_actors; a++) {
+        if (rc == 0)
+            rc = pj.rc[a];
+        if (rep->paper[a].instances > STEP_SOURCES)
+            rep->paper[rep->n_paper++] = rep->paper[a];
+    }
+    snprintf(rep->paper_kind, sizeof(rep->paper_kind),
+             "one actor's straight steps (gait cycles turning the hips less than %g rad and "
+             "travelling within %g rad of their facing), %d step sources fitted from the "
+             "principal components for %d iterations as every cross-validation fold is, Q as "
+             "q_kind; q_train in-sample, q_take with each of the actor's takes held out in turn "
+             "(learned from the actor's other takes); pooled: all actors and actions, each actor "
+             "held out (chosen.all.q)",
+             STRAIGHT_TURN_RAD, STRAIGHT_AIM_RAD, STEP_SOURCES, CV_ITERATIONS);
+    free(pj.rc);
     free(cj);
     return rc;
 }
@@ -1553,6 +1701,7 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     free(rep.takes);
     free(rep.folds);
     free(rep.take_folds);
+    free(rep.paper);
     free(rep.fig.sources);
     if (rc != 0) {
         prim_model_unref(m);

@@ -63,6 +63,18 @@ struct prim__chosen {
     double q_train;     /* on the training trials themselves */
 };
 
+/*
+ * The paper's Q like for like (Sect. 2.3: 95.6 % for one subject's straight approach walks,
+ * in-sample, 3 + 1 sources): one actor's straight steps (prim__train_report.like_for_like
+ * says which), their in-sample Q and their Q with each of the actor's takes held out.
+ */
+struct prim__paper_actor {
+    const char *actor; /* borrowed */
+    size_t instances, takes;
+    double q_train; /* in-sample */
+    double q_take;  /* each take held out; NAN for an actor with one take */
+};
+
 struct prim__svr_summary {
     double c, gamma, epsilon, cv_rmse, rmse_on_cycle, rmse_off_cycle;
     size_t n_sv;
@@ -105,6 +117,9 @@ struct prim__train_report {
     struct prim__curve q_centred[PRIM__METHODS], q_centred_take[PRIM__METHODS];
     struct prim__curve_plan curve_actor, curve_take;
     struct prim__chosen chosen[4];       /* action1, action2, action3, all */
+    size_t n_paper;
+    struct prim__paper_actor *paper; /* owned: every actor with straight steps */
+    char paper_kind[512];            /* how their rows were made */
     size_t n_folds;
     struct prim__fold *folds;            /* owned: each actor out */
     size_t n_take_folds;

@@ -145,6 +145,8 @@ try {
   await inspector.screenshot({ path: `${out}/inspector.png`, fullPage: true });
   check(figures !== null && figures.fig4 >= 6 && figures.fig5 > 0 && figures.fig6 > 0 && figures.fig7 > 0,
     `the inspector draws Fig. 4 to 7 (${JSON.stringify(figures)})`);
+  const likeForLike = await inspector.evaluate(() => window.primInspector.likeForLike);
+  check(likeForLike >= 3, `the inspector draws the like-for-like table beside the paper's 95.6 % (${likeForLike} rows)`);
   await inspector.close();
 
   check(problems.length === 0, `no console errors or uncaught exceptions${problems.length ? `: ${problems.join('; ')}` : ''}`);

@@ -83,9 +83,36 @@ check(all(t.get("curve_folds") is None for t in report["takes"] if t not in cut)
 check("take" in report.get("q_kind", "") and "actor" in report.get("q_kind", ""),
       "q_kind names both groupings")
 
+# The paper's 95.6 % like for like: one actor's straight steps, in-sample and each take held out,
+# beside the pooled figure of all actions with each actor held out.
+like = report.get("like_for_like", {})
+check(like.get("paper", {}).get("q") == 0.956, "like_for_like.paper: the paper's 95.6 %")
+check("straight" in like.get("kind", "") and "held out" in like.get("kind", ""),
+      "like_for_like.kind says how the rows were made")
+check(like.get("pooled", {}).get("q") == report["chosen"]["all"]["q"],
+      "like_for_like.pooled is the chosen model's Q, each actor held out")
+actors = like.get("actors", [])
+names = {t["actor"] for t in report["takes"]}
+check(len(actors) >= 2 and all(a.get("actor") in names for a in actors),
+      "like_for_like.actors: at least two of the report's actors")
+steps = {}
+for t in cut:
+    steps[t["actor"]] = steps.get(t["actor"], 0) + t["actions"]["step"]
+for a in actors:
+    name = a.get("actor")
+    check(3 < a.get("instances", 0) <= steps.get(name, 0),
+          f"like_for_like {name}: more straight steps than sources, no more than its steps")
+    q_in, q_out = a.get("q_train"), a.get("q_take")
+    check(isinstance(q_in, float) and 0.0 < q_in <= 1.0, f"like_for_like {name}: q_train a Q")
+    # Held out by take exists where there is a take to hold out and others to learn from; a
+    # fit never scores better on unseen takes than on its own trials by more than noise.
+    if a.get("takes", 0) >= 3:
+        check(isinstance(q_out, float) and 0.0 < q_out <= q_in + 0.01,
+              f"like_for_like {name}: q_take a Q no better than in-sample")
+
 for f in failures:
     print(f"FAIL: {f}", file=sys.stderr)
 if not failures:
-    print("models/default.json: Fig. 4 curves by actor and by take folds, as described",
-          file=sys.stderr)
+    print("models/default.json: Fig. 4 curves by actor and by take folds, as described, and "
+          "the paper's Q like for like", file=sys.stderr)
 sys.exit(1 if failures else 0)

@@ -2,6 +2,7 @@
 // Fig. 4 to 7, the chosen model and how it was validated) from /v1/model and /v1/model/report.
 import { fetchJson } from './inspector/api.js';
 import { renderChosen } from './inspector/chosen.js';
+import {renderLikeForLike} from './inspector/like-for-like.js';
 import { reveal } from './inspector/dom.js';
 import { drawFig4 } from './inspector/fig4.js';
 import { drawFig5 } from './inspector/fig5.js';
@@ -13,8 +14,14 @@ import { renderSvr } from './inspector/svr.js';
 import { renderTakes } from './inspector/takes.js';
 import { renderValidation } from './inspector/validation.js';
 
-// The end-to-end tests' hook: ready once every figure is drawn, figures.figN its trace count.
-const state = { ready: false, error: null, figures: { fig4: 0, fig5: 0, fig6: 0, fig7: 0 } };
+// The end-to-end tests' hook: ready once every figure is drawn, figures.figN its trace count,
+// likeForLike the rows of that table.
+const state = {
+    ready : false,
+    error : null,
+    figures : {fig4 : 0, fig5 : 0, fig6 : 0, fig7 : 0},
+    likeForLike : 0
+};
 window.primInspector = state;
 
 const status = document.getElementById('status');
@@ -27,6 +34,7 @@ async function main() {
   try {
     renderSummary(model, report);
     renderChosen(report.chosen);
+    state.likeForLike = renderLikeForLike(report.like_for_like);
     const [fig4, fig5, fig6, fig7] = await Promise.all([
       drawFig4(report),
       drawFig5(report),
