@@ -170,7 +170,7 @@ actions_summary(const struct prim_clip *clip, json_t *info)
     }
     if (note[0])
         json_object_set_new(info, "actions_note", json_string(note));
-    free(acts);
+    prim_free(acts);
     return list;
 }
 

@@ -513,7 +513,7 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     if (pos == NULL || rot == NULL || acts == NULL) {
         free(pos);
         free(rot);
-        free(acts);
+        prim_free(acts);
         fprintf(stderr, "prim: synth: out of memory\n");
         return 1;
     }
@@ -648,7 +648,7 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     json_decref(doc);
     free(pos);
     free(rot);
-    free(acts);
+    prim_free(acts);
     if (rc != 0) {
         fprintf(stderr, "prim: %s: cannot write\n", path);
         return 1;

@@ -324,7 +324,7 @@ prim_tool_train(int argc, char **argv)
     if (rc == 0)
         fprintf(stderr, "prim: train: wrote %s\n", out);
     prim_model_unref(model);
-    free(report);
+    prim_free(report);
     free(args);
     for (size_t i = 0; i < list.n_owned; i++)
         free(list.owned[i]);

@@ -23,6 +23,28 @@
 extern "C" {
 #endif
 
+/* The library's version (semantic: a new major breaks callers, a new minor only adds). The
+ * build checks that they are the project's version. */
+#define PRIM_VERSION_MAJOR 0
+#define PRIM_VERSION_MINOR 1
+#define PRIM_VERSION_PATCH 0
+#define PRIM_VERSION "0.1.0"
+
+/* What the shared library exports: this header's functions and nothing else. */
+#if defined(__GNUC__)
+#define PRIM_API __attribute__((visibility("default")))
+#else
+#define PRIM_API
+#endif
+
+/* The version of the library linked, "MAJOR.MINOR.PATCH" (static storage): a program built
+ * against one header can tell which library it runs with. */
+PRIM_API const char *prim_version(void);
+
+/* Frees what a function here returns "to be freed with prim_free()" (arrays and strings
+ * allocated inside the library, so by its allocator); NULL is a no-op. */
+PRIM_API void prim_free(void *p);
+
 /* Status codes. Every fallible function returns 0 or one of these. */
 enum prim_status {
     PRIM_OK = 0,
@@ -36,7 +58,7 @@ enum prim_status {
 };
 
 /* A short English description of a status code; never NULL, static storage. */
-const char *prim_strerror(int status);
+PRIM_API const char *prim_strerror(int status);
 
 /*
  * Where and why input was rejected, filled by loaders and parsers that take one (like
@@ -76,10 +98,10 @@ enum prim_joint {
 };
 
 /* The contract name of a joint ("hips", "l_elbow", ...), or NULL if out of range. */
-const char *prim_joint_name(int joint);
+PRIM_API const char *prim_joint_name(int joint);
 
 /* The parent of a joint, -1 for the hips and for an out-of-range joint. */
-int prim_joint_parent(int joint);
+PRIM_API int prim_joint_parent(int joint);
 
 /* ---- Takes: motion capture in its own skeleton ---------------------------------------- */
 
@@ -104,36 +126,36 @@ struct prim_take;
  * values: huge offsets or angles, frame rates outside 1..10000 Hz, more than 10^7 frames) or
  * PRIM_ENOMEM.
  */
-int prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
-                   struct prim_error *err);
+PRIM_API int prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
+                            struct prim_error *err);
 
 /* Frees a take; NULL is a no-op. */
-void prim_take_free(struct prim_take *take);
+PRIM_API void prim_take_free(struct prim_take *take);
 
 /* The number of motion frames, after any rest-pose frame 0 was dropped (see below). */
-size_t prim_take_frame_count(const struct prim_take *take);
+PRIM_API size_t prim_take_frame_count(const struct prim_take *take);
 
 /* Frames per second, > 0. */
-double prim_take_fps(const struct prim_take *take);
+PRIM_API double prim_take_fps(const struct prim_take *take);
 
 /* The number of joints with rotations (End Sites are not joints). */
-size_t prim_take_joint_count(const struct prim_take *take);
+PRIM_API size_t prim_take_joint_count(const struct prim_take *take);
 
 /* A joint's source name (borrowed, lives as long as the take), NULL if out of range. */
-const char *prim_take_joint_name(const struct prim_take *take, size_t joint);
+PRIM_API const char *prim_take_joint_name(const struct prim_take *take, size_t joint);
 
 /* A joint's parent index, -1 for the root and for an out-of-range joint. */
-int prim_take_joint_parent(const struct prim_take *take, size_t joint);
+PRIM_API int prim_take_joint_parent(const struct prim_take *take, size_t joint);
 
 /* "bvh" or "amc". */
-const char *prim_take_format(const struct prim_take *take);
+PRIM_API const char *prim_take_format(const struct prim_take *take);
 
 /* The length unit of the file as a word ("cm", "m", "asf-unit") and its size in metres. */
-const char *prim_take_units(const struct prim_take *take);
-double prim_take_unit_m(const struct prim_take *take);
+PRIM_API const char *prim_take_units(const struct prim_take *take);
+PRIM_API double prim_take_unit_m(const struct prim_take *take);
 
 /* Whether the file's frame 0 was a converter's rest pose, and was dropped. */
-bool prim_take_rest_frame_dropped(const struct prim_take *take);
+PRIM_API bool prim_take_rest_frame_dropped(const struct prim_take *take);
 
 /* ---- Clips: takes retargeted to the contract skeleton --------------------------------- */
 
@@ -154,8 +176,8 @@ struct prim_clip;
  * Returns 0, PRIM_EINVAL, PRIM_EFORMAT (a contract joint has no match in the source; the
  * message names it) or PRIM_ENOMEM.
  */
-int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
-                        struct prim_error *err);
+PRIM_API int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
+                                 struct prim_error *err);
 
 /*
  * How closely a clip made from a take follows it: for each contract joint, the largest
@@ -164,8 +186,8 @@ int prim_clip_from_take(const struct prim_take *take, struct prim_clip **out,
  * exact). take and clip: borrowed; clip must come from prim_clip_from_take(take).
  * Returns 0, PRIM_EINVAL (frame counts differ) or PRIM_ENOMEM.
  */
-int prim_clip_fit_error(const struct prim_clip *clip, const struct prim_take *take,
-                        double err_m[PRIM_JOINT_COUNT]);
+PRIM_API int prim_clip_fit_error(const struct prim_clip *clip, const struct prim_take *take,
+                                 double err_m[PRIM_JOINT_COUNT]);
 
 /* One action a clip was cut into (the paper's action types; DESIGN.md, "Data flow"). */
 struct prim_action_info {
@@ -182,51 +204,53 @@ struct prim_action_info {
 
 /*
  * Cuts a clip into actions from its own kinematics (foot contacts, the hands' extremes).
- * actions: a new array (free()) of *n entries, NULL when *n is 0; note, if not NULL, gets
+ * actions: a new array (prim_free()) of *n entries, NULL when *n is 0; note, if not NULL, gets
  * why nothing was cut or what was left out (256 bytes). Returns 0, PRIM_EINVAL or
  * PRIM_ENOMEM.
  */
-int prim_clip_actions(const struct prim_clip *clip, struct prim_action_info **actions, size_t *n,
-                      char note[256]);
+PRIM_API int prim_clip_actions(const struct prim_clip *clip, struct prim_action_info **actions,
+                               size_t *n, char note[256]);
 
 /*
  * A copy of a clip at another frame rate (positions interpolated linearly, rotations by
  * slerp). fps in Hz, 1 to 10000. Returns 0, PRIM_EINVAL or PRIM_ENOMEM.
  */
-int prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **out);
+PRIM_API int prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **out);
 
 /* Frees a clip; NULL is a no-op. */
-void prim_clip_free(struct prim_clip *clip);
+PRIM_API void prim_clip_free(struct prim_clip *clip);
 
 /* The name of the source joint that plays a contract joint (borrowed), NULL if out of range. */
-const char *prim_clip_source_name(const struct prim_clip *clip, int joint);
+PRIM_API const char *prim_clip_source_name(const struct prim_clip *clip, int joint);
 
-size_t prim_clip_frame_count(const struct prim_clip *clip);
-double prim_clip_fps(const struct prim_clip *clip);
+PRIM_API size_t prim_clip_frame_count(const struct prim_clip *clip);
+PRIM_API double prim_clip_fps(const struct prim_clip *clip);
 
 /* The rest offset of each joint from its parent in metres (the hips' is zero). */
-void prim_clip_offsets(const struct prim_clip *clip, double offsets_m[PRIM_JOINT_COUNT][3]);
+PRIM_API void prim_clip_offsets(const struct prim_clip *clip,
+                                double offsets_m[PRIM_JOINT_COUNT][3]);
 
 /*
  * One frame of a clip: root position in metres and local quaternions [x, y, z, w].
  * Returns 0 or PRIM_EINVAL when frame is out of range (outputs untouched).
  */
-int prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
-                   double rot[PRIM_JOINT_COUNT][4]);
+PRIM_API int prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
+                            double rot[PRIM_JOINT_COUNT][4]);
 
 /*
  * World positions in metres of the 17 joints at one frame (forward kinematics).
  * Returns 0 or PRIM_EINVAL when frame is out of range.
  */
-int prim_clip_positions(const struct prim_clip *clip, size_t frame,
-                        double pos_m[PRIM_JOINT_COUNT][3]);
+PRIM_API int prim_clip_positions(const struct prim_clip *clip, size_t frame,
+                                 double pos_m[PRIM_JOINT_COUNT][3]);
 
 /*
  * Writes a clip as BVH: the 17 contract joints with End Sites, metres, root OFFSET 0 with
  * absolute position channels, Z-X-Y Euler channels in degrees, the clip's own frame rate.
  * Returns 0, PRIM_EINVAL or PRIM_EIO (err says which file and why).
  */
-int prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err);
+PRIM_API int prim_clip_save_bvh(const struct prim_clip *clip, const char *path,
+                                struct prim_error *err);
 
 /*
  * Writes a clip as glTF 2.0 binary (GLB, one file): nodes 0..16 are the contract joints
@@ -245,7 +269,8 @@ int prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct pr
  * one GLB file can hold, 4 GiB, or frames float32 times cannot tell apart), PRIM_EIO (err
  * says which file and why) or PRIM_ENOMEM. Any thread.
  */
-int prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err);
+PRIM_API int prim_clip_save_glb(const struct prim_clip *clip, const char *path,
+                                struct prim_error *err);
 
 /* ---- Models ---------------------------------------------------------------------------- */
 
@@ -262,13 +287,13 @@ struct prim_model;
  * the caller. Returns 0, PRIM_EINVAL, PRIM_EIO, PRIM_EFORMAT (not JSON, missing or mistyped
  * fields), PRIM_EVERSION (another format version), PRIM_ENUMERIC, PRIM_ERANGE or PRIM_ENOMEM.
  */
-int prim_model_load(const char *path, struct prim_model **out, struct prim_error *err);
+PRIM_API int prim_model_load(const char *path, struct prim_model **out, struct prim_error *err);
 
 /* Takes another reference; returns model. */
-struct prim_model *prim_model_ref(struct prim_model *model);
+PRIM_API struct prim_model *prim_model_ref(struct prim_model *model);
 
 /* Drops a reference, freeing the model with the last one; NULL is a no-op. */
-void prim_model_unref(struct prim_model *model);
+PRIM_API void prim_model_unref(struct prim_model *model);
 
 /* ---- Training and evaluation ---------------------------------------------------------- */
 
@@ -298,16 +323,17 @@ struct prim_train_options {
 /*
  * The whole pipeline: import, retarget, segment, time-normalize, step-wise anechoic
  * demixing, SVR, LWLR, cross-validated quality curves (on two threads). Deterministic:
- * the same options give the same model. model: a new model with one reference. report_json: if not NULL, a
- * new string (free()) with the training report (DESIGN.md: q, q_centred, chosen, cv,
+ * the same options give the same model. model: a new model with one reference. report_json: if not
+ * NULL, a new string (prim_free()) with the training report (DESIGN.md: q, q_centred, chosen, cv,
  * seconds). Returns 0, PRIM_EINVAL, a take's import error (err names the file), PRIM_ERANGE
  * (too little data: the message says what is missing), PRIM_ENUMERIC or PRIM_ENOMEM.
  */
-int prim_train(const struct prim_train_options *opt, struct prim_model **model,
-               char **report_json, struct prim_error *err);
+PRIM_API int prim_train(const struct prim_train_options *opt, struct prim_model **model,
+                        char **report_json, struct prim_error *err);
 
 /* Writes a model file (atomically). Returns 0, PRIM_EINVAL, PRIM_EIO or PRIM_ENOMEM. */
-int prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err);
+PRIM_API int prim_model_save(const struct prim_model *model, const char *path,
+                             struct prim_error *err);
 
 /*
  * How well a model reconstructs a take it may never have seen: its actions' signals with
@@ -316,8 +342,8 @@ int prim_model_save(const struct prim_model *model, const char *path, struct pri
  * the take was cut into. Returns 0, an import error, PRIM_ERANGE (nothing to cut) or
  * PRIM_ENOMEM.
  */
-int prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
-              double *q_pca, size_t *actions, struct prim_error *err);
+PRIM_API int prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
+                       double *q_pca, size_t *actions, struct prim_error *err);
 
 /* ---- Agents: online synthesis ---------------------------------------------------------- */
 
@@ -374,11 +400,11 @@ struct prim_plan_action {
  * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator). Returns 0,
  * PRIM_EINVAL or PRIM_ENOMEM.
  */
-int prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
-                   struct prim_agent **out);
+PRIM_API int prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
+                            struct prim_agent **out);
 
 /* NULL is a no-op. */
-void prim_agent_free(struct prim_agent *agent);
+PRIM_API void prim_agent_free(struct prim_agent *agent);
 
 /*
  * Sets the point to reach for, world metres: the agent turns towards it, walks and reaches
@@ -396,8 +422,8 @@ void prim_agent_free(struct prim_agent *agent);
  * before costs a replan.
  */
 #define PRIM_AGENT_MAX_GOAL_M 100.0
-int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
-                        struct prim_error *err);
+PRIM_API int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
+                                 struct prim_error *err);
 
 /*
  * Advances the agent by dt seconds (0 < dt <= 1) and writes its pose. Returns 0 or
@@ -412,7 +438,7 @@ int prim_agent_set_goal(struct prim_agent *agent, const double target[3],
  * agents to one deadline should expect such a frame at most twice in each agent's walk to a
  * goal.
  */
-int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
+PRIM_API int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
 
 /*
  * A hint, nothing else, for a caller stepping many agents in turn: before stepping agent i,
@@ -421,17 +447,19 @@ int prim_agent_step(struct prim_agent *agent, double dt, struct prim_pose *out);
  * once: the agent two ahead gets its own fields, which say where its action's weights are,
  * and the next one, whose fields came with the call before, gets those weights.
  */
-void prim_agent_prefetch(const struct prim_agent *next, const struct prim_agent *after_next);
+PRIM_API void prim_agent_prefetch(const struct prim_agent *next,
+                                  const struct prim_agent *after_next);
 
 /* The plan: up to max actions into out; returns how many there are in all. */
-size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, size_t max);
+PRIM_API size_t prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out,
+                                size_t max);
 
 /*
  * The goal the agent walks to or reaches for (world metres) into target, if it has one:
  * returns false (target untouched) before any goal, after prim_agent_stop() and once the
  * reach for it has ended (PRIM_EVENT_REACHED).
  */
-bool prim_agent_goal(const struct prim_agent *agent, double target[3]);
+PRIM_API bool prim_agent_goal(const struct prim_agent *agent, double target[3]);
 
 /*
  * Drops the agent's goal: it finishes the action in play (a gait cycle, or the reach; and
@@ -440,7 +468,7 @@ bool prim_agent_goal(const struct prim_agent *agent, double target[3]);
  * after a reach. Its plan is then only the action in play; no PRIM_EVENT_REACHED follows.
  * A standing agent stays as it is. Returns 0, or PRIM_EINVAL for a NULL agent.
  */
-int prim_agent_stop(struct prim_agent *agent);
+PRIM_API int prim_agent_stop(struct prim_agent *agent);
 
 /*
  * Which of the feet's points stand on the floor, held where they were put down, after the
@@ -448,24 +476,25 @@ int prim_agent_stop(struct prim_agent *agent);
  * [3] the right toe (the points of prim_model_heels()). Standing, all four are; walking,
  * those of the foot that carries the body.
  */
-void prim_agent_contacts(const struct prim_agent *agent, bool contacts[4]);
+PRIM_API void prim_agent_contacts(const struct prim_agent *agent, bool contacts[4]);
 
 /*
  * For the last reach: how far the primitives alone would have left the hand from the target
  * (before the arm is corrected), metres; NaN before any reach.
  */
-double prim_agent_reach_miss(const struct prim_agent *agent);
+PRIM_API double prim_agent_reach_miss(const struct prim_agent *agent);
 
 /*
  * For the goal last set: how far from it the hips are when the reach begins (horizontal, m),
  * the stance from which the learned reach for the goal's height brings the palm to it (the
  * goal a little to the right of the heading); NaN before any goal.
  */
-double prim_agent_stance_m(const struct prim_agent *agent);
+PRIM_API double prim_agent_stance_m(const struct prim_agent *agent);
 
 /* The model's skeleton: joint offsets from their parents, and the leaves' bone ends (m). */
-void prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_JOINT_COUNT][3],
-                         double ends_m[PRIM_JOINT_COUNT][3]);
+PRIM_API void prim_model_skeleton(const struct prim_model *model,
+                                  double offsets_m[PRIM_JOINT_COUNT][3],
+                                  double ends_m[PRIM_JOINT_COUNT][3]);
 
 /*
  * Where each foot meets the floor: the heel of the left (heels_m[0]) and the right foot, in
@@ -473,21 +502,21 @@ void prim_model_skeleton(const struct prim_model *model, double offsets_m[PRIM_J
  * under the ankle when the foot stands flat, learned from the data (a model trained before
  * heels were learned gives the ankle itself, 0).
  */
-void prim_model_heels(const struct prim_model *model, double heels_m[2][3]);
+PRIM_API void prim_model_heels(const struct prim_model *model, double heels_m[2][3]);
 
 /* The stance-to-target distance of the reach, learned from the data (m). */
-double prim_model_comfort_m(const struct prim_model *model);
+PRIM_API double prim_model_comfort_m(const struct prim_model *model);
 
 /* The typical height of a reach target above the floor, and the range trained on (m). */
-double prim_model_reach_height_m(const struct prim_model *model, double range_m[2]);
+PRIM_API double prim_model_reach_height_m(const struct prim_model *model, double range_m[2]);
 
 /*
  * The model's provenance (tool, arguments, takes and their licences) and its training report
  * (DESIGN.md: q, q_centred, chosen, cv, figures, ...) as the JSON text the model file holds;
  * borrowed, valid while the model is. NULL when the file had none.
  */
-const char *prim_model_provenance_json(const struct prim_model *model);
-const char *prim_model_report_json(const struct prim_model *model);
+PRIM_API const char *prim_model_provenance_json(const struct prim_model *model);
+PRIM_API const char *prim_model_report_json(const struct prim_model *model);
 
 #ifdef __cplusplus
 }

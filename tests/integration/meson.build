@@ -77,3 +77,7 @@ test('web-page', debian_python,
   args: [files('web-page.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'web-page'],
   suite: 'integration', env: test_env, timeout: 60)
+
+test('install-libprim', find_program('install-libprim.sh'),
+  args: [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir()],
+  suite: 'integration', env: test_env, timeout: 300)
