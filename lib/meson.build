@@ -1,49 +1,13 @@
 # SPDX-License-Identifier: MIT
-libprim_sources = files(
-  'acclaim.c',
-  'bvh.c',
-  'cholesky.c',
-  'clip.c',
-  'demix.c',
-  'error.c',
-  'eval.c',
-  'file.c',
-  'gltf.c',
-  'lexer.c',
-  'library.c',
-  'lwlr.c',
-  'model.c',
-  'pca.c',
-  'retarget.c',
-  'segment.c',
-  'signals.c',
-  'skeleton.c',
-  'svr.c',
-  'take.c',
-  'train.c',
-  'trial.c',
-)
+# libprim in five folders, each using only those before it (tests/integration/include-order.py
+# checks it): core, import, learn, model, synth; one library of them all.
+libprim_sources = []
+libprim_folders = ['core', 'import', 'learn', 'model', 'synth']
+foreach folder : libprim_folders
+  subdir(folder)
+endforeach
 
-# What runs every frame of every agent (prim_agent_step and what it calls), at -O3: gcc then
-# vectorizes the loops over the 51 signals, 15 % fewer instructions an agent-frame than at -O2
-# (callgrind). No fast-math: the results are the same bits.
-libprim_frame_sources = files(
-  'agent.c',
-  'approach.c',
-  'body.c',
-  'evaluator.c',
-  'feet.c',
-  'hopf.c',
-  'limb.c',
-  'mix.c',
-  'planner.c',
-  'quat.c',
-  'reach.c',
-  'runtime.c',
-  'slot.c',
-)
-
-libprim_inc = include_directories('include', '.')
+libprim_inc = include_directories('include', libprim_folders)
 
 # prim.h's version macros are the project's version.
 prim_h = fs.read('include/prim.h')
@@ -59,18 +23,13 @@ endif
 
 # Every object is built with hidden symbols: the shared library exports prim.h's PRIM_API
 # functions only, and the static one (for the tools and the tests, which use the internals)
-# is the same code.
-libprim_frame = static_library('prim-frame', libprim_frame_sources,
-  include_directories: libprim_inc,
-  dependencies: [m_dep, threads_dep, svm_dep, jansson_dep],
-  override_options: ['optimization=3'],
-  gnu_symbol_visibility: 'hidden',
-)
-
+# is the same code. At -O3: gcc then vectorizes the per-frame loops over the 51 signals, 15 %
+# fewer instructions an agent-frame than at -O2 (callgrind); no fast-math, so the model and
+# every synthesized frame are the same bits at either level.
 libprim = static_library('prim', libprim_sources,
   include_directories: libprim_inc,
   dependencies: [m_dep, threads_dep, lapacke_dep, svm_dep, jansson_dep],
-  link_whole: libprim_frame,
+  override_options: ['optimization=3'],
   gnu_symbol_visibility: 'hidden',
 )
 

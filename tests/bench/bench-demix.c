@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * bench-demix - how long anechoic demixing (the paper's Eq. 1, lib/demix.c) and PCA take at
+ * bench-demix - how long anechoic demixing (the paper's Eq. 1, lib/learn/demix.c) and PCA take at
  * the training's sizes: synthetic mixtures of smooth periodic sources (harmonics 1 to 4)
  * with random weights and delays and 1 % noise, fitted with shared and free delays. Prints
  * per configuration the best-of-repeats wall time of prim__demix_fit, its iterations, the

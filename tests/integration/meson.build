@@ -81,3 +81,7 @@ test('web-page', debian_python,
 test('install-libprim', find_program('install-libprim.sh'),
   args: [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir()],
   suite: 'integration', env: test_env, timeout: 300)
+
+test('include-order', debian_python,
+  args: [files('include-order.py'), meson.project_source_root()],
+  suite: 'integration', env: test_env, timeout: 60)

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-acclaim.c - the Acclaim ASF/AMC importer (lib/acclaim.c).
+ * test-acclaim.c - the Acclaim ASF/AMC importer (lib/import/acclaim.c).
  *
  * Data-driven first: every NAME.asf + NAME.amc in tests/data/valid/acclaim loads, and its
  * optional NAME.facts holds (lines "joints N", "frames N", "fps X", "unit_m X", "units W",

@@ -1,12 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-eval.c - prim_eval (lib/eval.c, `prim eval`) on real takes.
+ * test-eval.c - prim_eval (lib/model/eval.c, `prim eval`) on real takes.
  *
  * A take and its mirror image score the same: the model learns every gait cycle from left
  * heel strike to left heel strike and every standing reach with the right hand, so eval must
  * see each action in that frame too, whichever foot or hand the take uses. The mirror is made
  * here from quaternions (each joint takes its other-side twin's rotation, (x, y, z, w) ->
- * (x, -y, -z, w), x -> -x for positions), not with lib/signals.c's mirror of the signals.
+ * (x, -y, -z, w), x -> -x for positions), not with lib/import/signals.c's mirror of the signals.
  *
  * A known answer: a model trained on one take alone reconstructs that take, in eval, with
  * exactly the in-sample Q training reports for it (chosen.all.q_train): the same sources,

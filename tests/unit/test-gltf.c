@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-gltf.c - the glTF binary writer (lib/gltf.c, prim_clip_save_glb), read back here by
+ * test-gltf.c - the glTF binary writer (lib/import/gltf.c, prim_clip_save_glb), read back here by
  * the letter of the GLB container and the glTF 2.0 JSON: the header and chunks, the joint
  * nodes and their hierarchy, inverse bind matrices that undo the rest pose exactly, the
  * animation's keys equal to the clip's (rotations up to sign and float32 rounding, kept in

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-runtime.c - the START and STEP tables of lib/runtime.c against the LWLR maps they
+ * test-runtime.c - the START and STEP tables of lib/model/runtime.c against the LWLR maps they
  * stand for, on the shipped model: both ways the agent asks them (a calibration's candidate
  * lengths at their own duration, and every planned cycle at its travel's duration) are
  * answered by a table, within 1e-2 rad of prim__lwlr_eval over the lengths in the data.

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-segment.c - cutting clips into actions (lib/segment.c).
+ * test-segment.c - cutting clips into actions (lib/import/segment.c).
  *
  * Synthetic clips first, built by hand on a small skeleton with two-bone IK for the legs:
  * a walk at a known cadence and stride at 120 and 30 Hz (every heel strike found within a

@@ -471,7 +471,7 @@ rest_alignment(const struct prim_take *take, const struct prim__retarget_map *ma
     memset(ends, 0, sizeof(double) * PRIM_JOINT_COUNT * 3);
     prim__quat_identity(align[PRIM_JOINT_HIPS]);
     for (int j = 1; j < PRIM_JOINT_COUNT; j++) {
-        double d[3], dw[3], end[3];
+        double d[3], dw[3], end[3] = {0.0, 0.0, 0.0}; /* the leaves' bone ends */
         const double *at = &rest[s[j] * 3];
         if (is_leaf(j))
             bone_end(take, rest, rest_rot, s[j], end);

@@ -269,9 +269,9 @@ get_member(const struct where *w, json_t *obj, const char *parent, const char *k
     char field[128];
     snprintf(field, sizeof(field), "%s%s%s", parent, parent[0] ? "." : "", key);
     json_t *v = json_is_object(obj) ? json_object_get(obj, key) : NULL;
+    *out = v; /* NULL when missing, so that no caller reads an unset pointer */
     if (v == NULL)
         return bad(w, PRIM_EFORMAT, field, "missing");
-    *out = v;
     return 0;
 }
 

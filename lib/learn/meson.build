@@ -1,0 +1,10 @@
+# SPDX-License-Identifier: MIT
+# learn: the methods: anechoic demixing, PCA, support vector regression, locally weighted
+# regression, and the trial (an action instance in the model's one frame).
+libprim_sources += files(
+  'demix.c',
+  'lwlr.c',
+  'pca.c',
+  'svr.c',
+  'trial.c',
+)

@@ -1,0 +1,81 @@
+# SPDX-License-Identifier: MIT
+#
+# libprim's folders and the order between them: core -> import -> learn -> model -> synth, the
+# daemon and the tools on top. Every #include "x.h" of a file in lib/ names a header of its own
+# folder or of one before it (prim.h, the public header, from anywhere); a header name is in
+# one folder only. The daemon and the tools include prim.h alone of the library, but for the
+# includes listed in REACHING_PAST, which the tools still need (a clip built from poses, the
+# library's random generator): a new one fails, and so does one listed that is gone.
+# Usage: include-order.py SOURCE_ROOT
+import os
+import re
+import sys
+
+root = sys.argv[1]
+ORDER = ["core", "import", "learn", "model", "synth"]
+REACHING_PAST = {
+    ("tools/bench.c", "private.h"),
+    ("tools/synth.c", "clip.h"),
+    ("tools/synth.c", "quat.h"),
+}
+INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+failures = []
+
+
+def sources(folder):
+    for dirpath, _, names in os.walk(os.path.join(root, folder)):
+        for name in sorted(names):
+            if name.endswith((".c", ".h")):
+                yield os.path.join(dirpath, name)
+
+
+def includes(path):
+    with open(path, encoding="utf-8") as f:
+        return INCLUDE.findall(f.read())
+
+
+home = {}  # header name -> its folder
+for folder in ORDER:
+    for path in sources(os.path.join("lib", folder)):
+        name = os.path.basename(path)
+        if name.endswith(".h"):
+            if name in home:
+                failures.append(f"{name} is in lib/{home[name]} and lib/{folder}")
+            home[name] = folder
+if sorted(os.listdir(os.path.join(root, "lib", "include"))) != ["prim.h"]:
+    failures.append("lib/include holds prim.h alone")
+
+checked = 0
+for folder in ORDER:
+    for path in sources(os.path.join("lib", folder)):
+        rel = os.path.relpath(path, root)
+        for name in includes(path):
+            checked += 1
+            if name == "prim.h":
+                continue
+            if name not in home:
+                failures.append(f"{rel}: includes {name}, which is in no folder of lib/")
+            elif ORDER.index(home[name]) > ORDER.index(folder):
+                failures.append(f"{rel}: includes {name} of lib/{home[name]}, which comes after "
+                                f"lib/{folder} ({' -> '.join(ORDER)})")
+
+seen = set()
+for top in ("daemon", "tools"):
+    for path in sources(top):
+        rel = os.path.relpath(path, root)
+        for name in includes(path):
+            checked += 1
+            if name in home:
+                seen.add((rel, name))
+                if (rel, name) not in REACHING_PAST:
+                    failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon and "
+                                    "the tools use prim.h alone")
+for rel, name in sorted(REACHING_PAST - seen):
+    failures.append(f"{rel} no longer includes {name}: take it out of REACHING_PAST")
+
+for f in failures:
+    print(f"FAIL: {f}", file=sys.stderr)
+if not failures:
+    print(f"{checked} includes follow {' -> '.join(ORDER)}, the daemon and the tools on top "
+          f"({len(REACHING_PAST)} of the tools' still reach past prim.h)", file=sys.stderr)
+sys.exit(1 if failures else 0)
