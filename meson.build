@@ -48,6 +48,7 @@ websockets_dep = dependency('libwebsockets')
 fs = import('fs')
 
 subdir('lib')
+subdir('clients')
 subdir('tools')
 subdir('web')
 subdir('daemon')

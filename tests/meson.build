@@ -68,13 +68,13 @@ test_address = executable('test-address', 'unit/test-address.c',
 )
 test('address', test_address, suite: 'unit', env: test_env, timeout: 60)
 
-# primload's WebSocket client framing (tools/wsclient.c).
-test_wsclient = executable('test-wsclient', 'unit/test-wsclient.c',
+# libprim-client's WebSocket framing (clients/c/ws.c).
+test_client_ws = executable('test-client-ws', 'unit/test-client-ws.c',
   link_with: harness,
   include_directories: harness_inc,
-  dependencies: wsclient_dep,
+  dependencies: prim_client_internal_dep,
 )
-test('wsclient', test_wsclient, suite: 'unit', env: test_env, timeout: 60)
+test('client-ws', test_client_ws, suite: 'unit', env: test_env, timeout: 60)
 
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)

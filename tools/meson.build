@@ -5,13 +5,8 @@ prim_exe = executable('prim', 'prim.c', 'train.c', 'plots.c', 'synth.c', 'bench.
   install: true,
 )
 
-# The WebSocket client framing primload speaks over lws RAW connections (wsclient.h says why).
-wsclient_lib = static_library('wsclient', 'wsclient.c', dependencies: websockets_dep)
-wsclient_dep = declare_dependency(link_with: wsclient_lib, include_directories: '.',
-  dependencies: websockets_dep)
-
 # The load generator for primd (proto/README.md's protocol, from the client's side).
 primload_exe = executable('primload', 'primload.c',
-  dependencies: [wsclient_dep, jansson_dep, m_dep, threads_dep],
+  dependencies: [prim_client_internal_dep, jansson_dep, m_dep, threads_dep],
   install: true,
 )

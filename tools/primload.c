@@ -28,7 +28,7 @@
  * connections and 16 sessions from one address by default, and 2,000 agents in them: more need
  * its --max-connections-per-ip, --max-sessions-per-ip and --max-agents-per-ip.
  *
- * The connections are libwebsockets RAW sockets that speak WebSocket through wsclient.c. With
+ * The connections are libwebsockets RAW sockets that speak WebSocket through clients/c/ws.c. With
  * lws 4.1's own client, which parses a payload byte at a time, primload took 55 % of a core at
  * 50 x 100 binary (89 MB/s), 43 % in user space, from the primd it measured on the same
  * machine; this way it takes 21 %, 6 % in user space.
@@ -65,7 +65,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "wsclient.h"
+#include "ws.h"
 
 #define LOAD_PI 3.14159265358979323846
 #define LOAD_FIELD_M 20.0   /* agents start within this radius of the origin */
@@ -140,7 +140,7 @@ struct conn {
     struct lws *wsi;
     size_t index;
     enum conn_state state;
-    struct ws_client ws; /* the WebSocket framing over the RAW connection */
+    struct prim_client__ws ws; /* the WebSocket framing over the RAW connection */
     bool upgrade_sent;   /* the handshake's GET is out */
     bool close_due;      /* the server's close is to be answered */
     bool pong_due;       /* a ping is to be answered with pong[0 .. pong_len) */
@@ -813,7 +813,7 @@ ws_closed(void *user, int code)
     lws_callback_on_writable(c->wsi);
 }
 
-static const struct ws_client_events conn_events = {ws_opened, ws_data, ws_pinged, ws_closed};
+static const struct prim_client__ws_events conn_events = {ws_opened, ws_data, ws_pinged, ws_closed};
 
 /* Writes what the connection has to send next, the most urgent first: the handshake's GET,
  * the answer to the server's close, a pong, then a request if the budget allows. Returns -1
@@ -830,21 +830,21 @@ conn_write(struct conn *c)
         if (random_bytes(key, sizeof(key)) < 0)
             return -1;
         /* No Origin: primload is no browser's page (primd takes such clients by default). */
-        n = ws_client_start(&c->ws, key, opt->host, opt->port, opt->path, NULL, "prim.v1",
+        n = prim_client__ws_start(&c->ws, key, opt->host, opt->port, opt->path, NULL, "prim.v1",
                             (char *)tx, TX_BUF);
         c->upgrade_sent = true;
     } else if (c->close_due) {
         unsigned char code[2] = {(unsigned char)(c->close_code >> 8), (unsigned char)c->close_code};
         if (next_mask(t, mask) < 0)
             return -1;
-        n = ws_client_frame(tx, TX_BUF, WS_OP_CLOSE, code, c->close_code == 1005 ? 0 : 2, mask);
+        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_CLOSE, code, c->close_code == 1005 ? 0 : 2, mask);
         c->close_due = false;
     } else if (c->ws.state != WS_CLIENT_OPEN) {
         return 0;
     } else if (c->pong_due) {
         if (next_mask(t, mask) < 0)
             return -1;
-        n = ws_client_frame(tx, TX_BUF, WS_OP_PONG, c->pong, c->pong_len, mask);
+        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_PONG, c->pong, c->pong_len, mask);
         c->pong_due = false;
     } else {
         conn_refill(c, now_s());
@@ -855,7 +855,7 @@ conn_write(struct conn *c)
             return 0;
         if (next_mask(t, mask) < 0)
             return -1;
-        n = ws_client_frame(tx, TX_BUF, WS_OP_TEXT, t->request, len, mask);
+        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_TEXT, t->request, len, mask);
         c->tokens -= 1.0;
     }
     if (n == 0 || lws_write(c->wsi, tx, n, LWS_WRITE_RAW) < (int)n)
@@ -876,7 +876,7 @@ limit_hint(const struct conn *c)
                           : "";
 }
 
-/* The connections are lws RAW sockets: lws connects, polls, reads and writes, and wsclient.c
+/* The connections are lws RAW sockets: lws connects, polls, reads and writes, and clients/c/ws.c
  * speaks WebSocket over them. */
 static int
 callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len)
@@ -906,7 +906,7 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
         break;
 
     case LWS_CALLBACK_RAW_RX:
-        if (ws_client_receive(&c->ws, in, len, &conn_events, c) < 0) {
+        if (prim_client__ws_receive(&c->ws, in, len, &conn_events, c) < 0) {
             fprintf(stderr, "primload: connection %zu: %s%s\n", c->index, c->ws.error,
                     c->state == CONN_CONNECTING ? limit_hint(c) : "");
             return -1;

@@ -1,12 +1,12 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * wsclient.c - the client's side of RFC 6455 framing (wsclient.h). The handshake answer is
+ * ws.c - the client's side of RFC 6455 framing (ws.h). The handshake answer is
  * gathered until its blank line and checked as section 4.1 says a client must; then frames
  * are parsed in the pieces the bytes came in: a frame's head is gathered byte by byte (at most
  * 14), its payload is handed on without a copy, except a control frame's, which is gathered
  * whole (at most 125 bytes) because it is acted on only when complete.
  */
-#include "wsclient.h"
+#include "ws.h"
 
 #include <libwebsockets.h>
 #include <stdio.h>
@@ -16,7 +16,7 @@
 #define WS_GUID "258EAFA5-E914-47DA-95CA-C5AB0DC85B11" /* RFC 6455 1.3 */
 
 static int
-fail(struct ws_client *ws, const char *why)
+fail(struct prim_client__ws *ws, const char *why)
 {
     ws->state = WS_CLIENT_FAILED;
     ws->error = why;
@@ -24,7 +24,7 @@ fail(struct ws_client *ws, const char *why)
 }
 
 size_t
-ws_client_start(struct ws_client *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
+prim_client__ws_start(struct prim_client__ws *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
                 const char *host, int port, const char *path, const char *origin,
                 const char *protocol, char *out, size_t cap)
 {
@@ -109,7 +109,7 @@ find_crlf(const char *s, const char *end)
 
 /* Checks the answer's head, answer[0 .. len), which ends with its blank line. */
 static int
-check_answer(struct ws_client *ws, size_t len)
+check_answer(struct prim_client__ws *ws, size_t len)
 {
     const char *a = ws->answer, *end = a + len;
     const char *eol = find_crlf(a, end);
@@ -155,7 +155,7 @@ check_answer(struct ws_client *ws, size_t len)
 
 /* Gathers the answer's head from p; returns the bytes of p taken, or -1 on failure. */
 static long
-take_answer(struct ws_client *ws, const unsigned char *p, size_t n)
+take_answer(struct prim_client__ws *ws, const unsigned char *p, size_t n)
 {
     size_t room = sizeof(ws->answer) - ws->answer_len;
     size_t k = n < room ? n : room;
@@ -180,7 +180,7 @@ take_answer(struct ws_client *ws, const unsigned char *p, size_t n)
 
 /* The frame's head is in: checks it and sets up its payload. */
 static int
-begin_frame(struct ws_client *ws)
+begin_frame(struct prim_client__ws *ws)
 {
     const unsigned char *h = ws->head;
     if (h[0] & 0x70)
@@ -230,8 +230,8 @@ begin_frame(struct ws_client *ws)
 }
 
 static void
-deliver(struct ws_client *ws, const unsigned char *p, size_t n, bool final,
-        const struct ws_client_events *events, void *user)
+deliver(struct prim_client__ws *ws, const unsigned char *p, size_t n, bool final,
+        const struct prim_client__ws_events *events, void *user)
 {
     bool first = !ws->message_started;
     ws->message_started = true;
@@ -243,7 +243,7 @@ deliver(struct ws_client *ws, const unsigned char *p, size_t n, bool final,
 
 /* The frame's payload is all in. */
 static int
-end_frame(struct ws_client *ws, const struct ws_client_events *events, void *user)
+end_frame(struct prim_client__ws *ws, const struct prim_client__ws_events *events, void *user)
 {
     ws->head_len = 0;
     ws->head_need = 2;
@@ -262,8 +262,8 @@ end_frame(struct ws_client *ws, const struct ws_client_events *events, void *use
 }
 
 int
-ws_client_receive(struct ws_client *ws, const unsigned char *p, size_t n,
-                  const struct ws_client_events *events, void *user)
+prim_client__ws_receive(struct prim_client__ws *ws, const unsigned char *p, size_t n,
+                  const struct prim_client__ws_events *events, void *user)
 {
     if (ws->state == WS_CLIENT_FAILED)
         return -1;
@@ -316,7 +316,7 @@ ws_client_receive(struct ws_client *ws, const unsigned char *p, size_t n,
 }
 
 size_t
-ws_client_frame(unsigned char *out, size_t cap, enum ws_client_opcode opcode, const void *payload,
+prim_client__ws_frame(unsigned char *out, size_t cap, enum prim_client__ws_opcode opcode, const void *payload,
                 size_t n, const unsigned char mask[4])
 {
     if (opcode >= WS_OP_CLOSE && n > WS_CLIENT_CONTROL_MAX)

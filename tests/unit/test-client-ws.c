@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-wsclient.c - tools/wsclient.c, the WebSocket client framing primload uses: the
+ * test-client-ws.c - clients/c/ws.c, libprim-client's WebSocket framing: the
  * handshake against RFC 6455's own example, answers split at every byte, fragmented messages
  * with control frames between, every length encoding, and each thing a server may not send.
  */
 #include "harness.h"
-#include "wsclient.h"
+#include "ws.h"
 
 #define RFC_NONCE "the sample nonce" /* RFC 6455 1.3: its key is dGhlIHNhbXBsZSBub25jZQ== */
 #define RFC_ACCEPT "s3pPLMBiTxaQ9kYGzzhZRbK+xOo="
@@ -69,7 +69,7 @@ on_close(void *user, int code)
     r->close_code = code;
 }
 
-static const struct ws_client_events events = {on_open, on_data, on_ping, on_close};
+static const struct prim_client__ws_events events = {on_open, on_data, on_ping, on_close};
 
 static void
 record_free(struct record *r)
@@ -101,7 +101,7 @@ server_frame(unsigned char *out, bool fin, unsigned opcode, const void *payload,
 }
 
 static const char *
-good_answer(const struct ws_client *ws)
+good_answer(const struct prim_client__ws *ws)
 {
     static char answer[512];
     snprintf(answer, sizeof(answer),
@@ -116,11 +116,11 @@ good_answer(const struct ws_client *ws)
 }
 
 static void
-start(struct ws_client *ws)
+start(struct prim_client__ws *ws)
 {
     char request[1024];
     size_t n =
-        ws_client_start(ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
+        prim_client__ws_start(ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
                         "http://127.0.0.1", "prim.v1", request, sizeof(request));
     ASSERT(n > 0);
     ASSERT_EQ(n, strlen(request));
@@ -129,10 +129,10 @@ start(struct ws_client *ws)
 static void
 test_request_and_accept(void)
 {
-    struct ws_client ws;
+    struct prim_client__ws ws;
     char request[1024];
     size_t n =
-        ws_client_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
+        prim_client__ws_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
                         "http://127.0.0.1", "prim.v1", request, sizeof(request));
     ASSERT(n > 0);
     ASSERT_STR_EQ(ws.accept, RFC_ACCEPT);
@@ -147,7 +147,7 @@ test_request_and_accept(void)
                            "\r\n");
     ASSERT_EQ(ws.state, WS_CLIENT_HANDSHAKE);
     /* too small a buffer is refused, not truncated */
-    ASSERT_EQ(ws_client_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081,
+    ASSERT_EQ(prim_client__ws_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081,
                               "/v1/stream", NULL, NULL, request, 64),
               0);
 }
@@ -155,7 +155,7 @@ test_request_and_accept(void)
 /* The answer, a text message in one frame, a binary one with a 16-bit length in two
  * fragments with a ping between, an empty text message, and the close. */
 static size_t
-build_stream(const struct ws_client *ws, unsigned char *out, unsigned char *binary, size_t nb)
+build_stream(const struct prim_client__ws *ws, unsigned char *out, unsigned char *binary, size_t nb)
 {
     size_t n = strlen(good_answer(ws));
     memcpy(out, good_answer(ws), n);
@@ -171,7 +171,7 @@ build_stream(const struct ws_client *ws, unsigned char *out, unsigned char *bina
 }
 
 static void
-check_stream(const struct ws_client *ws, const struct record *r, const unsigned char *binary,
+check_stream(const struct prim_client__ws *ws, const struct record *r, const unsigned char *binary,
              size_t nb)
 {
     ASSERT_EQ(ws->state, WS_CLIENT_CLOSED);
@@ -196,21 +196,21 @@ static void
 test_stream_at_every_split(void)
 {
     static unsigned char stream[4096], binary[1000];
-    struct ws_client ws;
+    struct prim_client__ws ws;
     start(&ws);
     size_t n = build_stream(&ws, stream, binary, sizeof(binary));
     for (size_t cut = 0; cut <= n; cut++) {
         struct record r = {0};
         start(&ws);
-        ASSERT_EQ(ws_client_receive(&ws, stream, cut, &events, &r), 0);
-        ASSERT_EQ(ws_client_receive(&ws, stream + cut, n - cut, &events, &r), 0);
+        ASSERT_EQ(prim_client__ws_receive(&ws, stream, cut, &events, &r), 0);
+        ASSERT_EQ(prim_client__ws_receive(&ws, stream + cut, n - cut, &events, &r), 0);
         check_stream(&ws, &r, binary, sizeof(binary));
         record_free(&r);
     }
     struct record r = {0};
     start(&ws);
     for (size_t i = 0; i < n; i++)
-        ASSERT_EQ(ws_client_receive(&ws, stream + i, 1, &events, &r), 0);
+        ASSERT_EQ(prim_client__ws_receive(&ws, stream + i, 1, &events, &r), 0);
     check_stream(&ws, &r, binary, sizeof(binary));
     record_free(&r);
 }
@@ -224,7 +224,7 @@ test_long_frame(void)
     ASSERT(binary != NULL && stream != NULL);
     for (size_t i = 0; i < nb; i++)
         binary[i] = (unsigned char)(i ^ (i >> 8));
-    struct ws_client ws;
+    struct prim_client__ws ws;
     start(&ws);
     size_t n = strlen(good_answer(&ws));
     memcpy(stream, good_answer(&ws), n);
@@ -232,7 +232,7 @@ test_long_frame(void)
     n += server_frame(stream + n, true, WS_OP_CLOSE, "", 0);
     n += server_frame(stream + n, true, WS_OP_TEXT, "late", 4);
     struct record r = {0};
-    ASSERT_EQ(ws_client_receive(&ws, stream, n, &events, &r), 0);
+    ASSERT_EQ(prim_client__ws_receive(&ws, stream, n, &events, &r), 0);
     ASSERT_EQ(r.n_messages, 1);
     ASSERT_EQ(r.length[0], nb);
     ASSERT(memcmp(r.message[0], binary, nb) == 0);
@@ -248,24 +248,24 @@ test_long_frame(void)
 static void
 expect_failure(const char *answer, const unsigned char *frame, size_t frame_len, const char *why)
 {
-    struct ws_client ws;
+    struct prim_client__ws ws;
     start(&ws);
     char text[1024];
     const char *at = strstr(answer, "{accept}");
     ASSERT(at != NULL);
     snprintf(text, sizeof(text), "%.*s%s%s", (int)(at - answer), answer, ws.accept, at + 8);
     struct record r = {0};
-    int rc = ws_client_receive(&ws, (const unsigned char *)text, strlen(text), &events, &r);
+    int rc = prim_client__ws_receive(&ws, (const unsigned char *)text, strlen(text), &events, &r);
     if (frame != NULL) {
         ASSERT_EQ(rc, 0);
-        rc = ws_client_receive(&ws, frame, frame_len, &events, &r);
+        rc = prim_client__ws_receive(&ws, frame, frame_len, &events, &r);
     }
     ASSERT_EQ(rc, -1);
     ASSERT_EQ(ws.state, WS_CLIENT_FAILED);
     if (strstr(ws.error, why) == NULL)
         FAIL("error \"%s\" does not say \"%s\"", ws.error, why);
     /* nothing more is taken */
-    ASSERT_EQ(ws_client_receive(&ws, (const unsigned char *)"\x81\x01x", 3, &events, &r), -1);
+    ASSERT_EQ(prim_client__ws_receive(&ws, (const unsigned char *)"\x81\x01x", 3, &events, &r), -1);
     record_free(&r);
 }
 
@@ -292,14 +292,14 @@ test_refused_answers(void)
                    NULL, 0, "extension");
 
     /* a head that never ends */
-    struct ws_client ws;
+    struct prim_client__ws ws;
     start(&ws);
     char line[100];
     memset(line, 'a', sizeof(line) - 2);
     memcpy(line + sizeof(line) - 2, "\r\n", 2);
     int rc = 0;
     for (int i = 0; i < 50 && rc == 0; i++)
-        rc = ws_client_receive(&ws, (const unsigned char *)line, sizeof(line), &events, NULL);
+        rc = prim_client__ws_receive(&ws, (const unsigned char *)line, sizeof(line), &events, NULL);
     ASSERT_EQ(rc, -1);
     ASSERT(strstr(ws.error, "4 kB") != NULL);
 }
@@ -312,7 +312,7 @@ test_bad_frames(void)
     unsigned char f[300], ping[126];
     /* a text frame masked as a client sends it: a server's may not be */
     const unsigned char mask[4] = {0x12, 0x34, 0x56, 0x78};
-    expect_failure(ok, f, ws_client_frame(f, sizeof(f), WS_OP_TEXT, "y", 1, mask), "masked");
+    expect_failure(ok, f, prim_client__ws_frame(f, sizeof(f), WS_OP_TEXT, "y", 1, mask), "masked");
     /* one-byte text frames with RSV1 set, then with the reserved opcodes 0x3 and 0xb */
     expect_failure(ok, (const unsigned char *)"\xc1\x01x", 3, "RSV");
     expect_failure(ok, (const unsigned char *)"\x83\x01x", 3, "opcode");
@@ -340,7 +340,7 @@ test_client_frames(void)
     const size_t lengths[] = {0, 1, 125, 126, 65535, 65536, 70000};
     for (size_t t = 0; t < sizeof(lengths) / sizeof(lengths[0]); t++) {
         size_t n = lengths[t];
-        size_t len = ws_client_frame(out, sizeof(out), WS_OP_TEXT, payload, n, mask);
+        size_t len = prim_client__ws_frame(out, sizeof(out), WS_OP_TEXT, payload, n, mask);
         ASSERT(len > 0);
         ASSERT_EQ(out[0], 0x81);
         ASSERT(out[1] & 0x80);
@@ -360,9 +360,9 @@ test_client_frames(void)
         for (size_t i = 0; i < n; i++)
             ASSERT_EQ(out[h + 4 + i] ^ mask[i & 3], payload[i]);
     }
-    ASSERT_EQ(ws_client_frame(out, 10, WS_OP_TEXT, payload, 5, mask), 0);
-    ASSERT_EQ(ws_client_frame(out, sizeof(out), WS_OP_PONG, payload, 126, mask), 0);
-    ASSERT_EQ(ws_client_frame(out, sizeof(out), WS_OP_CLOSE, "\x03\xe8", 2, mask), 8);
+    ASSERT_EQ(prim_client__ws_frame(out, 10, WS_OP_TEXT, payload, 5, mask), 0);
+    ASSERT_EQ(prim_client__ws_frame(out, sizeof(out), WS_OP_PONG, payload, 126, mask), 0);
+    ASSERT_EQ(prim_client__ws_frame(out, sizeof(out), WS_OP_CLOSE, "\x03\xe8", 2, mask), 8);
 }
 
 int

@@ -1,22 +1,23 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * wsclient.h - the client's side of a WebSocket (RFC 6455) over a byte stream that somebody
- * else moves: the opening handshake's request and the check of its answer, the server's frames
- * parsed as they stream in, and masked frames to send.
+ * ws.h - the client's side of a WebSocket (RFC 6455) over a byte stream that somebody else
+ * moves: the opening handshake's request and the check of its answer, the server's frames
+ * parsed as they stream in, and masked frames to send. client.c moves the bytes over a
+ * libwebsockets RAW connection.
  *
- * primload needs it because libwebsockets 4.1's own client parser walks every payload byte
- * through its state machine: at 50 sessions of 100 agents that was 55 to 74 % of a core (two
- * runs), on the same two cores as the primd being measured. Here a payload is handed on in
- * the pieces the socket delivered, and lws still connects, polls, reads and writes (a RAW
- * connection).
+ * libprim-client does not use lws 4.1's own WebSocket client because that one walks every
+ * payload byte through its state machine: primload, built on it, took 55 to 74 % of a core at
+ * 50 sessions of 100 agents (two runs), on the same two cores as the primd it measured. Here a
+ * payload is handed on in the pieces the socket delivered, and lws still connects, polls,
+ * reads and writes.
  *
  * What a server may send and this accepts: unmasked frames without RSV bits (no extension is
  * asked for), text and binary messages in one frame or fragmented, control frames of at most
  * 125 bytes between fragments. Anything else fails the connection (WS_CLIENT_FAILED, with a
  * sentence in error). A text message's UTF-8 is not checked here.
  */
-#ifndef PRIM_WSCLIENT_H
-#define PRIM_WSCLIENT_H
+#ifndef PRIM_CLIENT_WS_H
+#define PRIM_CLIENT_WS_H
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -27,14 +28,14 @@
 #define WS_CLIENT_CONTROL_MAX 125
 #define WS_CLIENT_FRAME_HEAD_MAX 14 /* 2, an extended length of 8, a mask of 4 */
 
-enum ws_client_state {
+enum prim_client__ws_state {
     WS_CLIENT_HANDSHAKE, /* the request is out, the answer's head is not all in */
     WS_CLIENT_OPEN,
     WS_CLIENT_CLOSED, /* the server's close frame is in; what follows it is ignored */
     WS_CLIENT_FAILED,
 };
 
-enum ws_client_opcode {
+enum prim_client__ws_opcode {
     WS_OP_CONTINUATION = 0x0,
     WS_OP_TEXT = 0x1,
     WS_OP_BINARY = 0x2,
@@ -43,8 +44,8 @@ enum ws_client_opcode {
     WS_OP_PONG = 0xa,
 };
 
-/* What the parser reports, to the user pointer given to ws_client_receive(). Any may be NULL. */
-struct ws_client_events {
+/* What the parser reports, to the user pointer given to prim_client__ws_receive(). Any may be NULL. */
+struct prim_client__ws_events {
     void (*open)(void *user); /* the handshake was accepted */
     /* A piece of a data message; first and final say where it sits in the message. An empty
      * message comes as one empty piece with both set. */
@@ -54,8 +55,8 @@ struct ws_client_events {
     void (*close)(void *user, int code);
 };
 
-struct ws_client {
-    enum ws_client_state state;
+struct prim_client__ws {
+    enum prim_client__ws_state state;
     const char *error;    /* WS_CLIENT_FAILED: what was wrong, a sentence */
     char error_text[160]; /* where error points when the sentence quotes the server */
     char accept[32];      /* the Sec-WebSocket-Accept the answer must carry */
@@ -79,18 +80,18 @@ struct ws_client {
 /* Starts a connection: writes into out the GET request that asks host:port for path, with
  * Origin origin (NULL for none) and subprotocol protocol (NULL for none), and the nonce key.
  * Returns its length, or 0 if it does not fit in cap or a name is too long. */
-size_t ws_client_start(struct ws_client *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
+size_t prim_client__ws_start(struct prim_client__ws *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
                        const char *host, int port, const char *path, const char *origin,
                        const char *protocol, char *out, size_t cap);
 
 /* Takes the next n bytes that came from the server, reporting what they complete. Returns 0,
  * or -1 once the connection has failed (ws->error says why; nothing more is taken). */
-int ws_client_receive(struct ws_client *ws, const unsigned char *p, size_t n,
-                      const struct ws_client_events *events, void *user);
+int prim_client__ws_receive(struct prim_client__ws *ws, const unsigned char *p, size_t n,
+                      const struct prim_client__ws_events *events, void *user);
 
 /* Writes one final frame of opcode with payload masked by mask into out. Returns its length,
  * or 0 if it does not fit in cap (or a control payload is over 125 bytes). */
-size_t ws_client_frame(unsigned char *out, size_t cap, enum ws_client_opcode opcode,
+size_t prim_client__ws_frame(unsigned char *out, size_t cap, enum prim_client__ws_opcode opcode,
                        const void *payload, size_t n, const unsigned char mask[4]);
 
 #endif

@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: MIT
+# Clients of primd for other ecosystems.
+subdir('c')
