@@ -7,6 +7,6 @@ prim_exe = executable('prim', 'prim.c', 'train.c', 'plots.c', 'synth.c', 'bench.
 
 # The load generator for primd (proto/README.md's protocol, from the client's side).
 primload_exe = executable('primload', 'primload.c',
-  dependencies: [prim_client_internal_dep, jansson_dep, m_dep, threads_dep],
+  dependencies: [libprim_client_dep, jansson_dep, m_dep, threads_dep],
   install: true,
 )

@@ -19,24 +19,24 @@
  * connection (a viewer) counts the frames it gets, the seqs it never saw (a jump from s to
  * s + k is k - 1 gaps) and the interval between consecutive frames' arrival (CLOCK_MONOTONIC,
  * taken when a frame's last byte is in), into a histogram of 0.1 ms bins up to 1 s, the last bin
- * holding everything longer. Binary frames are checked as they stream in: magic, seq and the
- * length implied by the agent records, without reassembly. JSON frames are not parsed: the
- * first HEAD_MAX bytes are scanned for "type" and "seq" (primd writes them first), anything
- * else (welcome, replies, events, errors) is reassembled and parsed by jansson.
+ * holding everything longer. The frames are counted, not decoded (libprim-client's
+ * PRIM_CLIENT_FRAMES_COUNT): a binary frame's magic, records and length are checked, a JSON
+ * frame's first 256 bytes scanned for "type" and "seq" (primd writes them first); anything
+ * else (welcome, replies, events, errors) is parsed, and a message that fails is a bad frame.
  *
  * At the end each connection says `bye` and the server closes it (1000). primd accepts 32
  * connections and 16 sessions from one address by default, and 2,000 agents in them: more need
  * its --max-connections-per-ip, --max-sessions-per-ip and --max-agents-per-ip.
  *
- * The connections are libwebsockets RAW sockets that speak WebSocket through clients/c/ws.c. With
- * lws 4.1's own client, which parses a payload byte at a time, primload took 55 % of a core at
- * 50 x 100 binary (89 MB/s), 43 % in user space, from the primd it measured on the same
- * machine; this way it takes 21 %, 6 % in user space.
+ * The connections are libprim-client's (clients/c/prim-client.h), which speaks WebSocket over
+ * libwebsockets RAW sockets itself: with lws 4.1's own client, which parses a payload byte at a
+ * time, primload took 55 % of a core at 50 x 100 binary (89 MB/s), 43 % in user space, from
+ * the primd it measured on the same machine; this way it took 21 %, 6 % in user space.
  *
  * The connections are split over T client threads (--threads, contiguous ranges of them), each
- * with a libwebsockets context of its own (lws is built with LWS_MAX_SMP=1: a context is used
- * from its thread only), whose lws_service() runs its callbacks and its 10 ms timer that paces
- * its requests; thread 0 is the main thread, and its timer also moves the run through its
+ * with a loop of its own (a libwebsockets context, used from its thread only), whose service
+ * runs the connections' callbacks, and a 10 ms tick between services that paces its requests;
+ * thread 0 is the main thread, and its tick also moves the run through its
  * phases, prints progress and ends it, for all. So a busy thread delays only its own
  * connections' arrival stamps, and T = 1 is one thread serving every connection. A connection
  * and its counters belong to its thread; what the threads share is atomic: the phase (written
@@ -51,7 +51,6 @@
 #include <errno.h>
 #include <inttypes.h>
 #include <jansson.h>
-#include <libwebsockets.h>
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
@@ -61,17 +60,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/random.h>
 #include <time.h>
 #include <unistd.h>
 
-#include "ws.h"
+#include "prim-client.h"
 
 #define LOAD_PI 3.14159265358979323846
 #define LOAD_FIELD_M 20.0   /* agents start within this radius of the origin */
 #define LOAD_GOAL_MIN_M 2.0 /* goals are this far from the agent, or more */
 #define LOAD_GOAL_MAX_M 8.0
-#define LOAD_TICK_US 10000        /* timer period: pacing, progress, phases */
+#define LOAD_TICK_S 0.01          /* tick period: pacing, progress, phases */
 #define LOAD_CONNECT_TIMEOUT_S 10 /* every session welcomed by then, or exit 1 */
 /* Every agent walking by then, or exit 1: this plus twice the time the request budget needs
  * for the spawns and first goals. */
@@ -79,17 +77,8 @@
 #define LOAD_CLOSE_TIMEOUT_S 2.0 /* after bye, how long to wait for the server's close */
 #define HIST_BINS 10000          /* 0.1 ms bins from 0 to 1 s; the last also holds longer */
 #define HIST_BIN_MS 0.1
-#define HEAD_MAX 256          /* bytes of a text message scanned before deciding its fate */
-#define RX_MAX (16u << 20)    /* largest text message reassembled */
-#define BIN_HEADER 24         /* binary frame header, bytes */
-#define BIN_RECORD_FIXED 292  /* a binary agent record without its padded id, bytes */
-#define BIN_MAGIC 0x314D5250u /* "PRM1" */
-#define TX_MAX 512            /* longest request */
-#define TX_BUF 2048           /* a request framed, or the handshake's GET */
-#define MASK_POOL 1024        /* random bytes drawn at once for the frames' masks */
-#define RX_CHUNK (64 * 1024)  /* lws rx buffer: frames come in chunks of this */
-#define THREADS_MAX 16        /* --threads at most */
-#define ERRORS_MAX 32         /* distinct error codes counted, "other" included */
+#define THREADS_MAX 16 /* --threads at most */
+#define ERRORS_MAX 32  /* distinct error codes counted, "other" included */
 
 enum load_format { LOAD_JSON, LOAD_BINARY };
 
@@ -101,14 +90,7 @@ enum load_phase {
     PHASE_DONE,
 };
 
-enum conn_state { CONN_CONNECTING, CONN_OPEN, CONN_JOINED, CONN_CLOSED };
-
-enum rx_mode {
-    RX_UNKNOWN, /* text, fewer than HEAD_MAX bytes in so far */
-    RX_FRAME,   /* text frame, seq known from the head: the rest is skipped */
-    RX_FULL,    /* text to reassemble and parse */
-    RX_BAD,     /* too big: dropped */
-};
+enum conn_state { CONN_CONNECTING, CONN_JOINED, CONN_CLOSED };
 
 struct load_options {
     const char *url;
@@ -137,36 +119,16 @@ struct load_agent {
 struct conn {
     struct load *load;
     struct load_thread *thread; /* the one thread that serves it */
-    struct lws *wsi;
+    struct prim_client *client; /* NULL if it could not start */
     size_t index;
     enum conn_state state;
-    struct prim_client__ws ws; /* the WebSocket framing over the RAW connection */
-    bool upgrade_sent;   /* the handshake's GET is out */
-    bool close_due;      /* the server's close is to be answered */
-    bool pong_due;       /* a ping is to be answered with pong[0 .. pong_len) */
-    unsigned char pong[WS_CLIENT_CONTROL_MAX];
-    size_t pong_len;
-    bool hello_sent, bye_sent;
+    bool bye_sent;
     double rate_hz; /* from welcome, Hz */
     size_t next_spawn;
     struct load_agent *agents; /* [load->opt.agents] */
     size_t *goal_ring;         /* agents waiting for a goal, [load->opt.agents] */
     size_t goal_head, goal_len;
     double tokens, tokens_at; /* request budget: tokens, and when last refilled (s) */
-
-    /* The message arriving. */
-    bool rx_binary;
-    enum rx_mode mode;
-    uint32_t rx_seq;   /* RX_FRAME: the seq read from the head */
-    unsigned char *rx; /* text: the head, or the whole message in RX_FULL */
-    size_t rx_len, rx_cap;
-    uint64_t bin_off; /* binary: bytes of the message in so far */
-    unsigned char bin_hdr[BIN_HEADER];
-    uint64_t bin_next_rec;  /* binary: offset of the next record, valid once the header is in */
-    uint32_t bin_recs_left; /* records not yet walked */
-    unsigned char bin_rec[2];
-    int bin_rec_have; /* bytes of the next record's id_length in so far, 0..2 */
-    bool bin_bad;
 
     uint64_t ramp_frames, ramp_gaps; /* in the ramp */
 
@@ -175,7 +137,7 @@ struct conn {
     uint32_t last_seq;
     bool have_arrival;
     double last_arrival_s;
-    uint64_t frames, gaps, stale, bad_frames;
+    uint64_t frames, gaps, stale;
     uint32_t *hist;        /* [HIST_BINS] intervals */
     uint64_t intervals;    /* sum of hist */
     double min_ms, max_ms; /* interval extremes, ms */
@@ -199,23 +161,18 @@ struct proc_sample {
     double at_s;
 };
 
-/* A client thread: its context and timer, and the totals of its connections. The _Atomic
- * totals have one writer, the thread, and are read by thread 0's progress line. */
+/* A client thread: its loop, and the totals of its connections. The _Atomic totals have one
+ * writer, the thread, and are read by thread 0's progress line. */
 struct load_thread {
     struct load *load;
     size_t index;
     pthread_t tid; /* not for thread 0, the main thread */
     bool started;  /* tid is a thread to join */
-    struct lws_context *ctx;
-    lws_sorted_usec_list_t tick;
+    struct prim_client_loop *loop;
     size_t first, n_conns; /* its connections: load->conns[first .. first + n_conns) */
     _Atomic uint64_t frames, gaps, goals_sent, reached;
     uint64_t spawns_sent, lost;
     struct error_table errors;
-    char request[TX_MAX];
-    unsigned char tx[LWS_PRE + TX_BUF];
-    unsigned char masks[MASK_POOL]; /* from getrandom(); masks_used of them spent */
-    size_t masks_used;
 };
 
 struct load {
@@ -395,8 +352,6 @@ static bool
 conn_pending(const struct conn *c)
 {
     const struct load *load = c->load;
-    if (c->state == CONN_OPEN)
-        return !c->hello_sent;
     if (c->state != CONN_JOINED || c->bye_sent)
         return false;
     if (load_phase(load) == PHASE_CLOSING)
@@ -428,25 +383,18 @@ next_goal(struct load_agent *a, double *x_m, double *z_m)
     *z_m = a->z_m + d * cos(angle);
 }
 
-/* Writes the connection's next request into out; its length, 0 if there is none. */
-static size_t
-conn_next_request(struct conn *c, char *out, size_t cap)
+/* Sends the connection's next request (conn_pending() says there is one): bye when closing,
+ * else a goal waiting, else the next spawn. */
+static int
+conn_send_next(struct conn *c, struct prim_client_error *err)
 {
     struct load *load = c->load;
-    int n = 0;
-    if (c->state == CONN_OPEN && !c->hello_sent) {
-        char rate[32] = "";
-        if (load->opt.rate_hz > 0.0)
-            snprintf(rate, sizeof(rate), ",\"rate_hz\":%g", load->opt.rate_hz);
-        n = snprintf(out, cap, "{\"type\":\"hello\",\"req\":%zu,\"format\":\"%s\"%s}", c->index,
-                     load->opt.format == LOAD_BINARY ? "binary" : "json", rate);
-        c->hello_sent = true;
-    } else if (c->state != CONN_JOINED || c->bye_sent) {
-        return 0;
-    } else if (load_phase(load) == PHASE_CLOSING) {
-        n = snprintf(out, cap, "{\"type\":\"bye\"}");
+    char id[32];
+    if (load_phase(load) == PHASE_CLOSING) {
         c->bye_sent = true;
-    } else if (c->goal_len > 0) {
+        return prim_client_bye(c->client, err);
+    }
+    if (c->goal_len > 0) {
         size_t i = c->goal_ring[c->goal_head];
         c->goal_head = (c->goal_head + 1) % load->opt.agents;
         c->goal_len--;
@@ -460,24 +408,20 @@ conn_next_request(struct conn *c, char *out, size_t cap)
         next_goal(a, &x, &z);
         a->x_m = x;
         a->z_m = z;
-        n = snprintf(out, cap, "{\"type\":\"goal\",\"id\":\"a%zu\",\"target\":[%.4f,%.4f,%.4f]}", i,
-                     x, load->opt.height_m, z);
         bump(&c->thread->goals_sent, 1);
-    } else if (c->next_spawn < load->opt.agents) {
-        size_t i = c->next_spawn++;
-        struct load_agent *a = &c->agents[i];
-        double r = LOAD_FIELD_M * sqrt(rng_unit(&a->rng)); /* uniform over the disc */
-        double angle = 2.0 * LOAD_PI * rng_unit(&a->rng);
-        double heading = LOAD_PI * (2.0 * rng_unit(&a->rng) - 1.0);
-        a->x_m = r * sin(angle);
-        a->z_m = r * cos(angle);
-        n = snprintf(out, cap,
-                     "{\"type\":\"spawn\",\"id\":\"a%zu\",\"position\":[%.4f,%.4f],"
-                     "\"heading_rad\":%.4f}",
-                     i, a->x_m, a->z_m, heading);
-        c->thread->spawns_sent++;
+        snprintf(id, sizeof(id), "a%zu", i);
+        return prim_client_goal(c->client, id, x, load->opt.height_m, z, NULL, err);
     }
-    return n > 0 && (size_t)n < cap ? (size_t)n : 0;
+    size_t i = c->next_spawn++;
+    struct load_agent *a = &c->agents[i];
+    double r = LOAD_FIELD_M * sqrt(rng_unit(&a->rng)); /* uniform over the disc */
+    double angle = 2.0 * LOAD_PI * rng_unit(&a->rng);
+    double heading = LOAD_PI * (2.0 * rng_unit(&a->rng) - 1.0);
+    a->x_m = r * sin(angle);
+    a->z_m = r * cos(angle);
+    c->thread->spawns_sent++;
+    snprintf(id, sizeof(id), "a%zu", i);
+    return prim_client_spawn(c->client, id, a->x_m, a->z_m, heading, NULL, err);
 }
 
 static void
@@ -486,6 +430,25 @@ conn_refill(struct conn *c, double now)
     double rate = c->load->opt.msg_rate_per_s;
     c->tokens = fmin(2.0 * rate, c->tokens + (now - c->tokens_at) * rate);
     c->tokens_at = now;
+}
+
+/* Sends what the connection has to send, as far as its request budget allows. */
+static void
+conn_pump(struct conn *c, double now)
+{
+    conn_refill(c, now);
+    while (c->tokens >= 1.0 && conn_pending(c)) {
+        struct prim_client_error err;
+        int rc = conn_send_next(c, &err);
+        if (rc == PRIM_CLIENT_ECLOSED)
+            return; /* closing: the closed callback tells */
+        if (rc < 0) {
+            fprintf(stderr, "primload: connection %zu: %s\n", c->index, err.text);
+            fail(c->load, 1);
+            return;
+        }
+        c->tokens -= 1.0;
+    }
 }
 
 /* ---- inbound ---- */
@@ -530,48 +493,6 @@ on_frame(struct conn *c, uint32_t seq)
     c->last_arrival_s = now;
 }
 
-/* Where the value of member "key" starts in s[0..n), past the colon and blanks; NULL if it is
- * not there. Matches a key only: the string "key" as a value is followed by , ] or }. */
-static const char *
-scan_member(const char *s, size_t n, const char *key)
-{
-    size_t k = strlen(key);
-    for (size_t i = 0; i + k + 2 < n; i++) {
-        if (s[i] != '"' || memcmp(s + i + 1, key, k) != 0 || s[i + 1 + k] != '"')
-            continue;
-        size_t j = i + k + 2;
-        while (j < n && (s[j] == ' ' || s[j] == '\t' || s[j] == '\n' || s[j] == '\r'))
-            j++;
-        if (j >= n || s[j] != ':')
-            continue;
-        j++;
-        while (j < n && (s[j] == ' ' || s[j] == '\t' || s[j] == '\n' || s[j] == '\r'))
-            j++;
-        return j < n ? s + j : NULL;
-    }
-    return NULL;
-}
-
-/* Is the head s[0..n) a frame whose seq it shows? */
-static bool
-scan_frame_head(const char *s, size_t n, uint32_t *seq)
-{
-    const char *end = s + n;
-    const char *v = scan_member(s, n, "type");
-    if (v == NULL || (size_t)(end - v) < 7 || memcmp(v, "\"frame\"", 7) != 0)
-        return false;
-    v = scan_member(s, n, "seq");
-    if (v == NULL || *v < '0' || *v > '9')
-        return false;
-    uint64_t x = 0;
-    while (v < end && *v >= '0' && *v <= '9' && x <= UINT32_MAX)
-        x = 10 * x + (uint64_t)(*v++ - '0');
-    if (v == end || x > UINT32_MAX) /* cut off by the head's end, or beyond 2^32 */
-        return false;
-    *seq = (uint32_t)x;
-    return true;
-}
-
 /* The agent of id "aN", N below the agent count; false if it is not one of ours. */
 static bool
 agent_index(const struct load *load, const char *id, size_t *out)
@@ -587,43 +508,50 @@ agent_index(const struct load *load, const char *id, size_t *out)
     return true;
 }
 
+/* ---- the client's callbacks ---- */
+
 static void
-on_message(struct conn *c, const json_t *msg)
+client_welcome(void *user, struct prim_client *client, const struct prim_client_welcome *w)
 {
+    (void)client;
+    struct conn *c = user;
+    c->state = CONN_JOINED;
+    c->rate_hz = w->rate_hz;
+    atomic_fetch_add(&c->load->welcomed, 1); /* releases rate_hz to start_window() */
+    conn_pump(c, now_s());
+}
+
+static void
+client_frame(void *user, struct prim_client *client, const struct prim_client_frame *f)
+{
+    (void)client;
+    on_frame(user, (uint32_t)f->seq);
+}
+
+static void
+client_event(void *user, struct prim_client *client, const struct prim_client_event *e)
+{
+    (void)client;
+    struct conn *c = user;
     struct load *load = c->load;
-    const char *type = json_string_value(json_object_get(msg, "type"));
-    if (type == NULL)
-        return;
     size_t agent;
-    if (strcmp(type, "frame") == 0) {
-        json_int_t seq = json_integer_value(json_object_get(msg, "seq"));
-        on_frame(c, (uint32_t)seq);
-    } else if (strcmp(type, "welcome") == 0) {
-        if (c->state == CONN_JOINED)
-            return;
-        c->state = CONN_JOINED;
-        c->rate_hz = json_number_value(json_object_get(msg, "rate_hz"));
-        atomic_fetch_add(&load->welcomed, 1); /* releases rate_hz to start_window() */
-        lws_callback_on_writable(c->wsi);
-    } else if (strcmp(type, "spawned") == 0) {
-        if (agent_index(load, json_string_value(json_object_get(msg, "id")), &agent)) {
+    if (e->type == PRIM_CLIENT_EVENT_SPAWNED) {
+        if (agent_index(load, e->id, &agent)) {
             conn_queue_goal(c, agent);
-            lws_callback_on_writable(c->wsi);
+            conn_pump(c, now_s());
         }
-    } else if (strcmp(type, "reached") == 0) {
+    } else if (e->type == PRIM_CLIENT_EVENT_REACHED) {
         bump(&c->thread->reached, 1);
-        if (agent_index(load, json_string_value(json_object_get(msg, "id")), &agent)) {
+        if (agent_index(load, e->id, &agent)) {
             conn_queue_goal(c, agent);
-            lws_callback_on_writable(c->wsi);
+            conn_pump(c, now_s());
         }
-    } else if (strcmp(type, "error") == 0) {
-        const char *code = json_string_value(json_object_get(msg, "code"));
-        count_error(&c->thread->errors, code != NULL ? code : "(none)", 1);
+    } else if (e->type == PRIM_CLIENT_EVENT_ERROR) {
+        count_error(&c->thread->errors, e->code, 1);
         if (c->state != CONN_JOINED) {
-            const char *text = json_string_value(json_object_get(msg, "message"));
-            bool per_address = text != NULL && strstr(text, "your address") != NULL;
+            bool per_address = strstr(e->message, "your address") != NULL;
             fprintf(stderr, "primload: connection %zu: hello refused: %s: %s%s\n", c->index,
-                    code != NULL ? code : "(no code)", text != NULL ? text : "",
+                    e->code, e->message,
                     per_address ? " (primd keeps 16 sessions from one address by default, the "
                                   "last runs' lingering ones included: raise its "
                                   "--max-sessions-per-ip)"
@@ -631,241 +559,8 @@ on_message(struct conn *c, const json_t *msg)
             fail(load, 1);
         }
     }
-    /* plan, replanned, despawned: nothing to do */
+    /* plan, replanned, stopped, despawned, snapshot: nothing to do */
 }
-
-static void
-rx_append(struct conn *c, const unsigned char *p, size_t len)
-{
-    if (c->mode == RX_BAD)
-        return;
-    if (c->rx_len + len > RX_MAX) {
-        c->mode = RX_BAD;
-        return;
-    }
-    if (c->rx_len + len > c->rx_cap) {
-        size_t cap = c->rx_cap ? c->rx_cap : 4096;
-        while (cap < c->rx_len + len)
-            cap *= 2;
-        unsigned char *rx = realloc(c->rx, cap);
-        if (rx == NULL) {
-            c->mode = RX_BAD;
-            return;
-        }
-        c->rx = rx;
-        c->rx_cap = cap;
-    }
-    memcpy(c->rx + c->rx_len, p, len);
-    c->rx_len += len;
-}
-
-static void
-rx_text(struct conn *c, const unsigned char *p, size_t len, bool final)
-{
-    if (c->mode == RX_UNKNOWN) {
-        size_t k = len < HEAD_MAX - c->rx_len ? len : HEAD_MAX - c->rx_len;
-        rx_append(c, p, k);
-        p += k;
-        len -= k;
-        if (c->mode == RX_UNKNOWN && (c->rx_len >= HEAD_MAX || final))
-            c->mode =
-                scan_frame_head((const char *)c->rx, c->rx_len, &c->rx_seq) ? RX_FRAME : RX_FULL;
-    }
-    if (c->mode == RX_FULL)
-        rx_append(c, p, len);
-    if (!final)
-        return;
-    if (c->mode == RX_FRAME) {
-        on_frame(c, c->rx_seq);
-    } else if (c->mode == RX_FULL) {
-        json_t *msg = json_loadb((const char *)c->rx, c->rx_len, 0, NULL);
-        if (msg != NULL)
-            on_message(c, msg);
-        else
-            c->bad_frames++;
-        json_decref(msg);
-    } else {
-        c->bad_frames++;
-    }
-    c->rx_len = 0;
-    c->mode = RX_UNKNOWN;
-}
-
-static uint32_t
-get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-/* Walks a binary frame as it streams in: the header, then each record's id_length, which says
- * where the next record starts. The message is valid if it ends where the last record does. */
-static void
-rx_binary(struct conn *c, const unsigned char *p, size_t len, bool final)
-{
-    uint64_t start = c->bin_off, end = c->bin_off + len;
-    if (!c->bin_bad && start < BIN_HEADER) {
-        size_t k = len < BIN_HEADER - start ? len : (size_t)(BIN_HEADER - start);
-        memcpy(c->bin_hdr + start, p, k);
-        if (start + k == BIN_HEADER) {
-            if (get_u32(c->bin_hdr) != BIN_MAGIC)
-                c->bin_bad = true;
-            c->bin_recs_left = get_u32(c->bin_hdr + 16);
-            c->bin_next_rec = BIN_HEADER;
-            c->bin_rec_have = 0;
-        }
-    }
-    while (!c->bin_bad && end >= BIN_HEADER && c->bin_recs_left > 0 && c->bin_next_rec < end) {
-        while (c->bin_rec_have < 2 && c->bin_next_rec + (uint64_t)c->bin_rec_have < end) {
-            c->bin_rec[c->bin_rec_have] = p[c->bin_next_rec + (uint64_t)c->bin_rec_have - start];
-            c->bin_rec_have++;
-        }
-        if (c->bin_rec_have < 2)
-            break;
-        unsigned id_len = (unsigned)c->bin_rec[0] | (unsigned)c->bin_rec[1] << 8;
-        if (id_len < 1 || id_len > 64) {
-            c->bin_bad = true;
-            break;
-        }
-        c->bin_next_rec += BIN_RECORD_FIXED + ((id_len + 3u) & ~3u);
-        c->bin_rec_have = 0;
-        c->bin_recs_left--;
-    }
-    c->bin_off = end;
-    if (!final)
-        return;
-    if (!c->bin_bad && end >= BIN_HEADER && c->bin_recs_left == 0 && c->bin_next_rec == end)
-        on_frame(c, get_u32(c->bin_hdr + 4));
-    else
-        c->bad_frames++;
-    c->bin_off = 0;
-    c->bin_bad = false;
-}
-
-/* ---- the WebSocket connection ---- */
-
-/* Fills p with n bytes from the kernel's random source; -1 if it has none. */
-static int
-random_bytes(unsigned char *p, size_t n)
-{
-    while (n > 0) {
-        ssize_t got = getrandom(p, n, 0);
-        if (got < 0 && errno != EINTR)
-            return -1;
-        if (got > 0) {
-            p += got;
-            n -= (size_t)got;
-        }
-    }
-    return 0;
-}
-
-/* A frame's mask: four unpredictable bytes (RFC 6455 5.3), from the thread's pool. */
-static int
-next_mask(struct load_thread *t, unsigned char mask[4])
-{
-    if (t->masks_used + 4 > MASK_POOL) {
-        if (random_bytes(t->masks, MASK_POOL) < 0)
-            return -1;
-        t->masks_used = 0;
-    }
-    memcpy(mask, t->masks + t->masks_used, 4);
-    t->masks_used += 4;
-    return 0;
-}
-
-static void
-ws_opened(void *user)
-{
-    struct conn *c = user;
-    c->state = CONN_OPEN;
-    lws_callback_on_writable(c->wsi);
-}
-
-static void
-ws_data(void *user, bool binary, bool first, bool final, const unsigned char *p, size_t n)
-{
-    struct conn *c = user;
-    if (first)
-        c->rx_binary = binary;
-    if (c->rx_binary)
-        rx_binary(c, p, n, final);
-    else
-        rx_text(c, p, n, final);
-}
-
-static void
-ws_pinged(void *user, const unsigned char *p, size_t n)
-{
-    struct conn *c = user;
-    memcpy(c->pong, p, n);
-    c->pong_len = n;
-    c->pong_due = true;
-    lws_callback_on_writable(c->wsi);
-}
-
-/* The server's close: answered with its code, then the server closes the socket. */
-static void
-ws_closed(void *user, int code)
-{
-    struct conn *c = user;
-    c->close_code = code;
-    c->close_due = true;
-    lws_callback_on_writable(c->wsi);
-}
-
-static const struct prim_client__ws_events conn_events = {ws_opened, ws_data, ws_pinged, ws_closed};
-
-/* Writes what the connection has to send next, the most urgent first: the handshake's GET,
- * the answer to the server's close, a pong, then a request if the budget allows. Returns -1
- * if the connection is to be closed. */
-static int
-conn_write(struct conn *c)
-{
-    struct load_thread *t = c->thread;
-    const struct load_options *opt = &c->load->opt;
-    unsigned char *tx = t->tx + LWS_PRE, mask[4];
-    size_t n;
-    if (!c->upgrade_sent) {
-        unsigned char key[WS_CLIENT_KEY_BYTES];
-        if (random_bytes(key, sizeof(key)) < 0)
-            return -1;
-        /* No Origin: primload is no browser's page (primd takes such clients by default). */
-        n = prim_client__ws_start(&c->ws, key, opt->host, opt->port, opt->path, NULL, "prim.v1",
-                            (char *)tx, TX_BUF);
-        c->upgrade_sent = true;
-    } else if (c->close_due) {
-        unsigned char code[2] = {(unsigned char)(c->close_code >> 8), (unsigned char)c->close_code};
-        if (next_mask(t, mask) < 0)
-            return -1;
-        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_CLOSE, code, c->close_code == 1005 ? 0 : 2, mask);
-        c->close_due = false;
-    } else if (c->ws.state != WS_CLIENT_OPEN) {
-        return 0;
-    } else if (c->pong_due) {
-        if (next_mask(t, mask) < 0)
-            return -1;
-        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_PONG, c->pong, c->pong_len, mask);
-        c->pong_due = false;
-    } else {
-        conn_refill(c, now_s());
-        if (c->tokens < 1.0)
-            return 0; /* the timer asks again once the bucket has refilled */
-        size_t len = conn_next_request(c, t->request, TX_MAX);
-        if (len == 0)
-            return 0;
-        if (next_mask(t, mask) < 0)
-            return -1;
-        n = prim_client__ws_frame(tx, TX_BUF, WS_OP_TEXT, t->request, len, mask);
-        c->tokens -= 1.0;
-    }
-    if (n == 0 || lws_write(c->wsi, tx, n, LWS_WRITE_RAW) < (int)n)
-        return -1;
-    if (c->ws.state == WS_CLIENT_OPEN && (c->pong_due || (c->tokens >= 1.0 && conn_pending(c))))
-        lws_callback_on_writable(c->wsi);
-    return 0;
-}
-
-/* ---- libwebsockets ---- */
 
 /* What a refusal of the 33rd connection most likely means. */
 static const char *
@@ -876,81 +571,49 @@ limit_hint(const struct conn *c)
                           : "";
 }
 
-/* The connections are lws RAW sockets: lws connects, polls, reads and writes, and clients/c/ws.c
- * speaks WebSocket over them. */
-static int
-callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in, size_t len)
+static void
+client_closed(void *user, struct prim_client *client, int close_code,
+              const struct prim_client_error *why)
 {
-    (void)user;
-    struct conn *c = lws_get_opaque_user_data(wsi);
-    if (c == NULL)
-        return 0;
+    (void)client;
+    struct conn *c = user;
     struct load *load = c->load;
-
-    switch (reason) {
-    case LWS_CALLBACK_CLIENT_CONNECTION_ERROR:
-        if (c->state == CONN_CLOSED)
-            break;
-        c->state = CONN_CLOSED;
-        c->wsi = NULL;
-        atomic_fetch_add(&load->closed, 1);
-        if (load_phase(load) == PHASE_DONE)
-            break; /* one failure is enough to tell, and the rest are its consequence */
+    enum conn_state was = c->state;
+    c->state = CONN_CLOSED;
+    c->close_code = close_code;
+    atomic_fetch_add(&load->closed, 1);
+    enum load_phase phase = load_phase(load);
+    if (phase == PHASE_DONE)
+        return; /* one failure is enough to tell, and the rest are its consequence */
+    if (why->status == PRIM_CLIENT_ECONNECT) {
         fprintf(stderr, "primload: connection %zu to %s failed: %s%s\n", c->index, load->opt.url,
-                in != NULL ? (const char *)in : "no reason given", limit_hint(c));
+                why->text, limit_hint(c));
         fail(load, 1);
-        break;
-
-    case LWS_CALLBACK_RAW_CONNECTED:
-        lws_callback_on_writable(wsi);
-        break;
-
-    case LWS_CALLBACK_RAW_RX:
-        if (prim_client__ws_receive(&c->ws, in, len, &conn_events, c) < 0) {
-            fprintf(stderr, "primload: connection %zu: %s%s\n", c->index, c->ws.error,
-                    c->state == CONN_CONNECTING ? limit_hint(c) : "");
-            return -1;
-        }
-        break;
-
-    case LWS_CALLBACK_RAW_WRITEABLE:
-        return conn_write(c);
-
-    case LWS_CALLBACK_RAW_CLOSE:
-        if (c->state == CONN_CLOSED)
-            break;
-        c->state = CONN_CLOSED;
-        c->wsi = NULL;
-        atomic_fetch_add(&load->closed, 1);
-        enum load_phase phase = load_phase(load);
-        if (c->ws.state == WS_CLIENT_FAILED && phase < PHASE_RUNNING) {
-            fail(load, 1); /* why is said already */
-        } else if (c->ws.state == WS_CLIENT_HANDSHAKE && phase == PHASE_CONNECTING) {
-            fprintf(stderr,
-                    "primload: connection %zu: the server closed it without answering the "
-                    "handshake (is the path right?)\n",
-                    c->index);
-            fail(load, 1);
-        } else if (phase == PHASE_CONNECTING) {
-            fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",
-                    c->index, c->close_code, limit_hint(c));
-            fail(load, 1);
-        } else if (phase == PHASE_RAMPING) {
-            fprintf(stderr, "primload: connection %zu closed before its agents walked (code %d)\n",
-                    c->index, c->close_code);
-            fail(load, 1);
-        } else if (phase == PHASE_RUNNING) {
-            c->thread->lost++;
-            fprintf(stderr, "primload: connection %zu closed by the server (code %d)\n", c->index,
-                    c->close_code);
-        }
-        break;
-
-    default:
-        break;
+    } else if (why->status != 0 && phase < PHASE_RUNNING) {
+        fprintf(stderr, "primload: connection %zu: %s\n", c->index, why->text);
+        fail(load, 1);
+    } else if (phase == PHASE_CONNECTING) {
+        fprintf(stderr, "primload: connection %zu closed before its welcome (code %d)%s\n",
+                c->index, close_code, was == CONN_CONNECTING ? limit_hint(c) : "");
+        fail(load, 1);
+    } else if (phase == PHASE_RAMPING) {
+        fprintf(stderr, "primload: connection %zu closed before its agents walked (code %d)\n",
+                c->index, close_code);
+        fail(load, 1);
+    } else if (phase == PHASE_RUNNING) {
+        c->thread->lost++;
+        fprintf(stderr, "primload: connection %zu closed by the server (code %d)%s%s\n",
+                c->index, close_code, why->status != 0 ? ": " : "",
+                why->status != 0 ? why->text : "");
     }
-    return 0;
 }
+
+static const struct prim_client_callbacks client_callbacks = {
+    .welcome = client_welcome,
+    .frame = client_frame,
+    .event = client_event,
+    .closed = client_closed,
+};
 
 /* Thread 0's: the last welcome is in (welcomed, acquired, releases every rate_hz). */
 static void
@@ -992,11 +655,8 @@ stop_window(struct load_thread *t, double now)
         load->proc_end = proc_sample(load->opt.pid);
     load->close_deadline_s = now + LOAD_CLOSE_TIMEOUT_S;
     load_advance(load, PHASE_RUNNING, PHASE_CLOSING);
-    for (size_t i = t->first; i < t->first + t->n_conns; i++) {
-        struct conn *c = &load->conns[i];
-        if (c->state == CONN_JOINED)
-            lws_callback_on_writable(c->wsi);
-    }
+    for (size_t i = t->first; i < t->first + t->n_conns; i++)
+        conn_pump(&load->conns[i], now);
 }
 
 /* Thread 0's: the phases of the run, for every thread. */
@@ -1063,31 +723,17 @@ lead(struct load_thread *t, double now)
 }
 
 static void
-on_tick(lws_sorted_usec_list_t *sul)
+on_tick(struct load_thread *t, double now)
 {
-    struct load_thread *t = lws_container_of(sul, struct load_thread, tick);
-    struct load *load = t->load;
-    double now = now_s();
-
-    for (size_t i = t->first; i < t->first + t->n_conns; i++) {
-        struct conn *c = &load->conns[i];
-        if (c->state != CONN_OPEN && c->state != CONN_JOINED)
-            continue;
-        conn_refill(c, now);
-        if (c->tokens >= 1.0 && conn_pending(c))
-            lws_callback_on_writable(c->wsi);
-    }
+    for (size_t i = t->first; i < t->first + t->n_conns; i++)
+        conn_pump(&t->load->conns[i], now);
     if (t->index == 0)
         lead(t, now);
-    /* also when done: the timer runs before lws_service() polls, and its next expiry is what
-     * bounds that poll, so without it the loop would notice only after lws's idle limit */
-    lws_sul_schedule(t->ctx, 0, &t->tick, on_tick, LOAD_TICK_US);
 }
 
 static void
-log_emit(int level, const char *line)
+log_emit(const char *line)
 {
-    (void)level;
     fprintf(stderr, "primload: lws: %s", line);
 }
 
@@ -1139,7 +785,7 @@ report(const struct load *load)
         ramp_frames += c->ramp_frames;
         ramp_gaps += c->ramp_gaps;
         stale += c->stale;
-        bad += c->bad_frames;
+        bad += c->client != NULL ? prim_client_malformed(c->client) : 0;
         expected += c->rate_hz;
         if (c->intervals == 0)
             continue;
@@ -1431,41 +1077,41 @@ parse_args(int argc, char **argv, struct load_options *opt)
 
 /* ---- main ---- */
 
-static const struct lws_protocols protocols[] = {
-    {.name = "prim.v1", .callback = callback, .rx_buffer_size = RX_CHUNK},
-    {.name = NULL},
-};
-
-/* Connects the thread's connections and serves them, in its own context, until the run is
- * done. */
+/* Connects the thread's connections and serves them, on its own loop, until the run is done:
+ * a tick every LOAD_TICK_S between the services. */
 static void
 thread_run(struct load_thread *t)
 {
     struct load *load = t->load;
     const struct load_options *opt = &load->opt;
+    struct prim_client_options options = {
+        .host = opt->host,
+        .port = opt->port,
+        .path = opt->path,
+        .format = opt->format == LOAD_BINARY ? PRIM_CLIENT_FORMAT_BINARY : PRIM_CLIENT_FORMAT_JSON,
+        .binary_version = 1, /* the frames primload has always measured */
+        .rate_hz = opt->rate_hz,
+        .frames = PRIM_CLIENT_FRAMES_COUNT,
+    };
+    struct prim_client_error err;
     for (size_t i = t->first; i < t->first + t->n_conns && load_phase(load) != PHASE_DONE; i++) {
         struct conn *c = &load->conns[i];
-        struct lws_client_connect_info ci;
-        memset(&ci, 0, sizeof(ci));
-        ci.context = t->ctx;
-        ci.address = opt->host;
-        ci.port = opt->port;
-        ci.host = opt->host;
-        ci.method = "RAW";
-        ci.local_protocol_name = "prim.v1";
-        ci.opaque_user_data = c;
-        ci.pwsi = &c->wsi;
-        if (lws_client_connect_via_info(&ci) == NULL && c->state != CONN_CLOSED) {
-            fprintf(stderr, "primload: connection %zu to %s failed\n", i, opt->url);
+        if (prim_client_new(&c->client, t->loop, &options, &client_callbacks, c, &err) < 0) {
+            fprintf(stderr, "primload: connection %zu to %s failed: %s\n", i, opt->url, err.text);
             fail(load, 1);
         }
     }
-    if (load_phase(load) != PHASE_DONE)
-        lws_sul_schedule(t->ctx, 0, &t->tick, on_tick, LOAD_TICK_US);
+    double next_tick = now_s() + LOAD_TICK_S;
     while (load_phase(load) != PHASE_DONE) {
-        if (lws_service(t->ctx, 0) < 0) {
-            fprintf(stderr, "primload: thread %zu: lws_service() failed\n", t->index);
+        double wait_ms = ceil((next_tick - now_s()) * 1e3);
+        if (prim_client_loop_service(t->loop, wait_ms > 0.0 ? (int)wait_ms : 0, &err) < 0) {
+            fprintf(stderr, "primload: thread %zu: %s\n", t->index, err.text);
             fail(load, 1);
+        }
+        double now = now_s();
+        if (now >= next_tick) {
+            on_tick(t, now);
+            next_tick = now + LOAD_TICK_S;
         }
     }
 }
@@ -1512,7 +1158,6 @@ main(int argc, char **argv)
         atomic_init(&t->frames, 0);
         atomic_init(&t->gaps, 0);
         atomic_init(&t->goals_sent, 0);
-        t->masks_used = MASK_POOL; /* drawn at the first frame */
         atomic_init(&t->reached, 0);
         for (size_t i = t->first; i < t->first + t->n_conns; i++)
             load->conns[i].thread = t;
@@ -1538,21 +1183,12 @@ main(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
 
-    lws_set_log_level(LLL_ERR, log_emit);
+    prim_client_log_to(log_emit);
     for (size_t k = 0; k < opt->threads; k++) {
-        struct load_thread *t = &load->threads[k];
-        struct lws_context_creation_info info;
-        memset(&info, 0, sizeof(info));
-        info.port = CONTEXT_PORT_NO_LISTEN;
-        info.protocols = protocols;
-        info.gid = (gid_t)-1;
-        info.uid = (uid_t)-1;
-        info.pt_serv_buf_size = RX_CHUNK;
-        info.max_http_header_pool = (unsigned short)(t->n_conns < 1024 ? t->n_conns : 1024);
-        t->ctx = lws_create_context(&info);
-        if (t->ctx == NULL) {
-            fprintf(stderr, "primload: cannot create the libwebsockets context\n");
-            goto out_contexts;
+        struct prim_client_error err;
+        if (prim_client_loop_new(&load->threads[k].loop, &err) < 0) {
+            fprintf(stderr, "primload: %s\n", err.text);
+            goto out_loops;
         }
     }
 
@@ -1594,16 +1230,16 @@ main(int argc, char **argv)
         json_decref(r);
     }
     status = atomic_load(&load->exit_code);
-out_contexts:
+out_loops:
+    for (size_t i = 0; i < opt->sessions; i++)
+        prim_client_free(load->conns[i].client);
     for (size_t k = 0; k < opt->threads; k++)
-        if (load->threads[k].ctx != NULL)
-            lws_context_destroy(load->threads[k].ctx);
+        prim_client_loop_free(load->threads[k].loop);
 out_conns:
     for (size_t i = 0; load->conns != NULL && i < opt->sessions; i++) {
         free(load->conns[i].agents);
         free(load->conns[i].goal_ring);
         free(load->conns[i].hist);
-        free(load->conns[i].rx);
     }
     free(load->conns);
     free(load->threads);

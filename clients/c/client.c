@@ -106,6 +106,9 @@ on_timeout(lws_sorted_usec_list_t *sul)
 {
     struct prim_client_loop *loop = lws_container_of(sul, struct prim_client_loop, timeout);
     loop->timed_out = true;
+    /* lws runs its timers before it polls, and then polls until the next one is due: the
+     * poll is to end now */
+    lws_cancel_service(loop->ctx);
 }
 
 int
