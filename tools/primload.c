@@ -602,9 +602,8 @@ client_closed(void *user, struct prim_client *client, int close_code,
         fail(load, 1);
     } else if (phase == PHASE_RUNNING) {
         c->thread->lost++;
-        fprintf(stderr, "primload: connection %zu closed by the server (code %d)%s%s\n",
-                c->index, close_code, why->status != 0 ? ": " : "",
-                why->status != 0 ? why->text : "");
+        fprintf(stderr, "primload: connection %zu closed by the server (code %d)%s%s\n", c->index,
+                close_code, why->status != 0 ? ": " : "", why->status != 0 ? why->text : "");
     }
 }
 

@@ -25,10 +25,10 @@
 
 #include "private.h"
 
-#define RX_CHUNK (64 * 1024)   /* what one read takes at most */
-#define HEAD_MAX 256           /* bytes of a JSON message enough to tell a frame and its seq */
-#define OUT_INITIAL 4096       /* the outbound buffer's first size, bytes */
-#define HANDSHAKE_MAX 2048     /* the handshake's GET, bytes */
+#define RX_CHUNK (64 * 1024) /* what one read takes at most */
+#define HEAD_MAX 256         /* bytes of a JSON message enough to tell a frame and its seq */
+#define OUT_INITIAL 4096     /* the outbound buffer's first size, bytes */
+#define HANDSHAKE_MAX 2048   /* the handshake's GET, bytes */
 #define CONNECT_TIMEOUT_MS 10000
 #define DEFAULT_PATH "/v1/stream"
 #define SUBPROTOCOL "prim.v1"
@@ -364,10 +364,9 @@ start_handshake(struct prim_client *client)
     if (random_bytes(key, sizeof(key)) < 0 || out_reserve(client, HANDSHAKE_MAX) < 0)
         return -1;
     /* no Origin: this is no browser's page (primd takes such clients by default) */
-    size_t n = prim_client__ws_start(&client->ws, key, client->host, client->port, client->path,
-                                     NULL, SUBPROTOCOL,
-                                     (char *)client->out + LWS_PRE + client->out_len,
-                                     client->out_cap - client->out_len);
+    size_t n = prim_client__ws_start(
+        &client->ws, key, client->host, client->port, client->path, NULL, SUBPROTOCOL,
+        (char *)client->out + LWS_PRE + client->out_len, client->out_cap - client->out_len);
     if (n == 0)
         return -1;
     client->out_len += n;
@@ -457,9 +456,8 @@ check_options(const struct prim_client_options *o, struct prim_client_error *err
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
                                  "prim_client_new: expected a session id of 1 to 64 of "
                                  "[A-Za-z0-9_.-]");
-    if (o->session != NULL &&
-        (o->secret == NULL || strlen(o->secret) != 32 ||
-         strspn(o->secret, "0123456789abcdef") != 32))
+    if (o->session != NULL && (o->secret == NULL || strlen(o->secret) != 32 ||
+                               strspn(o->secret, "0123456789abcdef") != 32))
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
                                  "prim_client_new: joining a session takes its secret, 32 "
                                  "lowercase hexadecimal digits");
@@ -598,9 +596,9 @@ prim_client_connect(struct prim_client **out, const struct prim_client_options *
             return 0;
         }
         if (client->state == PRIM_CLIENT_CLOSED) {
-            rc = prim_client__fail(err, client->failure.status ? client->failure.status
-                                                               : PRIM_CLIENT_ECLOSED,
-                                   "prim_client_connect: %s", client->failure.text);
+            rc = prim_client__fail(
+                err, client->failure.status ? client->failure.status : PRIM_CLIENT_ECLOSED,
+                "prim_client_connect: %s", client->failure.text);
             break;
         }
         clock_gettime(CLOCK_MONOTONIC, &now);

@@ -44,8 +44,8 @@ check_id(const char *id, const char *call, struct prim_client_error *err)
 
 /* Queues text (taking it) as the request numbered req. */
 static int
-send_text(struct prim_client *client, char *text, uint64_t req, uint64_t *req_out,
-          const char *call, struct prim_client_error *err)
+send_text(struct prim_client *client, char *text, uint64_t req, uint64_t *req_out, const char *call,
+          struct prim_client_error *err)
 {
     if (text == NULL)
         return prim_client__fail(err, PRIM_CLIENT_ENOMEM, "%s: out of memory", call);
@@ -73,8 +73,7 @@ prim_client_spawn(struct prim_client *client, const char *id, double x_m, double
     if (!isfinite(x_m) || !isfinite(z_m) || !isfinite(heading_rad))
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
                                  "%s: expected a finite position and heading", call);
-    return send_text(client,
-                     prim_client__encode_spawn(id, x_m, z_m, heading_rad, client->next_req),
+    return send_text(client, prim_client__encode_spawn(id, x_m, z_m, heading_rad, client->next_req),
                      client->next_req, req, call, err);
 }
 

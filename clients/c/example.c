@@ -39,9 +39,9 @@ on_frame(void *user, struct prim_client *client, const struct prim_client_frame 
     const struct prim_client_agent *a = &f->agents[0];
     printf("t %6.2f s  %-5s  hips %5.2f %4.2f %5.2f  planted %c%c%c%c\n", f->t_s,
            prim_client_action_name(a->action), (double)a->root_m[0], (double)a->root_m[1],
-           (double)a->root_m[2],
-           a->contacts[PRIM_CLIENT_L_HEEL] ? 'H' : '-', a->contacts[PRIM_CLIENT_L_TOE] ? 'T' : '-',
-           a->contacts[PRIM_CLIENT_R_HEEL] ? 'H' : '-', a->contacts[PRIM_CLIENT_R_TOE] ? 'T' : '-');
+           (double)a->root_m[2], a->contacts[PRIM_CLIENT_L_HEEL] ? 'H' : '-',
+           a->contacts[PRIM_CLIENT_L_TOE] ? 'T' : '-', a->contacts[PRIM_CLIENT_R_HEEL] ? 'H' : '-',
+           a->contacts[PRIM_CLIENT_R_TOE] ? 'T' : '-');
 }
 
 static void

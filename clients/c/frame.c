@@ -15,12 +15,12 @@
 
 #include "private.h"
 
-#define FRAME_MAGIC 0x314D5250u  /* "PRM1" */
-#define FRAME_HEADER 24          /* bytes */
-#define FRAME_RECORD_FIXED 292   /* a record without its padded id, bytes */
-#define SECTION_HEAD 8           /* tag and length */
-#define GROUND_TAG 0x31444E47u   /* "GND1" */
-#define GROUND_BYTES 24          /* an agent's in the ground section */
+#define FRAME_MAGIC 0x314D5250u /* "PRM1" */
+#define FRAME_HEADER 24         /* bytes */
+#define FRAME_RECORD_FIXED 292  /* a record without its padded id, bytes */
+#define SECTION_HEAD 8          /* tag and length */
+#define GROUND_TAG 0x31444E47u  /* "GND1" */
+#define GROUND_BYTES 24         /* an agent's in the ground section */
 #define ACTION_MAX PRIM_CLIENT_REACH
 
 int
@@ -66,8 +66,8 @@ get_f64(const unsigned char *p)
 static bool
 id_byte(unsigned char b)
 {
-    return (b >= 'a' && b <= 'z') || (b >= 'A' && b <= 'Z') || (b >= '0' && b <= '9') ||
-           b == '_' || b == '.' || b == '-';
+    return (b >= 'a' && b <= 'z') || (b >= 'A' && b <= 'Z') || (b >= '0' && b <= '9') || b == '_' ||
+           b == '.' || b == '-';
 }
 
 /* The record at p (n bytes from it to the message's end): its length, or 0 if it is not

@@ -56,12 +56,10 @@ prim_client__encode_hello(const struct prim_client *client, uint64_t req)
 }
 
 char *
-prim_client__encode_spawn(const char *id, double x_m, double z_m, double heading_rad,
-                          uint64_t req)
+prim_client__encode_spawn(const char *id, double x_m, double z_m, double heading_rad, uint64_t req)
 {
-    return dump(json_pack("{s:s, s:I, s:s, s:[f, f], s:f}", "type", "spawn", "req",
-                          (json_int_t)req, "id", id, "position", x_m, z_m, "heading_rad",
-                          heading_rad));
+    return dump(json_pack("{s:s, s:I, s:s, s:[f, f], s:f}", "type", "spawn", "req", (json_int_t)req,
+                          "id", id, "position", x_m, z_m, "heading_rad", heading_rad));
 }
 
 char *
@@ -359,10 +357,10 @@ static const struct {
     const char *type;
     enum prim_client_event_type event;
 } event_types[] = {
-    {"spawned", PRIM_CLIENT_EVENT_SPAWNED},     {"despawned", PRIM_CLIENT_EVENT_DESPAWNED},
-    {"plan", PRIM_CLIENT_EVENT_PLAN},           {"replanned", PRIM_CLIENT_EVENT_REPLANNED},
-    {"reached", PRIM_CLIENT_EVENT_REACHED},     {"stopped", PRIM_CLIENT_EVENT_STOPPED},
-    {"snapshot", PRIM_CLIENT_EVENT_SNAPSHOT},   {"error", PRIM_CLIENT_EVENT_ERROR},
+    {"spawned", PRIM_CLIENT_EVENT_SPAWNED},   {"despawned", PRIM_CLIENT_EVENT_DESPAWNED},
+    {"plan", PRIM_CLIENT_EVENT_PLAN},         {"replanned", PRIM_CLIENT_EVENT_REPLANNED},
+    {"reached", PRIM_CLIENT_EVENT_REACHED},   {"stopped", PRIM_CLIENT_EVENT_STOPPED},
+    {"snapshot", PRIM_CLIENT_EVENT_SNAPSHOT}, {"error", PRIM_CLIENT_EVENT_ERROR},
 };
 
 /* An event of type; false if it is malformed. */
@@ -406,8 +404,7 @@ deliver_event(struct prim_client *client, const json_t *msg, enum prim_client_ev
     enum prim_client_action *kinds = calloc(n ? n : 1, sizeof(*kinds));
     double *lengths = calloc(n ? n : 1, sizeof(*lengths));
     bool ok = kinds != NULL && lengths != NULL &&
-              decode_plan(actions, json_object_get(msg, "step_lengths_m"), &e.plan, kinds,
-                          lengths);
+              decode_plan(actions, json_object_get(msg, "step_lengths_m"), &e.plan, kinds, lengths);
     if (ok && client->callbacks.event != NULL)
         client->callbacks.event(client->user, client, &e);
     free(kinds);

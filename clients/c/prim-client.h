@@ -104,22 +104,22 @@ enum prim_client_format {
 };
 
 struct prim_client_joint {
-    char name[32];       /* "hips", "spine", ... */
-    int parent;          /* index of the parent joint, < this one's; -1 for hips */
-    double offset_m[3];  /* rest translation from the parent (hips: 0, the root carries it) */
-    bool has_end;        /* a leaf (head, wrists, ankles): where its bone ends */
-    double end_m[3];     /* in the leaf's own rest frame; 0 unless has_end */
+    char name[32];      /* "hips", "spine", ... */
+    int parent;         /* index of the parent joint, < this one's; -1 for hips */
+    double offset_m[3]; /* rest translation from the parent (hips: 0, the root carries it) */
+    bool has_end;       /* a leaf (head, wrists, ankles): where its bone ends */
+    double end_m[3];    /* in the leaf's own rest frame; 0 unless has_end */
 };
 
 /* The server's `welcome`, kept by the client from its arrival until it is freed. */
 struct prim_client_welcome {
     char session[PRIM_CLIENT_ID_MAX + 1];
-    char secret[33];     /* what joining the session takes; "" when this hello joined one */
-    double rate_hz;      /* the session's tick rate, > 0 */
-    double t0_unix_s;    /* wall-clock time frame seq 0 was due: seq is due at t0 + seq / rate */
+    char secret[33];  /* what joining the session takes; "" when this hello joined one */
+    double rate_hz;   /* the session's tick rate, > 0 */
+    double t0_unix_s; /* wall-clock time frame seq 0 was due: seq is due at t0 + seq / rate */
     enum prim_client_format format;
-    int binary_version;  /* 1 or 2 for binary frames, 0 for JSON */
-    size_t joint_count;  /* PRIM_CLIENT_JOINTS */
+    int binary_version;                                  /* 1 or 2 for binary frames, 0 for JSON */
+    size_t joint_count;                                  /* PRIM_CLIENT_JOINTS */
     struct prim_client_joint joints[PRIM_CLIENT_JOINTS]; /* parent before child */
 };
 
@@ -139,10 +139,10 @@ struct prim_client_agent {
 
 /* A frame; borrowed for the callback: copy what is to outlive it. */
 struct prim_client_frame {
-    uint64_t seq;   /* increases by 1 a tick; binary frames carry it modulo 2^32 */
-    double t_s;     /* session time, seq / rate_hz; 0 unless decoded */
-    bool decoded;   /* false with PRIM_CLIENT_FRAMES_COUNT: only seq (and, for binary
-                       frames, agent_count) are filled, and agents is NULL */
+    uint64_t seq; /* increases by 1 a tick; binary frames carry it modulo 2^32 */
+    double t_s;   /* session time, seq / rate_hz; 0 unless decoded */
+    bool decoded; /* false with PRIM_CLIENT_FRAMES_COUNT: only seq (and, for binary
+                     frames, agent_count) are filled, and agents is NULL */
     size_t agent_count;
     const struct prim_client_agent *agents; /* [agent_count] */
 };
@@ -176,13 +176,13 @@ struct prim_client_snapshot_agent {
 /* An event; borrowed for the callback, strings and arrays included. */
 struct prim_client_event {
     enum prim_client_event_type type;
-    bool has_req;   /* a reply to one of this client's requests: */
-    uint64_t req;   /* the req that request's call gave back */
-    uint64_t seq;   /* the first frame that shows it; 0 for ERROR */
-    const char *id; /* the agent; NULL for SNAPSHOT and ERROR */
-    struct prim_client_plan plan;                     /* PLAN, REPLANNED */
-    size_t agent_count;                               /* SNAPSHOT */
-    const struct prim_client_snapshot_agent *agents;  /* SNAPSHOT: [agent_count] */
+    bool has_req;                 /* a reply to one of this client's requests: */
+    uint64_t req;                 /* the req that request's call gave back */
+    uint64_t seq;                 /* the first frame that shows it; 0 for ERROR */
+    const char *id;               /* the agent; NULL for SNAPSHOT and ERROR */
+    struct prim_client_plan plan; /* PLAN, REPLANNED */
+    size_t agent_count;           /* SNAPSHOT */
+    const struct prim_client_snapshot_agent *agents; /* SNAPSHOT: [agent_count] */
     const char *code;    /* ERROR: "unknown_agent", ... (proto/README.md's table) */
     const char *message; /* ERROR: the server's sentence */
 };
@@ -208,17 +208,17 @@ enum prim_client_frame_detail {
 /* How to connect. Zero-initialised members take the defaults. Strings are borrowed for the
  * call and copied. */
 struct prim_client_options {
-    const char *host;          /* required: name or address */
-    int port;                  /* required: 1 to 65535 */
-    const char *path;          /* NULL: "/v1/stream" */
-    const char *token;         /* the server's shared secret, when it has one; NULL: none */
+    const char *host;  /* required: name or address */
+    int port;          /* required: 1 to 65535 */
+    const char *path;  /* NULL: "/v1/stream" */
+    const char *token; /* the server's shared secret, when it has one; NULL: none */
     enum prim_client_format format;
-    int binary_version;        /* for binary frames: 1 or 2; 0: 2 (contacts and ground) */
-    double rate_hz;            /* a new session's rate, 30 to 240 Hz; 0: the server's */
-    const char *session;       /* join this session; NULL: create one */
-    const char *secret;        /* with session: its secret, from the welcome that made it */
+    int binary_version;  /* for binary frames: 1 or 2; 0: 2 (contacts and ground) */
+    double rate_hz;      /* a new session's rate, 30 to 240 Hz; 0: the server's */
+    const char *session; /* join this session; NULL: create one */
+    const char *secret;  /* with session: its secret, from the welcome that made it */
     enum prim_client_frame_detail frames;
-    int connect_timeout_ms;    /* prim_client_connect() only; 0: 10000 */
+    int connect_timeout_ms; /* prim_client_connect() only; 0: 10000 */
 };
 
 /* The callbacks; any may be NULL. They run inside the service functions, in the loop's
@@ -324,8 +324,8 @@ PRIM_CLIENT_EXPORT int prim_client_goal(struct prim_client *client, const char *
                                         struct prim_client_error *err);
 
 /* `stop`: agent id drops its goal, finishes the action in play and stands. */
-PRIM_CLIENT_EXPORT int prim_client_stop(struct prim_client *client, const char *id,
-                                        uint64_t *req, struct prim_client_error *err);
+PRIM_CLIENT_EXPORT int prim_client_stop(struct prim_client *client, const char *id, uint64_t *req,
+                                        struct prim_client_error *err);
 
 /* `despawn`: agent id leaves the session. */
 PRIM_CLIENT_EXPORT int prim_client_despawn(struct prim_client *client, const char *id,

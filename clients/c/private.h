@@ -21,7 +21,7 @@ struct lws;
 
 struct prim_client {
     struct prim_client_loop *loop;
-    bool own_loop; /* made by prim_client_new() with no loop given: freed with the client */
+    bool own_loop;   /* made by prim_client_new() with no loop given: freed with the client */
     struct lws *wsi; /* NULL before the connection starts and once it has closed */
     enum prim_client_state state;
     struct prim_client_callbacks callbacks;
@@ -42,11 +42,11 @@ struct prim_client {
     struct prim_client__ws ws;
     uint64_t next_req; /* the req of the next message; hello's is 1 */
     bool bye_queued;
-    bool close_due;    /* the server's close is to be answered */
-    int close_code;    /* the server's close frame's, 0 until one came */
-    bool failing; /* the connection is to be closed, for failure's reason */
+    bool close_due;                   /* the server's close is to be answered */
+    int close_code;                   /* the server's close frame's, 0 until one came */
+    bool failing;                     /* the connection is to be closed, for failure's reason */
     struct prim_client_error failure; /* why it failed, or (once closed) why it closed */
-    bool refused; /* the hello was answered with an error, given in refusal */
+    bool refused;                     /* the hello was answered with an error, given in refusal */
     struct prim_client_error refusal;
     unsigned char masks[PRIM_CLIENT_MASK_POOL];
     size_t masks_used;

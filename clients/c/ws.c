@@ -25,8 +25,8 @@ fail(struct prim_client__ws *ws, const char *why)
 
 size_t
 prim_client__ws_start(struct prim_client__ws *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
-                const char *host, int port, const char *path, const char *origin,
-                const char *protocol, char *out, size_t cap)
+                      const char *host, int port, const char *path, const char *origin,
+                      const char *protocol, char *out, size_t cap)
 {
     memset(ws, 0, sizeof(*ws));
     ws->state = WS_CLIENT_HANDSHAKE;
@@ -263,7 +263,7 @@ end_frame(struct prim_client__ws *ws, const struct prim_client__ws_events *event
 
 int
 prim_client__ws_receive(struct prim_client__ws *ws, const unsigned char *p, size_t n,
-                  const struct prim_client__ws_events *events, void *user)
+                        const struct prim_client__ws_events *events, void *user)
 {
     if (ws->state == WS_CLIENT_FAILED)
         return -1;
@@ -316,8 +316,8 @@ prim_client__ws_receive(struct prim_client__ws *ws, const unsigned char *p, size
 }
 
 size_t
-prim_client__ws_frame(unsigned char *out, size_t cap, enum prim_client__ws_opcode opcode, const void *payload,
-                size_t n, const unsigned char mask[4])
+prim_client__ws_frame(unsigned char *out, size_t cap, enum prim_client__ws_opcode opcode,
+                      const void *payload, size_t n, const unsigned char mask[4])
 {
     if (opcode >= WS_OP_CLOSE && n > WS_CLIENT_CONTROL_MAX)
         return 0;

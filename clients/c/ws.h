@@ -44,7 +44,8 @@ enum prim_client__ws_opcode {
     WS_OP_PONG = 0xa,
 };
 
-/* What the parser reports, to the user pointer given to prim_client__ws_receive(). Any may be NULL. */
+/* What the parser reports, to the user pointer given to prim_client__ws_receive(). Any may
+ * be NULL. */
 struct prim_client__ws_events {
     void (*open)(void *user); /* the handshake was accepted */
     /* A piece of a data message; first and final say where it sits in the message. An empty
@@ -80,18 +81,19 @@ struct prim_client__ws {
 /* Starts a connection: writes into out the GET request that asks host:port for path, with
  * Origin origin (NULL for none) and subprotocol protocol (NULL for none), and the nonce key.
  * Returns its length, or 0 if it does not fit in cap or a name is too long. */
-size_t prim_client__ws_start(struct prim_client__ws *ws, const unsigned char key[WS_CLIENT_KEY_BYTES],
-                       const char *host, int port, const char *path, const char *origin,
-                       const char *protocol, char *out, size_t cap);
+size_t prim_client__ws_start(struct prim_client__ws *ws,
+                             const unsigned char key[WS_CLIENT_KEY_BYTES], const char *host,
+                             int port, const char *path, const char *origin, const char *protocol,
+                             char *out, size_t cap);
 
 /* Takes the next n bytes that came from the server, reporting what they complete. Returns 0,
  * or -1 once the connection has failed (ws->error says why; nothing more is taken). */
 int prim_client__ws_receive(struct prim_client__ws *ws, const unsigned char *p, size_t n,
-                      const struct prim_client__ws_events *events, void *user);
+                            const struct prim_client__ws_events *events, void *user);
 
 /* Writes one final frame of opcode with payload masked by mask into out. Returns its length,
  * or 0 if it does not fit in cap (or a control payload is over 125 bytes). */
 size_t prim_client__ws_frame(unsigned char *out, size_t cap, enum prim_client__ws_opcode opcode,
-                       const void *payload, size_t n, const unsigned char mask[4]);
+                             const void *payload, size_t n, const unsigned char mask[4]);
 
 #endif

@@ -121,7 +121,7 @@ start(struct prim_client__ws *ws)
     char request[1024];
     size_t n =
         prim_client__ws_start(ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
-                        "http://127.0.0.1", "prim.v1", request, sizeof(request));
+                              "http://127.0.0.1", "prim.v1", request, sizeof(request));
     ASSERT(n > 0);
     ASSERT_EQ(n, strlen(request));
 }
@@ -131,9 +131,9 @@ test_request_and_accept(void)
 {
     struct prim_client__ws ws;
     char request[1024];
-    size_t n =
-        prim_client__ws_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081, "/v1/stream",
-                        "http://127.0.0.1", "prim.v1", request, sizeof(request));
+    size_t n = prim_client__ws_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081,
+                                     "/v1/stream", "http://127.0.0.1", "prim.v1", request,
+                                     sizeof(request));
     ASSERT(n > 0);
     ASSERT_STR_EQ(ws.accept, RFC_ACCEPT);
     ASSERT_STR_EQ(request, "GET /v1/stream HTTP/1.1\r\n"
@@ -148,7 +148,7 @@ test_request_and_accept(void)
     ASSERT_EQ(ws.state, WS_CLIENT_HANDSHAKE);
     /* too small a buffer is refused, not truncated */
     ASSERT_EQ(prim_client__ws_start(&ws, (const unsigned char *)RFC_NONCE, "127.0.0.1", 8081,
-                              "/v1/stream", NULL, NULL, request, 64),
+                                    "/v1/stream", NULL, NULL, request, 64),
               0);
 }
 
