@@ -76,6 +76,15 @@ test_client_ws = executable('test-client-ws', 'unit/test-client-ws.c',
 )
 test('client-ws', test_client_ws, suite: 'unit', env: test_env, timeout: 60)
 
+# libprim-client's decoding of the server's messages (clients/c/frame.c, message.c).
+test_client_messages = executable('test-client-messages', 'unit/test-client-messages.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: prim_client_internal_dep,
+  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+)
+test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
+
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
