@@ -77,3 +77,19 @@ test('web-page', debian_python,
   args: [files('web-page.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'web-page'],
   suite: 'integration', env: test_env, timeout: 60)
+
+# libprim-client (clients/c) against a real primd, through its header only.
+test_client = executable('test-client', 'test-client.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: [libprim_client_dep, libprim_dep],
+)
+test('client', debian_python,
+  args: [files('client-test.py'), test_client, primd_exe, meson.current_build_dir() / 'client'],
+  suite: 'integration', env: test_env, timeout: 120)
+
+# libprim-client installed into a folder of its own, then used as a program outside would.
+test('client-install', find_program('client-install.sh'),
+  args: [meson.project_build_root(), get_option('prefix'), get_option('libdir'),
+    meson.project_version(), meson.current_build_dir() / 'client-install'],
+  suite: 'integration', timeout: 120)
