@@ -95,10 +95,13 @@ fuzz_targets = {
   'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh'],
   'proto': [meson.project_source_root() / 'proto/examples', meson.project_source_root() / 'proto/examples/invalid',
     meson.current_source_dir() / 'fuzz/corpus/proto'],
+  'client': [meson.project_source_root() / 'proto/examples', meson.project_source_root() / 'proto/examples/invalid',
+    meson.current_source_dir() / 'fuzz/corpus/client'],
 }
+fuzz_deps = {'proto': primd_dep, 'client': prim_client_internal_dep}
 
 foreach name, corpus : fuzz_targets
-  fuzz_dep = name == 'proto' ? primd_dep : libprim_dep
+  fuzz_dep = fuzz_deps.get(name, libprim_dep)
   replay = executable('fuzz-' + name + '-replay',
     'fuzz/fuzz-' + name + '.c', 'fuzz/replay.c',
     dependencies: fuzz_dep,
