@@ -16,10 +16,9 @@
  */
 #include <errno.h>
 #include <libwebsockets.h>
-#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 #include <sys/random.h>
 #include <time.h>
 
@@ -333,7 +332,7 @@ finish(struct prim_client *client)
         else if (client->ws.state == WS_CLIENT_HANDSHAKE)
             prim_client__fail(&client->failure, PRIM_CLIENT_ECONNECT,
                               "the server closed the connection without answering the "
-                              "handshake");
+                              "handshake (is the path right?)");
         else
             prim_client__fail(&client->failure, PRIM_CLIENT_ECLOSED,
                               "the connection closed without a close frame from the server");
@@ -425,45 +424,56 @@ callback(struct lws *wsi, enum lws_callback_reasons reason, void *user, void *in
 
 /* ---- clients ---- */
 
+/* What primd takes as a token: 1 to 255 visible ASCII characters. */
+static bool
+is_token(const char *s)
+{
+    size_t n = 0;
+    for (; s[n] != '\0'; n++)
+        if (s[n] <= ' ' || s[n] > '~')
+            return false;
+    return n >= 1 && n <= 255;
+}
+
 static int
-check_options(const struct prim_client_options *o, struct prim_client_error *err)
+check_options(const struct prim_client_options *o, const char *call, struct prim_client_error *err)
 {
     const char *path = o->path != NULL ? o->path : DEFAULT_PATH;
     if (o->host == NULL || o->host[0] == '\0' || strlen(o->host) >= 256)
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected a host name or address of 1 to 255 "
-                                 "bytes");
+                                 "%s: expected a host name or address of 1 to 255 bytes", call);
     if (o->port < 1 || o->port > 65535)
-        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected a port 1 to 65535, got %d", o->port);
+        return prim_client__fail(err, PRIM_CLIENT_EINVAL, "%s: expected a port 1 to 65535, got %d",
+                                 call, o->port);
     if (path[0] != '/' || strlen(path) >= 512)
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected a path starting with '/', shorter "
-                                 "than 512 bytes");
+                                 "%s: expected a path starting with '/', shorter than 512 bytes",
+                                 call);
     if (o->format != PRIM_CLIENT_FORMAT_JSON && o->format != PRIM_CLIENT_FORMAT_BINARY)
-        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected format JSON or BINARY");
+        return prim_client__fail(err, PRIM_CLIENT_EINVAL, "%s: expected format JSON or BINARY",
+                                 call);
     if (o->binary_version < 0 || o->binary_version > 2)
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected binary_version 0 (2), 1 or 2, got %d",
+                                 "%s: expected binary_version 0 (2), 1 or 2, got %d", call,
                                  o->binary_version);
     if (o->rate_hz != 0.0 && !(o->rate_hz >= 30.0 && o->rate_hz <= 240.0))
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected rate_hz 30 to 240, or 0 for the "
-                                 "server's, got %g",
-                                 o->rate_hz);
+                                 "%s: expected rate_hz 30 to 240, or 0 for the server's, got %g",
+                                 call, o->rate_hz);
+    if (o->token != NULL && !is_token(o->token))
+        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
+                                 "%s: expected a token of 1 to 255 visible ASCII characters", call);
     if (o->session != NULL && !prim_client__is_id(o->session))
         return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected a session id of 1 to 64 of "
-                                 "[A-Za-z0-9_.-]");
+                                 "%s: expected a session id of 1 to 64 of [A-Za-z0-9_.-]", call);
     if (o->session != NULL && (o->secret == NULL || strlen(o->secret) != 32 ||
                                strspn(o->secret, "0123456789abcdef") != 32))
-        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: joining a session takes its secret, 32 "
-                                 "lowercase hexadecimal digits");
+        return prim_client__fail(
+            err, PRIM_CLIENT_EINVAL,
+            "%s: joining a session takes its secret, 32 lowercase hexadecimal digits", call);
     if (o->frames != PRIM_CLIENT_FRAMES_DECODE && o->frames != PRIM_CLIENT_FRAMES_COUNT)
-        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected frames DECODE or COUNT");
+        return prim_client__fail(err, PRIM_CLIENT_EINVAL, "%s: expected frames DECODE or COUNT",
+                                 call);
     return 0;
 }
 
@@ -480,21 +490,21 @@ release(struct prim_client *client)
     free(client);
 }
 
-int
-prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
-                const struct prim_client_options *options,
-                const struct prim_client_callbacks *callbacks, void *user,
-                struct prim_client_error *err)
+/* prim_client_new(), for call. */
+static int
+start(struct prim_client **out, struct prim_client_loop *loop,
+      const struct prim_client_options *options, const struct prim_client_callbacks *callbacks,
+      void *user, const char *call, struct prim_client_error *err)
 {
     if (out == NULL || options == NULL)
-        return prim_client__fail(err, PRIM_CLIENT_EINVAL,
-                                 "prim_client_new: expected out and options, not NULL");
-    int rc = check_options(options, err);
+        return prim_client__fail(err, PRIM_CLIENT_EINVAL, "%s: expected out and options, not NULL",
+                                 call);
+    int rc = check_options(options, call, err);
     if (rc < 0)
         return rc;
     struct prim_client *client = calloc(1, sizeof(*client));
     if (client == NULL)
-        return prim_client__fail(err, PRIM_CLIENT_ENOMEM, "prim_client_new: out of memory");
+        return prim_client__fail(err, PRIM_CLIENT_ENOMEM, "%s: out of memory", call);
     client->state = PRIM_CLIENT_CONNECTING;
     if (callbacks != NULL)
         client->callbacks = *callbacks;
@@ -515,7 +525,7 @@ prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
     client->masks_used = PRIM_CLIENT_MASK_POOL; /* drawn at the first frame */
     if (options->token != NULL && (client->token = strdup(options->token)) == NULL) {
         release(client);
-        return prim_client__fail(err, PRIM_CLIENT_ENOMEM, "prim_client_new: out of memory");
+        return prim_client__fail(err, PRIM_CLIENT_ENOMEM, "%s: out of memory", call);
     }
     client->loop = loop;
     if (loop == NULL) {
@@ -544,7 +554,7 @@ prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
     client->wsi = lws_client_connect_via_info(&ci);
     client->callbacks = saved;
     if (client->wsi == NULL || client->state == PRIM_CLIENT_CLOSED) {
-        rc = prim_client__fail(err, PRIM_CLIENT_ECONNECT, "prim_client_new: %s",
+        rc = prim_client__fail(err, PRIM_CLIENT_ECONNECT, "%s: %s", call,
                                client->failing ? client->failure.text
                                                : "libwebsockets could not start the connection");
         if (client->wsi != NULL)
@@ -554,6 +564,15 @@ prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
     }
     *out = client;
     return 0;
+}
+
+int
+prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
+                const struct prim_client_options *options,
+                const struct prim_client_callbacks *callbacks, void *user,
+                struct prim_client_error *err)
+{
+    return start(out, loop, options, callbacks, user, "prim_client_new", err);
 }
 
 void
@@ -580,7 +599,7 @@ prim_client_connect(struct prim_client **out, const struct prim_client_options *
     int timeout_ms =
         options->connect_timeout_ms > 0 ? options->connect_timeout_ms : CONNECT_TIMEOUT_MS;
     struct prim_client *client;
-    int rc = prim_client_new(&client, NULL, options, callbacks, user, err);
+    int rc = start(&client, NULL, options, callbacks, user, "prim_client_connect", err);
     if (rc < 0)
         return rc;
     struct timespec start, now;

@@ -9,7 +9,6 @@
  * skipped; a welcome that does fails the connection (EPROTO), since nothing can follow it.
  */
 #include <jansson.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,7 +18,7 @@
 
 /* ---- requests ---- */
 
-/* The text of msg, taking it; NULL if either is missing. */
+/* The text of msg, which it takes; NULL if msg is NULL or memory runs out. */
 static char *
 dump(json_t *msg)
 {
@@ -157,7 +156,7 @@ decode_agent(const json_t *a, struct prim_client_agent *out)
         if (!get_floats(json_array_get(rot, j), 4, out->rot[j]))
             return false;
 
-    /* contacts and ground came with issue 20's extension: both or neither */
+    /* contacts and ground came later into v1 (an older primd sends neither): both or neither */
     const json_t *contacts = json_object_get(a, "contacts"), *ground = json_object_get(a, "ground");
     memset(out->contacts, 0, sizeof(out->contacts));
     memset(out->ground_position_m, 0, sizeof(out->ground_position_m));

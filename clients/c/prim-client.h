@@ -211,7 +211,7 @@ struct prim_client_options {
     const char *host;  /* required: name or address */
     int port;          /* required: 1 to 65535 */
     const char *path;  /* NULL: "/v1/stream" */
-    const char *token; /* the server's shared secret, when it has one; NULL: none */
+    const char *token; /* the server's shared secret (1 to 255 visible ASCII); NULL: none */
     enum prim_client_format format;
     int binary_version;  /* for binary frames: 1 or 2; 0: 2 (contacts and ground) */
     double rate_hz;      /* a new session's rate, 30 to 240 Hz; 0: the server's */
@@ -236,7 +236,8 @@ struct prim_client_callbacks {
 
 /*
  * A loop for clients that share one thread's poll. Returns 0 and *out (owned: free it with
- * prim_client_loop_free() after its clients), or PRIM_CLIENT_ENOMEM.
+ * prim_client_loop_free() after its clients), or PRIM_CLIENT_ENOMEM. Sets libwebsockets'
+ * logger, which is the process's, to the one of prim_client_log_to().
  */
 PRIM_CLIENT_EXPORT int prim_client_loop_new(struct prim_client_loop **out,
                                             struct prim_client_error *err);
@@ -258,8 +259,8 @@ PRIM_CLIENT_EXPORT int prim_client_loop_service(struct prim_client_loop *loop, i
  * the service calls that follow, and so does a failure to connect (the closed callback).
  * loop: borrowed, and outlives the client; NULL gives the client a loop of its own.
  * callbacks: copied; user: handed to them. Returns 0 and *out (owned: prim_client_free()),
- * or PRIM_CLIENT_EINVAL (a missing host, a port outside 1..65535, an id or secret of the
- * wrong form, a rate outside 30..240, a binary_version other than 0, 1, 2),
+ * or PRIM_CLIENT_EINVAL (a missing host, a port outside 1..65535, a token, id or secret of
+ * the wrong form, a rate outside 30..240, a binary_version other than 0, 1, 2),
  * PRIM_CLIENT_ENOMEM, PRIM_CLIENT_ECONNECT (the connection could not even start).
  */
 PRIM_CLIENT_EXPORT int prim_client_new(struct prim_client **out, struct prim_client_loop *loop,
@@ -282,7 +283,8 @@ PRIM_CLIENT_EXPORT int prim_client_connect(struct prim_client **out,
 
 /*
  * Closes the connection at once (no `bye`; see prim_client_bye()) and frees the client, and
- * its loop if it has one of its own. Not from inside a callback. NULL is a no-op.
+ * its loop if it has one of its own; the other clients of a shared loop go on. Not from
+ * inside a callback. NULL is a no-op.
  */
 PRIM_CLIENT_EXPORT void prim_client_free(struct prim_client *client);
 
@@ -293,6 +295,7 @@ PRIM_CLIENT_EXPORT void prim_client_free(struct prim_client *client);
 PRIM_CLIENT_EXPORT int prim_client_service(struct prim_client *client, int timeout_ms,
                                            struct prim_client_error *err);
 
+/* Where the connection is (see enum prim_client_state). */
 PRIM_CLIENT_EXPORT enum prim_client_state prim_client_state(const struct prim_client *client);
 
 /* The welcome (borrowed, the client's until it is freed), or NULL before it came. */
@@ -335,8 +338,9 @@ PRIM_CLIENT_EXPORT int prim_client_despawn(struct prim_client *client, const cha
 PRIM_CLIENT_EXPORT int prim_client_bye(struct prim_client *client, struct prim_client_error *err);
 
 /*
- * Where libwebsockets' error lines go: emit, or nowhere (NULL, the default). lws's logger is
- * one for the whole process: this sets it, for every loop made after the call.
+ * Where libwebsockets' error lines go: emit (each line ends with a newline), or nowhere
+ * (NULL, the default): the library itself never prints. It applies to every loop at once,
+ * lws's logger being one for the whole process; call it before loops run in other threads.
  */
 PRIM_CLIENT_EXPORT void prim_client_log_to(void (*emit)(const char *line));
 

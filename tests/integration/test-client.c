@@ -468,7 +468,11 @@ case_errors(const char *host, int port)
     struct prim_client *none = NULL;
     ASSERT_EQ(prim_client_connect(&none, &bad, NULL, NULL, &err), PRIM_CLIENT_EINVAL);
     ASSERT(none == NULL);
-    ASSERT(strstr(err.text, "port 1 to 65535, got 70000") != NULL);
+    ASSERT(strstr(err.text, "prim_client_connect: expected a port 1 to 65535, got 70000") ==
+           err.text);
+    bad = (struct prim_client_options){.host = host, .port = port, .token = "two words"};
+    ASSERT_EQ(prim_client_connect(&none, &bad, NULL, NULL, &err), PRIM_CLIENT_EINVAL);
+    ASSERT(strstr(err.text, "token") != NULL);
     bad = (struct prim_client_options){.host = host, .port = port, .session = "s1"};
     ASSERT_EQ(prim_client_connect(&none, &bad, NULL, NULL, &err), PRIM_CLIENT_EINVAL);
     ASSERT(strstr(err.text, "secret") != NULL);
