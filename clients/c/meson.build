@@ -28,5 +28,5 @@ import('pkgconfig').generate(libprim_client,
 libprim_client_dep = declare_dependency(link_with: libprim_client, include_directories: '.')
 
 # The README's example, built so that it keeps compiling.
-prim_client_example = executable('prim-client-example', 'example.c',
+executable('prim-client-example', 'example.c',
   dependencies: libprim_client_dep)
