@@ -68,13 +68,22 @@ test_address = executable('test-address', 'unit/test-address.c',
 )
 test('address', test_address, suite: 'unit', env: test_env, timeout: 60)
 
-# primload's WebSocket client framing (tools/wsclient.c).
-test_wsclient = executable('test-wsclient', 'unit/test-wsclient.c',
+# libprim-client's WebSocket framing (clients/c/ws.c).
+test_client_ws = executable('test-client-ws', 'unit/test-client-ws.c',
   link_with: harness,
   include_directories: harness_inc,
-  dependencies: wsclient_dep,
+  dependencies: prim_client_internal_dep,
 )
-test('wsclient', test_wsclient, suite: 'unit', env: test_env, timeout: 60)
+test('client-ws', test_client_ws, suite: 'unit', env: test_env, timeout: 60)
+
+# libprim-client's decoding of the server's messages (clients/c/frame.c, message.c).
+test_client_messages = executable('test-client-messages', 'unit/test-client-messages.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: prim_client_internal_dep,
+  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+)
+test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
 
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
@@ -86,10 +95,13 @@ fuzz_targets = {
   'bvh': [meson.current_source_dir() / 'data/valid/bvh', meson.current_source_dir() / 'data/invalid/bvh'],
   'proto': [meson.project_source_root() / 'proto/examples', meson.project_source_root() / 'proto/examples/invalid',
     meson.current_source_dir() / 'fuzz/corpus/proto'],
+  'client': [meson.project_source_root() / 'proto/examples', meson.project_source_root() / 'proto/examples/invalid',
+    meson.current_source_dir() / 'fuzz/corpus/client'],
 }
+fuzz_deps = {'proto': primd_dep, 'client': prim_client_internal_dep}
 
 foreach name, corpus : fuzz_targets
-  fuzz_dep = name == 'proto' ? primd_dep : libprim_dep
+  fuzz_dep = fuzz_deps.get(name, libprim_dep)
   replay = executable('fuzz-' + name + '-replay',
     'fuzz/fuzz-' + name + '.c', 'fuzz/replay.c',
     dependencies: fuzz_dep,

@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: MIT
 #
 # libprim's folders and the order between them: core -> import -> learn -> model -> synth, the
-# daemon and the tools on top. Every #include "x.h" of a file in lib/ names a header of its own
+# daemon, the tools and the clients on top. Every #include "x.h" of a file in lib/ names a header of its own
 # folder or of one before it (prim.h, the public header, from anywhere); a header name is in
-# one folder only. The daemon and the tools include prim.h alone of the library, but for the
-# includes listed in REACHING_PAST, which the tools still need (a clip built from poses, the
-# library's random generator): a new one fails, and so does one listed that is gone.
+# one folder only. The daemon, the tools and the clients include prim.h alone of the library
+# (the clients not even that), but for the includes listed in REACHING_PAST, which the tools
+# still need (a clip built from poses, the library's random generator): a new one fails, and
+# so does one listed that is gone.
 # Usage: include-order.py SOURCE_ROOT
 import os
 import re
@@ -60,16 +61,17 @@ for folder in ORDER:
                                 f"lib/{folder} ({' -> '.join(ORDER)})")
 
 seen = set()
-for top in ("daemon", "tools"):
+for top in ("daemon", "tools", "clients"):
     for path in sources(top):
         rel = os.path.relpath(path, root)
         for name in includes(path):
             checked += 1
-            if name in home:
+            # A quoted include is looked for beside the file first (clients/c has a private.h)
+            if name in home and not os.path.exists(os.path.join(os.path.dirname(path), name)):
                 seen.add((rel, name))
                 if (rel, name) not in REACHING_PAST:
-                    failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon and "
-                                    "the tools use prim.h alone")
+                    failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon, "
+                                    "the tools and the clients use prim.h alone")
 for rel, name in sorted(REACHING_PAST - seen):
     failures.append(f"{rel} no longer includes {name}: take it out of REACHING_PAST")
 
