@@ -1,12 +1,12 @@
 # SPDX-License-Identifier: MIT
 #
 # libprim's folders and the order between them: core -> import -> learn -> model -> synth, the
-# daemon, the tools and the clients on top. Every #include "x.h" of a file in lib/ names a header of its own
-# folder or of one before it (prim.h, the public header, from anywhere); a header name is in
-# one folder only. The daemon, the tools and the clients include prim.h alone of the library
-# (the clients not even that), but for the includes listed in REACHING_PAST, which the tools
-# still need (a clip built from poses, the library's random generator): a new one fails, and
-# so does one listed that is gone.
+# daemon, the tools and the clients on top. Every #include "x.h" of a file in lib/ names a
+# header of its own folder or of one before it (prim.h, the public header, from anywhere); a
+# header name is in one folder only. The daemon, the tools and the clients include prim.h
+# alone of the library (the clients not even that), but for the includes listed in
+# REACHING_PAST, which the tools still need (a clip built from poses, the library's random
+# generator): a new one fails, and so does one listed that is gone.
 # Usage: include-order.py SOURCE_ROOT
 import os
 import re
