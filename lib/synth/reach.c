@@ -168,7 +168,8 @@ prim__reach_stance(struct prim_agent *a)
  * A target beyond the reach of the arm (its wrist given; shoulder, elbow and wrist follow
  * each other in the contract's joints) from where the primitives put the shoulder: the spine
  * bends towards it (about the axis across the spine-to-shoulder and spine-to-target lines)
- * until the shoulder is within REACH_SPAN of the arm's length from it, times b. Updates
+ * until the shoulder is within REACH_SPAN of the arm's length from it (or, for a target
+ * further than that, until the shoulder points at it), times b. Updates
  * rot, world_rot and pos (hips-relative) of the whole pose.
  */
 _Static_assert(PRIM_JOINT_L_WRIST == PRIM_JOINT_L_SHOULDER + 2 &&
@@ -189,7 +190,9 @@ bend_to_reach(const struct prim_model *m, double rot[PRIM_JOINT_COUNT * 4],
         t[k] = target[k] - pivot[k];
     }
     double nv = prim__norm3(v), nt = prim__norm3(t);
-    if (prim__norm3(st) <= span || nv < 1e-6 || nt < 1e-6 || nt > nv + span)
+    /* A target further than the bent spine can bring the shoulder within span of it: the
+     * spine bends all the way towards it (then is 0), as it does the moment it comes in. */
+    if (prim__norm3(st) <= span || nv < 1e-6 || nt < 1e-6)
         return;
     double now = acos(fmax(-1.0, fmin(1.0, (v[0] * t[0] + v[1] * t[1] + v[2] * t[2]) / (nv * nt))));
     double then = acos(fmax(-1.0, fmin(1.0, (nv * nv + nt * nt - span * span) / (2.0 * nv * nt))));
