@@ -19,6 +19,10 @@
 #include "private.h"
 
 #define PRIM__AGENT_BETA (PRIM_PI / 5.0) /* Eq. 2's half-width of the blend, rad of phase */
+/* The reach's map is asked for heights down to this much below its lowest instance: its
+ * reaches stop 10-17 cm above the heights they are asked for (LWLR averages the deepest with
+ * their neighbours), so a target on the floor needs the map's linear trend a little beyond. */
+#define PRIM__REACH_BELOW_M 0.2
 #define PRIM__AGENT_MAX_SOURCES PRIM__RUNTIME_MAX_SOURCES
 #define PRIM__AGENT_STAND 0         /* action "type" of the held pose */
 #define PRIM__AGENT_STAND_OMEGA 4.0 /* rad/s: the oscillator idles at this rate while standing */

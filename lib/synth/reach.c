@@ -129,7 +129,7 @@ reach_palm(const struct prim_agent *a, double h, double want_h, double at[2])
 /*
  * The reach for the goal: the height to ask its map for, so that the palm comes to the
  * goal's height (the map's reaches stop 10-17 cm above the heights they are asked for: a
- * few secant steps, within the heights trained on), and where the goal must lie from the
+ * few secant steps, within the heights trained on and PRIM__REACH_BELOW_M below), and where the goal must lie from the
  * hips when the reach begins for the primitives alone to bring the palm to it (stance):
  * not where the data's actors stood from theirs (the comfort distance), since the learned
  * reach reaches further.
@@ -138,7 +138,7 @@ void
 prim__reach_stance(struct prim_agent *a)
 {
     const struct prim__action_range *r = &a->rt->range[PRIM__ACTION_REACH];
-    double lo = r->height_lo_m, hi = r->height_hi_m, want = a->goal[1];
+    double lo = r->height_lo_m - PRIM__REACH_BELOW_M, hi = r->height_hi_m, want = a->goal[1];
     double asked[2] = {want, 0.0}, got[2] = {0.0, 0.0}, at[2] = {a->model->comfort_m, 0.0};
     got[0] = reach_palm(a, asked[0], want, at);
     a->reach_height = asked[0];

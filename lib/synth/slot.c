@@ -24,8 +24,11 @@ prim__slot_fill_asked(const struct prim_agent *a, const struct prim__planned *p,
     const struct prim__action_range *r = &a->rt->range[p->type];
     bool turns = r->turn_hi_rad > 0.0;
     double q[3] = {p->length_m, p->duration_s, turns ? p->turn_rad : p->height_m};
-    for (size_t k = 0; k < am->n_inputs; k++)
-        q[k] = fmin(fmax(q[k], r->input_lo[k]), r->input_hi[k]);
+    for (size_t k = 0; k < am->n_inputs; k++) {
+        bool reach_height = p->type == PRIM__ACTION_REACH && k == 2;
+        q[k] = fmin(fmax(q[k], r->input_lo[k] - (reach_height ? PRIM__REACH_BELOW_M : 0.0)),
+                     r->input_hi[k]);
+    }
     double y[PRIM__SIGNALS * (2 + PRIM__AGENT_MAX_SOURCES)];
     bool tabled = !(turns && fabs(q[2]) >= TABLE_TURN_RAD) &&
                   prim__runtime_map(a->rt, a->model, p->type, q[0], q[1], y);
