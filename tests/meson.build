@@ -24,12 +24,12 @@ unit_tests = [
   'lwlr',
   'model',
   'hopf',
-  'evaluator',
+  'source-table',
   'signals',
   'planner',
   'runtime',
   'agent',
-  'eval',
+  'quality',
 ]
 
 foreach name : unit_tests

@@ -7,9 +7,9 @@
 #include <string.h>
 
 #include "clip.h"
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
-#include "skeleton.h"
 
 static const char *const joint_names[PRIM_JOINT_COUNT] = {
     "hips",       "spine",   "chest",   "neck",  "head",   "l_shoulder",

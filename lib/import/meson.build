@@ -6,9 +6,9 @@ libprim_sources += files(
   'bvh.c',
   'clip.c',
   'gltf.c',
+  'kinematics.c',
   'retarget.c',
   'segment.c',
   'signals.c',
-  'skeleton.c',
   'take.c',
 )

@@ -22,10 +22,10 @@
 #include <string.h>
 
 #include "clip.h"
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
 #include "retarget.h"
-#include "skeleton.h"
 
 enum side { SIDE_NONE, SIDE_LEFT, SIDE_RIGHT };
 

@@ -67,11 +67,11 @@
 #include <string.h>
 
 #include "clip.h"
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
 #include "segment.h"
 #include "signals.h"
-#include "skeleton.h"
 
 /*
  * Gaussian smoothing of tracked positions, s. Joint positions jitter by up to a centimetre

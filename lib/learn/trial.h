@@ -5,7 +5,7 @@
  * heel strike to left heel strike and reaches while standing with the right hand.
  *
  * This is the one mirror rule: training (train.c) takes its trials from here and so does
- * evaluation (eval.c), so a take and its mirror image are the same trials to both, and a
+ * evaluation (quality.c), so a take and its mirror image are the same trials to both, and a
  * right-foot cycle is never scored against the delays learned for the other leg. Pure, any
  * thread.
  */

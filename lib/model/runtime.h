@@ -13,10 +13,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "evaluator.h"
 #include "prim.h"
 #include "segment.h"
 #include "signals.h"
+#include "source_table.h"
 
 #define PRIM__RUNTIME_MAX_SOURCES 8
 
@@ -47,7 +47,7 @@ struct prim__runtime {
      * source j delayed for signal i, [j * PRIM__SIGNALS + i] (source-major for the loops) */
     double delta[PRIM__RUNTIME_MAX_SOURCES * PRIM__SIGNALS];
     uint32_t delta_turns[PRIM__RUNTIME_MAX_SOURCES * PRIM__SIGNALS]; /* the same, in turns
-                                                                      * (evaluator.h) */
+                                                                      * (source_table.h) */
     struct prim__action_range range[PRIM__ACTION_TYPES];
     /* What the hips travel in a gait cycle whose map is asked for length asked[k]: the
      * maps give the data's poses at a length, and the skeleton is the actors' mean, so

@@ -3,7 +3,7 @@
  * mix.c - an agent's signals from its oscillators and the weights of the actions in play
  * (prim_agent_step, steps 2 to 4; agent.h):
  *  2. Sources: follower j's state rotated by each delay, through the tabulated maps
- *     (evaluator.c) or libsvm (svr.c): s_j(t - tau_ij) for the 51 signals.
+ *     (source_table.c) or libsvm (svr.c): s_j(t - tau_ij) for the 51 signals.
  *  3. Eq. 1 with the weights of the current action, blended with the next one's over
  *     phi in [2 pi - beta, 2 pi) and with the previous one's over [0, beta) by Eq. 2; the
  *     non-periodic weights by the paper's sign rule (section 2.4), which with

@@ -10,7 +10,7 @@ executable('bench-demix', 'bench-demix.c',
   include_directories: harness_inc,
   dependencies: libprim_dep,
 )
-executable('bench-evaluator', 'bench-evaluator.c',
+executable('bench-source-table', 'bench-source-table.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: libprim_dep,

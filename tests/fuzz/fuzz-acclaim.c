@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "skeleton.h"
+#include "kinematics.h"
 #include "take.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

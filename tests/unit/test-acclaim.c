@@ -22,8 +22,8 @@
 #include <time.h>
 
 #include "harness.h"
+#include "kinematics.h"
 #include "private.h"
-#include "skeleton.h"
 #include "take.h"
 
 #define MAX_NAMES 256

@@ -27,9 +27,9 @@
 
 #include "clip.h"
 #include "harness.h"
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
-#include "skeleton.h"
 #include "take.h"
 
 #define TOL 1e-6

@@ -15,10 +15,10 @@
 
 #include "clip.h"
 #include "harness.h"
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
 #include "retarget.h"
-#include "skeleton.h"
 #include "take.h"
 
 struct spec {

@@ -12,9 +12,9 @@
 #include <string.h>
 
 #include "harness.h"
+#include "kinematics.h"
 #include "private.h"
 #include "signals.h"
-#include "skeleton.h"
 
 static void
 random_symmetric_skeleton(uint64_t *rng, double offsets[PRIM_JOINT_COUNT][3])

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * eval.c - `prim eval`: how well a model reconstructs a take, against PCA.
+ * quality.c - `prim eval`: how well a model reconstructs a take, against PCA.
  *
  * The take is cut into actions like a training take, and each action is seen in the frame
  * training saw it in (trial.h: a gait cycle from left heel strike to left heel strike, a
@@ -25,8 +25,8 @@
 
 /* Squared errors of one action's residual rebuilt by the model and by PCA. */
 static int
-eval_action(const struct prim_model *m, const struct prim_clip *clip,
-            const struct prim__action *a, double *err, double *err_pca, double *energy)
+eval_action(const struct prim_model *m, const struct prim_clip *clip, const struct prim__action *a,
+            double *err, double *err_pca, double *energy)
 {
     const struct prim__action_model *am = &m->actions[a->type];
     size_t n = m->n_samples, len = PRIM__SIGNALS * n;

@@ -1,16 +1,16 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * skeleton.c - forward kinematics (see skeleton.h).
+ * kinematics.c - forward kinematics (see kinematics.h).
  */
 #include <string.h>
 
+#include "kinematics.h"
 #include "private.h"
 #include "quat.h"
-#include "skeleton.h"
 
 void
-prim__fk(size_t n, const int *parents, const double *trans, const double *rot,
-         double *world_rot, double *world_pos)
+prim__fk(size_t n, const int *parents, const double *trans, const double *rot, double *world_rot,
+         double *world_pos)
 {
     assert(world_rot != NULL);
     for (size_t j = 0; j < n; j++) {

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-evaluator.c - the tabulated source maps against the reference evaluator: an SVR
+ * test-source-table.c - the tabulated source maps against the reference evaluator: an SVR
  * trained as train_svr() trains one (a smooth periodic unit-norm source of 64 samples, four
  * phases a sample on the radii 0.7 .. 1.3), and the shipped model's maps, agree with
  * prim__svr_predict() to PRIM__SOURCE_TABLE_TOLERANCE at dense random states of the band;
@@ -8,10 +8,10 @@
  * 2 pi and for angles of any sign and size; the radius is clamped; bad arguments are
  * refused.
  */
-#include "evaluator.h"
 #include "harness.h"
 #include "model.h"
 #include "private.h"
+#include "source_table.h"
 #include "svr.h"
 
 #define N_SAMPLES 64

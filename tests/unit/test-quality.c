@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * test-eval.c - prim_eval (lib/model/eval.c, `prim eval`) on real takes.
+ * test-quality.c - prim_eval (lib/model/quality.c, `prim eval`) on real takes.
  *
  * A take and its mirror image score the same: the model learns every gait cycle from left
  * heel strike to left heel strike and every standing reach with the right hand, so eval must

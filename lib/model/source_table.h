@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * evaluator.h - the fast source evaluator: each SVR map f_j(x, y) of the model (svr.h),
+ * source_table.h - the fast source evaluator: each SVR map f_j(x, y) of the model (svr.h),
  * tabulated on the polar state plane so that an agent's frame evaluates the paper's
  * Eq. 1 sources s_j(t - tau_ij) = f_j(R(-delta_ij) z_j(t)), i = 0 .. 50, by table look-ups
  * instead of 51 libsvm predictions over hundreds of support vectors each (section 2.2: the
@@ -14,7 +14,7 @@
  * the four coefficients of its cubic in angle, as float (the three besides the node are
  * differences of nodes, so their rounding is smaller still): 27 x 1024 x 4 floats, 442 kB a
  * source, 2.2 MB for the default model's five. Building costs 27648 predictions a source
- * (0.7 s for the default model's five, 4074 support vectors; tests/bench/bench-evaluator).
+ * (0.7 s for the default model's five, 4074 support vectors; tests/bench/bench-source-table).
  *
  * Interpolation: bicubic Catmull-Rom, in angle and in radius: the radial cell and weights
  * once a call, then per delay one cell of each of 4 rows blended radially (in float) and its
@@ -22,12 +22,12 @@
  * one cell and three multiply-adds; about 5.5 ns an evaluation against libsvm's 5 us. On
  * the cycle itself, prim__source_table_eval_cycle reads that row with the angles in
  * fixed-point turns, eight at a time where the CPU has AVX2 (four with SSE2 alone): 0.6 ns
- * against 8.9 ns off it (bench-evaluator, with AVX2).
+ * against 8.9 ns off it (bench-source-table, with AVX2).
  * Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as h^3.
  * Linear in radius would not do: the maps are not flat in r between the training radii
  * (the fit bends there), and linear interpolation left 1e-3 on the default model at these
  * 25 radii and 2.7e-4 at 49. Measured against prim__svr_predict() at 22000 random states of
- * the band (r in [0.7, 1.3], all angles, and its edges; tests/unit/test-evaluator.c):
+ * the band (r in [0.7, 1.3], all angles, and its edges; tests/unit/test-source_table.c):
  * largest error 5.0e-5 on the default model's sharpest map (RBF gamma 32, the top of svr.c's
  * default grid; 3.9e-5 on a synthetic one), 3.4e-6 and below on maps of gamma <= 8; held to
  * PRIM__SOURCE_TABLE_TOLERANCE. Outside the band the radius is clamped: the maps' targets do
@@ -37,8 +37,8 @@
  * Threads: a built table is immutable and may be read from any number of threads; the
  * evaluations allocate nothing and take no locks.
  */
-#ifndef PRIM_EVALUATOR_H
-#define PRIM_EVALUATOR_H
+#ifndef PRIM_SOURCE_TABLE_H
+#define PRIM_SOURCE_TABLE_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -114,4 +114,4 @@ void prim__source_table_eval_cycle(const struct prim__source_table *t, size_t j,
 /* One value of source j at the state (x, y) (tests, tools). */
 double prim__source_table_eval(const struct prim__source_table *t, size_t j, double x, double y);
 
-#endif /* PRIM_EVALUATOR_H */
+#endif /* PRIM_SOURCE_TABLE_H */

@@ -1,14 +1,14 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * skeleton.h - forward kinematics over a parent-before-child joint array.
+ * kinematics.h - forward kinematics over a parent-before-child joint array.
  *
  * A joint's world rotation is its parent's times its local one, G_j = G_p(j) L_j, and its
  * world position P_j = P_p(j) + G_p(j) t_j with t_j its translation from the parent. The
  * root's translation is its world position and its local rotation its world rotation.
  * Pure functions, any thread.
  */
-#ifndef PRIM_SKELETON_H
-#define PRIM_SKELETON_H
+#ifndef PRIM_KINEMATICS_H
+#define PRIM_KINEMATICS_H
 
 #include <stddef.h>
 
@@ -27,7 +27,7 @@ void prim__fk(size_t n, const int *parents, const double *trans, const double *r
  * (n_joints * 3), and, when end_pos is not NULL, the end of every joint's bone
  * (n_joints * 3; a joint without an End Site gets its own position).
  */
-void prim__take_fk(const struct prim_take *take, size_t frame, double *world_rot,
-                   double *world_pos, double *end_pos);
+void prim__take_fk(const struct prim_take *take, size_t frame, double *world_rot, double *world_pos,
+                   double *end_pos);
 
-#endif /* PRIM_SKELETON_H */
+#endif /* PRIM_KINEMATICS_H */

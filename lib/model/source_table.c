@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * evaluator.c - the SVR maps f_j tabulated on the polar state plane and read back by
- * bicubic Catmull-Rom interpolation (see evaluator.h for the grid and its error). Built once
+ * source_table.c - the SVR maps f_j tabulated on the polar state plane and read back by
+ * bicubic Catmull-Rom interpolation (see source_table.h for the grid and its error). Built once
  * from a model on any thread; read from any number of threads afterwards.
  *
  * Layout: cell[(j * ROWS + s) * N + m] holds, for f_j at radius R_MIN + (s - 1) DR (row 0
@@ -23,8 +23,8 @@
 #define HAVE_AVX2_PATH 1 /* built for any x86-64, taken where the CPU has AVX2 */
 #endif
 
-#include "evaluator.h"
 #include "private.h"
+#include "source_table.h"
 
 #define N_ANGLES PRIM__SOURCE_TABLE_ANGLES
 #define N_RADII PRIM__SOURCE_TABLE_RADII

@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * bench-evaluator - how fast the sources are evaluated: for a model (default: the shipped
+ * bench-source-table - how fast the sources are evaluated: for a model (default: the shipped
  * models/default.json) builds the source table and prints its build time and size, then
  * nanoseconds per source value on an agent's per-frame workload (every source at the 51
  * delayed states of its follower, the model's own delays, a state near the cycle) by the
@@ -9,17 +9,17 @@
  * libsvm (prim__svr_predict on the rotated states, rotations precomputed), best of --repeat
  * runs (default 5), and the largest difference between the table and libsvm.
  *
- *   build/tests/bench/bench-evaluator [--repeat N] [MODEL.json]
+ *   build/tests/bench/bench-source-table [--repeat N] [MODEL.json]
  */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "evaluator.h"
 #include "harness.h"
 #include "model.h"
 #include "private.h"
 #include "signals.h"
+#include "source_table.h"
 #include "svr.h"
 
 #define N_DELAYS PRIM__SIGNALS
@@ -43,13 +43,13 @@ main(int argc, char **argv)
         path = fallback;
     }
     if (repeat < 1) {
-        fprintf(stderr, "usage: bench-evaluator [--repeat N] [MODEL.json]\n");
+        fprintf(stderr, "usage: bench-source-table [--repeat N] [MODEL.json]\n");
         return 2;
     }
     struct prim_model *model = NULL;
     struct prim_error err = {0};
     if (prim_model_load(path, &model, &err) != 0) {
-        fprintf(stderr, "bench-evaluator: %s:%ld: %s\n", err.path, err.line, err.text);
+        fprintf(stderr, "bench-source-table: %s:%ld: %s\n", err.path, err.line, err.text);
         return 1;
     }
     size_t n_src = model->n_sources, n_sv = 0;
@@ -62,7 +62,7 @@ main(int argc, char **argv)
         struct prim__source_table *t = NULL;
         double t0 = prim_test_seconds();
         if (prim__source_table_build(model->svr, n_src, &t) != 0) {
-            fprintf(stderr, "bench-evaluator: table build failed\n");
+            fprintf(stderr, "bench-source-table: table build failed\n");
             return 1;
         }
         build_s = fmin(build_s, prim_test_seconds() - t0);
