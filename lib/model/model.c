@@ -221,9 +221,12 @@ model_dump(const struct prim_model *m)
         text_or_null(m->provenance), "report", text_or_null(m->report));
 }
 
+/* Atomically (PATH.tmp then rename); deterministic: the same model gives the same bytes. */
 int
-prim__model_save(const struct prim_model *model, const char *path, struct prim_error *err)
+prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err)
 {
+    if (model == NULL || path == NULL)
+        return prim__error(err, PRIM_EINVAL, path, 0, "expected a model and a file name");
     json_t *doc = model_dump(model);
     if (doc == NULL)
         return prim__error(err, PRIM_ENOMEM, path, 0, "cannot build the model document");

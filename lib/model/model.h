@@ -87,12 +87,6 @@ struct prim_model {
 /* A zeroed model with one reference; NULL on allocation failure. */
 struct prim_model *prim__model_new(void);
 
-/*
- * Writes the model as JSON, atomically (PATH.tmp then rename). Deterministic: the same
- * model gives the same bytes. Returns 0, PRIM_EIO or PRIM_ENOMEM.
- */
-int prim__model_save(const struct prim_model *model, const char *path, struct prim_error *err);
-
 /* Parses a model from JSON text (the fuzz target's entry). */
 int prim__model_parse(const char *name, const char *text, size_t len, struct prim_model **out,
                       struct prim_error *err);

@@ -1710,11 +1710,3 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     *model = m;
     return 0;
 }
-
-int
-prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err)
-{
-    if (model == NULL || path == NULL)
-        return prim__error(err, PRIM_EINVAL, path, 0, "expected a model and a file name");
-    return prim__model_save(model, path, err);
-}

@@ -93,7 +93,7 @@ saved_model(char path[PRIM_TEST_PATH_MAX])
     prim_test_temp_file(path, "model");
     struct prim_model *m = make_model();
     struct prim_error err = {0};
-    ASSERT_EQ(prim__model_save(m, path, &err), 0);
+    ASSERT_EQ(prim_model_save(m, path, &err), 0);
     return m;
 }
 
@@ -139,7 +139,7 @@ test_round_trip(void)
     /* Saved again, the loaded model is the same file, byte for byte. */
     char again[sizeof(path) + 4];
     snprintf(again, sizeof(again), "%s.2", path);
-    ASSERT_EQ(prim__model_save(back, again, &err), 0);
+    ASSERT_EQ(prim_model_save(back, again, &err), 0);
     size_t la, lb;
     char *a = slurp(path, &la), *b = slurp(again, &lb);
     ASSERT_EQ(la, lb);
