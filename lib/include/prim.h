@@ -397,8 +397,10 @@ struct prim_plan_action {
 
 /*
  * A new standing agent. model: a reference is taken; it must come from prim_model_load()
- * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator). Returns 0,
- * PRIM_EINVAL or PRIM_ENOMEM.
+ * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator). The first agent of a
+ * model measures how far its gait cycles carry the hips (7 ms for the default model; an
+ * agent made at the same moment on another thread waits for it). Returns 0, PRIM_EINVAL or
+ * PRIM_ENOMEM.
  */
 PRIM_API int prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
                             struct prim_agent **out);

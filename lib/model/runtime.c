@@ -201,30 +201,28 @@ prim__runtime_build(struct prim_model *model, struct prim__runtime **out)
     static const enum prim__action_type tabulated[] = {PRIM__ACTION_START, PRIM__ACTION_STEP};
     for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
         rc = tabulate_map(model, rt, tabulated[g], 0);
-    static const enum prim__action_type gaits[] = {PRIM__ACTION_START, PRIM__ACTION_STEP,
-                                                   PRIM__ACTION_ADAPT};
-    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(gaits); g++) {
-        enum prim__action_type t = gaits[g];
-        const struct prim__action_range *r = &rt->range[t];
-        if (!model->actions[t].present || model->actions[t].lwlr.n == 0)
-            continue; /* not tabulated: asked length = travel */
-        for (int k = 0; k < PRIM__RUNTIME_GRID; k++) {
-            double u = (double)k / (PRIM__RUNTIME_GRID - 1);
-            rt->asked[t][k] = r->input_lo[0] + u * (r->input_hi[0] - r->input_lo[0]);
-            rt->travel[t][k] =
-                prim__agent_travel(model, rt, t, rt->asked[t][k], model->reach_height_m);
-        }
-    }
-    /* With the travel known: the maps as a planned cycle asks them (see runtime.h). */
-    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
-        if (rt->travel[tabulated[g]][PRIM__RUNTIME_GRID - 1] > rt->travel[tabulated[g]][0])
-            rc = tabulate_map(model, rt, tabulated[g], 1);
+    if (rc == 0 && pthread_mutex_init(&rt->lock, NULL) != 0)
+        rc = PRIM_ENOMEM;
     if (rc != 0) {
-        prim__runtime_free(rt);
+        prim__source_table_free(rt->table);
+        for (int t = 0; t < PRIM__ACTION_TYPES; t++)
+            free(rt->map[0][t]);
+        free(rt);
         return rc;
     }
     *out = rt;
     return 0;
+}
+
+int
+prim__runtime_finish(const struct prim_model *model, struct prim__runtime *rt)
+{
+    static const enum prim__action_type tabulated[] = {PRIM__ACTION_START, PRIM__ACTION_STEP};
+    int rc = 0;
+    for (size_t g = 0; rc == 0 && g < PRIM_ARRAY_SIZE(tabulated); g++)
+        if (rt->travel[tabulated[g]][PRIM__RUNTIME_GRID - 1] > rt->travel[tabulated[g]][0])
+            rc = tabulate_map(model, rt, tabulated[g], 1);
+    return rc;
 }
 
 void
@@ -236,6 +234,7 @@ prim__runtime_free(struct prim__runtime *rt)
     for (int m = 0; m < 2; m++)
         for (int t = 0; t < PRIM__ACTION_TYPES; t++)
             free(rt->map[m][t]);
+    pthread_mutex_destroy(&rt->lock);
     free(rt);
 }
 

@@ -9,6 +9,7 @@
 #ifndef PRIM_RUNTIME_H
 #define PRIM_RUNTIME_H
 
+#include <pthread.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -52,9 +53,13 @@ struct prim__runtime {
     /* What the hips travel in a gait cycle whose map is asked for length asked[k]: the
      * maps give the data's poses at a length, and the skeleton is the actors' mean, so
      * travel and length differ by up to a quarter. START, STEP, ADAPT; a grid over the
-     * lengths in the data. */
+     * lengths in the data. Only an agent's own stance rule can tell it (synth/approach.c):
+     * the first agent of a model fills them, under lock, and sets travel_ready, and then
+     * asks prim__runtime_finish for what depends on them. */
     double asked[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
     double travel[PRIM__ACTION_TYPES][PRIM__RUNTIME_GRID];
+    pthread_mutex_t lock;
+    bool travel_ready;
     /* START and STEP: their LWLR maps along the lengths in the data at one duration a length,
      * the only ways the agent asks them, tabulated at PRIM__RUNTIME_MAP_GRID lengths; owned,
      * [k * outputs + o], or NULL. map[0]: at the duration the data gives the length asked (a
@@ -67,9 +72,13 @@ struct prim__runtime {
 
 #define PRIM__RUNTIME_MAP_GRID 256
 
-/* Builds the runtime of a model (tabulates the SVR maps). Returns 0, PRIM_EINVAL or
- * PRIM_ENOMEM. */
+/* Builds the runtime of a model (tabulates the SVR maps), all but the travel tables. Returns
+ * 0, PRIM_EINVAL or PRIM_ENOMEM. */
 int prim__runtime_build(struct prim_model *model, struct prim__runtime **out);
+
+/* With asked[] and travel[] filled: the maps as a planned cycle asks them (map[1]). Returns
+ * 0 or PRIM_ENOMEM. */
+int prim__runtime_finish(const struct prim_model *model, struct prim__runtime *rt);
 
 void prim__runtime_free(struct prim__runtime *rt);
 
@@ -84,14 +93,6 @@ bool prim__runtime_map(const struct prim__runtime *rt, const struct prim_model *
 /* The length to ask a gait cycle's map for so that the hips travel travel_m. */
 double prim__runtime_asked_length(const struct prim__runtime *rt, enum prim__action_type type,
                                   double travel_m);
-
-/*
- * The hips' travel over one cycle of a gait action asked for length_m (at the typical
- * duration, target height height_m), by the agent's own stance rule. In approach.c, which
- * knows poses; rt needs its table and ranges.
- */
-double prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
-                          enum prim__action_type type, double length_m, double height_m);
 
 /* The duration the data gives a step of this length that turns turn_rad (0 for an action
  * that cannot), within the type's range. */

@@ -146,6 +146,9 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
     if (!isfinite(opt->x_m) || !isfinite(opt->z_m) || !isfinite(opt->heading_rad) ||
         (opt->evaluator != PRIM_EVALUATOR_FAST && opt->evaluator != PRIM_EVALUATOR_LIBSVM))
         return PRIM_EINVAL;
+    int rc = prim__approach_ready(model);
+    if (rc != 0)
+        return rc;
     struct prim_agent *a = prim__calloc(1, sizeof(*a));
     if (a == NULL)
         return PRIM_ENOMEM;

@@ -199,6 +199,13 @@ double prim__slot_held_yaw(const struct slot *held);
 /* ---- approach.c --------------------------------------------------------------------- */
 
 /* Replans from where the hips will be at the end of the current action. */
+/*
+ * Readies a model's runtime for agents, once, whichever thread comes first (the others wait):
+ * the travel tables (runtime.h), which only the agents' own stance rule can measure, and
+ * what depends on them (7 ms for the default model). Returns 0 or PRIM_ENOMEM.
+ */
+int prim__approach_ready(struct prim_model *model);
+
 void prim__approach_replan(struct prim_agent *a);
 
 /* Decides the next action, beta before the current one ends. */

@@ -9,6 +9,7 @@
  * Weights are looked up when an action is committed, beta before it begins.
  */
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
 
 #include "agent.h"
@@ -298,9 +299,14 @@ calibrate(const struct prim_agent *a, struct prim__planned *p, struct slot *s, d
     return best_err;
 }
 
-double
-prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
-                   enum prim__action_type type, double length_m, double height_m)
+/*
+ * The hips' travel over one cycle of a gait action asked for length_m (at the typical
+ * duration, target height height_m), by the agent's own stance rule; rt needs its table and
+ * ranges.
+ */
+static double
+agent_travel(struct prim_model *model, const struct prim__runtime *rt, enum prim__action_type type,
+             double length_m, double height_m)
 {
     struct prim_agent a = {.model = model, .rt = rt};
     struct prim__planned p = {type, length_m, prim__runtime_duration(rt, type, length_m, 0.0),
@@ -310,6 +316,34 @@ prim__agent_travel(struct prim_model *model, const struct prim__runtime *rt,
     prim__slot_fill_asked(&a, &p, &s);
     simulate_travel(&a, &s, travel);
     return hypot(travel[0], travel[1]);
+}
+
+int
+prim__approach_ready(struct prim_model *model)
+{
+    struct prim__runtime *rt = model->runtime;
+    int rc = 0;
+    pthread_mutex_lock(&rt->lock);
+    if (!rt->travel_ready) {
+        static const enum prim__action_type gaits[] = {PRIM__ACTION_START, PRIM__ACTION_STEP,
+                                                       PRIM__ACTION_ADAPT};
+        for (size_t g = 0; g < PRIM_ARRAY_SIZE(gaits); g++) {
+            enum prim__action_type t = gaits[g];
+            const struct prim__action_range *r = &rt->range[t];
+            if (!model->actions[t].present || model->actions[t].lwlr.n == 0)
+                continue; /* not tabulated: asked length = travel */
+            for (int k = 0; k < PRIM__RUNTIME_GRID; k++) {
+                double u = (double)k / (PRIM__RUNTIME_GRID - 1);
+                rt->asked[t][k] = r->input_lo[0] + u * (r->input_hi[0] - r->input_lo[0]);
+                rt->travel[t][k] =
+                    agent_travel(model, rt, t, rt->asked[t][k], model->reach_height_m);
+            }
+        }
+        rc = prim__runtime_finish(model, rt);
+        rt->travel_ready = rc == 0;
+    }
+    pthread_mutex_unlock(&rt->lock);
+    return rc;
 }
 
 /* Decides the next action, beta before the current one ends. */

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "agent.h"
 #include "harness.h"
 #include "lwlr.h"
 #include "model.h"
@@ -82,6 +83,10 @@ int
 main(void)
 {
     model = prim_test_shipped_model();
+    /* The travel tables, and the tables for planned cycles made from them, come with the
+     * model's first agent. */
+    if (prim__approach_ready(model) != 0)
+        FAIL("prim__approach_ready failed");
     RUN(test_tables_match_lwlr);
     RUN(test_other_duration_not_tabulated);
     prim_model_unref(model);
