@@ -15,6 +15,7 @@ unit_tests = [
   'quat',
   'bvh',
   'gltf',
+  'clip',
   'lexer',
   'retarget',
   'demix',

@@ -23,10 +23,10 @@
 #include <time.h>
 
 #include "prim.h"
-#include "private.h"
 #include "tool.h"
 
 #define BENCH_RATE_HZ 60.0
+#define BENCH_TAU 6.283185307179586476925286766559 /* 2 pi */
 #define BENCH_FIELD_M 20.0   /* agents start in [-20, 20] m squared */
 #define BENCH_GOAL_MIN_M 1.5 /* goals are this far from the agent, or more */
 #define BENCH_GOAL_MAX_M 8.0
@@ -55,17 +55,21 @@ struct bench_result {
     unsigned threads;
 };
 
-/* Uniform in [0, 1). */
+/* Uniform in [0, 1), by SplitMix64 (Steele, Lea and Flood 2014): the sequence the figures
+ * of earlier runs were measured with, the agents' places and goals the same. */
 static double
 uniform(uint64_t *rng)
 {
-    return (double)(prim__splitmix64(rng) >> 11) * 0x1.0p-53;
+    uint64_t z = (*rng += UINT64_C(0x9e3779b97f4a7c15));
+    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
+    return (double)((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
 }
 
 static int
 new_goal(struct bench_agent *a, const double at[3], double height_lo_m, double height_hi_m)
 {
-    double angle = PRIM_TAU * uniform(&a->rng);
+    double angle = BENCH_TAU * uniform(&a->rng);
     double d = BENCH_GOAL_MIN_M + (BENCH_GOAL_MAX_M - BENCH_GOAL_MIN_M) * uniform(&a->rng);
     double goal[3] = {at[0] + d * sin(angle),
                       height_lo_m + (height_hi_m - height_lo_m) * uniform(&a->rng),
@@ -128,7 +132,7 @@ run_phase(struct prim_model *model, enum prim_evaluator evaluator, size_t n_agen
         struct prim_agent_options opt = {
             .x_m = BENCH_FIELD_M * (2.0 * uniform(&a->rng) - 1.0),
             .z_m = BENCH_FIELD_M * (2.0 * uniform(&a->rng) - 1.0),
-            .heading_rad = PRIM_TAU * uniform(&a->rng),
+            .heading_rad = BENCH_TAU * uniform(&a->rng),
             .evaluator = evaluator,
         };
         int rc = prim_agent_new(model, &opt, &a->agent);

@@ -23,9 +23,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "clip.h"
 #include "prim.h"
-#include "quat.h"
 #include "tool.h"
 
 #define SYNTH_TIMEOUT_S 60.0 /* no reach by then: a failure */
@@ -221,23 +219,28 @@ print_plan(const struct prim_agent *agent, const char *why, double t_s, char las
         fprintf(stderr, "prim: synth: %7.3f s  %s:%s%s\n", t_s, why, line, n > 16 ? " ..." : "");
 }
 
+/* The run's frames as a clip on the model's skeleton (NULL, said why, on failure). */
+static struct prim_clip *
+run_clip(const struct synth_run *run, double rate_hz)
+{
+    struct prim_clip *clip = NULL;
+    int rc = prim_clip_new(run->n_frames, rate_hz, &run->offsets[0][0], &run->ends[0][0], &clip);
+    for (size_t i = 0; rc == 0 && i < run->n_frames; i++)
+        rc = prim_clip_set_pose(clip, i, run->frames[i].root, &run->frames[i].rot[0][0]);
+    if (rc != 0) {
+        fprintf(stderr, "prim: synth: the frames as a clip: %s\n", prim_strerror(rc));
+        prim_clip_free(clip);
+        return NULL;
+    }
+    return clip;
+}
+
 static int
 write_clip(const struct synth_run *run, double rate_hz, const char *path)
 {
-    struct prim_clip *clip = prim__clip_new(run->n_frames, rate_hz);
-    if (clip == NULL) {
-        fprintf(stderr, "prim: synth: out of memory\n");
+    struct prim_clip *clip = run_clip(run, rate_hz);
+    if (clip == NULL)
         return 1;
-    }
-    memcpy(clip->offsets, run->offsets, sizeof(clip->offsets));
-    memcpy(clip->ends, run->ends, sizeof(clip->ends));
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
-        snprintf(clip->source[j], sizeof(clip->source[j]), "%s", prim_joint_name(j));
-    for (size_t i = 0; i < run->n_frames; i++) {
-        memcpy(&clip->root[i * 3], run->frames[i].root, 3 * sizeof(double));
-        memcpy(&clip->rot[i * PRIM_JOINT_COUNT * 4], run->frames[i].rot,
-               sizeof(run->frames[i].rot));
-    }
     struct prim_error err = {0};
     int rc = prim_tool_save_clip(clip, path, &err);
     prim_clip_free(clip);
@@ -324,40 +327,6 @@ simulate(struct synth_run *run, const struct synth_args *a, struct prim_agent *a
 
 /* ---- Metrics ------------------------------------------------------------------------- */
 
-/* World rotations and positions of one frame on the run's skeleton: G_j = G_p L_j,
- * P_j = P_p + G_p t_j. */
-static void
-forward(const struct synth_run *run, const struct synth_frame *f, double g[PRIM_JOINT_COUNT][4],
-        double p[PRIM_JOINT_COUNT][3])
-{
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
-        double local[4];
-        memcpy(local, f->rot[j], sizeof(local));
-        prim__quat_normalize(local);
-        int parent = prim_joint_parent(j);
-        if (parent < 0) {
-            memcpy(g[j], local, sizeof(local));
-            memcpy(p[j], f->root, sizeof(p[j]));
-            continue;
-        }
-        double v[3];
-        prim__quat_rotate(v, g[parent], run->offsets[j]);
-        for (int k = 0; k < 3; k++)
-            p[j][k] = p[parent][k] + v[k];
-        prim__quat_mul(g[j], g[parent], local);
-    }
-}
-
-/* A point fixed in joint j's frame, in world. */
-static void
-point_on(double out[3], const double g[4], const double p[3], const double local[3])
-{
-    double v[3];
-    prim__quat_rotate(v, g, local);
-    for (int k = 0; k < 3; k++)
-        out[k] = p[k] + v[k];
-}
-
 static double
 horizontal(const double a[3], const double b[3])
 {
@@ -375,7 +344,10 @@ distance3(const double a[3], const double b[3])
 static double
 angle_between(const double a[4], const double b[4])
 {
-    double d = fabs(prim__quat_dot(a, b)) / sqrt(prim__quat_dot(a, a) * prim__quat_dot(b, b));
+    double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    double aa = a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + a[3] * a[3];
+    double bb = b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3];
+    double d = fabs(ab) / sqrt(aa * bb);
     return 2.0 * acos(d < 1.0 ? d : 1.0);
 }
 
@@ -415,8 +387,7 @@ struct synth_feet {
 /* Foot skate: for every maximal run of contact frames of a sole point, its largest horizontal
  * displacement from where the run began; the largest over all runs and points. */
 static void
-measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
-             double (*rot)[PRIM_JOINT_COUNT][4], struct synth_feet *out)
+measure_feet(const struct synth_run *run, const struct prim_clip *clip, struct synth_feet *out)
 {
     const int ankles[2] = {PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_ANKLE};
     memset(out, 0, sizeof(*out));
@@ -429,7 +400,7 @@ measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
             double start[3] = {0.0, 0.0, 0.0};
             for (size_t i = 0; i < run->n_frames; i++) {
                 double w[3];
-                point_on(w, rot[i][j], pos[i][j], sole[pt]);
+                prim_clip_point(clip, i, j, sole[pt], w);
                 lowest = w[1] < lowest ? w[1] : lowest;
                 if (w[1] >= SYNTH_CONTACT_M) {
                     in = false;
@@ -458,15 +429,17 @@ measure_feet(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
  * measured at their rate (30 Hz for ACCAD).
  */
 static void
-measure_hips(const struct synth_run *run, double (*pos)[PRIM_JOINT_COUNT][3],
-             double (*rot)[PRIM_JOINT_COUNT][4], double rate_hz, double *backwards_m_s,
+measure_hips(const struct synth_run *run, const struct prim_clip *clip,
+             double (*pos)[PRIM_JOINT_COUNT][3], double rate_hz, double *backwards_m_s,
              double *accel_m_s2)
 {
     size_t n = run->n_frames;
     *backwards_m_s = 0.0;
     for (size_t i = 1; i < n; i++) {
         double ahead[3];
-        prim__quat_rotate(ahead, rot[i][PRIM_JOINT_HIPS], (const double[3]){0.0, 0.0, 1.0});
+        prim_clip_point(clip, i, PRIM_JOINT_HIPS, (const double[3]){0.0, 0.0, 1.0}, ahead);
+        for (int k = 0; k < 3; k++)
+            ahead[k] -= pos[i][PRIM_JOINT_HIPS][k];
         double len = hypot(ahead[0], ahead[2]);
         if (len < 1e-9)
             continue;
@@ -507,18 +480,18 @@ static int
 write_metrics(const struct synth_run *run, double rate_hz, const char *path)
 {
     size_t n = run->n_frames;
+    struct prim_clip *clip = run_clip(run, rate_hz);
     double(*pos)[PRIM_JOINT_COUNT][3] = malloc(n * sizeof(*pos));
-    double(*rot)[PRIM_JOINT_COUNT][4] = malloc(n * sizeof(*rot));
     struct synth_action *acts = malloc(n * sizeof(*acts));
-    if (pos == NULL || rot == NULL || acts == NULL) {
+    if (clip == NULL || pos == NULL || acts == NULL) {
+        prim_clip_free(clip);
         free(pos);
-        free(rot);
-        prim_free(acts);
+        free(acts);
         fprintf(stderr, "prim: synth: out of memory\n");
         return 1;
     }
     for (size_t i = 0; i < n; i++)
-        forward(run, &run->frames[i], rot[i], pos[i]);
+        prim_clip_positions(clip, i, pos[i]);
     size_t n_acts = cut_actions(run, acts);
 
     /* The reach: the last one begun by the frame that reported the goal reached. */
@@ -567,7 +540,7 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
         for (size_t i = r->first; i < r->end; i++) {
             for (int h = 0; h < 2; h++) {
                 double w[3];
-                point_on(w, rot[i][wrists[h]], pos[i][wrists[h]], palm[h]);
+                prim_clip_point(clip, i, wrists[h], palm[h], w);
                 double d = distance3(w, run->target);
                 if (d < hand_m) {
                     hand_m = d;
@@ -597,9 +570,9 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
         }
 
     struct synth_feet feet;
-    measure_feet(run, pos, rot, &feet);
+    measure_feet(run, clip, &feet);
     double backwards_m_s, accel_m_s2;
-    measure_hips(run, pos, rot, rate_hz, &backwards_m_s, &accel_m_s2);
+    measure_hips(run, clip, pos, rate_hz, &backwards_m_s, &accel_m_s2);
     json_t *contacts =
         json_pack("{s:I, s:I, s:I, s:I}", "l_heel", (json_int_t)feet.contact_frames[0], "l_toe",
                   (json_int_t)feet.contact_frames[1], "r_heel", (json_int_t)feet.contact_frames[2],
@@ -646,9 +619,9 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     int rc =
         json_dump_file(doc, path, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(9));
     json_decref(doc);
+    prim_clip_free(clip);
     free(pos);
-    free(rot);
-    prim_free(acts);
+    free(acts);
     if (rc != 0) {
         fprintf(stderr, "prim: %s: cannot write\n", path);
         return 1;

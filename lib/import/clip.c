@@ -4,6 +4,7 @@
  * (accessors, forward kinematics, resampling). A clip is immutable once made; any thread.
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "clip.h"
@@ -114,17 +115,82 @@ prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
     return 0;
 }
 
-int
-prim_clip_positions(const struct prim_clip *clip, size_t frame,
-                    double pos_m[PRIM_JOINT_COUNT][3])
+static bool
+all_finite(const double *x, size_t n)
 {
-    if (clip == NULL || frame >= clip->n_frames || pos_m == NULL)
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(x[i]))
+            return false;
+    return true;
+}
+
+int
+prim_clip_new(size_t n_frames, double fps, const double *offsets_m, const double *ends_m,
+              struct prim_clip **out)
+{
+    if (out == NULL || offsets_m == NULL || ends_m == NULL || n_frames == 0 || !(fps >= 1.0) ||
+        !(fps <= 10000.0) || !all_finite(offsets_m, PRIM_JOINT_COUNT * 3) ||
+        !all_finite(ends_m, PRIM_JOINT_COUNT * 3))
         return PRIM_EINVAL;
-    double trans[PRIM_JOINT_COUNT][3], world_rot[PRIM_JOINT_COUNT][4];
+    struct prim_clip *clip = prim__clip_new(n_frames, fps);
+    if (clip == NULL)
+        return PRIM_ENOMEM;
+    memcpy(clip->offsets, offsets_m, sizeof(clip->offsets));
+    memset(clip->offsets[PRIM_JOINT_HIPS], 0, sizeof(clip->offsets[PRIM_JOINT_HIPS]));
+    memcpy(clip->ends, ends_m, sizeof(clip->ends));
+    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
+        snprintf(clip->source[j], sizeof(clip->source[j]), "%s", prim_joint_name(j));
+    for (size_t i = 0; i < n_frames * PRIM_JOINT_COUNT; i++)
+        clip->rot[i * 4 + 3] = 1.0; /* the rest pose */
+    *out = clip;
+    return 0;
+}
+
+int
+prim_clip_set_pose(struct prim_clip *clip, size_t frame, const double root_m[3], const double *rot)
+{
+    if (clip == NULL || frame >= clip->n_frames || root_m == NULL || rot == NULL ||
+        !all_finite(root_m, 3) || !all_finite(rot, PRIM_JOINT_COUNT * 4))
+        return PRIM_EINVAL;
+    memcpy(&clip->root[frame * 3], root_m, 3 * sizeof(double));
+    memcpy(&clip->rot[frame * PRIM_JOINT_COUNT * 4], rot, PRIM_JOINT_COUNT * 4 * sizeof(double));
+    return 0;
+}
+
+/* World rotations and positions of one frame. */
+static void
+clip_fk(const struct prim_clip *clip, size_t frame, double world_rot[PRIM_JOINT_COUNT][4],
+        double pos_m[PRIM_JOINT_COUNT][3])
+{
+    double trans[PRIM_JOINT_COUNT][3];
     memcpy(trans, clip->offsets, sizeof(trans));
     memcpy(trans[PRIM_JOINT_HIPS], &clip->root[frame * 3], 3 * sizeof(double));
     prim__fk(PRIM_JOINT_COUNT, joint_parents, &trans[0][0],
              &clip->rot[frame * PRIM_JOINT_COUNT * 4], &world_rot[0][0], &pos_m[0][0]);
+}
+
+int
+prim_clip_point(const struct prim_clip *clip, size_t frame, int joint, const double local_m[3],
+                double out_m[3])
+{
+    if (clip == NULL || frame >= clip->n_frames || joint < 0 || joint >= PRIM_JOINT_COUNT ||
+        local_m == NULL || out_m == NULL)
+        return PRIM_EINVAL;
+    double world_rot[PRIM_JOINT_COUNT][4], pos[PRIM_JOINT_COUNT][3], v[3];
+    clip_fk(clip, frame, world_rot, pos);
+    prim__quat_rotate(v, world_rot[joint], local_m);
+    for (int k = 0; k < 3; k++)
+        out_m[k] = pos[joint][k] + v[k];
+    return 0;
+}
+
+int
+prim_clip_positions(const struct prim_clip *clip, size_t frame, double pos_m[PRIM_JOINT_COUNT][3])
+{
+    if (clip == NULL || frame >= clip->n_frames || pos_m == NULL)
+        return PRIM_EINVAL;
+    double world_rot[PRIM_JOINT_COUNT][4];
+    clip_fk(clip, frame, world_rot, pos_m);
     return 0;
 }
 

@@ -217,6 +217,23 @@ PRIM_API int prim_clip_actions(const struct prim_clip *clip, struct prim_action_
  */
 PRIM_API int prim_clip_resample(const struct prim_clip *clip, double fps, struct prim_clip **out);
 
+/*
+ * A clip made by the caller (a synthesized walk, say) of n_frames frames at fps Hz (1 to
+ * 10000) on the contract skeleton with these bone offsets from each joint's parent
+ * (offsets_m, 17 x 3 row-major, the hips' ignored) and leaf bone ends (ends_m, 17 x 3: the
+ * head's top, the hands, the toes, from their joints; both as prim_model_skeleton() gives
+ * them). Every frame starts as the rest pose at the origin; prim_clip_set_pose() sets them.
+ * Returns 0, PRIM_EINVAL (no frames, a rate out of range, a value not finite) or PRIM_ENOMEM.
+ */
+PRIM_API int prim_clip_new(size_t n_frames, double fps, const double *offsets_m,
+                           const double *ends_m, struct prim_clip **out);
+
+/* Sets one frame: root (hips) position in metres and local unit quaternions [x, y, z, w]
+ * (rot, 17 x 4 row-major), as prim_agent_step() gives them. Returns 0 or PRIM_EINVAL (frame
+ * out of range, a value not finite). */
+PRIM_API int prim_clip_set_pose(struct prim_clip *clip, size_t frame, const double root_m[3],
+                                const double *rot);
+
 /* Frees a clip; NULL is a no-op. */
 PRIM_API void prim_clip_free(struct prim_clip *clip);
 
@@ -236,6 +253,14 @@ PRIM_API void prim_clip_offsets(const struct prim_clip *clip,
  */
 PRIM_API int prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
                             double rot[PRIM_JOINT_COUNT][4]);
+
+/*
+ * A point fixed in a joint's frame (local_m, metres: a heel under the ankle, the palm from the
+ * wrist), where it is in the world at one frame. Returns 0 or PRIM_EINVAL (frame or joint
+ * out of range).
+ */
+PRIM_API int prim_clip_point(const struct prim_clip *clip, size_t frame, int joint,
+                             const double local_m[3], double out_m[3]);
 
 /*
  * World positions in metres of the 17 joints at one frame (forward kinematics).

@@ -4,9 +4,7 @@
 # daemon, the tools and the clients on top. Every #include "x.h" of a file in lib/ names a
 # header of its own folder or of one before it (prim.h, the public header, from anywhere); a
 # header name is in one folder only. The daemon, the tools and the clients include prim.h
-# alone of the library (the clients not even that), but for the includes listed in
-# REACHING_PAST, which the tools still need (a clip built from poses, the library's random
-# generator): a new one fails, and so does one listed that is gone.
+# alone of the library (the clients not even that).
 # Usage: include-order.py SOURCE_ROOT
 import os
 import re
@@ -14,11 +12,6 @@ import sys
 
 root = sys.argv[1]
 ORDER = ["core", "import", "learn", "model", "synth"]
-REACHING_PAST = {
-    ("tools/bench.c", "private.h"),
-    ("tools/synth.c", "clip.h"),
-    ("tools/synth.c", "quat.h"),
-}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 failures = []
 
@@ -60,7 +53,6 @@ for folder in ORDER:
                 failures.append(f"{rel}: includes {name} of lib/{home[name]}, which comes after "
                                 f"lib/{folder} ({' -> '.join(ORDER)})")
 
-seen = set()
 for top in ("daemon", "tools", "clients"):
     for path in sources(top):
         rel = os.path.relpath(path, root)
@@ -68,16 +60,12 @@ for top in ("daemon", "tools", "clients"):
             checked += 1
             # A quoted include is looked for beside the file first (clients/c has a private.h)
             if name in home and not os.path.exists(os.path.join(os.path.dirname(path), name)):
-                seen.add((rel, name))
-                if (rel, name) not in REACHING_PAST:
-                    failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon, "
-                                    "the tools and the clients use prim.h alone")
-for rel, name in sorted(REACHING_PAST - seen):
-    failures.append(f"{rel} no longer includes {name}: take it out of REACHING_PAST")
+                failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon, "
+                                "the tools and the clients use prim.h alone")
 
 for f in failures:
     print(f"FAIL: {f}", file=sys.stderr)
 if not failures:
-    print(f"{checked} includes follow {' -> '.join(ORDER)}, the daemon and the tools on top "
-          f"({len(REACHING_PAST)} of the tools' still reach past prim.h)", file=sys.stderr)
+    print(f"{checked} includes follow {' -> '.join(ORDER)}, the daemon, the tools and the "
+          "clients on top", file=sys.stderr)
 sys.exit(1 if failures else 0)
