@@ -23,20 +23,12 @@ import time
 
 from checks import check, failures
 from daemon import Daemon, connect, reply
+from rotations import mmul, mT, mvec, qmat, qmul
 
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
 
 # ---- Quaternions [x, y, z, w] and 3x3 matrices, written out (no numpy in the suite) -------
-
-
-def qmul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return [aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz]
 
 
 def qinv(q):
@@ -66,28 +58,6 @@ def qarc(u, v):
     q = [c[0], c[1], c[2], 1.0 + d]
     n = math.sqrt(sum(x * x for x in q))
     return [x / n for x in q]
-
-
-def qmat(q):
-    """The rotation matrix of q (rows)."""
-    x, y, z, w = q
-    n = x * x + y * y + z * z + w * w
-    s = 2.0 / n
-    return [[1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)]]
-
-
-def mmul(a, b):
-    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-
-
-def mvec(a, v):
-    return [sum(a[i][k] * v[k] for k in range(3)) for i in range(3)]
-
-
-def mT(a):
-    return [[a[j][i] for j in range(3)] for i in range(3)]
 
 
 def add(a, b):

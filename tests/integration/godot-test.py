@@ -23,6 +23,7 @@ import sys
 
 from checks import check, failures
 from daemon import Daemon, connect, reply
+from rotations import mmul, mvec, qmat, qmul
 
 PRIMD, ROOT, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 MODEL = os.path.join(ROOT, "models", "default.json")
@@ -38,32 +39,6 @@ if GODOT is None:
     sys.exit(77)
 
 # ---- The stream's forward kinematics, and Godot's axes -----------------------------------
-
-
-def qmul(a, b):
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return [aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz]
-
-
-def qmat(q):
-    """The rotation matrix of q (rows)."""
-    x, y, z, w = q
-    s = 2.0 / (x * x + y * y + z * z + w * w)
-    return [[1 - s * (y * y + z * z), s * (x * y - z * w), s * (x * z + y * w)],
-            [s * (x * y + z * w), 1 - s * (x * x + z * z), s * (y * z - x * w)],
-            [s * (x * z - y * w), s * (y * z + x * w), 1 - s * (x * x + y * y)]]
-
-
-def mmul(a, b):
-    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-
-
-def mvec(a, v):
-    return [sum(a[i][k] * v[k] for k in range(3)) for i in range(3)]
 
 
 def fk(parents, offsets, root, rot):
