@@ -27,6 +27,7 @@ packages=(
   python3-numpy  # Blender's glTF importer imports it; Debian's blender does not pull it in
   chromium
   godot3-server  # runs the Godot client (clients/godot) headless in its test
+  locales        # de_DE, made with localedef by the locale test (a comma decimal point)
 )
 
 as_root() {

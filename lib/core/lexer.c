@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "c_numbers.h"
 #include "lexer.h"
 #include "private.h"
 
@@ -134,7 +135,9 @@ prim__token_double(struct prim__token t, double *out)
     }
     char *endp;
     errno = 0;
+    locale_t before = prim__c_numbers_begin(); /* a '.' whatever the host's locale */
     double v = strtod(buf, &endp);
+    prim__c_numbers_end(before);
     if (endp == buf || *endp != '\0')
         return PRIM_EFORMAT;
     if ((errno == ERANGE && fabs(v) > 1.0) || !isfinite(v))

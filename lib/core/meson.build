@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: MIT
 # core: what every other part uses: errors, the library's version and prim_free, quaternions,
-# small Cholesky solves, writing a file whole, the text lexer with its locale-free numbers.
+# small Cholesky solves, writing a file whole, the text lexer, numbers in the C locale.
 libprim_sources += files(
+  'c_numbers.c',
   'cholesky.c',
   'error.c',
   'file.c',

@@ -46,6 +46,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "c_numbers.h"
 #include "clip.h"
 #include "file.h"
 #include "lexer.h"
@@ -960,5 +961,10 @@ int
 prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
     int rc = prim__clip_check_frames(clip, path, err);
-    return rc != 0 ? rc : prim__file_replace(path, write_bvh_file, clip, err);
+    if (rc != 0)
+        return rc;
+    locale_t before = prim__c_numbers_begin(); /* "0.5", never "0,5" */
+    rc = prim__file_replace(path, write_bvh_file, clip, err);
+    prim__c_numbers_end(before);
+    return rc;
 }

@@ -101,3 +101,13 @@ test('client-install', find_program('client-install.sh'),
   args: [meson.project_build_root(), get_option('prefix'), get_option('libdir'),
     meson.project_version(), meson.current_build_dir() / 'client-install'],
   suite: 'integration', timeout: 120)
+
+# libprim in a host program of a comma-decimal locale.
+test_locale = executable('test-locale', 'test-locale.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: libprim_dep,
+)
+test('locale', find_program('locale-test.sh'),
+  args: [test_locale, meson.project_source_root(), meson.current_build_dir()],
+  suite: 'integration', env: test_env, timeout: 120)
