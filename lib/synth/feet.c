@@ -17,6 +17,7 @@
 #include "quat.h"
 
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
+#define SUPPORT_MIN 0.2         /* the feet hold the body at least this much between them */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
 #define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
@@ -24,7 +25,10 @@
 /* The data holds a foot from where more than this share of its instances has it down (fully
  * where all do): a share in between is instances that disagree (starts of one or two swings). */
 #define DATA_HOLD_LO 0.7
-#define HOLD_REACH_M 0.08 /* the data holds a foot the legs keep within this of the pose's */
+/* The data holds a foot the legs keep within this of the pose's (and less up to twice it):
+ * a blend from a long cycle into a short one (into the adaptive step) brings the pose's
+ * trailing foot 6 to 10 cm towards the hips while that foot still stands. */
+#define HOLD_REACH_M 0.15
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.02 /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.10    /* s: a foot let go returns to the pose's swing this fast */
@@ -277,10 +281,15 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
         still[f] = fmax(still[f], plant);
         sum += w[f];
     }
-    if (!(sum > 1e-6)) { /* both swinging: the lower foot holds */
-        int f = soles[lower[0]][1] < soles[lower[1]][1] ? 0 : 1;
-        w[f] = 1.0;
-        sum = 1.0;
+    /* Both (nearly) swinging: the lower foot, lower as the pose has it, takes up what the
+     * feet hold below SUPPORT_MIN, fully when neither holds (a switch at none would hand the
+     * body from one foot to the other and back, frame by frame, as they hover). */
+    if (sum < SUPPORT_MIN) {
+        int left = prim__body_lower_point(pose_soles, 0);
+        int right = prim__body_lower_point(pose_soles, 1);
+        int f = pose_soles[left][1] < pose_soles[right][1] ? 0 : 1;
+        w[f] = fmax(w[f], 1.0 - sum / SUPPORT_MIN);
+        sum = w[0] + w[1];
     }
     /* The data holds a foot only near where the pose has it: one the pose has moved far
      * from where it was put down is the pose's to swing. */
