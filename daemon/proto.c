@@ -547,16 +547,6 @@ put_f32(unsigned char *p, double v)
     return put_u32(p, u);
 }
 
-static uint8_t
-action_code(const char *action)
-{
-    static const char *const names[] = {"stand", "start", "step", "adapt", "reach"};
-    for (uint8_t i = 0; i < 5; i++)
-        if (strcmp(action, names[i]) == 0)
-            return i;
-    return 0;
-}
-
 /* Binary version 2's section after the records: its tag, then each agent's ground. */
 #define GROUND_TAG 0x31444E47u /* "GND1" */
 #define GROUND_BYTES 24        /* an agent's: contacts, 3 reserved, x, z, yaw, vx, vz */
@@ -586,7 +576,7 @@ primd_encode_frame_binary(uint32_t seq, double t, const struct primd_agent_frame
         size_t id_len = strlen(agents[i].id);
         *p++ = (unsigned char)id_len;
         *p++ = (unsigned char)(id_len >> 8);
-        *p++ = action_code(pose->action);
+        *p++ = (unsigned char)pose->kind; /* prim.h's numbers are the protocol's codes */
         *p++ = 0;
         memcpy(p, agents[i].id, id_len);
         p += (id_len + 3) & ~(size_t)3;

@@ -2,6 +2,7 @@
 # core: what every other part uses: errors, the library's version and prim_free, quaternions,
 # small Cholesky solves, writing a file whole, the text lexer, numbers in the C locale.
 libprim_sources += files(
+  'action.c',
   'c_numbers.c',
   'cholesky.c',
   'error.c',

@@ -404,19 +404,35 @@ enum prim_agent_event {
     PRIM_EVENT_REACHED = 1 << 2, /* the reach for the current goal has ended */
 };
 
+/* What an agent does, by the paper's action types; the numbers are the binary frame's action
+ * codes (proto/README.md). */
+enum prim_action {
+    PRIM_ACTION_STAND = 0, /* standing: the held pose */
+    PRIM_ACTION_START = 1, /* the first gait cycle, from standing */
+    PRIM_ACTION_STEP = 2,  /* a normal gait cycle */
+    PRIM_ACTION_ADAPT = 3, /* the gait cycle in which the reach begins */
+    PRIM_ACTION_REACH = 4, /* the reach, standing */
+};
+
+/* The name of an action as the protocol writes it ("stand", "start", "step", "adapt",
+ * "reach"; static storage), NULL for a value out of range. */
+PRIM_API const char *prim_action_name(enum prim_action action);
+
 /* One frame of an agent. */
 struct prim_pose {
     double root[3];                  /* hips position, world, metres */
     double rot[PRIM_JOINT_COUNT][4]; /* local quaternions [x y z w]; the hips' is its world */
-    const char *action;              /* static: "stand", "start", "step", "adapt", "reach" */
+    enum prim_action kind;           /* the action in play */
+    const char *action;              /* static: prim_action_name(kind) */
     double phase;                    /* progress through the action, [0, 1) */
     unsigned events;                 /* prim_agent_event bits */
 };
 
 /* One planned action: what is left to do, the current one first. */
 struct prim_plan_action {
-    const char *type;  /* static: "start", "step", "adapt", "reach" */
-    double length_m;   /* planned horizontal travel of the hips */
+    enum prim_action kind; /* start, step, adapt or reach */
+    const char *type;      /* static: prim_action_name(kind) */
+    double length_m;       /* planned horizontal travel of the hips */
     double duration_s;
 };
 

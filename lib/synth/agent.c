@@ -43,10 +43,22 @@
  * from where the cycle really begins), rad. */
 #define TURN_CORRECTION_RAD 0.35
 
-static const char *
-action_name(int type)
+/* A slot's action as prim.h numbers it (an agent never plays STOP: it stands instead). */
+static enum prim_action
+public_action(int type)
 {
-    return type == PRIM__AGENT_STAND ? "stand" : prim__action_name((enum prim__action_type)type);
+    switch (type) {
+    case PRIM__ACTION_START:
+        return PRIM_ACTION_START;
+    case PRIM__ACTION_STEP:
+        return PRIM_ACTION_STEP;
+    case PRIM__ACTION_ADAPT:
+        return PRIM_ACTION_ADAPT;
+    case PRIM__ACTION_REACH:
+        return PRIM_ACTION_REACH;
+    default:
+        return PRIM_ACTION_STAND;
+    }
 }
 
 /*
@@ -337,7 +349,8 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
 
     memcpy(out->root, a->root, sizeof(out->root));
     memcpy(out->rot, rot, sizeof(out->rot));
-    out->action = action_name(a->slot[a->cur].type);
+    out->kind = public_action(a->slot[a->cur].type);
+    out->action = prim_action_name(out->kind);
     out->phase = u;
     out->events = a->events;
     return 0;
@@ -349,15 +362,19 @@ prim_agent_plan(const struct prim_agent *agent, struct prim_plan_action *out, si
     size_t n = 0;
     const struct slot *cur = &agent->slot[agent->cur];
     if (cur->type != PRIM__AGENT_STAND) {
-        if (n < max)
-            out[n] =
-                (struct prim_plan_action){action_name(cur->type), cur->length_m, cur->duration_s};
+        if (n < max) {
+            enum prim_action kind = public_action(cur->type);
+            out[n] = (struct prim_plan_action){kind, prim_action_name(kind), cur->length_m,
+                                               cur->duration_s};
+        }
         n++;
     }
     for (size_t i = 0; i < agent->n_plan; i++, n++)
-        if (n < max)
-            out[n] = (struct prim_plan_action){action_name((int)agent->plan[i].type),
+        if (n < max) {
+            enum prim_action kind = public_action((int)agent->plan[i].type);
+            out[n] = (struct prim_plan_action){kind, prim_action_name(kind),
                                                agent->plan[i].length_m, agent->plan[i].duration_s};
+        }
     return n;
 }
 

@@ -42,7 +42,8 @@ random_poses(struct primd_agent_frame *agents, char (*ids)[24], size_t n)
                 p->rot[j][k] = q[k] / sqrt(norm);
         }
         p->phase = prim_test_uniform(&rng);
-        p->action = "step";
+        p->kind = PRIM_ACTION_STEP;
+        p->action = prim_action_name(p->kind);
     }
 }
 

@@ -176,12 +176,25 @@ test_goal_starts_at_once(void)
             ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &stand), 0);
             ASSERT_STR_EQ(stand.action, "stand");
         }
+        ASSERT_EQ(stand.kind, PRIM_ACTION_STAND);
         ASSERT_EQ(prim_agent_set_goal(a, goal, &err), 0);
         ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &p), 0);
         ASSERT_STR_EQ(p.action, "start");
+        ASSERT_EQ(p.kind, PRIM_ACTION_START);
         ASSERT((p.events & PRIM_EVENT_ACTION) != 0);
+        struct prim_plan_action plan[8];
+        size_t n = prim_agent_plan(a, plan, 8);
+        ASSERT(n >= 2 && n <= 8);
+        for (size_t i = 0; i < n; i++)
+            ASSERT_STR_EQ(plan[i].type, prim_action_name(plan[i].kind));
+        ASSERT_EQ(plan[n - 1].kind, PRIM_ACTION_REACH);
         prim_agent_free(a);
     }
+    /* The names are the protocol's, in the order of its binary action codes. */
+    static const char *const names[] = {"stand", "start", "step", "adapt", "reach"};
+    for (int k = 0; k < 5; k++)
+        ASSERT_STR_EQ(prim_action_name((enum prim_action)k), names[k]);
+    ASSERT(prim_action_name((enum prim_action)5) == NULL);
 }
 
 /* One planned action as a frame sees it: its type and length. */
