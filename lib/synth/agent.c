@@ -267,6 +267,7 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     agent->adapt_planned = false;
     agent->extra_cycles = 0;
     agent->approach_miss = 0.0;
+    agent->reach_nearer = 0.0;
     agent->aim_bias = 0.0;
     agent->n_plan = 0;
     prim__approach_replan(agent);

@@ -97,6 +97,8 @@ struct prim_agent {
                              * make it up over the adaptive step, the feet held */
     double approach_dir[2]; /* the way they do, towards the goal */
     double root_shift;      /* m: how much of approach_miss the hips have made up */
+    double reach_nearer;    /* m (<= 0): the reach begins this much nearer than the hips make
+                             * up; it is asked to bring them this much less far */
 
     /* The reach: the arm is drawn to the target, fully at phase reach_phase, where the
      * primitives alone would have left the hand reach_miss from it. */

@@ -398,9 +398,20 @@ prim__approach_commit(struct prim_agent *a)
                     a->adapt_planned = false;
                 double d = prim__horizontal_distance(a->root, a->goal);
                 a->approach_miss = fmax(-CALIBRATION_HOLD_M, fmin(CALIBRATION_SLACK_M, miss));
+                /* Nearer still than the hips make up (a goal closer than the shortest
+                 * adaptive step goes): the reach after it travels less far forward, as the
+                 * data's reaches begun nearer do. */
+                a->reach_nearer = a->plan[0].type == PRIM__ACTION_ADAPT
+                                      ? fmin(0.0, miss - a->approach_miss)
+                                      : 0.0;
                 a->approach_dir[0] = d > 1e-6 ? (a->goal[0] - a->root[0]) / d : 0.0;
                 a->approach_dir[1] = d > 1e-6 ? (a->goal[2] - a->root[2]) / d : 0.0;
             }
+        } else if (a->plan[0].type == PRIM__ACTION_REACH && a->reach_nearer < 0.0) {
+            struct prim__planned reach = a->plan[0];
+            const struct prim__action_range *r = &a->rt->range[PRIM__ACTION_REACH];
+            reach.length_m = fmax(r->input_lo[0], reach.length_m + a->reach_nearer);
+            prim__slot_fill(a, &reach, next);
         } else {
             prim__slot_fill(a, &a->plan[0], next);
         }
