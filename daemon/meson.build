@@ -7,7 +7,7 @@ primd_defines = [
 
 # The daemon's pieces as a library, so that tests link the decoder and the configuration.
 primd_lib = static_library('primd', 'access.c', 'address.c', 'backoff.c', 'config.c', 'http.c',
-  'log.c', 'number.c', 'proto.c', 'secret.c', 'session.c', 'ws.c',
+  'log.c', 'number.c', 'proto.c', 'secret.c', 'session.c', 'status.c', 'ws.c',
   c_args: primd_defines,
   dependencies: [libprim_dep, jansson_dep, microhttpd_dep, websockets_dep, threads_dep, m_dep],
 )
