@@ -67,6 +67,22 @@ prim__reallocarray(void *ptr, size_t count, size_t size)
     return realloc(ptr, bytes ? bytes : 1);
 }
 
+void *
+prim__calloc2(size_t rows, size_t cols, size_t size)
+{
+    if (cols != 0 && rows > SIZE_MAX / cols)
+        return NULL;
+    return prim__calloc(rows * cols, size);
+}
+
+void *
+prim__reallocarray2(void *ptr, size_t rows, size_t cols, size_t size)
+{
+    if (cols != 0 && rows > SIZE_MAX / cols)
+        return NULL;
+    return prim__reallocarray(ptr, rows * cols, size);
+}
+
 char *
 prim__strdup(const char *s)
 {

@@ -32,6 +32,9 @@
  */
 void *prim__calloc(size_t count, size_t size);
 void *prim__reallocarray(void *ptr, size_t count, size_t size);
+/* The same for rows x cols elements: the product is checked here too, never by the caller. */
+void *prim__calloc2(size_t rows, size_t cols, size_t size);
+void *prim__reallocarray2(void *ptr, size_t rows, size_t cols, size_t size);
 char *prim__strdup(const char *s);
 
 /*

@@ -951,11 +951,11 @@ grow_frames(struct amc *m)
     if (cap > PRIM__TAKE_MAX_FRAMES)
         cap = PRIM__TAKE_MAX_FRAMES;
     size_t nj = take->n_joints;
-    double *trans = prim__reallocarray(take->trans, cap * nj, 3 * sizeof(double));
+    double *trans = prim__reallocarray2(take->trans, cap, nj, 3 * sizeof(double));
     if (trans == NULL)
         return PRIM_ENOMEM;
     take->trans = trans;
-    double *rot = prim__reallocarray(take->rot, cap * nj, 4 * sizeof(double));
+    double *rot = prim__reallocarray2(take->rot, cap, nj, 4 * sizeof(double));
     if (rot == NULL)
         return PRIM_ENOMEM;
     take->rot = rot;
@@ -1174,7 +1174,7 @@ prim__acclaim_parse(const char *asf_name, const char *asf_text, size_t asf_len,
     if (rc != 0)
         goto out;
     order = prim__calloc(a.n_bones, sizeof(*order));
-    m.values = prim__calloc(a.n_bones * 6, sizeof(*m.values));
+    m.values = prim__calloc2(a.n_bones, 6, sizeof(*m.values));
     m.seen = prim__calloc(a.n_bones, sizeof(*m.seen));
     take = prim__take_new(amc_name, "amc");
     if (order == NULL || m.values == NULL || m.seen == NULL || take == NULL) {

@@ -1246,10 +1246,10 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         *dest[k] = p;
         p += sizes[k];
     }
-    f->idx = prim__calloc(2 * J, sizeof(*f->idx));
+    f->idx = prim__calloc2(2, J, sizeof(*f->idx));
     f->used = prim__calloc(J, sizeof(*f->used));
-    f->pvalid = prim__calloc(J * J, sizeof(*f->pvalid));
-    f->gp = prim__calloc(2 * J, sizeof(*f->gp));
+    f->pvalid = prim__calloc2(J, J, sizeof(*f->pvalid));
+    f->gp = prim__calloc2(2, J, sizeof(*f->gp));
     if (!f->idx || !f->used || !f->pvalid || !f->gp)
         return PRIM_ENOMEM;
     f->d.n = n;
@@ -1260,7 +1260,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         f->rc[4 * k] = (double)NAN;
     if (is_pow2(n)) {
         f->rev = prim__calloc(n, sizeof(*f->rev));
-        f->fftbuf = prim__calloc(2 * n, sizeof(*f->fftbuf));
+        f->fftbuf = prim__calloc2(2, n, sizeof(*f->fftbuf));
         if (!f->rev || !f->fftbuf)
             return PRIM_ENOMEM;
         size_t bits = 0;
@@ -1320,7 +1320,7 @@ fit_pca_start(struct fit *f)
 {
     size_t n = f->n;
     int status = 0;
-    double *gram = prim__calloc(n * n, sizeof(*gram));
+    double *gram = prim__calloc2(n, n, sizeof(*gram));
     double *lambda = prim__calloc(n, sizeof(*lambda));
     if (!gram || !lambda) {
         status = PRIM_ENOMEM;
@@ -2558,7 +2558,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
     size_t n = f->n, J = f->J, I = f->I, R = f->R;
     struct fit g;
     struct prim__demix_options quiet = {0};
-    double *V = prim__calloc(n * n, sizeof(double)), *lambda = prim__calloc(n, sizeof(double));
+    double *V = prim__calloc2(n, n, sizeof(double)), *lambda = prim__calloc(n, sizeof(double));
     int status = fit_init(&g, R, I, n, 1, true, (size_t)max_it);
     if (!status && (!V || !lambda))
         status = PRIM_ENOMEM;
@@ -2764,7 +2764,7 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     m.n_samples = n;
     m.n_trials = R;
     m.shared_delays = opt->shared_delays;
-    m.sources = prim__calloc(J * n, sizeof(double));
+    m.sources = prim__calloc2(J, n, sizeof(double));
     m.delays = prim__calloc(ntau, sizeof(double));
     m.weights = prim__calloc(nw, sizeof(double));
     m.history = prim__calloc(best_hist, sizeof(double));

@@ -270,8 +270,8 @@ copy_samples(const double *x, const double *y, size_t n, size_t d_in, size_t d_o
     if (!all_finite(x, n * d_in) || !all_finite(y, n * d_out))
         return PRIM_EINVAL;
     memset(m, 0, sizeof(*m));
-    m->x = prim__calloc(n * d_in, sizeof(double));
-    m->y = prim__calloc(n * d_out, sizeof(double));
+    m->x = prim__calloc2(n, d_in, sizeof(double));
+    m->y = prim__calloc2(n, d_out, sizeof(double));
     if (m->x == NULL || m->y == NULL) {
         free(m->y);
         free(m->x);

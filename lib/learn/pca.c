@@ -35,9 +35,9 @@ prim__pca_fit(const double *x, size_t rows, size_t n, size_t k, double *componen
             return PRIM_ENUMERIC;
 
     int status = 0;
-    double *a = prim__calloc(rows * n, sizeof(*a));
+    double *a = prim__calloc2(rows, n, sizeof(*a));
     double *s = prim__calloc(mn, sizeof(*s));
-    double *u = prim__calloc(n * mn, sizeof(*u));
+    double *u = prim__calloc2(n, mn, sizeof(*u));
     double *superb = prim__calloc(mn, sizeof(*superb));
     if (!a || !s || !u || !superb) {
         status = PRIM_ENOMEM;

@@ -411,7 +411,7 @@ load_sources(const struct where *w, json_t *doc, struct prim_model *m)
         return bad(w, PRIM_EFORMAT, "sources", "expected an array of at most %d sources",
                    PRIM__MODEL_MAX_SOURCES);
     m->n_sources = json_array_size(sources);
-    m->sources = prim__calloc(m->n_sources * m->n_samples, sizeof(double));
+    m->sources = prim__calloc2(m->n_sources, m->n_samples, sizeof(double));
     if (m->sources == NULL)
         return PRIM_ENOMEM;
     for (size_t j = 0; j < m->n_sources; j++) {

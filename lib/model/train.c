@@ -226,7 +226,7 @@ add_trials(struct trainer *tr, size_t take, const struct prim_clip *clip,
         const struct prim__action *a = &seg->actions[i];
         struct trial *t = &tr->trials[tr->n_trials];
         memset(t, 0, sizeof(*t));
-        t->x = prim__reallocarray(NULL, PRIM__SIGNALS * tr->n, sizeof(double));
+        t->x = prim__reallocarray2(NULL, PRIM__SIGNALS, tr->n, sizeof(double));
         t->contact = prim__reallocarray(NULL, 2 * tr->n, sizeof(double));
         tr->n_trials++;
         if (t->x == NULL || t->contact == NULL)
@@ -472,7 +472,7 @@ refit_error(const struct stepwise *m, size_t k, const struct residual *res, size
         *err_out = 0.0;
         return 0;
     }
-    double *weights = w ? w : prim__reallocarray(NULL, n * PRIM__SIGNALS, k * sizeof(double));
+    double *weights = w ? w : prim__reallocarray2(NULL, n, PRIM__SIGNALS * k, sizeof(double));
     double *xhat = prim__reallocarray(NULL, n, len * sizeof(double));
     double delays[PRIM__SIGNALS * 5];
     int rc = weights && xhat ? 0 : PRIM_ENOMEM;
@@ -543,7 +543,7 @@ stepwise_fit(const struct trainer *tr, enum grouping g, size_t skip, struct budg
     size_t total = adapts.n >= 1 ? STEP_SOURCES + ADAPT_SOURCES : STEP_SOURCES;
     out->n_sources = total;
     out->q_train_step = m1.q;
-    out->sources = prim__calloc(total * tr->n, sizeof(double));
+    out->sources = prim__calloc2(total, tr->n, sizeof(double));
     if (out->sources == NULL) {
         rc = PRIM_ENOMEM;
         goto out;
@@ -557,7 +557,7 @@ stepwise_fit(const struct trainer *tr, enum grouping g, size_t skip, struct budg
         size_t len = PRIM__SIGNALS * tr->n;
         struct stepwise first = {STEP_SOURCES, out->sources, {0}, 0};
         memcpy(first.delays, m1.delays, sizeof(double) * PRIM__SIGNALS * STEP_SOURCES);
-        wa = prim__reallocarray(NULL, ra.n * PRIM__SIGNALS, STEP_SOURCES * sizeof(double));
+        wa = prim__reallocarray2(NULL, ra.n, PRIM__SIGNALS * STEP_SOURCES, sizeof(double));
         r2 = prim__reallocarray(NULL, ra.n, len * sizeof(double));
         double e;
         rc = wa && r2 ? refit_error(&first, STEP_SOURCES, &ra, tr->n, wa, &e) : PRIM_ENOMEM;
@@ -1111,7 +1111,7 @@ fit_action(struct trainer *tr, const struct stepwise *sw, enum prim__action_type
     bool turning = type == PRIM__ACTION_START || type == PRIM__ACTION_STEP;
     size_t n_in = reaching || turning ? 3 : 2;
     rc = residual_of(tr, &sel, &res);
-    w = prim__reallocarray(NULL, sel.n * PRIM__SIGNALS, (k ? k : 1) * sizeof(double));
+    w = prim__reallocarray2(NULL, sel.n, PRIM__SIGNALS * (k ? k : 1), sizeof(double));
     x = prim__reallocarray(NULL, sel.n, n_in * sizeof(double));
     y = prim__reallocarray(NULL, sel.n, n_out * sizeof(double));
     am->defaults = prim__calloc(n_out, sizeof(double));
@@ -1312,7 +1312,7 @@ build_model(struct trainer *tr, struct prim_model *m)
     m->n_samples = tr->n;
     m->n_sources = sw.n_sources;
     m->sources = sw.sources;
-    m->delays = prim__reallocarray(NULL, PRIM__SIGNALS * sw.n_sources, sizeof(double));
+    m->delays = prim__reallocarray2(NULL, PRIM__SIGNALS, sw.n_sources, sizeof(double));
     if (m->delays == NULL)
         return PRIM_ENOMEM;
     memcpy(m->delays, sw.delays, PRIM__SIGNALS * sw.n_sources * sizeof(double));
