@@ -8,7 +8,8 @@ harness = static_library('harness', 'harness.c',
   dependencies: libprim_dep,
 )
 
-# Unit tests mirror lib/: tests/unit/test-<module>.c.
+# Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/ and
+# tests/unit/clients/ hold the daemon's and the client library's.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -34,7 +35,7 @@ unit_tests = [
 ]
 
 foreach name : unit_tests
-  exe = executable('test-' + name, 'unit/test-' + name + '.c',
+  exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
     link_with: harness,
     include_directories: harness_inc,
     dependencies: libprim_dep,
@@ -45,7 +46,7 @@ foreach name : unit_tests
 endforeach
 
 # The daemon's configuration (daemon/config.c).
-test_config = executable('test-config', 'unit/test-config.c',
+test_config = executable('test-config', 'unit/daemon/test-config.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: primd_dep,
@@ -54,7 +55,7 @@ test_config = executable('test-config', 'unit/test-config.c',
 test('config', test_config, suite: 'unit', env: test_env, timeout: 60)
 
 # The daemon's float32 numbers for JSON frames (daemon/number.c).
-test_number = executable('test-number', 'unit/test-number.c',
+test_number = executable('test-number', 'unit/daemon/test-number.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: primd_dep,
@@ -62,7 +63,7 @@ test_number = executable('test-number', 'unit/test-number.c',
 test('number', test_number, suite: 'unit', env: test_env, timeout: 120)
 
 # Clients' addresses as primd's per-address limits group them (daemon/address.c).
-test_address = executable('test-address', 'unit/test-address.c',
+test_address = executable('test-address', 'unit/daemon/test-address.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: primd_dep,
@@ -70,7 +71,7 @@ test_address = executable('test-address', 'unit/test-address.c',
 test('address', test_address, suite: 'unit', env: test_env, timeout: 60)
 
 # libprim-client's WebSocket framing (clients/c/ws.c).
-test_client_ws = executable('test-client-ws', 'unit/test-client-ws.c',
+test_client_ws = executable('test-client-ws', 'unit/clients/test-client-ws.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: prim_client_internal_dep,
@@ -78,7 +79,7 @@ test_client_ws = executable('test-client-ws', 'unit/test-client-ws.c',
 test('client-ws', test_client_ws, suite: 'unit', env: test_env, timeout: 60)
 
 # libprim-client's decoding of the server's messages (clients/c/frame.c, message.c).
-test_client_messages = executable('test-client-messages', 'unit/test-client-messages.c',
+test_client_messages = executable('test-client-messages', 'unit/clients/test-client-messages.c',
   link_with: harness,
   include_directories: harness_inc,
   dependencies: prim_client_internal_dep,

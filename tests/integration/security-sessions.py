@@ -11,7 +11,7 @@ session that does not exist, and /v1/sessions without ids unless primd has a tok
 viewers, each within its rate limit, cannot queue a session's commands without bound (a fresh
 request is answered within 1 s, the excess rate_limited); that a few addresses cannot fill the
 sessions or the agents (per-address quotas; a session nobody came back to lingers 10 s, not 60;
-IPv6's /64 grouping is tests/unit/test-address.c's, primd listening on IPv4 here); that wrong
+IPv6's /64 grouping is tests/unit/daemon/test-address.c's, primd listening on IPv4 here); that wrong
 tokens are logged with their address and refuse it for growing times, other addresses not; and
 that `req` is counted in characters, not bytes or escapes.
 Clients that need another address bind to 127.0.0.2, 127.0.0.3, ... (all of 127/8 is loopback).
