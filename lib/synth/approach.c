@@ -6,7 +6,8 @@
  * where the root goes depends on nothing else), so that the reach begins at the stance from
  * which the learned reach brings the palm to the goal (reach.c): that far from it, the goal
  * a little to the right, the adaptive step aiming aside by as much as the copies found.
- * Weights are looked up when an action is committed, beta before it begins.
+ * Weights are looked up when an action is committed, beta before it begins. A model's travel
+ * tables (runtime.h) are measured here too, by its first agent (prim__approach_ready).
  */
 #include <math.h>
 #include <pthread.h>
