@@ -2,9 +2,9 @@
 /*
  * number.h - float32 values as JSON numbers, the way printf's "%.9g" writes them, fast.
  *
- * A JSON frame of 100 agents holds 7,300 of them; with snprintf it took some 1.2 ms to
- * encode, as long as a tick of a thousand agents. Nine significant digits bring any float32
- * back to itself.
+ * A JSON frame of 100 agents holds thousands of them, and with snprintf encoding it took as
+ * long as a tick of a thousand agents (tests/bench/README.md). Nine significant digits bring
+ * any float32 back to itself.
  */
 #ifndef PRIMD_NUMBER_H
 #define PRIMD_NUMBER_H

@@ -13,9 +13,9 @@
 #include "session.h"
 
 #define MAX_AGENTS_FRAME 4096 /* agents encoded in one frame at most (cfg bounds it lower) */
-/* Commands applied a tick at most: a burst (a client spawning its agents, some 50 us each
- * with the reply) is spread over ticks instead of making this tick, and every later one on
- * the worker, late; the rate limit lets a client send a tenth of this a tick. */
+/* Commands applied a tick at most: a burst (a client spawning its agents, each with its reply;
+ * tests/bench/README.md) is spread over ticks instead of making this tick, and every later
+ * one on the worker, late; the rate limit lets a client send a tenth of this a tick. */
 #define COMMANDS_PER_TICK 8
 /* Commands a session holds waiting: PENDING_S of its ticks' worth, so that one accepted is
  * applied within that however many viewers send (unbounded, 15 viewers within their rate
@@ -613,7 +613,7 @@ worker_main(void *arg)
             }
             /* A session nobody watches ticks at the worker's next wake, whatever woke it
              * (UNWATCHED_TICK_S at the latest): its frames go to nobody, and a wake of its
-             * own each tick cost more than the tick (64 of them: 96 ms/s). */
+             * own each tick cost more than the tick (tests/bench/README.md). */
             if (__atomic_load_n(&ss->n_viewers, __ATOMIC_RELAXED) == 0)
                 unwatched = true;
             else if (start < next)

@@ -161,7 +161,7 @@ struct primd_outbound *primd_session_take_outbox(struct primd_session *ss);
  *
  * Frames due within 1 ms go out together, one wake for several sessions: each wake costs a
  * poll() over every socket, about a quarter of the service thread's time when every session
- * had a wake of its own (50x100: the thread at 26 % of a core, 17 % with the 1 ms). The phases
+ * had a wake of its own (tests/bench/README.md). The phases
  * repeat every period, so a session's frames still go out at the same offset each tick.
  */
 #define PRIMD_RELEASE_EARLY_S 0.001

@@ -617,7 +617,7 @@ hello(struct primd_ws *ws, struct viewer *v, const struct primd_request *r)
 
 /*
  * A connection over its budget is not read for READ_PAUSE_S. A message read alone costs the
- * service thread a wake, dearer than the message (some 40 us here), so a flooder is read a
+ * service thread a wake, dearer than the message (tests/bench/README.md), so a flooder is read a
  * few times a second in bulk: after a pause, what waited in its socket is read in
  * back-to-back service rounds, within READ_DRAIN_S, and mostly dropped; then it pauses again.
  */
@@ -1122,8 +1122,8 @@ primd_ws_start(const struct primd_config *cfg, struct primd_sessions *sessions,
  * the calling thread: it does little at each wake (releases a frame, writes it) and is woken
  * thousands of times a second, so it should run as soon as it wakes rather than wait out the
  * slice of a worker busy on another session. Its share of the CPU stays its weight's. Older
- * kernels ignore the request, so its failure is not an error. 50x100, one run each way: 93 %
- * of frames released within 0.5 ms of their due time with it, 84 % without.
+ * kernels ignore the request, so its failure is not an error. More frames go out on time with
+ * it (tests/bench/README.md).
  */
 #define SERVICE_SLICE_NS 100000
 static void

@@ -23,9 +23,9 @@ endif
 
 # Every object is built with hidden symbols: the shared library exports prim.h's PRIM_API
 # functions only, and the static one (for the tools and the tests, which use the internals)
-# is the same code. At -O3: gcc then vectorizes the per-frame loops over the 51 signals, 15 %
-# fewer instructions an agent-frame than at -O2 (callgrind); no fast-math, so the model and
-# every synthesized frame are the same bits at either level.
+# is the same code. At -O3: gcc then vectorizes the per-frame loops over the 51 signals, fewer
+# instructions an agent-frame than at -O2 (tests/bench/README.md); no fast-math, so the model
+# and every synthesized frame are the same bits at either level.
 libprim = static_library('prim', libprim_sources,
   include_directories: libprim_inc,
   dependencies: [m_dep, threads_dep, lapacke_dep, svm_dep, jansson_dep],

@@ -29,9 +29,9 @@
  * its --max-connections-per-ip, --max-sessions-per-ip and --max-agents-per-ip.
  *
  * The connections are libprim-client's (clients/c/prim-client.h), which speaks WebSocket over
- * libwebsockets RAW sockets itself: with lws 4.1's own client, which parses a payload byte at a
- * time, primload took 55 % of a core at 50 x 100 binary (89 MB/s), 43 % in user space, from
- * the primd it measured on the same machine; this way it took 21 %, 6 % in user space.
+ * libwebsockets RAW sockets itself: lws 4.1's own client parses a payload byte at a time and
+ * took more than half a core from the primd it measured on the same machine, a few times
+ * what this way takes (tests/bench/README.md).
  *
  * The connections are split over T client threads (--threads, contiguous ranges of them), each
  * with a loop of its own (a libwebsockets context, used from its thread only), whose service

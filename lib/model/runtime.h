@@ -65,8 +65,9 @@ struct prim__runtime {
      * [k * outputs + o], or NULL. map[0]: at the duration the data gives the length asked (a
      * calibration's candidates); map[1]: at the one it gives the travel that length makes
      * (every planned cycle: its duration is its travel's). A gait cycle then costs a few
-     * hundred multiply-adds instead of a weighted regression (some 300 000 instructions for
-     * STEP's 183 instances); the tables' linear interpolation is within 1e-2 rad of it. */
+     * hundred multiply-adds instead of a weighted regression over every instance (a
+     * thousand times more; tests/bench/README.md); the tables' linear interpolation is
+     * within 1e-2 rad of it. */
     double *map[2][PRIM__ACTION_TYPES];
 };
 

@@ -12,17 +12,16 @@
  * whole circle. Values are the reference evaluator's, prim__svr_predict(), rounded to float
  * (6e-8 of the value, far below the interpolation error); each cell between two angles keeps
  * the four coefficients of its cubic in angle, as float (the three besides the node are
- * differences of nodes, so their rounding is smaller still): 27 x 1024 x 4 floats, 442 kB a
- * source, 2.2 MB for the default model's five. Building costs 27648 predictions a source
- * (0.7 s for the default model's five, 4074 support vectors; tests/bench/bench-source-table).
+ * differences of nodes, so their rounding is smaller still): 27 x 1024 x 4 floats a source.
+ * Building costs 27648 predictions a source (its size and time: tests/bench/README.md).
  *
  * Interpolation: bicubic Catmull-Rom, in angle and in radius: the radial cell and weights
  * once a call, then per delay one cell of each of 4 rows blended radially (in float) and its
  * cubic in angle by Horner (in double); on a radial node, where an agent's followers are,
- * one cell and three multiply-adds; about 5.5 ns an evaluation against libsvm's 5 us. On
- * the cycle itself, prim__source_table_eval_cycle reads that row with the angles in
- * fixed-point turns, eight at a time where the CPU has AVX2 (four with SSE2 alone): 0.6 ns
- * against 8.9 ns off it (bench-source-table, with AVX2).
+ * one cell and three multiply-adds, a thousandth of libsvm's prediction. On the cycle
+ * itself, prim__source_table_eval_cycle reads that row with the angles in fixed-point turns,
+ * eight at a time where the CPU has AVX2 (four with SSE2 alone), an order of magnitude
+ * faster again (tests/bench/README.md).
  * Catmull-Rom is C1 in both directions, exact on the nodes, and its error falls as h^3.
  * Linear in radius would not do: the maps are not flat in r between the training radii
  * (the fit bends there), and linear interpolation left 1e-3 on the default model at these

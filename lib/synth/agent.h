@@ -204,7 +204,7 @@ double prim__slot_held_yaw(const struct slot *held);
 /*
  * Readies a model's runtime for agents, once, whichever thread comes first (the others wait):
  * the travel tables (runtime.h), which only the agents' own stance rule can measure, and
- * what depends on them (7 ms for the default model). Returns 0 or PRIM_ENOMEM.
+ * what depends on them (milliseconds: tests/bench/README.md). Returns 0 or PRIM_ENOMEM.
  */
 int prim__approach_ready(struct prim_model *model);
 
