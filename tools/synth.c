@@ -236,14 +236,10 @@ run_clip(const struct synth_run *run, double rate_hz)
 }
 
 static int
-write_clip(const struct synth_run *run, double rate_hz, const char *path)
+write_clip(const struct prim_clip *clip, const char *path)
 {
-    struct prim_clip *clip = run_clip(run, rate_hz);
-    if (clip == NULL)
-        return 1;
     struct prim_error err = {0};
     int rc = prim_tool_save_clip(clip, path, &err);
-    prim_clip_free(clip);
     if (rc != 0) {
         prim_tool_report(rc, &err);
         return 1;
@@ -280,7 +276,9 @@ simulate(struct synth_run *run, const struct synth_args *a, struct prim_agent *a
         if (!reached && k >= limit) {
             /* The frames are written all the same: they show what went wrong. */
             const char *last = run->n_frames ? run->frames[run->n_frames - 1].action : "none";
-            bool kept = write_clip(run, a->rate_hz, a->out) == 0;
+            struct prim_clip *clip = run_clip(run, a->rate_hz);
+            bool kept = clip != NULL && write_clip(clip, a->out) == 0;
+            prim_clip_free(clip);
             fprintf(stderr, "prim: synth: no reach within %g s (last action \"%s\")%s%s\n",
                     SYNTH_TIMEOUT_S, last, kept ? "; frames written to " : "", kept ? a->out : "");
             return 1;
@@ -477,14 +475,13 @@ quat_json(const double q[4])
 }
 
 static int
-write_metrics(const struct synth_run *run, double rate_hz, const char *path)
+write_metrics(const struct synth_run *run, const struct prim_clip *clip, double rate_hz,
+              const char *path)
 {
     size_t n = run->n_frames;
-    struct prim_clip *clip = run_clip(run, rate_hz);
     double(*pos)[PRIM_JOINT_COUNT][3] = malloc(n * sizeof(*pos));
     struct synth_action *acts = malloc(n * sizeof(*acts));
-    if (clip == NULL || pos == NULL || acts == NULL) {
-        prim_clip_free(clip);
+    if (pos == NULL || acts == NULL) {
         free(pos);
         free(acts);
         fprintf(stderr, "prim: synth: out of memory\n");
@@ -619,7 +616,6 @@ write_metrics(const struct synth_run *run, double rate_hz, const char *path)
     int rc =
         json_dump_file(doc, path, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(9));
     json_decref(doc);
-    prim_clip_free(clip);
     free(pos);
     free(acts);
     if (rc != 0) {
@@ -697,10 +693,15 @@ prim_tool_synth(int argc, char **argv)
             prim_model_comfort_m(run.model));
     print_plan(agent, "plan", 0.0, run.plan_types);
     rc = simulate(&run, &a, agent);
+    /* One clip of the frames, for the file and for the metrics. */
+    struct prim_clip *clip = rc == 0 ? run_clip(&run, a.rate_hz) : NULL;
+    if (rc == 0 && clip == NULL)
+        rc = 1;
     if (rc == 0)
-        rc = write_clip(&run, a.rate_hz, a.out);
+        rc = write_clip(clip, a.out);
     if (rc == 0 && a.metrics != NULL)
-        rc = write_metrics(&run, a.rate_hz, a.metrics);
+        rc = write_metrics(&run, clip, a.rate_hz, a.metrics);
+    prim_clip_free(clip);
     if (rc == 0)
         fprintf(stderr, "prim: synth: wrote %s: %zu frames at %g Hz (%.2f s)\n", a.out,
                 run.n_frames, a.rate_hz, (double)run.n_frames / a.rate_hz);
