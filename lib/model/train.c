@@ -1229,7 +1229,8 @@ straight_steps(const struct trainer *tr, size_t actor, size_t skip, bool only_sk
     return 0;
 }
 
-/* Step sources learned from `train`, scored on `test`: error and energy added to *t. */
+/* Step sources learned from `train`, scored on `test` (the same selection for the in-sample
+ * figure, its residual then made once): error and energy added to *t. */
 static int
 paper_fold(const struct trainer *tr, const struct selection *train, const struct selection *test,
            uint64_t seed, struct tally *t)
@@ -1239,15 +1240,18 @@ paper_fold(const struct trainer *tr, const struct selection *train, const struct
     int rc = residual_of(tr, train, &rs);
     if (rc == 0)
         rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, cv_budget, seed, &dm);
-    if (rc == 0)
+    const struct residual *scored = &rs;
+    if (rc == 0 && test != train) {
         rc = residual_of(tr, test, &res);
+        scored = &res;
+    }
     if (rc == 0) {
         struct stepwise m = {STEP_SOURCES, dm.sources, {0}, dm.q};
         memcpy(m.delays, dm.delays, sizeof(double) * PRIM__SIGNALS * STEP_SOURCES);
         double e = 0.0;
-        rc = refit_error(&m, STEP_SOURCES, &res, tr->n, NULL, &e);
+        rc = refit_error(&m, STEP_SOURCES, scored, tr->n, NULL, &e);
         t->err += e;
-        t->energy += res.energy;
+        t->energy += scored->energy;
     }
     prim__demix_model_fini(&dm);
     residual_fini(&rs);
