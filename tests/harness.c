@@ -80,14 +80,17 @@ prim_test_shipped_model(void)
     return model;
 }
 
-/* out: mkdtemp's and mkstemp's pattern for a name under $TMPDIR. */
+/* The six characters mkdtemp(3) and mkstemp(3) replace with a unique name's. */
+#define UNIQUE_SUFFIX "XXXXXX"
+
+/* out: the pattern of a temporary name under $TMPDIR, for mkdtemp and mkstemp. */
 static void
 temp_pattern(char out[PRIM_TEST_PATH_MAX], const char *name)
 {
     const char *dir = getenv("TMPDIR");
     if (dir == NULL || dir[0] == '\0')
         dir = "/tmp";
-    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-XXXXXX", dir, name) >=
+    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-" UNIQUE_SUFFIX, dir, name) >=
         PRIM_TEST_PATH_MAX)
         FAIL("temporary path for %s too long under %s", name, dir);
 }
