@@ -7,6 +7,7 @@
 #include <jansson.h>
 #include <pthread.h>
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,22 +63,23 @@ metrics(const struct primd_status *d)
     PUT("# TYPE primd_sessions gauge\nprimd_sessions %zu\n", l.n);
     PUT("# TYPE primd_agents gauge\nprimd_agents %zu\n", l.agents);
     PUT("# TYPE primd_viewers gauge\nprimd_viewers %zu\n", l.viewers);
-    PUT("# TYPE primd_connections gauge\nprimd_connections %llu\n",
-        (unsigned long long)__atomic_load_n(&w->connections, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_connections_refused_total counter\nprimd_connections_refused_total %llu\n",
-        (unsigned long long)__atomic_load_n(&w->connections_refused, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_handshakes_refused_total counter\nprimd_handshakes_refused_total %llu\n",
-        (unsigned long long)__atomic_load_n(&w->handshakes_refused, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_frames_published_total counter\nprimd_frames_published_total %llu\n",
-        (unsigned long long)__atomic_load_n(&c->frames_published, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_frames_sent_total counter\nprimd_frames_sent_total %llu\n",
-        (unsigned long long)__atomic_load_n(&w->frames_sent, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_frames_dropped_total counter\nprimd_frames_dropped_total %llu\n",
-        (unsigned long long)__atomic_load_n(&w->frames_dropped, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_read_pauses_total counter\nprimd_read_pauses_total %llu\n",
-        (unsigned long long)__atomic_load_n(&w->read_pauses, __ATOMIC_RELAXED));
-    PUT("# TYPE primd_tick_overruns_total counter\nprimd_tick_overruns_total %llu\n",
-        (unsigned long long)__atomic_load_n(&c->tick_overruns, __ATOMIC_RELAXED));
+    /* The counters the WebSocket side and the sessions keep, read as they run. */
+    const struct {
+        const char *name, *type;
+        const uint64_t *value;
+    } counters[] = {
+        {"primd_connections", "gauge", &w->connections},
+        {"primd_connections_refused_total", "counter", &w->connections_refused},
+        {"primd_handshakes_refused_total", "counter", &w->handshakes_refused},
+        {"primd_frames_published_total", "counter", &c->frames_published},
+        {"primd_frames_sent_total", "counter", &w->frames_sent},
+        {"primd_frames_dropped_total", "counter", &w->frames_dropped},
+        {"primd_read_pauses_total", "counter", &w->read_pauses},
+        {"primd_tick_overruns_total", "counter", &c->tick_overruns},
+    };
+    for (size_t i = 0; i < sizeof(counters) / sizeof(counters[0]); i++)
+        PUT("# TYPE %s %s\n%s %llu\n", counters[i].name, counters[i].type, counters[i].name,
+            (unsigned long long)__atomic_load_n(counters[i].value, __ATOMIC_RELAXED));
     PUT("# TYPE primd_errors_total counter\n");
     for (int i = 0; primd_ws_error_codes[i] != NULL; i++)
         PUT("primd_errors_total{code=\"%s\"} %llu\n", primd_ws_error_codes[i],
