@@ -8,6 +8,7 @@
 
 #include <assert.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -64,6 +65,16 @@ int prim__error(struct prim_error *err, int status, const char *path, long line,
  */
 #define PRIM__FILE_MAX ((size_t)1 << 30)
 int prim__file_read(const char *path, char **text, size_t *len, struct prim_error *err);
+
+/* Whether every one of x[0..n) is a finite number. */
+static inline bool
+prim__all_finite(const double *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(x[i]))
+            return false;
+    return true;
+}
 
 /* qsort's comparison of doubles, ascending. */
 static inline int

@@ -115,22 +115,13 @@ prim_clip_pose(const struct prim_clip *clip, size_t frame, double root_m[3],
     return 0;
 }
 
-static bool
-all_finite(const double *x, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        if (!isfinite(x[i]))
-            return false;
-    return true;
-}
-
 int
 prim_clip_new(size_t n_frames, double fps, const double *offsets_m, const double *ends_m,
               struct prim_clip **out)
 {
     if (out == NULL || offsets_m == NULL || ends_m == NULL || n_frames == 0 || !(fps >= 1.0) ||
-        !(fps <= 10000.0) || !all_finite(offsets_m, PRIM_JOINT_COUNT * 3) ||
-        !all_finite(ends_m, PRIM_JOINT_COUNT * 3))
+        !(fps <= 10000.0) || !prim__all_finite(offsets_m, PRIM_JOINT_COUNT * 3) ||
+        !prim__all_finite(ends_m, PRIM_JOINT_COUNT * 3))
         return PRIM_EINVAL;
     struct prim_clip *clip = prim__clip_new(n_frames, fps);
     if (clip == NULL)
@@ -150,7 +141,7 @@ int
 prim_clip_set_pose(struct prim_clip *clip, size_t frame, const double root_m[3], const double *rot)
 {
     if (clip == NULL || frame >= clip->n_frames || root_m == NULL || rot == NULL ||
-        !all_finite(root_m, 3) || !all_finite(rot, PRIM_JOINT_COUNT * 4))
+        !prim__all_finite(root_m, 3) || !prim__all_finite(rot, PRIM_JOINT_COUNT * 4))
         return PRIM_EINVAL;
     memcpy(&clip->root[frame * 3], root_m, 3 * sizeof(double));
     memcpy(&clip->rot[frame * PRIM_JOINT_COUNT * 4], rot, PRIM_JOINT_COUNT * 4 * sizeof(double));

@@ -247,15 +247,6 @@ wrap_delay(double tau, size_t n)
     return tau;
 }
 
-static bool
-all_finite(const double *x, size_t count)
-{
-    for (size_t k = 0; k < count; k++)
-        if (!isfinite(x[k]))
-            return false;
-    return true;
-}
-
 /* a * b without overflow, else false. */
 static bool
 mul_size(size_t a, size_t b, size_t *out)
@@ -2706,7 +2697,7 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     size_t rows, count, nw;
     if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
         return PRIM_ENOMEM;
-    if (!all_finite(data->x, count))
+    if (!prim__all_finite(data->x, count))
         return PRIM_ENUMERIC;
     int max_it = opt->max_iterations ? opt->max_iterations : DEFAULT_MAX_ITERATIONS;
     int restarts = opt->restarts ? opt->restarts : DEFAULT_RESTARTS;
@@ -2787,7 +2778,8 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     memcpy(m.history, f.hist_best, best_hist * sizeof(double));
     m.n_history = best_hist;
     m.iterations = (int)best_hist;
-    if (!all_finite(m.sources, J * n) || !all_finite(m.weights, nw) || !isfinite(m.cost)) {
+    if (!prim__all_finite(m.sources, J * n) || !prim__all_finite(m.weights, nw) ||
+        !isfinite(m.cost)) {
         status = PRIM_ENUMERIC;
         goto fail;
     }
@@ -2818,7 +2810,7 @@ prim__demix_model_fini(struct prim__demix_model *model)
 static int
 load_sources(struct fit *f, const double *sources)
 {
-    if (!all_finite(sources, f->J * f->n))
+    if (!prim__all_finite(sources, f->J * f->n))
         return PRIM_ENUMERIC;
     for (size_t j = 0; j < f->J; j++)
         spec_forward(&f->d, sources + j * f->n, f->S + j * f->n);
@@ -2837,7 +2829,7 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
     size_t rows, count, nw;
     if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
         return PRIM_ENOMEM;
-    if (!all_finite(data->x, count) || !all_finite(delays, I * J))
+    if (!prim__all_finite(data->x, count) || !prim__all_finite(delays, I * J))
         return PRIM_ENUMERIC;
     struct fit f;
     double *w = NULL;
@@ -2858,7 +2850,7 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
     }
     if ((status = shared_final_weights(&f, REFIT_RIDGE, w)))
         goto out;
-    if (!all_finite(w, nw)) {
+    if (!prim__all_finite(w, nw)) {
         status = PRIM_ENUMERIC;
         goto out;
     }
@@ -2890,7 +2882,7 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
     size_t rows, count, nw;
     if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
         return PRIM_ENOMEM;
-    if (!all_finite(data->x, count))
+    if (!prim__all_finite(data->x, count))
         return PRIM_ENUMERIC;
     struct fit f;
     int status = fit_init(&f, R, I, n, J, false, 0);
@@ -2918,7 +2910,7 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
         if (done)
             break;
     }
-    if (!all_finite(f.w, nw)) {
+    if (!prim__all_finite(f.w, nw)) {
         status = PRIM_ENUMERIC;
         goto out;
     }

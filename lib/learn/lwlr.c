@@ -248,16 +248,6 @@ prim__lwlr_eval(const struct prim__lwlr *m, const double *q, double *y_out)
     return eval_skipping(m, q, m->n, y_out);
 }
 
-static bool
-all_finite(const double *a, size_t count)
-{
-    for (size_t i = 0; i < count; i++) {
-        if (!isfinite(a[i]))
-            return false;
-    }
-    return true;
-}
-
 /* Checks the shape and copies the samples; the caller fills scale, bandwidth and ridge. */
 static int
 copy_samples(const double *x, const double *y, size_t n, size_t d_in, size_t d_out,
@@ -267,7 +257,7 @@ copy_samples(const double *x, const double *y, size_t n, size_t d_in, size_t d_o
         return PRIM_EINVAL;
     if (n > SIZE_MAX / PRIM__LWLR_MAX_IN || d_out > SIZE_MAX / n)
         return PRIM_EINVAL;
-    if (!all_finite(x, n * d_in) || !all_finite(y, n * d_out))
+    if (!prim__all_finite(x, n * d_in) || !prim__all_finite(y, n * d_out))
         return PRIM_EINVAL;
     memset(m, 0, sizeof(*m));
     m->x = prim__calloc2(n, d_in, sizeof(double));
