@@ -31,6 +31,15 @@ const struct prim__body_part prim__body_legs = {
     {PRIM_JOINT_HIPS, PRIM_JOINT_L_HIP, PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_HIP,
      PRIM_JOINT_R_KNEE, PRIM_JOINT_R_ANKLE}};
 
+_Static_assert(PRIM_JOINT_L_SHOULDER + 5 == PRIM_JOINT_R_WRIST, "the arms are six joints in a row");
+
+const struct prim__body_part prim__body_arms = {1,
+                                                {{3 * PRIM_JOINT_L_SHOULDER, 3 * 6}},
+                                                6,
+                                                {PRIM_JOINT_L_SHOULDER, PRIM_JOINT_L_ELBOW,
+                                                 PRIM_JOINT_L_WRIST, PRIM_JOINT_R_SHOULDER,
+                                                 PRIM_JOINT_R_ELBOW, PRIM_JOINT_R_WRIST}};
+
 /*
  * prim__quat_from_expmap for a frame's joints: sin(x) / x and cos(x), x = |v| / 2, are even
  * in x, so both are power series in u = x^2, and the quaternion (v sin(x) / |v|, cos(x))

@@ -9,6 +9,7 @@
  *     non-periodic weights by the paper's sign rule (section 2.4), which with
  *     s0 = cos(phi / 2) and phi counted from the transition makes their term
  *     ((alpha - 1) W0_prev + alpha W0_next) cos(phi / 2) on both sides: continuous.
+ *     The arms go into the adaptive step over a longer window (arms_into_adapt).
  *  4. A critically damped follower smooths the signals (a non-periodic action rebuilt from
  *     periodic sources rings near its ends).
  * The per-frame path of every agent: no allocation, no lock.
@@ -22,6 +23,9 @@
 #include "svr.h"
 
 #define SMOOTH_HZ 10.0 /* the signals' smoothing, Hz */
+/* rad of phase: the arms blend into the adaptive step until this far into it (from beta
+ * before it, as the rest of the body) */
+#define ARMS_INTO_ADAPT (3.0 * PRIM__AGENT_BETA)
 
 /*
  * Source values of the current network state: src[j][i] = s_j(t - tau_ij), i in part. phi:
@@ -187,13 +191,11 @@ slot_from_sources(const struct slot *s, const struct prim__body_part *part,
         prim__signals_mirror(out, 1);
 }
 
-/*
- * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
- * from the network's state: only the sources the actions in play mix are evaluated.
- */
-void
-prim__mix_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
-              double sig[PRIM__SIGNALS])
+/* The signals of part at phase phi of the current action, blended with its neighbours by
+ * Eq. 2: only the sources the actions in play mix are evaluated. */
+static void
+blend_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
+          double sig[PRIM__SIGNALS])
 {
     float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS];
     const struct slot *from, *to;
@@ -214,6 +216,59 @@ prim__mix_now(const struct prim_agent *a, const struct prim__body_part *part, do
     for (size_t g = 0; g < part->n_spans; g++)
         for (size_t i = part->span[g].first; i < part->span[g].first + part->span[g].n; i++)
             sig[i] = (1.0 - alpha) * sig[i] + alpha * x[i];
+}
+
+/*
+ * The arms' signals across the start of an adaptive step, Eq. 2 over [-beta, ARMS_INTO_ADAPT)
+ * instead of [-beta, beta): the adaptive step is where the arms begin the reach, and for a
+ * high target (the shipped model has one such take) its arms start raised, up to 0.7 m from
+ * where the walk swings them. Over Eq. 2's window the wrists flew there at up to 6.2 m/s
+ * relative to the hips; the real walks and reaches peak at a median 1.7 m/s and at most 3.9.
+ * The legs and the trunk keep beta, which the feet's contacts (data_contacts in feet.c)
+ * follow. Replaces the arms in sig.
+ */
+static void
+arms_into_adapt(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS])
+{
+    const struct slot *from, *to;
+    double signed_phi;
+    if (a->rising || !a->have_prev)
+        return;
+    if (phi >= PRIM_TAU - PRIM__AGENT_BETA && a->next_committed) {
+        from = &a->slot[a->cur], to = &a->slot[a->next], signed_phi = phi - PRIM_TAU;
+    } else if (phi < ARMS_INTO_ADAPT) {
+        from = &a->slot[a->prev], to = &a->slot[a->cur], signed_phi = phi;
+    } else {
+        return;
+    }
+    if (to->type != PRIM__ACTION_ADAPT)
+        return;
+    /* Eq. 2's alpha and sign rule, stretched over the longer window. */
+    double mid = 0.5 * (ARMS_INTO_ADAPT - PRIM__AGENT_BETA);
+    double half = 0.5 * (ARMS_INTO_ADAPT + PRIM__AGENT_BETA);
+    double alpha = 0.5 * (1.0 + sin(0.5 * PRIM_PI * (signed_phi - mid) / half));
+    double s0 = cos(0.5 * signed_phi), was[PRIM__SIGNALS], will[PRIM__SIGNALS];
+    float src[PRIM__AGENT_MAX_SOURCES][PRIM__SIGNALS];
+    const struct prim__body_part *arms = &prim__body_arms;
+    sources_now(a, arms, from->n_sources > to->n_sources ? from->n_sources : to->n_sources, phi,
+                src);
+    slot_from_sources(from, arms, src, -s0, was);
+    slot_from_sources(to, arms, src, s0, will);
+    for (size_t i = arms->span[0].first; i < arms->span[0].first + arms->span[0].n; i++)
+        sig[i] = (1.0 - alpha) * was[i] + alpha * will[i];
+}
+
+/*
+ * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
+ * from the network's state.
+ */
+void
+prim__mix_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
+              double sig[PRIM__SIGNALS])
+{
+    blend_now(a, part, phi, sig);
+    if (part == &prim__body_whole)
+        arms_into_adapt(a, phi, sig);
 }
 
 /*
