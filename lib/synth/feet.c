@@ -19,6 +19,11 @@
 #define CONTACT_BAND_M 0.02     /* a foot this far above the lower one no longer holds the body */
 #define SUPPORT_MIN 0.2         /* the feet hold the body at least this much between them */
 #define SWING_SPEED_M_S 0.3     /* nor one swinging forward this fast, relative to the hips */
+/* The start's: its blend of takes, whose weight shifts before the first lift-off last
+ * differently long, glides the first swing foot forward at up to 0.31 m/s (relative to the
+ * hips, at 1 to 2 cm) before it lifts; held only to SWING_SPEED_M_S, that foot was let go
+ * and slid 9 to 22 cm along the floor in two shuffles. */
+#define START_SWING_SPEED_M_S 0.5
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
 #define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
 #define SETTLE_S 0.2    /* s: the hips settle to where the feet say this fast */
@@ -102,8 +107,8 @@ prim__feet_data_hold(double contact)
  * How much foot f holds the body by the pose, 0 to 1: full on the floor (its lowest sole
  * point within CONTACT_BAND_M of the other foot's, whichever is lower holds fully), none when
  * it swings forward (relative to the hips, along the heading: the unit (x, z) `ahead`) faster
- * than SWING_SPEED_M_S (measured on pose_soles, the soles before flattening); *still: that
- * second factor alone (1: not swinging forward).
+ * than SWING_SPEED_M_S (START_SWING_SPEED_M_S in the start; measured on pose_soles, the soles
+ * before flattening); *still: that second factor alone (1: not swinging forward).
  */
 static double
 contact_weight(const struct prim_agent *a, double dt, double soles[4][3], double pose_soles[4][3],
@@ -117,7 +122,9 @@ contact_weight(const struct prim_agent *a, double dt, double soles[4][3], double
         double forward = (ahead[0] * (pose_soles[p][0] - a->pose_soles_prev[p][0]) +
                           ahead[1] * (pose_soles[p][2] - a->pose_soles_prev[p][2])) /
                          dt;
-        *still = fmax(0.0, 1.0 - fmax(0.0, forward) / SWING_SPEED_M_S);
+        double swing =
+            a->slot[a->cur].type == PRIM__ACTION_START ? START_SWING_SPEED_M_S : SWING_SPEED_M_S;
+        *still = fmax(0.0, 1.0 - fmax(0.0, forward) / swing);
     }
     return w * *still;
 }
