@@ -22,7 +22,8 @@
  * importer's rest pose is the T-pose of the contract, not frame 0 of the take.
  * Floats in the buffer are the clip's doubles rounded to float32; the accessors' min and max
  * are those floats, printed with 17 digits so that they read back exactly.
- * Besides model.c this is the only file of lib/ that speaks JSON; it writes, never reads.
+ * Besides the model file (model.c) and the report (report.c) this is the only file of lib/ that
+ * speaks JSON; it writes, never reads.
  * Pure function of its inputs apart from the file it writes; any thread.
  */
 #include <jansson.h>

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * model.h - the learned model in memory, and its file (models/NAME.json, through jansson; in
- * libprim this file is the only one that speaks JSON).
+ * model.h - the learned model in memory, and its file (models/NAME.json, through jansson; the
+ * training report and the provenance it carries are written by learn/report.c).
  *
  * What the online half needs (DESIGN.md, "The method, as built"): the skeleton, the shared
  * periodic sources and their delays (Eq. 1), the SVR maps from oscillator state to each

@@ -17,6 +17,7 @@
  * threads, then the model and every fold as jobs on two threads, their results combined in
  * take and fold order), so the same options give the same model, bit for bit.
  */
+#include <inttypes.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -30,11 +31,11 @@
 #include "model.h"
 #include "pca.h"
 #include "private.h"
+#include "report.h"
 #include "segment.h"
 #include "signals.h"
 #include "runtime.h"
 #include "svr.h"
-#include "train.h"
 #include "trial.h"
 
 #define DEFAULT_SAMPLES 64
@@ -1489,51 +1490,6 @@ figures(struct trainer *tr, const struct prim_model *m)
     return rc == 0 ? lwlr_maps(tr, m) : rc;
 }
 
-/* ---- Provenance ----------------------------------------------------------------------- */
-
-/* A JSON string literal of s (quotes, backslashes and control bytes escaped). */
-static void
-json_quote(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)(s ? s : ""); *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(f, "\\%c", *p);
-        else if (*p < 0x20)
-            fprintf(f, "\\u%04x", *p);
-        else
-            fputc(*p, f);
-    }
-    fputc('"', f);
-}
-
-static char *
-provenance_text(const struct trainer *tr)
-{
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
-    if (f == NULL)
-        return NULL;
-    fputs("{\"tool\": \"prim train\", \"arguments\": ", f);
-    json_quote(f, tr->opt->arguments);
-    fprintf(f, ", \"samples\": %zu, \"seed\": %lu, \"takes\": [", tr->n,
-            tr->opt->seed ? tr->opt->seed : 1UL);
-    for (size_t i = 0; i < tr->opt->n_takes; i++) {
-        const struct prim_train_take *t = &tr->opt->takes[i];
-        fputs(i ? ", {\"file\": " : "{\"file\": ", f);
-        json_quote(f, t->name ? t->name : t->path);
-        fputs(", \"actor\": ", f);
-        json_quote(f, t->actor);
-        fputs(", \"licence\": ", f);
-        json_quote(f, t->licence);
-        fputc('}', f);
-    }
-    fputs("]}", f);
-    fclose(f);
-    return text;
-}
-
 /* ---- Training's jobs ------------------------------------------------------------------ */
 
 /*
@@ -1680,12 +1636,16 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     if (rc == 0 && (tr.n < 16 || tr.n > 1024))
         rc = prim__error(err, PRIM_EINVAL, NULL, 0, "samples: expected 16 to 1024, found %zu",
                          tr.n);
+    /* The provenance records it as a JSON integer. */
+    if (rc == 0 && opt->seed > (unsigned long)INT64_MAX)
+        rc = prim__error(err, PRIM_EINVAL, NULL, 0, "seed: expected 0 to %" PRId64 ", found %lu",
+                         INT64_MAX, opt->seed);
     if (rc == 0)
         rc = import_takes(&tr);
     if (rc == 0)
         rc = train_jobs(&tr, m);
     if (rc == 0) {
-        m->provenance = provenance_text(&tr);
+        m->provenance = prim__provenance_dump(tr.opt, tr.n);
         m->report = prim__report_dump(&rep, 0);
         if (m->provenance == NULL || m->report == NULL)
             rc = PRIM_ENOMEM;

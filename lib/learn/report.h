@@ -1,11 +1,10 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * train.h - what training measured, for the report (DESIGN.md, `prim train --report`).
- *
- * train.c fills it; model.c turns it into JSON (the one file of libprim that speaks it).
+ * report.h - what training measured, for the report (DESIGN.md, `prim train --report`), and
+ * where a model came from (its provenance): train.c fills them, report.c writes them as JSON.
  */
-#ifndef PRIM_TRAIN_H
-#define PRIM_TRAIN_H
+#ifndef PRIM_REPORT_H
+#define PRIM_REPORT_H
 
 #include <stddef.h>
 
@@ -14,8 +13,12 @@
 
 #define PRIM__CURVE_K 8 /* Fig. 4: 1 to 8 sources */
 
-enum prim__method { PRIM__METHOD_PCA, PRIM__METHOD_ANECHOIC, PRIM__METHOD_CONSTRAINED,
-                    PRIM__METHODS };
+enum prim__method {
+    PRIM__METHOD_PCA,
+    PRIM__METHOD_ANECHOIC,
+    PRIM__METHOD_CONSTRAINED,
+    PRIM__METHODS
+};
 
 /* Q at k = 1..8 sources, for normal steps and for all actions pooled. */
 struct prim__curve {
@@ -24,10 +27,10 @@ struct prim__curve {
 };
 
 struct prim__take_summary {
-    const char *name;                    /* borrowed from the options */
+    const char *name; /* borrowed from the options */
     const char *actor;
-    size_t counts[PRIM__ACTION_TYPES];   /* action instances by type */
-    char note[256];                      /* why it gave nothing, or empty */
+    size_t counts[PRIM__ACTION_TYPES]; /* action instances by type */
+    char note[256];                    /* why it gave nothing, or empty */
     /* The Fig. 4 curves' fold holding this take out: by actor (q), by take (q_take);
      * SIZE_MAX for a take that gave no action. */
     size_t curve_fold_actor, curve_fold_take;
@@ -50,17 +53,17 @@ struct prim__curve_plan {
 
 /* One cross-validation fold of the chosen model: an actor or a take held out. */
 struct prim__fold {
-    const char *actor;  /* the held-out actor, or take */
-    double q_action1;   /* steps of that actor, 3 + 1 sources */
-    double q_all;       /* all its actions, the model's sources */
+    const char *actor; /* the held-out actor, or take */
+    double q_action1;  /* steps of that actor, 3 + 1 sources */
+    double q_all;      /* all its actions, the model's sources */
     size_t instances;
 };
 
 struct prim__chosen {
     size_t periodic, nonperiodic, instances;
-    double q;           /* held out, leave one actor out */
-    double q_take;      /* held out, leave one take out */
-    double q_train;     /* on the training trials themselves */
+    double q;       /* held out, leave one actor out */
+    double q_take;  /* held out, leave one take out */
+    double q_train; /* on the training trials themselves */
 };
 
 /*
@@ -91,7 +94,7 @@ struct prim__lwlr_summary {
 
 /* What the report's figures draw (the paper's Fig. 5, 6 and 7 on our data). */
 struct prim__figures {
-    double *sources;   /* owned, n_sources * n_samples: Fig. 5 */
+    double *sources; /* owned, n_sources * n_samples: Fig. 5 */
     /* Fig. 6: one take's actions, per joint the norm of the 3 weights of s0 and of the
      * first periodic source. */
     const char *example;
@@ -110,29 +113,34 @@ struct prim__figures {
 
 struct prim__train_report {
     size_t n_samples, n_takes;
-    struct prim__take_summary *takes;    /* owned, n_takes */
+    struct prim__take_summary *takes; /* owned, n_takes */
     /* Fig. 4 kind, residual after m and s0; whole actors held out (q) and whole takes (q_take) */
     struct prim__curve q[PRIM__METHODS], q_take[PRIM__METHODS];
     /* the same on the whole centred trajectories */
     struct prim__curve q_centred[PRIM__METHODS], q_centred_take[PRIM__METHODS];
     struct prim__curve_plan curve_actor, curve_take;
-    struct prim__chosen chosen[4];       /* action1, action2, action3, all */
+    struct prim__chosen chosen[4]; /* action1, action2, action3, all */
     size_t n_paper;
     struct prim__paper_actor *paper; /* owned: every actor with straight steps */
     char paper_kind[512];            /* how their rows were made */
     size_t n_folds;
-    struct prim__fold *folds;            /* owned: each actor out */
+    struct prim__fold *folds; /* owned: each actor out */
     size_t n_take_folds;
-    struct prim__fold *take_folds;       /* owned: each take out */
+    struct prim__fold *take_folds; /* owned: each take out */
     size_t n_sources;
     struct prim__svr_summary svr[8];
     struct prim__lwlr_summary lwlr[PRIM__ACTION_TYPES];
     double comfort_m, omega_rad_s;
     struct prim__figures fig;
-    double seconds;                      /* wall time; not written into the model */
+    double seconds; /* wall time; not written into the model */
 };
 
 /* The report as JSON text (free()); with_timing false leaves "seconds" out. NULL on ENOMEM. */
 char *prim__report_dump(const struct prim__train_report *r, int with_timing);
 
-#endif /* PRIM_TRAIN_H */
+/* Where a model trained with opt on n_samples samples a period came from: the tool, its
+ * arguments, the samples, the seed and every take with its actor and licence, as JSON text
+ * (free()). NULL on ENOMEM. */
+char *prim__provenance_dump(const struct prim_train_options *opt, size_t n_samples);
+
+#endif /* PRIM_REPORT_H */
