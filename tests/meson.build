@@ -32,6 +32,7 @@ unit_tests = [
   'runtime',
   'agent',
   'quality',
+  'error',
 ]
 
 foreach name : unit_tests

@@ -50,6 +50,21 @@ prim__error(struct prim_error *err, int status, const char *path, long line, con
     return status;
 }
 
+void
+prim__error_begin(struct prim_error *err)
+{
+    if (err != NULL)
+        memset(err, 0, sizeof(*err));
+}
+
+int
+prim__error_done(struct prim_error *err, int rc, const char *path)
+{
+    if (rc != 0 && err != NULL && err->text[0] == '\0')
+        prim__error(err, rc, path, 0, "%s", prim_strerror(rc));
+    return rc;
+}
+
 void *
 prim__calloc(size_t count, size_t size)
 {

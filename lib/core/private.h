@@ -59,6 +59,15 @@ int prim__error(struct prim_error *err, int status, const char *path, long line,
                 const char *fmt, ...) PRIM_PRINTF(5, 6);
 
 /*
+ * A public entry point's err, around its body: prim__error_begin empties it, and
+ * prim__error_done(err, rc, path) returns rc after filling it, for a failure that did not
+ * say why (out of memory deep in a helper that has no err), with what rc means. So every
+ * failure of the API says something, out of memory included.
+ */
+void prim__error_begin(struct prim_error *err);
+int prim__error_done(struct prim_error *err, int rc, const char *path);
+
+/*
  * Reads a whole file into a new NUL-terminated buffer (owned by the caller; the NUL is not
  * counted in len). Returns 0, PRIM_EIO (err names the file and the system's reason) or
  * PRIM_ENOMEM / PRIM_ERANGE (beyond PRIM__FILE_MAX bytes).

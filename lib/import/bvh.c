@@ -957,8 +957,8 @@ write_bvh_file(FILE *f, const void *clip)
     write_bvh(f, clip);
 }
 
-int
-prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err)
+static int
+save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
     int rc = prim__clip_check_frames(clip, path, err);
     if (rc != 0)
@@ -967,4 +967,11 @@ prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_e
     rc = prim__file_replace(path, write_bvh_file, clip, err);
     prim__c_numbers_end(before);
     return rc;
+}
+
+int
+prim_clip_save_bvh(const struct prim_clip *clip, const char *path, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, save_bvh(clip, path, err), path);
 }

@@ -609,8 +609,8 @@ write_glb_file(FILE *f, const void *ctx)
     write_glb(f, file->json_text, file->g);
 }
 
-int
-prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err)
+static int
+save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err)
 {
     int rc = check_clip(clip, path, err);
     if (rc != 0)
@@ -631,4 +631,11 @@ out:
     json_decref(g.views);
     json_decref(g.accessors);
     return rc;
+}
+
+int
+prim_clip_save_glb(const struct prim_clip *clip, const char *path, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, save_glb(clip, path, err), path);
 }

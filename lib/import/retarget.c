@@ -639,8 +639,8 @@ aim_bones(const struct prim_clip *clip, double g[PRIM_JOINT_COUNT][4],
     }
 }
 
-int
-prim_clip_from_take(const struct prim_take *take, struct prim_clip **out, struct prim_error *err)
+static int
+clip_from_take(const struct prim_take *take, struct prim_clip **out, struct prim_error *err)
 {
     if (take == NULL || out == NULL)
         return prim__error(err, PRIM_EINVAL, NULL, 0, "expected a take and a place for the clip");
@@ -746,6 +746,13 @@ out:
     free(scratch);
     prim_clip_free(clip);
     return rc;
+}
+
+int
+prim_clip_from_take(const struct prim_take *take, struct prim_clip **out, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, clip_from_take(take, out, err), NULL);
 }
 
 int

@@ -181,9 +181,8 @@ has_suffix_ci(const char *s, const char *suffix)
     return true;
 }
 
-int
-prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
-               struct prim_error *err)
+static int
+take_load(const char *path, const char *asf_path, struct prim_take **out, struct prim_error *err)
 {
     if (path == NULL || out == NULL)
         return prim__error(err, PRIM_EINVAL, path, 0, "expected a file name");
@@ -197,6 +196,14 @@ prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
                            "an ASF file is a skeleton without motion: expected a .bvh or an "
                            ".amc with this file as its --asf");
     return prim__bvh_load(path, out, err);
+}
+
+int
+prim_take_load(const char *path, const char *asf_path, struct prim_take **out,
+               struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, take_load(path, asf_path, out, err), path);
 }
 
 size_t

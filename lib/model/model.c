@@ -221,8 +221,8 @@ model_dump(const struct prim_model *m)
 }
 
 /* Atomically (PATH.tmp then rename); deterministic: the same model gives the same bytes. */
-int
-prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err)
+static int
+model_save(const struct prim_model *model, const char *path, struct prim_error *err)
 {
     if (model == NULL || path == NULL)
         return prim__error(err, PRIM_EINVAL, path, 0, "expected a model and a file name");
@@ -244,6 +244,13 @@ prim_model_save(const struct prim_model *model, const char *path, struct prim_er
 out:
     json_decref(doc);
     return rc;
+}
+
+int
+prim_model_save(const struct prim_model *model, const char *path, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, model_save(model, path, err), path);
 }
 
 /* ---- Loading -------------------------------------------------------------------------- */
@@ -627,8 +634,8 @@ prim__model_parse(const char *name, const char *text, size_t len, struct prim_mo
     return 0;
 }
 
-int
-prim_model_load(const char *path, struct prim_model **out, struct prim_error *err)
+static int
+model_load(const char *path, struct prim_model **out, struct prim_error *err)
 {
     if (path == NULL || out == NULL)
         return prim__error(err, PRIM_EINVAL, path, 0, "expected a model file name");
@@ -647,4 +654,11 @@ prim_model_load(const char *path, struct prim_model **out, struct prim_error *er
     if (rc == 0)
         *out = m;
     return rc;
+}
+
+int
+prim_model_load(const char *path, struct prim_model **out, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, model_load(path, out, err), path);
 }

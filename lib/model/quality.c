@@ -66,8 +66,8 @@ out:
     return rc;
 }
 
-int
-prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
+static int
+eval_take(const struct prim_model *model, const char *path, const char *asf, double *q,
           double *q_pca, size_t *actions, struct prim_error *err)
 {
     if (model == NULL || path == NULL || q == NULL || q_pca == NULL || actions == NULL)
@@ -94,4 +94,12 @@ prim_eval(const struct prim_model *model, const char *path, const char *asf, dou
     prim_clip_free(clip);
     prim_take_free(take);
     return rc;
+}
+
+int
+prim_eval(const struct prim_model *model, const char *path, const char *asf, double *q,
+          double *q_pca, size_t *actions, struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, eval_take(model, path, asf, q, q_pca, actions, err), path);
 }

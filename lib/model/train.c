@@ -1616,9 +1616,9 @@ train_jobs(struct trainer *tr, struct prim_model *m)
 
 /* ---- Entry points --------------------------------------------------------------------- */
 
-int
-prim_train(const struct prim_train_options *opt, struct prim_model **model, char **report_json,
-           struct prim_error *err)
+static int
+train(const struct prim_train_options *opt, struct prim_model **model, char **report_json,
+      struct prim_error *err)
 {
     if (opt == NULL || model == NULL || opt->n_takes == 0 || opt->takes == NULL)
         return prim__error(err, PRIM_EINVAL, NULL, 0, "expected at least one take to train on");
@@ -1673,4 +1673,12 @@ prim_train(const struct prim_train_options *opt, struct prim_model **model, char
     }
     *model = m;
     return 0;
+}
+
+int
+prim_train(const struct prim_train_options *opt, struct prim_model **model, char **report_json,
+           struct prim_error *err)
+{
+    prim__error_begin(err);
+    return prim__error_done(err, train(opt, model, report_json, err), NULL);
 }
