@@ -198,8 +198,11 @@ prim__report_dump(const struct prim__train_report *r, int with_timing)
              "same held-out trials (at most %zu, evenly spaced), PCA and shared delays fitting "
              "only the weights of a held-out trial, free delays its delays as well (curves); "
              "the chosen model with each actor (q, cv) and each take (q_take, cv_take) left "
-             "out alone, on every trial",
-             r->curve_actor.folds, r->curve_take.folds, r->curve_actor.train, r->curve_actor.test);
+             "out alone, on every trial, its shared delays fitted as in the curves (one start, "
+             "%d iterations); q_train: the shipped model in-sample, fitted from %d starts of up "
+             "to %d iterations",
+             r->curve_actor.folds, r->curve_take.folds, r->curve_actor.train, r->curve_actor.test,
+             r->curve_actor.shared_iterations, r->model_starts, r->model_iterations);
     json_t *doc = json_pack(
         "{s:I, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:o, s:o}",
         "samples", (json_int_t)r->n_samples, "takes", takes, "q_kind", kind, "curves",

@@ -131,6 +131,7 @@ struct prim__train_report {
     struct prim__svr_summary svr[8];
     struct prim__lwlr_summary lwlr[PRIM__ACTION_TYPES];
     double comfort_m, omega_rad_s;
+    int model_starts, model_iterations; /* the shipped model's demixing budget */
     struct prim__figures fig;
     double seconds; /* wall time; not written into the model */
 };

@@ -45,8 +45,10 @@
  * Demixing budgets. The model: 4 starts (the principal components and 3 random) of up to
  * 300 iterations. Cross-validation refits hundreds of times (every actor out, 1 to 8
  * sources, two models, two sets), so each fit starts once, from the principal components,
- * and stops after 60 iterations: the curves then bound what more work would give from below,
- * and the anechoic models still never fall below PCA (their start).
+ * and stops after 40 iterations; the report says which figure comes from which. The two
+ * differ: the model's winning start, judged by its own cost, scores lower after the ridge
+ * refit (in-sample Q of all actions 0.905, against 0.942 for the folds' procedure fitted to
+ * every trial), but a model fitted the folds' way moves the synthesis tuned on this one.
  */
 #define MODEL_RESTARTS 4
 #define MODEL_ITERATIONS 300
@@ -1629,6 +1631,8 @@ train(const struct prim_train_options *opt, struct prim_model **model, char **re
                          .report = &rep};
     struct prim_model *m = prim__model_new();
     rep.n_samples = tr.n;
+    rep.model_starts = model_budget.restarts;
+    rep.model_iterations = model_budget.iterations;
     rep.n_takes = opt->n_takes;
     rep.takes = prim__calloc(opt->n_takes, sizeof(*rep.takes));
     tr.actors = prim__calloc(opt->n_takes, sizeof(*tr.actors));
