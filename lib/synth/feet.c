@@ -37,6 +37,10 @@
 #define DROP_MAX_M 0.05   /* the hips are lowered at most this for a foot on the floor */
 #define POINT_BAND_M 0.02 /* a sole point this far above its foot's lower one is off the floor */
 #define RELEASE_S 0.10    /* s: a foot let go returns to the pose's swing this fast */
+/* s: in the start: let go late (START_SWING_SPEED_M_S), up to 22 cm behind the pose, the
+ * first swing foot came down 12 cm short of it at RELEASE_S, and the hips sank 10 cm to
+ * reach it */
+#define START_RELEASE_S 0.05
 /* s: over the reach's first this, both feet come to stand fully on the floor */
 #define PLANT_S 0.25
 /* A foot on the floor is pitched towards flat by up to about this much heel-over-toe height
@@ -159,7 +163,8 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
     int heel = 2 * f, toe = heel + 1;
     const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
     double *fs = a->foot_shift[f], *rate = a->foot_shift_rate[f], was[3];
-    double spring = 1.0 / RELEASE_S, fade = exp(-dt * spring);
+    bool start = a->slot[a->cur].type == PRIM__ACTION_START;
+    double spring = 1.0 / (start ? START_RELEASE_S : RELEASE_S), fade = exp(-dt * spring);
     memcpy(was, fs, sizeof(was));
     if (a->locked[heel] || a->locked[toe]) {
         /* From foot flat on, turned so that heel-to-toe points as the locks do (each where
