@@ -6,11 +6,8 @@
  * or bad usage, with a one-line message naming the file, the line and what was expected.
  */
 #include <jansson.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 #include <time.h>
 
 #include "prim.h"
@@ -45,103 +42,12 @@ usage(FILE *out)
     return out == stdout ? 0 : PRIM_TOOL_EXIT_INPUT;
 }
 
-int
-prim_tool_report(int status, const struct prim_error *err)
-{
-    if (err->path[0] && err->line > 0)
-        fprintf(stderr, "prim: %s:%ld: %s\n", err->path, err->line, err->text);
-    else if (err->path[0])
-        fprintf(stderr, "prim: %s: %s\n", err->path, err->text[0] ? err->text
-                                                              : prim_strerror(status));
-    else
-        fprintf(stderr, "prim: %s\n", err->text[0] ? err->text : prim_strerror(status));
-    return status == PRIM_ENOMEM ? 1 : PRIM_TOOL_EXIT_INPUT;
-}
-
-bool
-prim_tool_number(const char *arg, double *out)
-{
-    char *end;
-    if (arg == NULL || arg[0] == '\0')
-        return false;
-    double v = strtod(arg, &end);
-    if (*end != '\0' || !isfinite(v))
-        return false;
-    *out = v;
-    return true;
-}
-
-static bool
-has_extension(const char *path, const char *ext)
-{
-    size_t n = strlen(path), k = strlen(ext);
-    return n > k && strcasecmp(path + n - k, ext) == 0;
-}
-
-int
-prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err)
-{
-    if (path != NULL && has_extension(path, ".glb"))
-        return prim_clip_save_glb(clip, path, err);
-    return prim_clip_save_bvh(clip, path, err);
-}
-
-int
-prim_tool_check_clip_path(const char *command, const char *path)
-{
-    if (!has_extension(path, ".gltf"))
-        return 0;
-    fprintf(stderr,
-            "prim: %s: %s: expected OUT.glb or OUT.bvh; glTF is written as one binary file "
-            "(.glb)\n",
-            command, path);
-    return PRIM_TOOL_EXIT_INPUT;
-}
-
-const char *
-prim_tool_default_model(void)
-{
-    const char *env = getenv("PRIM_MODEL");
-    return env != NULL && env[0] != '\0' ? env : PRIM_DEFAULT_MODEL;
-}
-
 static double
 seconds_since(const struct timespec *start)
 {
     struct timespec now;
     clock_gettime(CLOCK_MONOTONIC, &now);
     return (double)(now.tv_sec - start->tv_sec) + 1e-9 * (double)(now.tv_nsec - start->tv_nsec);
-}
-
-/* Parses "[--asf FILE] ARG..." into asf and the positional arguments; -1 on bad usage. */
-static int
-parse_take_args(int argc, char **argv, const char **asf, char **pos, int npos)
-{
-    int n = 0;
-    *asf = NULL;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--asf") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "prim: --asf expects a skeleton file\n");
-                return -1;
-            }
-            *asf = argv[++i];
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "prim: unknown option %s\n", argv[i]);
-            return -1;
-        } else if (n < npos) {
-            pos[n++] = argv[i];
-        } else {
-            fprintf(stderr, "prim: unexpected argument %s\n", argv[i]);
-            return -1;
-        }
-    }
-    if (n != npos) {
-        fprintf(stderr, "prim: expected %d file argument%s, found %d\n", npos,
-                npos == 1 ? "" : "s", n);
-        return -1;
-    }
-    return 0;
 }
 
 /* The actions a clip is cut into, as prim info lists them. */
@@ -206,7 +112,7 @@ cmd_info(int argc, char **argv)
 {
     const char *asf;
     char *file;
-    if (parse_take_args(argc, argv, &asf, &file, 1) != 0)
+    if (prim_tool_take_args(argc, argv, &asf, &file, 1) != 0)
         return usage(stderr);
     struct prim_error err = {0};
     struct prim_take *take = NULL;
@@ -244,7 +150,7 @@ cmd_convert(int argc, char **argv)
 {
     const char *asf;
     char *files[2];
-    if (parse_take_args(argc, argv, &asf, files, 2) != 0)
+    if (prim_tool_take_args(argc, argv, &asf, files, 2) != 0)
         return usage(stderr);
     if (prim_tool_check_clip_path("convert", files[1]) != 0)
         return PRIM_TOOL_EXIT_INPUT;

@@ -9,15 +9,17 @@
 
 #define PRIM_TOOL_EXIT_INPUT 2 /* bad input or bad usage */
 
-/* Prints a library error as "prim: FILE:LINE: sentence"; returns the exit code for it. */
-int prim_tool_report(int status, const struct prim_error *err);
+/* ---- options.c: the arguments ---- */
 
 /* Parses a whole argument as a finite number; false (out untouched) if it is not one. */
 bool prim_tool_number(const char *arg, double *out);
 
-/* Writes a clip in the format its file name asks for: glTF binary for .glb (any letter case),
- * BVH otherwise. Returns what prim_clip_save_glb / prim_clip_save_bvh return. */
-int prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err);
+/* Whether path ends in ext (".glb"), in any letter case, after at least one character. */
+bool prim_tool_has_extension(const char *path, const char *ext);
+
+/* Parses "[--asf FILE] ARG..." into asf (NULL without --asf) and exactly npos positional
+ * arguments (borrowed from argv); -1, after printing what was wrong, on bad usage. */
+int prim_tool_take_args(int argc, char **argv, const char **asf, char **pos, int npos);
 
 /* 0 if a clip can be written to path; else prints why (a .gltf would need its buffer in a
  * second file: .glb is the one-file form) and returns PRIM_TOOL_EXIT_INPUT. */
@@ -26,6 +28,17 @@ int prim_tool_check_clip_path(const char *command, const char *path);
 /* The model a subcommand uses without --model: $PRIM_MODEL, else the source tree's
  * models/default.json (borrowed, static). */
 const char *prim_tool_default_model(void);
+
+/* ---- output.c: what the subcommands write alike ---- */
+
+/* Prints a library error as "prim: FILE:LINE: sentence"; returns the exit code for it. */
+int prim_tool_report(int status, const struct prim_error *err);
+
+/* Writes a clip in the format its file name asks for: glTF binary for .glb (any letter case),
+ * BVH otherwise. Returns what prim_clip_save_glb / prim_clip_save_bvh return. */
+int prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err);
+
+/* ---- the subcommands, one file each ---- */
 
 /* prim train ARGS (train.c). */
 int prim_tool_train(int argc, char **argv);

@@ -16,7 +16,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 #include "plots.h"
 #include "prim.h"
@@ -50,13 +49,6 @@ join(const char *a, const char *b)
     if (s != NULL)
         snprintf(s, n, "%s/%s", a, b);
     return s;
-}
-
-static bool
-has_suffix(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcasecmp(s + n - m, suffix) == 0;
 }
 
 static const char *
@@ -123,7 +115,7 @@ asf_for(const char *dir, const char *amc, char **names, size_t n)
     const char *only = NULL;
     size_t n_asf = 0;
     for (size_t i = 0; i < n; i++) {
-        if (!has_suffix(names[i], ".asf"))
+        if (!prim_tool_has_extension(names[i], ".asf"))
             continue;
         n_asf++;
         only = names[i];
@@ -161,7 +153,8 @@ add_folder(struct take_list *l, const char *dir)
     size_t before = l->n;
     int rc = 0;
     for (size_t i = 0; i < n && rc == 0; i++) {
-        bool bvh = has_suffix(names[i], ".bvh"), amc = has_suffix(names[i], ".amc");
+        bool bvh = prim_tool_has_extension(names[i], ".bvh"),
+             amc = prim_tool_has_extension(names[i], ".amc");
         if (!bvh && !amc)
             continue;
         struct prim_train_take t = {0};
