@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
-prim_exe = executable('prim', 'prim.c', 'options.c', 'output.c', 'train.c', 'plots.c', 'synth.c',
-  'bench.c',
+prim_exe = executable('prim', 'prim.c', 'options.c', 'output.c', 'info.c', 'convert.c',
+  'train.c', 'plots.c', 'eval.c', 'synth.c', 'bench.c',
   dependencies: [libprim_dep, jansson_dep, threads_dep, m_dep],
   c_args: ['-DPRIM_DEFAULT_MODEL="@0@"'.format(meson.project_source_root() / 'models' / 'default.json')],
   install: true,

@@ -5,6 +5,8 @@
 #ifndef PRIM_TOOL_H
 #define PRIM_TOOL_H
 
+#include <stdio.h>
+
 #include "prim.h"
 
 #define PRIM_TOOL_EXIT_INPUT 2 /* bad input or bad usage */
@@ -38,7 +40,22 @@ int prim_tool_report(int status, const struct prim_error *err);
  * BVH otherwise. Returns what prim_clip_save_glb / prim_clip_save_bvh return. */
 int prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err);
 
+/* ---- prim.c ---- */
+
+/* Prints how prim is used to out; returns the exit code for it: 0 on stdout (asked for),
+ * PRIM_TOOL_EXIT_INPUT otherwise (bad usage). */
+int prim_tool_usage(FILE *out);
+
 /* ---- the subcommands, one file each ---- */
+
+/* prim info ARGS (info.c). */
+int prim_tool_info(int argc, char **argv);
+
+/* prim convert ARGS (convert.c). */
+int prim_tool_convert(int argc, char **argv);
+
+/* prim eval ARGS (eval.c). */
+int prim_tool_eval(int argc, char **argv);
 
 /* prim train ARGS (train.c). */
 int prim_tool_train(int argc, char **argv);
