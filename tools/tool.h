@@ -42,8 +42,8 @@ int prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct p
 
 /* ---- prim.c ---- */
 
-/* Prints how prim is used to out; returns the exit code for it: 0 on stdout (asked for),
- * PRIM_TOOL_EXIT_INPUT otherwise (bad usage). */
+/* Prints how prim is used, made from the table of subcommands, to out; returns the exit code
+ * for it: 0 on stdout (asked for), PRIM_TOOL_EXIT_INPUT otherwise (bad usage). */
 int prim_tool_usage(FILE *out);
 
 /* ---- the subcommands, one file each ---- */
