@@ -2,6 +2,7 @@
 /*
  * harness.c - what the tests share beyond harness.h's macros.
  */
+#include <fcntl.h>
 #include <stdlib.h>
 #include <strings.h>
 #include <sys/stat.h>
@@ -110,4 +111,42 @@ prim_test_temp_file(char out[PRIM_TEST_PATH_MAX], const char *name)
     int fd = mkstemp(out);
     if (fd < 0 || close(fd) != 0)
         FAIL("cannot make a temporary file %s", out);
+}
+
+static struct {
+    char path[PRIM_TEST_PATH_MAX];
+    int saved; /* the stream's own descriptor while it is captured, else -1 */
+} capture = {.saved = -1};
+
+void
+prim_test_capture_begin(FILE *stream)
+{
+    if (capture.saved >= 0)
+        FAIL("a capture is already going on");
+    prim_test_temp_file(capture.path, "capture");
+    fflush(stream);
+    int fd = open(capture.path, O_WRONLY);
+    capture.saved = dup(fileno(stream));
+    if (fd < 0 || capture.saved < 0 || dup2(fd, fileno(stream)) < 0)
+        FAIL("cannot send the stream to %s", capture.path);
+    close(fd);
+}
+
+const char *
+prim_test_capture_end(FILE *stream)
+{
+    static char text[16384];
+    fflush(stream);
+    if (capture.saved < 0 || dup2(capture.saved, fileno(stream)) < 0)
+        FAIL("no capture to end");
+    close(capture.saved);
+    capture.saved = -1;
+    FILE *f = fopen(capture.path, "r");
+    if (f == NULL)
+        FAIL("cannot read the capture %s", capture.path);
+    size_t n = fread(text, 1, sizeof(text) - 1, f);
+    text[n] = '\0';
+    fclose(f);
+    remove(capture.path);
+    return text;
 }

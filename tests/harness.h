@@ -94,4 +94,13 @@ struct prim_model *prim_test_shipped_model(void);
 void prim_test_temp_dir(char out[PRIM_TEST_PATH_MAX], const char *name);
 void prim_test_temp_file(char out[PRIM_TEST_PATH_MAX], const char *name);
 
+/*
+ * What the code under test prints on stream (stdout or stderr) from prim_test_capture_begin
+ * to prim_test_capture_end, which puts the stream back and returns the text (static, at most
+ * 16 KiB, until the next capture). One capture at a time; an assertion that fails meanwhile
+ * prints into the capture, so check after the end. A failure to capture ends the test.
+ */
+void prim_test_capture_begin(FILE *stream);
+const char *prim_test_capture_end(FILE *stream);
+
 #endif /* PRIM_HARNESS_H */

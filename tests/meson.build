@@ -8,8 +8,9 @@ harness = static_library('harness', 'harness.c',
   dependencies: libprim_dep,
 )
 
-# Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/ and
-# tests/unit/clients/ hold the daemon's and the client library's.
+# Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
+# tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
+# tools'.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -86,6 +87,14 @@ test_client_messages = executable('test-client-messages', 'unit/clients/test-cli
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
 )
 test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
+
+# The argument parsing prim's subcommands share (tools/options.c).
+test_tool_options = executable('test-tool-options', 'unit/tools/test-options.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: prim_tool_dep,
+)
+test('tool-options', test_tool_options, suite: 'unit', env: test_env, timeout: 60)
 
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
