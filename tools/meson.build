@@ -19,8 +19,10 @@ prim_exe = executable('prim', 'prim.c', 'info.c', 'convert.c', 'train.c', 'plots
   install: true,
 )
 
-# The load generator for primd (proto/README.md's protocol, from the client's side).
-primload_exe = executable('primload', 'primload.c',
-  dependencies: [libprim_client_dep, jansson_dep, m_dep, threads_dep],
-  install: true,
-)
+# The load generator for primd, a folder of its own. It was built as tools/primload, a file
+# where its folder now goes: a build folder from then has that file removed first.
+old_primload = meson.current_build_dir() / 'primload'
+if fs.is_file(old_primload)
+  run_command('rm', old_primload, check: true)
+endif
+subdir('primload')
