@@ -96,6 +96,14 @@ test_tool_options = executable('test-tool-options', 'unit/tools/test-options.c',
 )
 test('tool-options', test_tool_options, suite: 'unit', env: test_env, timeout: 60)
 
+# primload's command line (tools/primload/options.c).
+test_primload_options = executable('test-primload-options', 'unit/tools/test-primload-options.c',
+  link_with: harness,
+  include_directories: harness_inc,
+  dependencies: primload_dep,
+)
+test('primload-options', test_primload_options, suite: 'unit', env: test_env, timeout: 60)
+
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
 # with a plain main; -Dfuzzing=true with clang also builds the libFuzzer binaries.
