@@ -4,7 +4,8 @@
 # daemon, the tools and the clients on top. Every #include "x.h" of a file in lib/ names a
 # header of its own folder or of one before it (prim.h, the public header, from anywhere); a
 # header name is in one folder only. The daemon, the tools and the clients include prim.h
-# alone of the library (the clients not even that).
+# alone of the library (the clients not even that), and the tools (primload a client of
+# libprim-client) no header but the two public ones, prim.h and prim-client.h, and their own.
 # Usage: include-order.py SOURCE_ROOT
 import os
 import re
@@ -62,6 +63,16 @@ for top in ("daemon", "tools", "clients"):
             if name in home and not os.path.exists(os.path.join(os.path.dirname(path), name)):
                 failures.append(f"{rel}: includes {name} of lib/{home[name]}; the daemon, "
                                 "the tools and the clients use prim.h alone")
+
+# libprim-client's include folder holds its internals too (private.h, ws.h): only its public
+# header is the tools' to use.
+PUBLIC = ("prim.h", "prim-client.h")
+for path in sources("tools"):
+    rel = os.path.relpath(path, root)
+    for name in includes(path):
+        if name not in PUBLIC and not os.path.exists(os.path.join(os.path.dirname(path), name)):
+            failures.append(f"{rel}: includes {name}; the tools use {' and '.join(PUBLIC)} "
+                            "and their own headers alone")
 
 for f in failures:
     print(f"FAIL: {f}", file=sys.stderr)
