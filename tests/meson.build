@@ -88,21 +88,20 @@ test_client_messages = executable('test-client-messages', 'unit/clients/test-cli
 )
 test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
 
-# The argument parsing prim's subcommands share (tools/options.c).
-test_tool_options = executable('test-tool-options', 'unit/tools/test-options.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: prim_tool_dep,
-)
-test('tool-options', test_tool_options, suite: 'unit', env: test_env, timeout: 60)
-
-# primload's command line (tools/primload/options.c).
-test_primload_options = executable('test-primload-options', 'unit/tools/test-primload-options.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: primload_dep,
-)
-test('primload-options', test_primload_options, suite: 'unit', env: test_env, timeout: 60)
+# The tools' pure functions, tests/unit/tools/test-<file>.c: prim's argument parsing
+# (tools/options.c) and primload's command line (tools/primload/options.c).
+tools_unit_tests = {
+  'tool-options': ['options', prim_tool_dep],
+  'primload-options': ['primload-options', primload_dep],
+}
+foreach name, t : tools_unit_tests
+  exe = executable('test-' + name, 'unit/tools/test-' + t[0] + '.c',
+    link_with: harness,
+    include_directories: harness_inc,
+    dependencies: t[1],
+  )
+  test(name, exe, suite: 'unit', env: test_env, timeout: 60)
+endforeach
 
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)
