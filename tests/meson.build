@@ -8,8 +8,9 @@ harness = static_library('harness', 'harness.c',
   dependencies: libprim_dep,
 )
 
-# Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/ and
-# tests/unit/clients/ hold the daemon's and the client library's.
+# Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
+# tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
+# tools'.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -87,6 +88,21 @@ test_client_messages = executable('test-client-messages', 'unit/clients/test-cli
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
 )
 test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
+
+# The tools' pure functions, tests/unit/tools/test-<file>.c: prim's argument parsing
+# (tools/options.c) and primload's command line (tools/primload/options.c).
+tools_unit_tests = {
+  'tool-options': ['options', prim_tool_dep],
+  'primload-options': ['primload-options', primload_dep],
+}
+foreach name, t : tools_unit_tests
+  exe = executable('test-' + name, 'unit/tools/test-' + t[0] + '.c',
+    link_with: harness,
+    include_directories: harness_inc,
+    dependencies: t[1],
+  )
+  test(name, exe, suite: 'unit', env: test_env, timeout: 60)
+endforeach
 
 # Fuzz targets: tests/fuzz/fuzz-<parser>.c defines LLVMFuzzerTestOneInput. Every build
 # replays its corpus (the parser's valid and invalid test data plus tests/fuzz/corpus/<parser>)

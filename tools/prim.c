@@ -1,380 +1,144 @@
 /* SPDX-License-Identifier: MIT */
 /*
- * prim - the command-line tool: inspect and convert motion-capture takes (DESIGN.md,
- * "Command-line tool prim"). Human-readable progress goes to stderr, JSON to stdout.
- * Exit codes: 0 success, 1 a failure of the machine (memory, writing output), 2 bad input
- * or bad usage, with a one-line message naming the file, the line and what was expected.
+ * prim - the command-line tool: inspect and convert motion-capture takes, train, evaluate and
+ * run models (DESIGN.md, "Command-line tool prim"). Human-readable progress goes to stderr,
+ * JSON to stdout. Exit codes: 0 success, 1 a failure of the machine (memory, writing output),
+ * 2 bad input or bad usage, with a one-line message naming the file, the line and what was
+ * expected.
+ *
+ * This file is main() and the table of the subcommands, one row each, from which both the
+ * dispatch and the usage text are made (git's table of builtins); each subcommand is a file
+ * of its own, named after it.
  */
-#include <jansson.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <strings.h>
-#include <time.h>
 
 #include "prim.h"
 #include "tool.h"
 
+#define USAGE_WIDTH 80         /* a subcommand's arguments wrap before this column */
+#define USAGE_SUMMARY_AT 39    /* the column its summary starts in */
+#define USAGE_SUMMARY_WIDTH 44 /* the longest line of a summary */
 
-static int
-usage(FILE *out)
+/* `prim NAME ARGS...` exits with run(argc, argv) of the ARGS. */
+struct command {
+    const char *name;
+    const char *args;    /* what it takes, as usage shows it ("" for nothing) */
+    const char *summary; /* what it does, one line: usage wraps it */
+    int (*run)(int argc, char **argv);
+};
+
+static int help(int argc, char **argv);
+
+static const struct command commands[] = {
+    {"info", "[--asf SKELETON.asf] FILE",
+     "JSON: source joints, frames, fps, units, retargeting, detected actions", prim_tool_info},
+    {"convert", "[--asf SKELETON.asf] IN OUT.bvh|OUT.glb",
+     "retarget a take to the 17 contract joints and write it as BVH in metres, or as glTF "
+     "binary (skin, mesh, animation)",
+     prim_tool_convert},
+    {"train",
+     "--data DIR... --out MODEL.json [--report REPORT.json] [--plots DIR] [--seed N] "
+     "[--samples N]",
+     "learn a model from every take in the folders", prim_tool_train},
+    {"eval", "--model MODEL.json [--asf SKELETON.asf] FILE...",
+     "JSON: Q of each take with the model and PCA", prim_tool_eval},
+    {"synth",
+     "--model MODEL.json --distance D [--target-height H] [--target X,Y,Z] [--jump T:DX] "
+     "[--rate HZ] --out OUT.bvh|OUT.glb [--metrics M.json]",
+     "walk from the origin towards +Z and reach for the target; BVH or glTF, metrics JSON",
+     prim_tool_synth},
+    {"bench", "[--agents N] [--seconds S] [--threads T] [--model MODEL.json]",
+     "JSON: the per-frame cost of N agents, with the fast evaluator and with libsvm",
+     prim_tool_bench},
+    {"help", "", "this text", help},
+};
+
+#define COMMAND_COUNT (sizeof(commands) / sizeof(commands[0]))
+
+/* The length of the word at s: up to a space outside brackets, so "[--seed N]" stays whole. */
+static size_t
+word_length(const char *s)
+{
+    size_t n = 0;
+    int depth = 0;
+    for (; s[n] != '\0' && (s[n] != ' ' || depth > 0); n++)
+        depth += (s[n] == '[') - (s[n] == ']');
+    return n;
+}
+
+/*
+ * Prints the words of text, each after a space, from column at; a word that would end past
+ * column end starts a new line at column indent instead. Returns the column after the last.
+ */
+static size_t
+print_words(FILE *out, const char *text, size_t at, size_t indent, size_t end)
+{
+    while (*text != '\0') {
+        size_t n = word_length(text);
+        if (at + 1 + n > end) {
+            fprintf(out, "\n%*s", (int)indent, "");
+            at = indent;
+        } else {
+            fputc(' ', out);
+            at++;
+        }
+        fprintf(out, "%.*s", (int)n, text);
+        at += n;
+        text += n;
+        text += strspn(text, " ");
+    }
+    return at;
+}
+
+/* "  NAME ARGS" then the summary in its column, on the same line if there is room. */
+static void
+print_command(FILE *out, const struct command *c)
+{
+    size_t at = (size_t)fprintf(out, "  %s", c->name);
+    at = print_words(out, c->args, at, at + 1, USAGE_WIDTH);
+    if (at + 2 > USAGE_SUMMARY_AT) {
+        fputc('\n', out);
+        at = 0;
+    }
+    fprintf(out, "%*s", (int)(USAGE_SUMMARY_AT - 1 - at), "");
+    print_words(out, c->summary, USAGE_SUMMARY_AT - 1, USAGE_SUMMARY_AT,
+                USAGE_SUMMARY_AT + USAGE_SUMMARY_WIDTH);
+    fputc('\n', out);
+}
+
+int
+prim_tool_usage(FILE *out)
 {
     fputs("usage: prim COMMAND [ARGS]\n"
           "\n"
-          "commands:\n"
-          "  info [--asf SKELETON.asf] FILE       JSON: source joints, frames, fps, units,\n"
-          "                                       retargeting, detected actions\n"
-          "  convert [--asf SKELETON.asf] IN OUT.bvh|OUT.glb\n"
-          "                                       retarget a take to the 17 contract joints\n"
-          "                                       and write it as BVH in metres, or as glTF\n"
-          "                                       binary (skin, mesh, animation)\n"
-          "  train --data DIR... --out MODEL.json [--report REPORT.json] [--plots DIR]\n"
-          "        [--seed N] [--samples N]      learn a model from every take in the folders\n"
-          "  eval --model MODEL.json [--asf SKELETON.asf] FILE...\n"
-          "                                       JSON: Q of each take with the model and PCA\n"
-          "  synth --model MODEL.json --distance D [--target-height H] [--target X,Y,Z]\n"
-          "        [--jump T:DX] [--rate HZ] --out OUT.bvh|OUT.glb [--metrics M.json]\n"
-          "                                       walk from the origin towards +Z and reach\n"
-          "                                       for the target; BVH or glTF, metrics JSON\n"
-          "  bench [--agents N] [--seconds S] [--threads T] [--model MODEL.json]\n"
-          "                                       JSON: the per-frame cost of N agents, with\n"
-          "                                       the fast evaluator and with libsvm\n"
-          "  help                                 this text\n",
+          "commands:\n",
           out);
+    for (size_t i = 0; i < COMMAND_COUNT; i++)
+        print_command(out, &commands[i]);
     return out == stdout ? 0 : PRIM_TOOL_EXIT_INPUT;
 }
 
-int
-prim_tool_report(int status, const struct prim_error *err)
-{
-    if (err->path[0] && err->line > 0)
-        fprintf(stderr, "prim: %s:%ld: %s\n", err->path, err->line, err->text);
-    else if (err->path[0])
-        fprintf(stderr, "prim: %s: %s\n", err->path, err->text[0] ? err->text
-                                                              : prim_strerror(status));
-    else
-        fprintf(stderr, "prim: %s\n", err->text[0] ? err->text : prim_strerror(status));
-    return status == PRIM_ENOMEM ? 1 : PRIM_TOOL_EXIT_INPUT;
-}
-
-bool
-prim_tool_number(const char *arg, double *out)
-{
-    char *end;
-    if (arg == NULL || arg[0] == '\0')
-        return false;
-    double v = strtod(arg, &end);
-    if (*end != '\0' || !isfinite(v))
-        return false;
-    *out = v;
-    return true;
-}
-
-static bool
-has_extension(const char *path, const char *ext)
-{
-    size_t n = strlen(path), k = strlen(ext);
-    return n > k && strcasecmp(path + n - k, ext) == 0;
-}
-
-int
-prim_tool_save_clip(const struct prim_clip *clip, const char *path, struct prim_error *err)
-{
-    if (path != NULL && has_extension(path, ".glb"))
-        return prim_clip_save_glb(clip, path, err);
-    return prim_clip_save_bvh(clip, path, err);
-}
-
-int
-prim_tool_check_clip_path(const char *command, const char *path)
-{
-    if (!has_extension(path, ".gltf"))
-        return 0;
-    fprintf(stderr,
-            "prim: %s: %s: expected OUT.glb or OUT.bvh; glTF is written as one binary file "
-            "(.glb)\n",
-            command, path);
-    return PRIM_TOOL_EXIT_INPUT;
-}
-
-const char *
-prim_tool_default_model(void)
-{
-    const char *env = getenv("PRIM_MODEL");
-    return env != NULL && env[0] != '\0' ? env : PRIM_DEFAULT_MODEL;
-}
-
-static double
-seconds_since(const struct timespec *start)
-{
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    return (double)(now.tv_sec - start->tv_sec) + 1e-9 * (double)(now.tv_nsec - start->tv_nsec);
-}
-
-/* Parses "[--asf FILE] ARG..." into asf and the positional arguments; -1 on bad usage. */
+/* prim help: the usage, asked for (any arguments are ignored). */
 static int
-parse_take_args(int argc, char **argv, const char **asf, char **pos, int npos)
+help(int argc, char **argv)
 {
-    int n = 0;
-    *asf = NULL;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--asf") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "prim: --asf expects a skeleton file\n");
-                return -1;
-            }
-            *asf = argv[++i];
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "prim: unknown option %s\n", argv[i]);
-            return -1;
-        } else if (n < npos) {
-            pos[n++] = argv[i];
-        } else {
-            fprintf(stderr, "prim: unexpected argument %s\n", argv[i]);
-            return -1;
-        }
-    }
-    if (n != npos) {
-        fprintf(stderr, "prim: expected %d file argument%s, found %d\n", npos,
-                npos == 1 ? "" : "s", n);
-        return -1;
-    }
-    return 0;
-}
-
-/* The actions a clip is cut into, as prim info lists them. */
-static json_t *
-actions_summary(const struct prim_clip *clip, json_t *info)
-{
-    struct prim_action_info *acts = NULL;
-    size_t n = 0;
-    char note[256] = "";
-    json_t *list = json_array();
-    if (prim_clip_actions(clip, &acts, &n, note) != 0)
-        return list;
-    for (size_t i = 0; i < n; i++) {
-        const struct prim_action_info *a = &acts[i];
-        json_t *one = json_pack("{s:s, s:I, s:I, s:f, s:f, s:f}", "type", a->type, "first",
-                                (json_int_t)a->first, "last", (json_int_t)a->last, "length_m",
-                                a->length_m, "duration_s", a->duration_s, "turn_rad",
-                                a->turn_rad);
-        if (a->foot >= 0)
-            json_object_set_new(one, "foot", json_string(a->foot ? "right" : "left"));
-        if (a->hand >= 0) {
-            json_object_set_new(one, "hand", json_string(a->hand ? "right" : "left"));
-            json_object_set_new(one, "reach_height_m", json_real(a->reach_height_m));
-        }
-        json_array_append_new(list, one);
-    }
-    if (note[0])
-        json_object_set_new(info, "actions_note", json_string(note));
-    prim_free(acts);
-    return list;
-}
-
-/* Retargeting's map and fit, and the detected actions, added to info. */
-static void
-retarget_summary(const struct prim_take *take, json_t *info)
-{
-    struct prim_error err = {0};
-    struct prim_clip *clip = NULL;
-    if (prim_clip_from_take(take, &clip, &err) != 0) {
-        json_object_set_new(info, "retarget", json_pack("{s:b, s:s}", "ok", 0, "error", err.text));
-        return;
-    }
-    json_t *out = json_pack("{s:b}", "ok", 1);
-    json_t *map = json_object();
-    for (int j = 0; j < PRIM_JOINT_COUNT; j++)
-        json_object_set_new(map, prim_joint_name(j), json_string(prim_clip_source_name(clip, j)));
-    json_object_set_new(out, "source_joints", map);
-    double fit[PRIM_JOINT_COUNT];
-    if (prim_clip_fit_error(clip, take, fit) == 0) {
-        json_t *errs = json_object();
-        for (int j = 1; j < PRIM_JOINT_COUNT; j++)
-            json_object_set_new(errs, prim_joint_name(j), json_real(fit[j]));
-        json_object_set_new(out, "fit_error_m", errs);
-    }
-    json_object_set_new(info, "retarget", out);
-    json_object_set_new(info, "actions", actions_summary(clip, info));
-    prim_clip_free(clip);
-}
-
-static int
-cmd_info(int argc, char **argv)
-{
-    const char *asf;
-    char *file;
-    if (parse_take_args(argc, argv, &asf, &file, 1) != 0)
-        return usage(stderr);
-    struct prim_error err = {0};
-    struct prim_take *take = NULL;
-    int rc = prim_take_load(file, asf, &take, &err);
-    if (rc != 0)
-        return prim_tool_report(rc, &err);
-    json_t *joints = json_array();
-    size_t nj = prim_take_joint_count(take);
-    for (size_t j = 0; j < nj; j++) {
-        int parent = prim_take_joint_parent(take, j);
-        json_array_append_new(
-            joints, json_pack("{s:s, s:o}", "name", prim_take_joint_name(take, j), "parent",
-                              parent < 0 ? json_null()
-                                         : json_string(prim_take_joint_name(take, (size_t)parent))));
-    }
-    size_t frames = prim_take_frame_count(take);
-    json_t *info = json_pack(
-        "{s:s, s:s, s:I, s:o, s:I, s:f, s:f, s:s, s:f, s:b}", "file", file, "format",
-        prim_take_format(take), "joint_count", (json_int_t)nj, "joints", joints, "frames",
-        (json_int_t)frames, "fps", prim_take_fps(take), "duration_s",
-        (double)(frames - 1) / prim_take_fps(take), "units", prim_take_units(take), "unit_m",
-        prim_take_unit_m(take), "rest_frame_dropped", prim_take_rest_frame_dropped(take));
-    retarget_summary(take, info);
-    if (asf != NULL)
-        json_object_set_new(info, "asf", json_string(asf));
-    json_dumpf(info, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(9));
-    fputc('\n', stdout);
-    json_decref(info);
-    prim_take_free(take);
-    return 0;
-}
-
-static int
-cmd_convert(int argc, char **argv)
-{
-    const char *asf;
-    char *files[2];
-    if (parse_take_args(argc, argv, &asf, files, 2) != 0)
-        return usage(stderr);
-    if (prim_tool_check_clip_path("convert", files[1]) != 0)
-        return PRIM_TOOL_EXIT_INPUT;
-    struct timespec start;
-    clock_gettime(CLOCK_MONOTONIC, &start);
-    struct prim_error err = {0};
-    struct prim_take *take = NULL;
-    struct prim_clip *clip = NULL;
-    int rc = prim_take_load(files[0], asf, &take, &err);
-    if (rc != 0)
-        return prim_tool_report(rc, &err);
-    fprintf(stderr, "prim: read %s: %zu joints, %zu frames at %g Hz, units %s%s\n", files[0],
-            prim_take_joint_count(take), prim_take_frame_count(take), prim_take_fps(take),
-            prim_take_units(take),
-            prim_take_rest_frame_dropped(take) ? " (rest-pose frame 0 dropped)" : "");
-    rc = prim_clip_from_take(take, &clip, &err);
-    if (rc != 0) {
-        prim_take_free(take);
-        return prim_tool_report(rc, &err);
-    }
-    double fit[PRIM_JOINT_COUNT];
-    if (prim_clip_fit_error(clip, take, fit) == 0) {
-        double legs = 0.0, ends = 0.0;
-        const int leg_joints[] = {PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_KNEE,
-                                  PRIM_JOINT_R_ANKLE};
-        const int end_joints[] = {PRIM_JOINT_HEAD, PRIM_JOINT_L_WRIST, PRIM_JOINT_R_WRIST};
-        for (size_t i = 0; i < sizeof(leg_joints) / sizeof(leg_joints[0]); i++)
-            legs = fit[leg_joints[i]] > legs ? fit[leg_joints[i]] : legs;
-        for (size_t i = 0; i < sizeof(end_joints) / sizeof(end_joints[0]); i++)
-            ends = fit[end_joints[i]] > ends ? fit[end_joints[i]] : ends;
-        fprintf(stderr,
-                "prim: retargeted to 17 joints; largest error relative to the hips: "
-                "knees and ankles %.1f cm, head and wrists %.1f cm\n",
-                100.0 * legs, 100.0 * ends);
-    }
-    rc = prim_tool_save_clip(clip, files[1], &err);
-    int code = 0;
-    if (rc != 0) {
-        prim_tool_report(rc, &err);
-        /* The input was good and writing failed, unless the take is more than a GLB holds. */
-        code = rc == PRIM_ERANGE ? PRIM_TOOL_EXIT_INPUT : 1;
-    } else
-        fprintf(stderr, "prim: wrote %s (%.2f s)\n", files[1], seconds_since(&start));
-    prim_clip_free(clip);
-    prim_take_free(take);
-    return code;
-}
-
-static void
-eval_one(json_t *takes, const struct prim_model *model, const char *file, const char *asf,
-         int *worst)
-{
-    struct prim_error err = {0};
-    double q, q_pca;
-    size_t actions;
-    int rc = prim_eval(model, file, asf, &q, &q_pca, &actions, &err);
-    if (rc != 0) {
-        int code = prim_tool_report(rc, &err);
-        *worst = code > *worst ? code : *worst;
-        json_array_append_new(takes, json_pack("{s:s, s:s}", "file", file, "error", err.text));
-        return;
-    }
-    fprintf(stderr, "prim: %s: %zu actions, Q %.4f (PCA %.4f)\n", file, actions, q, q_pca);
-    json_array_append_new(takes, json_pack("{s:s, s:I, s:f, s:f}", "file", file, "actions",
-                                           (json_int_t)actions, "q", q, "q_pca", q_pca));
-}
-
-static int
-cmd_eval(int argc, char **argv)
-{
-    const char *model_path = NULL, *asf = NULL;
-    int first = -1;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--model") == 0 && i + 1 < argc) {
-            model_path = argv[++i];
-        } else if (strcmp(argv[i], "--asf") == 0 && i + 1 < argc) {
-            asf = argv[++i];
-        } else if (argv[i][0] == '-') {
-            fprintf(stderr, "prim: unknown option %s\n", argv[i]);
-            return usage(stderr);
-        } else if (first < 0) {
-            first = i;
-        }
-    }
-    if (model_path == NULL || first < 0) {
-        fprintf(stderr, "prim: eval expects --model MODEL.json and at least one take\n");
-        return usage(stderr);
-    }
-    struct prim_error err = {0};
-    struct prim_model *model = NULL;
-    int rc = prim_model_load(model_path, &model, &err);
-    if (rc != 0)
-        return prim_tool_report(rc, &err);
-    json_t *takes = json_array();
-    int worst = 0;
-    for (int i = first; i < argc; i++) {
-        if (strcmp(argv[i], "--model") == 0 || strcmp(argv[i], "--asf") == 0) {
-            i++;
-            continue;
-        }
-        eval_one(takes, model, argv[i], asf, &worst);
-    }
-    json_t *doc = json_pack("{s:s, s:o}", "model", model_path, "takes", takes);
-    json_dumpf(doc, stdout, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(6));
-    fputc('\n', stdout);
-    json_decref(doc);
-    prim_model_unref(model);
-    return worst;
+    (void)argc;
+    (void)argv;
+    return prim_tool_usage(stdout);
 }
 
 int
 main(int argc, char **argv)
 {
     if (argc < 2)
-        return usage(stderr);
-    const char *cmd = argv[1];
-    if (strcmp(cmd, "info") == 0)
-        return cmd_info(argc - 2, argv + 2);
-    if (strcmp(cmd, "convert") == 0)
-        return cmd_convert(argc - 2, argv + 2);
-    if (strcmp(cmd, "train") == 0)
-        return prim_tool_train(argc - 2, argv + 2);
-    if (strcmp(cmd, "eval") == 0)
-        return cmd_eval(argc - 2, argv + 2);
-    if (strcmp(cmd, "synth") == 0)
-        return prim_tool_synth(argc - 2, argv + 2);
-    if (strcmp(cmd, "bench") == 0)
-        return prim_tool_bench(argc - 2, argv + 2);
-    if (strcmp(cmd, "help") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0)
-        return usage(stdout);
-    fprintf(stderr, "prim: unknown command \"%s\"\n", cmd);
-    return usage(stderr);
+        return prim_tool_usage(stderr);
+    const char *name = argv[1];
+    if (strcmp(name, "--help") == 0 || strcmp(name, "-h") == 0)
+        return prim_tool_usage(stdout);
+    for (size_t i = 0; i < COMMAND_COUNT; i++)
+        if (strcmp(name, commands[i].name) == 0)
+            return commands[i].run(argc - 2, argv + 2);
+    fprintf(stderr, "prim: unknown command \"%s\"\n", name);
+    return prim_tool_usage(stderr);
 }
