@@ -19,10 +19,5 @@ prim_exe = executable('prim', 'prim.c', 'info.c', 'convert.c', 'train.c', 'plots
   install: true,
 )
 
-# The load generator for primd, a folder of its own. It was built as tools/primload, a file
-# where its folder now goes: a build folder from then has that file removed first.
-old_primload = meson.current_build_dir() / 'primload'
-if fs.is_file(old_primload)
-  run_command('rm', old_primload, check: true)
-endif
+# The load generator for primd, a folder of its own.
 subdir('primload')
