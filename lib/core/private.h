@@ -39,19 +39,6 @@ void *prim__reallocarray2(void *ptr, size_t rows, size_t cols, size_t size);
 char *prim__strdup(const char *s);
 
 /*
- * splitmix64 (Steele, Lea and Flood 2014): the library's one source of random numbers, so
- * that nothing touches rand() and the same seed always gives the same model.
- */
-static inline uint64_t
-prim__splitmix64(uint64_t *state)
-{
-    uint64_t z = (*state += UINT64_C(0x9e3779b97f4a7c15));
-    z = (z ^ (z >> 30)) * UINT64_C(0xbf58476d1ce4e5b9);
-    z = (z ^ (z >> 27)) * UINT64_C(0x94d049bb133111eb);
-    return z ^ (z >> 31);
-}
-
-/*
  * Fills err (which may be NULL) with path, line and a printf-formatted sentence, and
  * returns status so callers can write `return prim__error(err, PRIM_EFORMAT, ...)`.
  */

@@ -54,8 +54,8 @@
  *   2  shared delays: the whitened greedy start, sources found one at a time as the best
  *      single source of the projectors onto each signal's top J principal directions (where
  *      every true delayed source explains everything), from WHITE_TRIES starts each;
- *   3.. (and 2 for free delays) Gaussian spectral coordinates from xoshiro256** seeded by
- *      splitmix64 from opt->seed and the restart index (never rand()).
+ *   3.. (and 2 for free delays) Gaussian spectral coordinates from the library's generator
+ *      (random.h), its seed the stream of opt->seed for the restart index (never rand()).
  * Stopping rule: a restart stops after max_iterations, or once an iteration lowers the cost by
  * no more than tolerance times the cost before it, or when rounding makes an iteration raise
  * it (the iteration is then undone, so the history never rises). The history holds the cost
@@ -73,6 +73,7 @@
 #include "cholesky.h"
 #include "demix.h"
 #include "private.h"
+#include "random.h"
 
 /* lapacke.h brings <complex.h>, whose I would shadow the signal count; no complex type is
  * used here (complex systems are solved in their real form). */
@@ -113,64 +114,6 @@
 /* prim__demix_fit_weights_delays: at most this many rounds of delays then weights. */
 #define FREE_FIT_ROUNDS 20
 #define FREE_FIT_TOLERANCE 1e-8
-
-/* ---- Random numbers: splitmix64 seeds xoshiro256** -------------------------------------- */
-
-struct rng {
-    uint64_t s[4];
-};
-
-static void
-rng_seed(struct rng *g, uint64_t seed)
-{
-    for (int k = 0; k < 4; k++)
-        g->s[k] = prim__splitmix64(&seed);
-}
-
-static uint64_t
-rotl64(uint64_t x, int k)
-{
-    return (x << k) | (x >> (64 - k));
-}
-
-static uint64_t
-rng_next(struct rng *g)
-{
-    uint64_t *s = g->s;
-    uint64_t result = rotl64(s[1] * 5, 7) * 9;
-    uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl64(s[3], 45);
-    return result;
-}
-
-/* Uniform in [0, 1). */
-static double
-rng_uniform(struct rng *g)
-{
-    return (double)(rng_next(g) >> 11) * 0x1.0p-53;
-}
-
-/* Standard normal (Box-Muller, one of the pair). */
-static double
-rng_normal(struct rng *g)
-{
-    double u = 1.0 - rng_uniform(g);
-    double v = rng_uniform(g);
-    return sqrt(-2.0 * log(u)) * cos(PRIM_TAU * v);
-}
-
-/* The seed restart r starts from. */
-static uint64_t
-restart_seed(uint64_t seed, int restart)
-{
-    uint64_t x = seed + UINT64_C(0xd1b54a32d192ed03) * (uint64_t)restart;
-    return prim__splitmix64(&x);
-}
 
 /* ---- Small vector helpers ----------------------------------------------------------------- */
 
@@ -2498,13 +2441,13 @@ out:
 static void
 random_start(struct fit *f, uint64_t seed)
 {
-    struct rng g;
-    rng_seed(&g, seed);
+    struct prim__random g;
+    prim__random_seed(&g, seed);
     size_t n = f->n;
     for (size_t j = 0; j < f->J; j++) {
         double *s = f->S + j * n;
         for (size_t k = 0; k < n; k++)
-            s[k] = rng_normal(&g);
+            s[k] = prim__random_normal(&g);
         double nu = sqrt(dot(s, s, n));
         for (size_t k = 0; k < n; k++)
             s[k] /= nu;
@@ -2585,7 +2528,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
                     goto out;
                 memcpy(g.S, g.start, n * sizeof(double));
             } else {
-                random_start(&g, restart_seed(seed, (int)(j * WHITE_TRIES) + t));
+                random_start(&g, prim__random_stream_seed(seed, j * WHITE_TRIES + (size_t)t));
             }
             double cost;
             size_t nh;
@@ -2715,7 +2658,7 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     double best = HUGE_VAL;
     size_t best_hist = 0;
     for (int r = 0; r < restarts; r++) {
-        uint64_t seed = restart_seed(opt->seed, r);
+        uint64_t seed = prim__random_stream_seed(opt->seed, (uint64_t)r);
         bool keep_tau = false;
         if (r == 0) {
             memcpy(f.S, f.start, J * n * sizeof(*f.S));

@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "private.h"
+#include "random.h"
 #include "svr.h"
 
 struct prim__svr {
