@@ -1547,35 +1547,6 @@ shared_sources(struct fit *f)
 }
 
 /*
- * Unit norm for every source, the scale into the weights (here Y and P). A source the step
- * set to zero (none of its weights is non-zero) gets its previous coordinates back.
- */
-static void
-shared_normalize(struct fit *f)
-{
-    size_t n = f->n, J = f->J;
-    for (size_t j = 0; j < J; j++) {
-        double *s = f->S + j * n;
-        double nu = sqrt(dot(s, s, n));
-        if (!(nu > DBL_MIN) || !isfinite(nu)) {
-            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
-            continue;
-        }
-        for (size_t k = 0; k < n; k++)
-            s[k] /= nu;
-        for (size_t i = 0; i < f->I; i++) {
-            double *y = f->Y + (i * J + j) * n, *P = f->P + i * J * J;
-            for (size_t k = 0; k < n; k++)
-                y[k] *= nu;
-            for (size_t k = 0; k < J; k++) {
-                P[j * J + k] *= nu;
-                P[k * J + j] *= nu;
-            }
-        }
-    }
-}
-
-/*
  * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
  * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
  * f->ci) and the m alphas (f->pr, f->pi); for shared delays alpha_q and gamma_q (f->qr, f->qi)
@@ -2072,24 +2043,6 @@ free_sources(struct fit *f)
     return 0;
 }
 
-static void
-free_normalize(struct fit *f)
-{
-    size_t n = f->n, J = f->J;
-    for (size_t j = 0; j < J; j++) {
-        double *s = f->S + j * n;
-        double nu = sqrt(dot(s, s, n));
-        if (!(nu > DBL_MIN) || !isfinite(nu)) {
-            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
-            continue;
-        }
-        for (size_t k = 0; k < n; k++)
-            s[k] /= nu;
-        for (size_t row = 0; row < f->R * f->I; row++)
-            f->w[row * J + j] *= nu;
-    }
-}
-
 /*
  * The best delay of source j in a row x (free delays) given m other delayed sources, rows
  * others[] of A: the lag grid when grid is set, and the refinement. Returns 0 or PRIM_ENUMERIC,
@@ -2303,6 +2256,41 @@ fit_restore(struct fit *f, const double *S, const double *tau, const double *w)
 }
 
 /*
+ * Unit norm for every source, the scale into the weights (shared delays: Y and P, which
+ * stand for them; free delays: w). A source the step set to zero (none of its weights is
+ * non-zero) gets its previous coordinates back.
+ */
+static void
+fit_normalize(struct fit *f)
+{
+    size_t n = f->n, J = f->J;
+    for (size_t j = 0; j < J; j++) {
+        double *s = f->S + j * n;
+        double nu = sqrt(dot(s, s, n));
+        if (!(nu > DBL_MIN) || !isfinite(nu)) {
+            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
+            continue;
+        }
+        for (size_t k = 0; k < n; k++)
+            s[k] /= nu;
+        if (!f->shared) {
+            for (size_t row = 0; row < f->R * f->I; row++)
+                f->w[row * J + j] *= nu;
+            continue;
+        }
+        for (size_t i = 0; i < f->I; i++) {
+            double *y = f->Y + (i * J + j) * n, *P = f->P + i * J * J;
+            for (size_t k = 0; k < n; k++)
+                y[k] *= nu;
+            for (size_t k = 0; k < J; k++) {
+                P[j * J + k] *= nu;
+                P[k * J + j] *= nu;
+            }
+        }
+    }
+}
+
+/*
  * The sources step over-relaxed: S_prev + OMEGA (S_LS - S_prev). With the weights and delays
  * fixed the cost is a convex quadratic in the sources, so any factor in (0, 2) still lowers
  * it (by 1 - (1 - OMEGA)^2 of the exact step's decrease); beyond 1 it moves faster along the
@@ -2341,13 +2329,13 @@ fit_restart(struct fit *f, const struct prim__demix_options *opt, int restart, i
             if ((status = shared_delays(f, global, global, &c0)) || (status = shared_sources(f)))
                 return status;
             over_relax(f);
-            shared_normalize(f);
+            fit_normalize(f);
             c = shared_cost_fixed(f);
         } else {
             if ((status = free_sources(f)))
                 return status;
             over_relax(f);
-            free_normalize(f);
+            fit_normalize(f);
             if ((status = free_delays(f, it <= GRID_FIRST || it % GRID_EVERY == 0, false)) ||
                 (status = free_weights(f, &c)))
                 return status;
