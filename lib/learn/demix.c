@@ -1000,6 +1000,22 @@ sym_mul(size_t m, const double *a, const double *x, double *y)
         y[r] = dot(a + r * m, x, m);
 }
 
+/*
+ * G[q m + r] = G[r m + q] = <a_q, b_r> for r <= q < m, with a_q = a + rows[q] n and b_r =
+ * b + rows[r] n (rows NULL: rows q and r): the Gram of the rows when a is b, else the
+ * symmetric A C A^T of the rows of a and b = C a, the lower triangle's products written to
+ * both triangles.
+ */
+static void
+gram(const double *a, const double *b, const size_t *rows, size_t m, size_t n, double *G)
+{
+    for (size_t q = 0; q < m; q++) {
+        const double *aq = a + (rows ? rows[q] : q) * n;
+        for (size_t r = 0; r <= q; r++)
+            G[q * m + r] = G[r * m + q] = dot(aq, b + (rows ? rows[r] : r) * n, n);
+    }
+}
+
 /* ---- The fit's workspace ------------------------------------------------------------------- */
 
 struct fit {
@@ -1360,12 +1376,8 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->T, *Z = f->Z;
     double *Y = f->Y + i * J * n, *P = f->P + i * J * J;
-    for (size_t j = 0; j < J; j++) {
-        for (size_t k = 0; k <= j; k++) {
-            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
-            T[j * J + k] = T[k * J + j] = dot(B + j * n, A + k * n, n);
-        }
-    }
+    gram(A, A, NULL, J, n, G);
+    gram(B, A, NULL, J, n, T);
     int status = psd_inverse(J, G, f->psd);
     if (status)
         return status;
@@ -1397,14 +1409,6 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
     return 0;
 }
 
-/* C a for the n x n symmetric C. */
-static void
-sym_apply(const double *C, const double *a, size_t n, double *out)
-{
-    for (size_t u = 0; u < n; u++)
-        out[u] = dot(C + u * n, a, n);
-}
-
 /* The weights step, implicitly: Y, P and the cost. Returns 0 or PRIM_ENUMERIC. */
 static int
 shared_weights(struct fit *f, double *cost)
@@ -1415,7 +1419,7 @@ shared_weights(struct fit *f, double *cost)
         const double *C = f->C + i * n * n;
         shared_delayed(f, i, f->A);
         for (size_t j = 0; j < J; j++)
-            sym_apply(C, f->A + j * n, n, f->B + j * n);
+            sym_mul(n, C, f->A + j * n, f->B + j * n);
         double c;
         int status = signal_weights(f, i, f->A, f->B, &c);
         if (status)
@@ -1693,14 +1697,8 @@ delay_search(struct fit *f, const double *A, const double *CA, size_t j, const s
     if (!(ss > DBL_MIN))
         return 0;
     if (!*ready) {
-        for (size_t q = 0; q < m; q++) {
-            size_t k = others[q];
-            for (size_t r = 0; r <= q; r++) {
-                size_t l = others[r];
-                H[q * m + r] = H[r * m + q] = dot(A + k * n, A + l * n, n);
-                K[q * m + r] = K[r * m + q] = dot(A + k * n, CA + l * n, n);
-            }
-        }
+        gram(A, A, others, m, n, H);
+        gram(A, CA, others, m, n, K);
         if (m > 0) {
             int status = psd_inverse(m, H, f->psd);
             if (status)
@@ -1784,12 +1782,8 @@ explained(struct fit *f, const double *A, const double *CA, double *e)
 {
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->Z;
-    for (size_t j = 0; j < J; j++) {
-        for (size_t k = 0; k <= j; k++) {
-            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
-            T[j * J + k] = T[k * J + j] = dot(A + j * n, CA + k * n, n);
-        }
-    }
+    gram(A, A, NULL, J, n, G);
+    gram(A, CA, NULL, J, n, T);
     int status = psd_inverse(J, G, f->psd);
     if (status)
         return status;
@@ -1847,7 +1841,7 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         chosen[step] = bj;
         tau2[bj] = bt;
         rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
-        sym_apply(C, A2 + bj * n, n, CA2 + bj * n);
+        sym_mul(n, C, A2 + bj * n, CA2 + bj * n);
         total -= bf;
     }
     /* The sum of the gains is what the chosen delays explain together. */
@@ -1879,7 +1873,7 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
         const double *C = f->C + i * n * n;
         shared_delayed(f, i, A);
         for (size_t k = 0; k < J; k++) {
-            sym_apply(C, A + k * n, n, CA + k * n);
+            sym_mul(n, C, A + k * n, CA + k * n);
             /* kappa = u^T C u of each source, and its lag grid, for every search below. */
             double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
             quad_spectrum(&f->d, C, f->S + k * n, kr, ki);
@@ -1902,7 +1896,7 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
                 continue;
             *tau = t;
             rotate_slot(f, f->S + j * n, i * J + j, A + j * n);
-            sym_apply(C, A + j * n, n, CA + j * n);
+            sym_mul(n, C, A + j * n, CA + j * n);
         }
         double c;
         if ((status = signal_weights(f, i, A, CA, &c)))
@@ -1932,11 +1926,9 @@ free_weights(struct fit *f, double *cost)
         double *A = f->A, *G = f->G, *b = f->rhs, *w = f->w + row * J;
         const double *x = f->xs + row * n;
         free_delayed(f, row, A);
-        for (size_t j = 0; j < J; j++) {
+        for (size_t j = 0; j < J; j++)
             b[j] = dot(A + j * n, x, n);
-            for (size_t k = 0; k <= j; k++)
-                G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
-        }
+        gram(A, A, NULL, J, n, G);
         int status = psd_inverse(J, G, f->psd);
         if (status)
             return status;
@@ -2069,12 +2061,9 @@ row_search(struct fit *f, const double *x, const double *A, size_t j, const size
         return 0;
     if (!*ready) {
         /* The others' Gram inverse H and r = x - A_o^T H A_o x. */
-        for (size_t q = 0; q < m; q++) {
-            size_t k = others[q];
-            for (size_t t = 0; t <= q; t++)
-                H[q * m + t] = H[t * m + q] = dot(A + k * n, A + others[t] * n, n);
-            beta[q] = dot(A + k * n, x, n);
-        }
+        gram(A, A, others, m, n, H);
+        for (size_t q = 0; q < m; q++)
+            beta[q] = dot(A + others[q] * n, x, n);
         memcpy(r, x, n * sizeof(*r));
         if (m > 0) {
             int status = psd_inverse(m, H, f->psd);
@@ -2142,11 +2131,9 @@ free_reassign(struct fit *f, size_t row, double *A, size_t first)
     size_t *chosen = f->idx;
     bool *used = f->used;
     /* What the current delays explain: b^T G^-1 b, b = A x. */
-    for (size_t j = 0; j < J; j++) {
+    for (size_t j = 0; j < J; j++)
         b[j] = dot(A + j * n, x, n);
-        for (size_t k = 0; k <= j; k++)
-            G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
-    }
+    gram(A, A, NULL, J, n, G);
     int status = psd_inverse(J, G, f->psd);
     if (status)
         return status;
@@ -2538,7 +2525,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         for (size_t i = 0; i < I; i++) {
             double *P = g.C + i * n * n, *a = g.A, *q = g.E;
             rotate(&g.d, g.S, g.tau[i], a);
-            sym_apply(P, a, n, q);
+            sym_mul(n, P, a, q);
             double nq = sqrt(dot(q, q, n));
             if (!(nq > 1e-12))
                 continue;
@@ -2570,9 +2557,7 @@ shared_final_weights(struct fit *f, double ridge, double *weights)
     for (size_t i = 0; i < f->I; i++) {
         double *A = f->A, *G = f->G, *b = f->rhs, energy = 0.0;
         shared_delayed(f, i, A);
-        for (size_t j = 0; j < J; j++)
-            for (size_t k = 0; k <= j; k++)
-                G[j * J + k] = G[k * J + j] = dot(A + j * n, A + k * n, n);
+        gram(A, A, NULL, J, n, G);
         for (size_t j = 0; j < J; j++)
             energy += G[j * J + j] / (double)J;
         for (size_t j = 0; j < J; j++)
