@@ -1305,8 +1305,6 @@ out:
     return status;
 }
 
-/* ---- Shared delays ------------------------------------------------------------------------- */
-
 /*
  * out = R(tau) z for the fit's delay k (f->tau[k]): a delay is rotated by many times between
  * its changes (every weights step, every delays step, the cost), so its trigonometric
@@ -1358,12 +1356,26 @@ delayed(struct fit *f, size_t k0, double *A)
         rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
 }
 
-/* A (J x n) <- the sources delayed as for signal i. */
+/* A (J x n) <- the sources delayed as for unit u: for shared delays signal u, for free delays
+ * row u (trial, signal), whose delays are f->tau[u J .. u J + J). */
 static void
-shared_delayed(struct fit *f, size_t i, double *A)
+unit_delayed(struct fit *f, size_t u, double *A)
 {
-    delayed(f, i * f->J, A);
+    delayed(f, u * f->J, A);
 }
+
+/* Solves the real symmetric m x m system in f->G with right-hand side f->rhs into f->sol. */
+static int
+solve_normal(struct fit *f, size_t m)
+{
+    int status = psd_inverse(m, f->G, f->psd);
+    if (status)
+        return status;
+    sym_mul(m, f->G, f->rhs, f->sol);
+    return 0;
+}
+
+/* ---- Shared delays ------------------------------------------------------------------------- */
 
 /*
  * The weights step of signal i, implicitly: Y_i = G^-1 B and P_i = G^-1 (B A^T) G^-1 from
@@ -1417,7 +1429,7 @@ shared_weights(struct fit *f, double *cost)
     double total = 0.0;
     for (size_t i = 0; i < f->I; i++) {
         const double *C = f->C + i * n * n;
-        shared_delayed(f, i, f->A);
+        unit_delayed(f, i, f->A);
         for (size_t j = 0; j < J; j++)
             sym_mul(n, C, f->A + j * n, f->B + j * n);
         double c;
@@ -1441,7 +1453,7 @@ shared_cost_fixed(struct fit *f)
     double total = 0.0;
     for (size_t i = 0; i < f->I; i++) {
         const double *P = f->P + i * J * J, *Y = f->Y + i * J * n;
-        shared_delayed(f, i, f->A);
+        unit_delayed(f, i, f->A);
         double c = f->Ci[i];
         for (size_t j = 0; j < J; j++) {
             const double *a = f->A + j * n;
@@ -1453,17 +1465,6 @@ shared_cost_fixed(struct fit *f)
         total += c;
     }
     return total > 0.0 ? total : 0.0;
-}
-
-/* Solves the real symmetric m x m system in f->G with right-hand side f->rhs into f->sol. */
-static int
-solve_normal(struct fit *f, size_t m)
-{
-    int status = psd_inverse(m, f->G, f->psd);
-    if (status)
-        return status;
-    sym_mul(m, f->G, f->rhs, f->sol);
-    return 0;
 }
 
 /* The sources step from Y and P. Returns 0 or PRIM_ENUMERIC. */
@@ -1871,7 +1872,7 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
     size_t *others = f->idx + J;
     for (size_t i = 0; i < f->I; i++) {
         const double *C = f->C + i * n * n;
-        shared_delayed(f, i, A);
+        unit_delayed(f, i, A);
         for (size_t k = 0; k < J; k++) {
             sym_mul(n, C, A + k * n, CA + k * n);
             /* kappa = u^T C u of each source, and its lag grid, for every search below. */
@@ -1909,13 +1910,6 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
 
 /* ---- Free delays --------------------------------------------------------------------------- */
 
-/* A (J x n) <- the sources delayed as for row (trial, signal). */
-static void
-free_delayed(struct fit *f, size_t row, double *A)
-{
-    delayed(f, row * f->J, A);
-}
-
 /* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
 static int
 free_weights(struct fit *f, double *cost)
@@ -1925,7 +1919,7 @@ free_weights(struct fit *f, double *cost)
     for (size_t row = 0; row < f->R * f->I; row++) {
         double *A = f->A, *G = f->G, *b = f->rhs, *w = f->w + row * J;
         const double *x = f->xs + row * n;
-        free_delayed(f, row, A);
+        unit_delayed(f, row, A);
         for (size_t j = 0; j < J; j++)
             b[j] = dot(A + j * n, x, n);
         gram(A, A, NULL, J, n, G);
@@ -2190,7 +2184,7 @@ free_delays(struct fit *f, bool global, bool thorough)
     for (size_t row = 0; row < f->R * f->I; row++) {
         const double *x = f->xs + row * n;
         double *tau = f->tau + row * J;
-        free_delayed(f, row, A);
+        unit_delayed(f, row, A);
         int status;
         if (global && J > 1) {
             /* Thorough: once with each source first, then the free choice. */
@@ -2556,7 +2550,7 @@ shared_final_weights(struct fit *f, double ridge, double *weights)
     size_t n = f->n, J = f->J;
     for (size_t i = 0; i < f->I; i++) {
         double *A = f->A, *G = f->G, *b = f->rhs, energy = 0.0;
-        shared_delayed(f, i, A);
+        unit_delayed(f, i, A);
         gram(A, A, NULL, J, n, G);
         for (size_t j = 0; j < J; j++)
             energy += G[j * J + j] / (double)J;
@@ -2583,11 +2577,11 @@ fit_cost(struct fit *f, const double *weights)
     double total = 0.0;
     for (size_t i = 0; i < f->I; i++) {
         if (f->shared)
-            shared_delayed(f, i, f->A);
+            unit_delayed(f, i, f->A);
         for (size_t r = 0; r < f->R; r++) {
             size_t row = r * f->I + i;
             if (!f->shared)
-                free_delayed(f, row, f->A);
+                unit_delayed(f, row, f->A);
             double *e = f->E;
             memcpy(e, f->xs + row * n, n * sizeof(*e));
             for (size_t j = 0; j < J; j++)
