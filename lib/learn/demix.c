@@ -733,7 +733,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         if (m == 0) {
             trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
         } else {
-            /* g and the alphas four at a time (o->il, pack_free), the first four writing the
+            /* g and the alphas four at a time (o->il, pack), the first four writing the
              * table; a last group's spare lanes go to a scratch result. */
             double spare[4][3];
             for (size_t p0 = 0; p0 <= m; p0 += 4) {
@@ -776,7 +776,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
     trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
-    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack_shared;
+    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack;
      * spare lanes as above). */
     double spare[4][3];
     for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
@@ -1061,7 +1061,7 @@ struct fit {
     double *work;              /* 6 J + 2 (n + 1) */
     double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
     double *tau2;              /* J */
-    double *il;                /* (4 J + 8) (n / 2 + 1): pack_free's or pack_shared's groups */
+    double *il;                /* (4 J + 8) (n / 2 + 1): pack's groups */
     double *spare;             /* 4 n: delayed's spare lanes */
     double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
                                 * (NaN: none yet) and that tau's rot, for rotate_slot */
@@ -1356,8 +1356,29 @@ delayed(struct fit *f, size_t k0, double *A)
         rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
 }
 
-/* A (J x n) <- the sources delayed as for unit u: for shared delays signal u, for free delays
- * row u (trial, signal), whose delays are f->tau[u J .. u J + J). */
+/*
+ * The units of a fit, what a delays step fits at a time: for shared delays the I signals
+ * (unit i, its Gram C_i over all trials), for free delays the R I rows (unit r I + i, one
+ * trial's signal). Unit u's delays are f->tau[u J .. u J + J).
+ */
+struct unit {
+    size_t k0;       /* u J */
+    const double *C; /* shared delays: C_u, n x n; else NULL */
+    const double *x; /* free delays: the row's n spectral coordinates; else NULL */
+};
+
+static struct unit
+unit_of(const struct fit *f, size_t u)
+{
+    struct unit v = {u * f->J, NULL, NULL};
+    if (f->shared)
+        v.C = f->C + u * f->n * f->n;
+    else
+        v.x = f->xs + u * f->n;
+    return v;
+}
+
+/* A (J x n) <- the sources delayed as for unit u: signal u or row u. */
 static void
 unit_delayed(struct fit *f, size_t u, double *A)
 {
@@ -1372,6 +1393,282 @@ solve_normal(struct fit *f, size_t m)
     if (status)
         return status;
     sym_mul(m, f->G, f->rhs, f->sol);
+    return 0;
+}
+
+/* ---- Delay searches, for either fit ---------------------------------------------------- */
+
+/*
+ * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
+ * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
+ * f->ci) and the m alphas (f->pr, f->pi), none when m is 0 (g is then evaluated alone); for
+ * shared delays alpha_q and gamma_q (f->qr, f->qi) in turn. Once a search, for all of its
+ * evaluations.
+ */
+static void
+pack(struct fit *f, size_t m)
+{
+    size_t nb = f->n / 2 + 1, count = f->shared ? 2 * m : m > 0 ? m + 1 : 0;
+    for (size_t p0 = 0; p0 < count; p0 += 4) {
+        const double *cr[4], *ci[4];
+        for (size_t u = 0; u < 4; u++) {
+            size_t p = p0 + u < count ? p0 + u : count - 1, q = f->shared ? p / 2 : p - 1;
+            if (f->shared) {
+                cr[u] = (p % 2 ? f->qr : f->pr) + q * nb;
+                ci[u] = (p % 2 ? f->qi : f->pi) + q * nb;
+            } else {
+                cr[u] = p == 0 ? f->cr : f->pr + q * nb;
+                ci[u] = p == 0 ? f->ci : f->pi + q * nb;
+            }
+        }
+        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+    }
+}
+
+/*
+ * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
+ * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
+                 const double *const *ag, const double *const *gg, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 4 <= n; lag += 4) {
+        v4d num = LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
+        for (size_t q = 0; q < m; q++) {
+            v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
+            for (size_t r = 0; r < m; r++) {
+                double h = H[q * m + r], mm = M[q * m + r];
+                v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = LOAD4(ag[r] + lag);
+                hg += hv * LOAD4(gg[r] + lag);
+                ma += mv * ar;
+                ha += hv * ar;
+            }
+            v4d a = LOAD4(ag[q] + lag);
+            num += a * (ma - two * hg);
+            den -= a * ha;
+        }
+        for (size_t u = 0; u < 4; u++)
+            F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
+    }
+    for (; lag < n; lag++) {
+        double num = kg[lag], den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double hg = 0.0, ma = 0.0, ha = 0.0;
+            for (size_t r = 0; r < m; r++) {
+                hg += H[q * m + r] * gg[r][lag];
+                ma += M[q * m + r] * ag[r][lag];
+                ha += H[q * m + r] * ag[r][lag];
+            }
+            double a = ag[q][lag];
+            num += a * (ma - 2.0 * hg);
+            den -= a * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
+    }
+}
+
+/*
+ * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
+ * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
+ * tail's scalar arithmetic in its order.
+ */
+KERNEL static void
+free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
+               const double *const *ag, double *F)
+{
+    size_t lag = 0;
+    for (; lag + 8 <= n; lag += 8) {
+        v4d d0 = {ss, ss, ss, ss}, d1 = d0;
+        for (size_t q = 0; q < m; q++) {
+            v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
+            for (size_t t = 0; t < m; t++) {
+                double h = H[q * m + t];
+                v4d hv = {h, h, h, h};
+                h0 += hv * LOAD4(ag[t] + lag);
+                h1 += hv * LOAD4(ag[t] + lag + 4);
+            }
+            d0 -= LOAD4(ag[q] + lag) * h0;
+            d1 -= LOAD4(ag[q] + lag + 4) * h1;
+        }
+        for (size_t u = 0; u < 4; u++) {
+            size_t l = lag + u;
+            F[l] = d0[u] > 1e-12 * ss ? -g[l] * g[l] / d0[u] : 0.0;
+            F[l + 4] = d1[u] > 1e-12 * ss ? -g[l + 4] * g[l + 4] / d1[u] : 0.0;
+        }
+    }
+    for (; lag < n; lag++) {
+        double den = ss;
+        for (size_t q = 0; q < m; q++) {
+            double ha = 0.0;
+            for (size_t t = 0; t < m; t++)
+                ha += H[q * m + t] * ag[t][lag];
+            den -= ag[q][lag] * ha;
+        }
+        F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
+    }
+}
+
+/*
+ * What a shared-delay search against the m other delayed sources (rows others[] of A, and of
+ * CA = C A) needs whatever the source: H = (A_o A_o^T)^-1 into f->T and M = H (A_o C A_o^T) H
+ * into f->G. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+others_shared(struct fit *f, const double *A, const double *CA, const size_t *others, size_t m)
+{
+    size_t n = f->n;
+    double *H = f->T, *K = f->Z, *M = f->G;
+    gram(A, A, others, m, n, H);
+    gram(A, CA, others, m, n, K);
+    if (m == 0)
+        return 0;
+    int status = psd_inverse(m, H, f->psd);
+    if (status)
+        return status;
+    /* M = H K H, through KH in the (now free) inverse's scratch. */
+    double *KH = f->psd;
+    for (size_t q = 0; q < m; q++) {
+        for (size_t r = 0; r < m; r++) {
+            double v = 0.0;
+            for (size_t t = 0; t < m; t++)
+                v += K[q * m + t] * H[t * m + r];
+            KH[q * m + r] = v;
+        }
+    }
+    for (size_t q = 0; q < m; q++) {
+        for (size_t r = 0; r < m; r++) {
+            double v = 0.0;
+            for (size_t t = 0; t < m; t++)
+                v += H[q * m + t] * KH[t * m + r];
+            M[q * m + r] = v;
+        }
+    }
+    return 0;
+}
+
+/*
+ * The same for a free-delay search in row x: the others' Gram inverse H into f->T and the
+ * row's residual after them, r = x - A_o^T H A_o x, into f->V. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+others_free(struct fit *f, const double *x, const double *A, const size_t *others, size_t m)
+{
+    size_t n = f->n;
+    double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
+    gram(A, A, others, m, n, H);
+    for (size_t q = 0; q < m; q++)
+        beta[q] = dot(A + others[q] * n, x, n);
+    memcpy(r, x, n * sizeof(*r));
+    if (m == 0)
+        return 0;
+    int status = psd_inverse(m, H, f->psd);
+    if (status)
+        return status;
+    sym_mul(m, H, beta, b);
+    for (size_t q = 0; q < m; q++)
+        axpy(-b[q], A + others[q] * n, r, n);
+    return 0;
+}
+
+/*
+ * The best delay of source j in unit u given m other delayed sources, rows others[] of A
+ * (and, for shared delays, of CA = C A; for them the unit's kappa polynomials and lag grids
+ * are prepared, f->kr, f->ki and f->kgrid): the lag grid when grid is set, refined below one
+ * sample when polish is set (best_delay). Returns 0 or PRIM_ENUMERIC, with the best delay,
+ * its F (minus the energy it adds) and F at tau_cur.
+ *
+ * What does not depend on j (others_shared's H and M, others_free's H and residual) is made
+ * when *ready is false, then *ready is set: searches against the same others (a greedy
+ * re-assignment's candidates) pass the same flag and share it. With cached set the others'
+ * lag grids with source j are kept in f->pgrid for as long as the rows of A (and CA) they
+ * come from stay as they are (the greedy re-assignments).
+ */
+static int
+delay_search(struct fit *f, const struct unit *u, const double *A, const double *CA, size_t j,
+             const size_t *others, size_t m, double tau_cur, bool grid, bool polish, bool cached,
+             bool *ready, double *tau_best, double *f_best, double *f_cur)
+{
+    size_t n = f->n, nb = n / 2 + 1, J = f->J;
+    const double *s = f->S + j * n;
+    double ss = dot(s, s, n);
+    *tau_best = tau_cur;
+    *f_best = *f_cur = 0.0;
+    if (!(ss > DBL_MIN))
+        return 0;
+    if (!*ready) {
+        int status =
+            f->shared ? others_shared(f, A, CA, others, m) : others_free(f, u->x, A, others, m);
+        if (status)
+            return status;
+        *ready = true;
+    }
+    /* The cross-spectra with s of the others (shared delays: and of C times them; free
+     * delays: and of the residual). */
+    for (size_t q = 0; q < m; q++) {
+        cross_spectrum(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
+        if (f->shared)
+            cross_spectrum(&f->d, CA + others[q] * n, s, f->qr + q * nb, f->qi + q * nb);
+    }
+    if (!f->shared)
+        cross_spectrum(&f->d, f->V, s, f->cr, f->ci);
+    struct delay_cost o = {
+        .d = &f->d,
+        .shared = f->shared,
+        .m = m,
+        .ar = f->pr,
+        .ai = f->pi,
+        .H = f->T,
+        .il = f->il,
+        .work = f->work,
+        .ss = ss,
+        .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
+    };
+    if (f->shared) {
+        o.kr = f->kr + j * (n + 1);
+        o.ki = f->ki + j * (n + 1);
+        o.gr = f->qr;
+        o.gi = f->qi;
+        o.M = f->G;
+    } else {
+        o.vr = f->cr;
+        o.vi = f->ci;
+    }
+    double *F = NULL;
+    if (grid) {
+        /* Integer lags, D = |s|^2: the others' lag grids of alpha (and gamma), then F. */
+        const double **ag = f->gp, **gg = ag + m;
+        F = f->grids + (f->shared ? 2 : 1) * m * n;
+        for (size_t q = 0; q < m; q++) {
+            size_t pair = others[q] * J + j;
+            bool make = !cached || !f->pvalid[pair];
+            double *a = cached ? f->pgrid + pair * n : f->grids + q * n;
+            if (make)
+                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
+            ag[q] = a;
+            if (f->shared) {
+                double *g = cached ? f->pgrid + (J * J + pair) * n : f->grids + (m + q) * n;
+                if (make)
+                    lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
+                gg[q] = g;
+            }
+            if (cached)
+                f->pvalid[pair] = true;
+        }
+        if (f->shared) {
+            shared_grid_cost(n, m, ss, f->kgrid + j * n, o.H, o.M, ag, gg, F);
+        } else {
+            lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
+            free_grid_cost(n, m, ss, f->grid, o.H, ag, F);
+        }
+    }
+    pack(f, m);
+    double fc[3];
+    delay_cost_eval(&o, tau_cur, fc);
+    *f_cur = fc[0];
+    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
     return 0;
 }
 
@@ -1551,232 +1848,6 @@ shared_sources(struct fit *f)
     return 0;
 }
 
-/*
- * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
- * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
- * f->ci) and the m alphas (f->pr, f->pi); for shared delays alpha_q and gamma_q (f->qr, f->qi)
- * in turn. Once a search, for all of its evaluations.
- */
-static void
-pack_free(struct fit *f, size_t m)
-{
-    size_t nb = f->n / 2 + 1;
-    for (size_t p0 = 0; p0 <= m; p0 += 4) {
-        const double *cr[4], *ci[4];
-        for (size_t u = 0; u < 4; u++) {
-            size_t p = p0 + u <= m ? p0 + u : m;
-            cr[u] = p == 0 ? f->cr : f->pr + (p - 1) * nb;
-            ci[u] = p == 0 ? f->ci : f->pi + (p - 1) * nb;
-        }
-        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
-    }
-}
-
-static void
-pack_shared(struct fit *f, size_t m)
-{
-    size_t nb = f->n / 2 + 1;
-    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
-        const double *cr[4], *ci[4];
-        for (size_t u = 0; u < 4; u++) {
-            size_t p = p0 + u < 2 * m ? p0 + u : 2 * m - 1, q = p / 2;
-            cr[u] = (p % 2 ? f->qr : f->pr) + q * nb;
-            ci[u] = (p % 2 ? f->qi : f->pi) + q * nb;
-        }
-        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
-    }
-}
-
-/*
- * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
- * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
- * tail's scalar arithmetic in its order.
- */
-KERNEL static void
-shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
-                 const double *const *ag, const double *const *gg, double *F)
-{
-    size_t lag = 0;
-    for (; lag + 4 <= n; lag += 4) {
-        v4d num = LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
-        for (size_t q = 0; q < m; q++) {
-            v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
-            for (size_t r = 0; r < m; r++) {
-                double h = H[q * m + r], mm = M[q * m + r];
-                v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = LOAD4(ag[r] + lag);
-                hg += hv * LOAD4(gg[r] + lag);
-                ma += mv * ar;
-                ha += hv * ar;
-            }
-            v4d a = LOAD4(ag[q] + lag);
-            num += a * (ma - two * hg);
-            den -= a * ha;
-        }
-        for (size_t u = 0; u < 4; u++)
-            F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
-    }
-    for (; lag < n; lag++) {
-        double num = kg[lag], den = ss;
-        for (size_t q = 0; q < m; q++) {
-            double hg = 0.0, ma = 0.0, ha = 0.0;
-            for (size_t r = 0; r < m; r++) {
-                hg += H[q * m + r] * gg[r][lag];
-                ma += M[q * m + r] * ag[r][lag];
-                ha += H[q * m + r] * ag[r][lag];
-            }
-            double a = ag[q][lag];
-            num += a * (ma - 2.0 * hg);
-            den -= a * ha;
-        }
-        F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
-    }
-}
-
-/*
- * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
- * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
- * tail's scalar arithmetic in its order.
- */
-KERNEL static void
-free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
-               const double *const *ag, double *F)
-{
-    size_t lag = 0;
-    for (; lag + 8 <= n; lag += 8) {
-        v4d d0 = {ss, ss, ss, ss}, d1 = d0;
-        for (size_t q = 0; q < m; q++) {
-            v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
-            for (size_t t = 0; t < m; t++) {
-                double h = H[q * m + t];
-                v4d hv = {h, h, h, h};
-                h0 += hv * LOAD4(ag[t] + lag);
-                h1 += hv * LOAD4(ag[t] + lag + 4);
-            }
-            d0 -= LOAD4(ag[q] + lag) * h0;
-            d1 -= LOAD4(ag[q] + lag + 4) * h1;
-        }
-        for (size_t u = 0; u < 4; u++) {
-            size_t l = lag + u;
-            F[l] = d0[u] > 1e-12 * ss ? -g[l] * g[l] / d0[u] : 0.0;
-            F[l + 4] = d1[u] > 1e-12 * ss ? -g[l + 4] * g[l + 4] / d1[u] : 0.0;
-        }
-    }
-    for (; lag < n; lag++) {
-        double den = ss;
-        for (size_t q = 0; q < m; q++) {
-            double ha = 0.0;
-            for (size_t t = 0; t < m; t++)
-                ha += H[q * m + t] * ag[t][lag];
-            den -= ag[q][lag] * ha;
-        }
-        F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
-    }
-}
-
-/*
- * The best delay of source j in the signal whose kappa polynomials and lag grids
- * shared_delays prepared, given m other delayed sources, rows others[] of A (and of CA =
- * C A): the lag grid when grid is set, refined when polish is set (best_delay). Returns 0 or
- * PRIM_ENUMERIC, with the best delay and its F (minus the energy it adds) and F at tau_cur.
- *
- * What does not depend on j (the others' H and M) is made when *ready is false, then *ready
- * is set: searches against the same others pass the same flag and share it. With cached set
- * the others' lag grids with source j are kept in f->pgrid for as long as the rows of A and
- * CA they come from stay as they are (shared_reassign).
- */
-static int
-delay_search(struct fit *f, const double *A, const double *CA, size_t j, const size_t *others,
-             size_t m, double tau_cur, bool grid, bool polish, bool cached, bool *ready,
-             double *tau_best, double *f_best, double *f_cur)
-{
-    size_t n = f->n, nb = n / 2 + 1, J = f->J;
-    double *H = f->T, *K = f->Z, *M = f->G;
-    const double *s = f->S + j * n;
-    double ss = dot(s, s, n);
-    *tau_best = tau_cur;
-    *f_best = *f_cur = 0.0;
-    if (!(ss > DBL_MIN))
-        return 0;
-    if (!*ready) {
-        gram(A, A, others, m, n, H);
-        gram(A, CA, others, m, n, K);
-        if (m > 0) {
-            int status = psd_inverse(m, H, f->psd);
-            if (status)
-                return status;
-            /* M = H K H, through KH in the (now free) inverse's scratch. */
-            double *KH = f->psd;
-            for (size_t q = 0; q < m; q++) {
-                for (size_t r = 0; r < m; r++) {
-                    double v = 0.0;
-                    for (size_t t = 0; t < m; t++)
-                        v += K[q * m + t] * H[t * m + r];
-                    KH[q * m + r] = v;
-                }
-            }
-            for (size_t q = 0; q < m; q++) {
-                for (size_t r = 0; r < m; r++) {
-                    double v = 0.0;
-                    for (size_t t = 0; t < m; t++)
-                        v += H[q * m + t] * KH[t * m + r];
-                    M[q * m + r] = v;
-                }
-            }
-        }
-        *ready = true;
-    }
-    for (size_t q = 0; q < m; q++) {
-        size_t k = others[q];
-        cross_spectrum(&f->d, A + k * n, s, f->pr + q * nb, f->pi + q * nb);
-        cross_spectrum(&f->d, CA + k * n, s, f->qr + q * nb, f->qi + q * nb);
-    }
-    const double *kr = f->kr + j * (n + 1), *ki = f->ki + j * (n + 1);
-    struct delay_cost o = {
-        .d = &f->d,
-        .shared = true,
-        .m = m,
-        .kr = kr,
-        .ki = ki,
-        .ar = f->pr,
-        .ai = f->pi,
-        .gr = f->qr,
-        .gi = f->qi,
-        .H = H,
-        .M = M,
-        .il = f->il,
-        .work = f->work,
-        .ss = ss,
-        .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
-    };
-    double *F = NULL;
-    if (grid) {
-        /* Integer lags: D = |s|^2. */
-        const double *kg = f->kgrid + j * n;
-        const double **ag = f->gp, **gg = ag + m;
-        F = f->grids + 2 * m * n;
-        for (size_t q = 0; q < m; q++) {
-            size_t pair = others[q] * J + j;
-            double *a = cached ? f->pgrid + pair * n : f->grids + q * n;
-            double *g = cached ? f->pgrid + (J * J + pair) * n : f->grids + (m + q) * n;
-            if (!cached || !f->pvalid[pair]) {
-                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
-                lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
-            }
-            if (cached)
-                f->pvalid[pair] = true;
-            ag[q] = a;
-            gg[q] = g;
-        }
-        shared_grid_cost(n, m, ss, kg, H, M, ag, gg, F);
-    }
-    pack_shared(f, m);
-    double fc[3];
-    delay_cost_eval(&o, tau_cur, fc);
-    *f_cur = fc[0];
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
-    return 0;
-}
-
 /* The energy of signal i the delayed sources A explain: tr((A A^T)^-1 A C A^T). */
 static int
 explained(struct fit *f, const double *A, const double *CA, double *e)
@@ -1804,7 +1875,8 @@ static int
 shared_reassign(struct fit *f, size_t i, double *A, double *CA)
 {
     size_t n = f->n, J = f->J;
-    const double *C = f->C + i * n * n;
+    struct unit u = unit_of(f, i);
+    const double *C = u.C;
     double *A2 = f->A2, *CA2 = f->CA2, *tau2 = f->tau2, e_cur;
     size_t *chosen = f->idx;
     bool *used = f->used;
@@ -1822,8 +1894,8 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
             if (used[j])
                 continue;
             double t, fb, fc;
-            status = delay_search(f, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false, true,
-                                  &ready, &t, &fb, &fc);
+            status = delay_search(f, &u, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false,
+                                  true, &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -1834,8 +1906,8 @@ shared_reassign(struct fit *f, size_t i, double *A, double *CA)
         }
         /* Only the chosen one is refined below a sample. */
         double fc;
-        status = delay_search(f, A2, CA2, bj, chosen, step, bt, false, true, true, &ready, &bt, &bf,
-                              &fc);
+        status = delay_search(f, &u, A2, CA2, bj, chosen, step, bt, false, true, true, &ready, &bt,
+                              &bf, &fc);
         if (status)
             return status;
         used[bj] = true;
@@ -1871,7 +1943,8 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
     double *A = f->A, *CA = f->B;
     size_t *others = f->idx + J;
     for (size_t i = 0; i < f->I; i++) {
-        const double *C = f->C + i * n * n;
+        struct unit u = unit_of(f, i);
+        const double *C = u.C;
         unit_delayed(f, i, A);
         for (size_t k = 0; k < J; k++) {
             sym_mul(n, C, A + k * n, CA + k * n);
@@ -1889,8 +1962,8 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
                 others[q] = q < j ? q : q + 1;
             double *tau = f->tau + i * J + j, t, fb, fc;
             bool ready = false;
-            status = delay_search(f, A, CA, j, others, J - 1, *tau, grid, true, false, &ready, &t,
-                                  &fb, &fc);
+            status = delay_search(f, &u, A, CA, j, others, J - 1, *tau, grid, true, false, &ready,
+                                  &t, &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
@@ -2030,88 +2103,6 @@ free_sources(struct fit *f)
 }
 
 /*
- * The best delay of source j in a row x (free delays) given m other delayed sources, rows
- * others[] of A: the lag grid when grid is set, and the refinement. Returns 0 or PRIM_ENUMERIC,
- * with the best delay, its F and F at tau_cur.
- *
- * What does not depend on j (the others' Gram inverse H and the row's residual r after them)
- * is made when *ready is false, then *ready is set: searches for several sources against the
- * same others (a greedy re-assignment's candidates) pass the same flag and share it. With
- * cached set the others' lag grids with source j are kept in f->pgrid, to be reused while
- * the rows of A they come from stay as they are (free_reassign).
- */
-static int
-row_search(struct fit *f, const double *x, const double *A, size_t j, const size_t *others,
-           size_t m, double tau_cur, bool grid, bool cached, bool *ready, double *tau_best,
-           double *f_best, double *f_cur)
-{
-    size_t n = f->n, nb = n / 2 + 1, J = f->J;
-    double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
-    const double *s = f->S + j * n;
-    double ss = dot(s, s, n);
-    *tau_best = tau_cur;
-    *f_best = *f_cur = 0.0;
-    if (!(ss > DBL_MIN))
-        return 0;
-    if (!*ready) {
-        /* The others' Gram inverse H and r = x - A_o^T H A_o x. */
-        gram(A, A, others, m, n, H);
-        for (size_t q = 0; q < m; q++)
-            beta[q] = dot(A + others[q] * n, x, n);
-        memcpy(r, x, n * sizeof(*r));
-        if (m > 0) {
-            int status = psd_inverse(m, H, f->psd);
-            if (status)
-                return status;
-            sym_mul(m, H, beta, b);
-            for (size_t q = 0; q < m; q++)
-                axpy(-b[q], A + others[q] * n, r, n);
-        }
-        *ready = true;
-    }
-    for (size_t q = 0; q < m; q++)
-        cross_spectrum(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
-    cross_spectrum(&f->d, r, s, f->cr, f->ci);
-    double *F = NULL;
-    if (grid) {
-        /* Integer lags, D = |s|^2: F = -g^2 / (D - alpha^T H alpha). */
-        const double **ag = f->gp;
-        F = f->grids + m * n;
-        lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
-        for (size_t q = 0; q < m; q++) {
-            size_t pair = others[q] * J + j;
-            double *g = cached ? f->pgrid + pair * n : f->grids + q * n;
-            if (!cached || !f->pvalid[pair])
-                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, g);
-            if (cached)
-                f->pvalid[pair] = true;
-            ag[q] = g;
-        }
-        free_grid_cost(n, m, ss, f->grid, H, ag, F);
-    }
-    struct delay_cost o = {
-        .d = &f->d,
-        .m = m,
-        .vr = f->cr,
-        .vi = f->ci,
-        .ar = f->pr,
-        .ai = f->pi,
-        .H = H,
-        .il = f->il,
-        .work = f->work,
-        .ss = ss,
-        .sn2 = f->d.even ? s[n - 1] * s[n - 1] : 0.0,
-    };
-    if (m > 0)
-        pack_free(f, m);
-    double fc[3];
-    delay_cost_eval(&o, tau_cur, fc);
-    *f_cur = fc[0];
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, true, f_best), n);
-    return 0;
-}
-
-/*
  * A row's delays chosen afresh, greedily (as shared_reassign does for a signal), starting
  * with source first if it is below J; taken if together they explain more of the row than
  * its current ones (which are then updated in f->tau and A). Returns 0 or PRIM_ENUMERIC.
@@ -2120,7 +2111,8 @@ static int
 free_reassign(struct fit *f, size_t row, double *A, size_t first)
 {
     size_t n = f->n, J = f->J;
-    const double *x = f->xs + row * n;
+    struct unit u = unit_of(f, row);
+    const double *x = u.x;
     double *A2 = f->A2, *tau2 = f->tau2, *G = f->G, *b = f->E;
     size_t *chosen = f->idx;
     bool *used = f->used;
@@ -2145,8 +2137,8 @@ free_reassign(struct fit *f, size_t row, double *A, size_t first)
             if (used[j] || (step == 0 && first < J && j != first))
                 continue;
             double t, fb, fc;
-            status = row_search(f, x, A2, j, chosen, step, f->tau[row * J + j], true, true, &ready,
-                                &t, &fb, &fc);
+            status = delay_search(f, &u, A2, NULL, j, chosen, step, f->tau[row * J + j], true, true,
+                                  true, &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (bj == J || fb < bf) {
@@ -2182,7 +2174,7 @@ free_delays(struct fit *f, bool global, bool thorough)
     double *A = f->A;
     size_t *others = f->idx + J;
     for (size_t row = 0; row < f->R * f->I; row++) {
-        const double *x = f->xs + row * n;
+        struct unit u = unit_of(f, row);
         double *tau = f->tau + row * J;
         unit_delayed(f, row, A);
         int status;
@@ -2197,8 +2189,8 @@ free_delays(struct fit *f, bool global, bool thorough)
                 others[q] = q < j ? q : q + 1;
             double t, fb, fc;
             bool ready = false;
-            status =
-                row_search(f, x, A, j, others, J - 1, tau[j], global, false, &ready, &t, &fb, &fc);
+            status = delay_search(f, &u, A, NULL, j, others, J - 1, tau[j], global, true, false,
+                                  &ready, &t, &fb, &fc);
             if (status)
                 return status;
             if (!(fb < fc))
