@@ -1396,7 +1396,7 @@ solve_normal(struct fit *f, size_t m)
     return 0;
 }
 
-/* ---- Delay searches, for either fit ---------------------------------------------------- */
+/* ---- The delays step, for either fit --------------------------------------------------- */
 
 /*
  * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
@@ -1672,6 +1672,152 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
     return 0;
 }
 
+/*
+ * The energy of unit u that the delayed sources A explain with their weights re-fitted: for
+ * shared delays tr((A A^T)^-1 A C A^T), CA = C A; for free delays b^T (A A^T)^-1 b, b = A x.
+ * Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+explained(struct fit *f, const struct unit *u, const double *A, const double *CA, double *e)
+{
+    size_t n = f->n, J = f->J;
+    double *G = f->G, *T = f->Z, *b = f->E, v = 0.0;
+    int status;
+    gram(A, A, NULL, J, n, G);
+    if (f->shared) {
+        gram(A, CA, NULL, J, n, T);
+        if ((status = psd_inverse(J, G, f->psd)))
+            return status;
+        for (size_t k = 0; k < J * J; k++)
+            v += G[k] * T[k];
+    } else {
+        for (size_t j = 0; j < J; j++)
+            b[j] = dot(A + j * n, u->x, n);
+        if ((status = psd_inverse(J, G, f->psd)))
+            return status;
+        for (size_t j = 0; j < J; j++)
+            v += b[j] * dot(G + j * J, b, J);
+    }
+    *e = v;
+    return 0;
+}
+
+/*
+ * Unit u's delays chosen afresh, greedily: the (source, delay) that explains the most
+ * (source first's, if first is below J), then the one that adds the most to it, and so on;
+ * taken if together they explain more than the current delays, which are then updated in
+ * f->tau and A (and CA = C A). For free delays every candidate is refined below a sample, for
+ * shared delays only the chosen one. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+greedy_reassign(struct fit *f, const struct unit *u, double *A, double *CA, size_t first)
+{
+    size_t n = f->n, J = f->J;
+    double *A2 = f->A2, *CA2 = f->CA2, *tau2 = f->tau2, e_cur;
+    size_t *chosen = f->idx;
+    bool *used = f->used;
+    int status = explained(f, u, A, CA, &e_cur);
+    if (status)
+        return status;
+    double total = 0.0;
+    memset(used, 0, J * sizeof(*used));
+    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
+    for (size_t step = 0; step < J; step++) {
+        size_t bj = J;
+        double bf = HUGE_VAL, bt = 0.0;
+        bool ready = false;
+        for (size_t j = 0; j < J; j++) {
+            if (used[j] || (step == 0 && first < J && j != first))
+                continue;
+            double t, fb, fc;
+            status = delay_search(f, u, A2, CA2, j, chosen, step, f->tau[u->k0 + j], true,
+                                  !f->shared, true, &ready, &t, &fb, &fc);
+            if (status)
+                return status;
+            if (bj == J || fb < bf) {
+                bj = j;
+                bf = fb;
+                bt = t;
+            }
+        }
+        if (f->shared) {
+            /* Only the chosen one is refined below a sample. */
+            double fc;
+            status = delay_search(f, u, A2, CA2, bj, chosen, step, bt, false, true, true, &ready,
+                                  &bt, &bf, &fc);
+            if (status)
+                return status;
+        }
+        used[bj] = true;
+        chosen[step] = bj;
+        tau2[bj] = bt;
+        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
+        if (f->shared)
+            sym_mul(n, u->C, A2 + bj * n, CA2 + bj * n);
+        total -= bf;
+    }
+    /* The sum of the gains is what the chosen delays explain together. */
+    if (!(total > e_cur))
+        return 0;
+    memcpy(f->tau + u->k0, tau2, J * sizeof(*tau2));
+    memcpy(A, A2, J * n * sizeof(*A));
+    if (f->shared)
+        memcpy(CA, CA2, J * n * sizeof(*CA));
+    return 0;
+}
+
+/*
+ * The delays step of unit u, one source at a time: the delay that explains the most of the
+ * unit with all of its weights re-fitted (the cost with the weights eliminated, exactly), on
+ * the lag grid when grid is set and by refinement; when reassign is set, first the unit's
+ * greedy re-assignment (with thorough, J + 1 of them: once with each source first, then the
+ * free choice). Needs only the sources, the delays and the unit's Gram (shared delays) or row
+ * (free delays); leaves the unit's delayed sources in A and, for shared delays, C times them
+ * in CA. Returns 0 or PRIM_ENUMERIC.
+ */
+static int
+unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool reassign,
+            bool thorough)
+{
+    size_t n = f->n, J = f->J;
+    size_t *others = f->idx + J;
+    struct unit u = unit_of(f, unit);
+    unit_delayed(f, unit, A);
+    if (f->shared) {
+        for (size_t k = 0; k < J; k++) {
+            sym_mul(n, u.C, A + k * n, CA + k * n);
+            /* kappa = u^T C u of each source, and its lag grid, for every search below. */
+            double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
+            quad_spectrum(&f->d, u.C, f->S + k * n, kr, ki);
+            if (grid || reassign)
+                lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
+        }
+    }
+    int status;
+    if (reassign && J > 1) {
+        for (size_t first = thorough ? 0 : J; first <= J; first++)
+            if ((status = greedy_reassign(f, &u, A, CA, first)))
+                return status;
+    }
+    for (size_t j = 0; j < J; j++) {
+        for (size_t q = 0; q + 1 < J; q++)
+            others[q] = q < j ? q : q + 1;
+        double *tau = f->tau + u.k0 + j, t, fb, fc;
+        bool ready = false;
+        status = delay_search(f, &u, A, CA, j, others, J - 1, *tau, grid, true, false, &ready, &t,
+                              &fb, &fc);
+        if (status)
+            return status;
+        if (!(fb < fc))
+            continue;
+        *tau = t;
+        rotate_slot(f, f->S + j * n, u.k0 + j, A + j * n);
+        if (f->shared)
+            sym_mul(n, u.C, A + j * n, CA + j * n);
+    }
+    return 0;
+}
+
 /* ---- Shared delays ------------------------------------------------------------------------- */
 
 /*
@@ -1848,132 +1994,19 @@ shared_sources(struct fit *f)
     return 0;
 }
 
-/* The energy of signal i the delayed sources A explain: tr((A A^T)^-1 A C A^T). */
-static int
-explained(struct fit *f, const double *A, const double *CA, double *e)
-{
-    size_t n = f->n, J = f->J;
-    double *G = f->G, *T = f->Z;
-    gram(A, A, NULL, J, n, G);
-    gram(A, CA, NULL, J, n, T);
-    int status = psd_inverse(J, G, f->psd);
-    if (status)
-        return status;
-    double v = 0.0;
-    for (size_t j = 0; j < J * J; j++)
-        v += G[j] * T[j];
-    *e = v;
-    return 0;
-}
-
 /*
- * Signal i's delays chosen afresh, greedily: the (source, delay) that explains the most,
- * then the one that adds the most to it, and so on; taken if together they explain more than
- * the current delays. Returns 0 or PRIM_ENUMERIC.
- */
-static int
-shared_reassign(struct fit *f, size_t i, double *A, double *CA)
-{
-    size_t n = f->n, J = f->J;
-    struct unit u = unit_of(f, i);
-    const double *C = u.C;
-    double *A2 = f->A2, *CA2 = f->CA2, *tau2 = f->tau2, e_cur;
-    size_t *chosen = f->idx;
-    bool *used = f->used;
-    int status = explained(f, A, CA, &e_cur);
-    if (status)
-        return status;
-    double total = 0.0;
-    memset(used, 0, J * sizeof(*used));
-    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
-    for (size_t step = 0; step < J; step++) {
-        size_t bj = J;
-        double bf = HUGE_VAL, bt = 0.0;
-        bool ready = false;
-        for (size_t j = 0; j < J; j++) {
-            if (used[j])
-                continue;
-            double t, fb, fc;
-            status = delay_search(f, &u, A2, CA2, j, chosen, step, f->tau[i * J + j], true, false,
-                                  true, &ready, &t, &fb, &fc);
-            if (status)
-                return status;
-            if (bj == J || fb < bf) {
-                bj = j;
-                bf = fb;
-                bt = t;
-            }
-        }
-        /* Only the chosen one is refined below a sample. */
-        double fc;
-        status = delay_search(f, &u, A2, CA2, bj, chosen, step, bt, false, true, true, &ready, &bt,
-                              &bf, &fc);
-        if (status)
-            return status;
-        used[bj] = true;
-        chosen[step] = bj;
-        tau2[bj] = bt;
-        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
-        sym_mul(n, C, A2 + bj * n, CA2 + bj * n);
-        total -= bf;
-    }
-    /* The sum of the gains is what the chosen delays explain together. */
-    if (!(total > e_cur))
-        return 0;
-    for (size_t j = 0; j < J; j++)
-        f->tau[i * J + j] = tau2[j];
-    memcpy(A, A2, J * n * sizeof(*A));
-    memcpy(CA, CA2, J * n * sizeof(*CA));
-    return 0;
-}
-
-/*
- * The delays step, one (signal, source) at a time: the delay that explains the most of the
- * signal with all of its weights re-fitted (the cost with the weights eliminated, exactly),
- * on the lag grid when grid is set and by refinement; when reassign is set, first the
- * greedy re-assignment of each signal's delays. Needs only the Grams, the sources and the
- * delays; ends with each signal's weights step (Y, P) and the cost. Returns 0 or
- * PRIM_ENUMERIC.
+ * The delays step of shared delays, signal by signal (unit_delays), each signal's followed by
+ * its weights step (Y, P); the cost. Needs only the Grams, the sources and the delays.
+ * Returns 0 or PRIM_ENUMERIC.
  */
 static int
 shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
 {
-    size_t n = f->n, J = f->J;
-    double total = 0.0;
-    double *A = f->A, *CA = f->B;
-    size_t *others = f->idx + J;
+    double total = 0.0, *A = f->A, *CA = f->B;
     for (size_t i = 0; i < f->I; i++) {
-        struct unit u = unit_of(f, i);
-        const double *C = u.C;
-        unit_delayed(f, i, A);
-        for (size_t k = 0; k < J; k++) {
-            sym_mul(n, C, A + k * n, CA + k * n);
-            /* kappa = u^T C u of each source, and its lag grid, for every search below. */
-            double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
-            quad_spectrum(&f->d, C, f->S + k * n, kr, ki);
-            if (grid || reassign)
-                lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
-        }
-        int status;
-        if (reassign && J > 1 && (status = shared_reassign(f, i, A, CA)))
-            return status;
-        for (size_t j = 0; j < J; j++) {
-            for (size_t q = 0; q + 1 < J; q++)
-                others[q] = q < j ? q : q + 1;
-            double *tau = f->tau + i * J + j, t, fb, fc;
-            bool ready = false;
-            status = delay_search(f, &u, A, CA, j, others, J - 1, *tau, grid, true, false, &ready,
-                                  &t, &fb, &fc);
-            if (status)
-                return status;
-            if (!(fb < fc))
-                continue;
-            *tau = t;
-            rotate_slot(f, f->S + j * n, i * J + j, A + j * n);
-            sym_mul(n, C, A + j * n, CA + j * n);
-        }
         double c;
-        if ((status = signal_weights(f, i, A, CA, &c)))
+        int status = unit_delays(f, i, A, CA, grid, reassign, false);
+        if (status || (status = signal_weights(f, i, A, CA, &c)))
             return status;
         total += c;
     }
@@ -2103,101 +2136,17 @@ free_sources(struct fit *f)
 }
 
 /*
- * A row's delays chosen afresh, greedily (as shared_reassign does for a signal), starting
- * with source first if it is below J; taken if together they explain more of the row than
- * its current ones (which are then updated in f->tau and A). Returns 0 or PRIM_ENUMERIC.
- */
-static int
-free_reassign(struct fit *f, size_t row, double *A, size_t first)
-{
-    size_t n = f->n, J = f->J;
-    struct unit u = unit_of(f, row);
-    const double *x = u.x;
-    double *A2 = f->A2, *tau2 = f->tau2, *G = f->G, *b = f->E;
-    size_t *chosen = f->idx;
-    bool *used = f->used;
-    /* What the current delays explain: b^T G^-1 b, b = A x. */
-    for (size_t j = 0; j < J; j++)
-        b[j] = dot(A + j * n, x, n);
-    gram(A, A, NULL, J, n, G);
-    int status = psd_inverse(J, G, f->psd);
-    if (status)
-        return status;
-    double e_cur = 0.0;
-    for (size_t j = 0; j < J; j++)
-        e_cur += b[j] * dot(G + j * J, b, J);
-    double total = 0.0;
-    memset(used, 0, J * sizeof(*used));
-    memset(f->pvalid, 0, J * J * sizeof(*f->pvalid));
-    for (size_t step = 0; step < J; step++) {
-        size_t bj = J;
-        double bf = HUGE_VAL, bt = 0.0;
-        bool ready = false;
-        for (size_t j = 0; j < J; j++) {
-            if (used[j] || (step == 0 && first < J && j != first))
-                continue;
-            double t, fb, fc;
-            status = delay_search(f, &u, A2, NULL, j, chosen, step, f->tau[row * J + j], true, true,
-                                  true, &ready, &t, &fb, &fc);
-            if (status)
-                return status;
-            if (bj == J || fb < bf) {
-                bj = j;
-                bf = fb;
-                bt = t;
-            }
-        }
-        used[bj] = true;
-        chosen[step] = bj;
-        tau2[bj] = bt;
-        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
-        total -= bf;
-    }
-    if (!(total > e_cur))
-        return 0;
-    memcpy(f->tau + row * J, tau2, J * sizeof(*tau2));
-    memcpy(A, A2, J * n * sizeof(*A));
-    return 0;
-}
-
-/*
- * The delays step of free delays, one (trial, signal, source) at a time: the delay that
- * explains the most of the row with all its weights re-fitted, from the lag grid (and each
- * row's greedy re-assignment first, J + 1 of them, each source once first, when thorough is
- * set) when global is set, else by refinement. The weights are
- * stale afterwards. Returns 0 or PRIM_ENUMERIC.
+ * The delays step of free delays, row by row (unit_delays): from the lag grid, after each
+ * row's greedy re-assignment (J + 1 of them when thorough is set), when global is set, else
+ * by refinement. The weights are stale afterwards. Returns 0 or PRIM_ENUMERIC.
  */
 static int
 free_delays(struct fit *f, bool global, bool thorough)
 {
-    size_t n = f->n, J = f->J;
-    double *A = f->A;
-    size_t *others = f->idx + J;
     for (size_t row = 0; row < f->R * f->I; row++) {
-        struct unit u = unit_of(f, row);
-        double *tau = f->tau + row * J;
-        unit_delayed(f, row, A);
-        int status;
-        if (global && J > 1) {
-            /* Thorough: once with each source first, then the free choice. */
-            for (size_t first = thorough ? 0 : J; first <= J; first++)
-                if ((status = free_reassign(f, row, A, first)))
-                    return status;
-        }
-        for (size_t j = 0; j < J; j++) {
-            for (size_t q = 0; q + 1 < J; q++)
-                others[q] = q < j ? q : q + 1;
-            double t, fb, fc;
-            bool ready = false;
-            status = delay_search(f, &u, A, NULL, j, others, J - 1, tau[j], global, true, false,
-                                  &ready, &t, &fb, &fc);
-            if (status)
-                return status;
-            if (!(fb < fc))
-                continue;
-            tau[j] = t;
-            rotate_slot(f, f->S + j * n, row * J + j, A + j * n);
-        }
+        int status = unit_delays(f, row, f->A, NULL, global, global, thorough);
+        if (status)
+            return status;
     }
     return 0;
 }
