@@ -1016,6 +1016,46 @@ gram(const double *a, const double *b, const size_t *rows, size_t m, size_t n, d
     }
 }
 
+/* out = a b, all m x m. */
+static void
+mat_mul(size_t m, const double *a, const double *b, double *out)
+{
+    for (size_t q = 0; q < m; q++) {
+        for (size_t r = 0; r < m; r++) {
+            double v = 0.0;
+            for (size_t t = 0; t < m; t++)
+                v += a[q * m + t] * b[t * m + r];
+            out[q * m + r] = v;
+        }
+    }
+}
+
+/* The trace of the n x n a. */
+static double
+trace(const double *a, size_t n)
+{
+    double tr = 0.0;
+    for (size_t k = 0; k < n; k++)
+        tr += a[k * n + k];
+    return tr;
+}
+
+/*
+ * The eigen-decomposition of the n x n symmetric a (column-major, its triangle uplo) by
+ * LAPACK's dsyevd: the eigenvectors into a's columns, their eigenvalues ascending into
+ * lambda. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
+ */
+static int
+sym_eigen(char uplo, size_t n, double *a, double *lambda)
+{
+    lapack_int info =
+        LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', uplo, (lapack_int)n, a, (lapack_int)n, lambda);
+    if (info == LAPACK_WORK_MEMORY_ERROR)
+        return PRIM_ENOMEM;
+    assert(info >= 0);
+    return info > 0 ? PRIM_ENUMERIC : 0;
+}
+
 /* ---- The fit's workspace ------------------------------------------------------------------- */
 
 struct fit {
@@ -1254,10 +1294,7 @@ fit_load(struct fit *f, const double *x)
         for (size_t a = 0; a < n; a++)
             for (size_t b = a + 1; b < n; b++)
                 C[b * n + a] = C[a * n + b];
-        double tr = 0.0;
-        for (size_t a = 0; a < n; a++)
-            tr += C[a * n + a];
-        f->Ci[i] = tr;
+        f->Ci[i] = trace(C, n);
     }
 }
 
@@ -1270,38 +1307,29 @@ fit_pca_start(struct fit *f)
 {
     size_t n = f->n;
     int status = 0;
-    double *gram = prim__calloc2(n, n, sizeof(*gram));
+    double *xtx = prim__calloc2(n, n, sizeof(*xtx));
     double *lambda = prim__calloc(n, sizeof(*lambda));
-    if (!gram || !lambda) {
+    if (!xtx || !lambda) {
         status = PRIM_ENOMEM;
         goto out;
     }
     if (f->shared) {
         for (size_t i = 0; i < f->I; i++)
-            axpy(1.0, f->C + i * n * n, gram, n * n);
+            axpy(1.0, f->C + i * n * n, xtx, n * n);
     } else {
         for (size_t row = 0; row < f->R * f->I; row++) {
             const double *z = f->xs + row * n;
             for (size_t a = 0; a < n; a++)
-                axpy(z[a], z + a, gram + a * n + a, n - a);
+                axpy(z[a], z + a, xtx + a * n + a, n - a);
         }
     }
-    lapack_int info =
-        LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'L', (lapack_int)n, gram, (lapack_int)n, lambda);
-    if (info == LAPACK_WORK_MEMORY_ERROR) {
-        status = PRIM_ENOMEM;
+    if ((status = sym_eigen('L', n, xtx, lambda)))
         goto out;
-    }
-    assert(info >= 0);
-    if (info > 0) {
-        status = PRIM_ENUMERIC;
-        goto out;
-    }
     for (size_t j = 0; j < f->J; j++)
-        memcpy(f->start + j * n, gram + (n - 1 - j) * n, n * sizeof(double));
+        memcpy(f->start + j * n, xtx + (n - 1 - j) * n, n * sizeof(double));
 out:
     free(lambda);
-    free(gram);
+    free(xtx);
     return status;
 }
 
@@ -1511,6 +1539,14 @@ free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
     }
 }
 
+/* The others' Gram inverse H = (A_o A_o^T)^-1 into f->T. Returns 0 or PRIM_ENUMERIC. */
+static int
+others_gram_inverse(struct fit *f, const double *A, const size_t *others, size_t m)
+{
+    gram(A, A, others, m, f->n, f->T);
+    return m > 0 ? psd_inverse(m, f->T, f->psd) : 0;
+}
+
 /*
  * What a shared-delay search against the m other delayed sources (rows others[] of A, and of
  * CA = C A) needs whatever the source: H = (A_o A_o^T)^-1 into f->T and M = H (A_o C A_o^T) H
@@ -1519,33 +1555,14 @@ free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
 static int
 others_shared(struct fit *f, const double *A, const double *CA, const size_t *others, size_t m)
 {
-    size_t n = f->n;
-    double *H = f->T, *K = f->Z, *M = f->G;
-    gram(A, A, others, m, n, H);
-    gram(A, CA, others, m, n, K);
-    if (m == 0)
-        return 0;
-    int status = psd_inverse(m, H, f->psd);
-    if (status)
+    int status = others_gram_inverse(f, A, others, m);
+    if (status || m == 0)
         return status;
-    /* M = H K H, through KH in the (now free) inverse's scratch. */
-    double *KH = f->psd;
-    for (size_t q = 0; q < m; q++) {
-        for (size_t r = 0; r < m; r++) {
-            double v = 0.0;
-            for (size_t t = 0; t < m; t++)
-                v += K[q * m + t] * H[t * m + r];
-            KH[q * m + r] = v;
-        }
-    }
-    for (size_t q = 0; q < m; q++) {
-        for (size_t r = 0; r < m; r++) {
-            double v = 0.0;
-            for (size_t t = 0; t < m; t++)
-                v += H[q * m + t] * KH[t * m + r];
-            M[q * m + r] = v;
-        }
-    }
+    /* M = H K H, K = A_o C A_o^T, through KH in the (now free) inverse's scratch. */
+    double *H = f->T, *K = f->Z, *KH = f->psd;
+    gram(A, CA, others, m, f->n, K);
+    mat_mul(m, K, H, KH);
+    mat_mul(m, H, KH, f->G);
     return 0;
 }
 
@@ -1557,17 +1574,16 @@ static int
 others_free(struct fit *f, const double *x, const double *A, const size_t *others, size_t m)
 {
     size_t n = f->n;
-    double *H = f->T, *r = f->V, *beta = f->sol, *b = f->rhs;
-    gram(A, A, others, m, n, H);
+    double *r = f->V, *beta = f->sol, *b = f->rhs;
+    int status = others_gram_inverse(f, A, others, m);
+    if (status)
+        return status;
     for (size_t q = 0; q < m; q++)
         beta[q] = dot(A + others[q] * n, x, n);
     memcpy(r, x, n * sizeof(*r));
     if (m == 0)
         return 0;
-    int status = psd_inverse(m, H, f->psd);
-    if (status)
-        return status;
-    sym_mul(m, H, beta, b);
+    sym_mul(m, f->T, beta, b);
     for (size_t q = 0; q < m; q++)
         axpy(-b[q], A + others[q] * n, r, n);
     return 0;
@@ -1842,13 +1858,8 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
         memset(y, 0, n * sizeof(*y));
         for (size_t k = 0; k < J; k++)
             axpy(G[j * J + k], B + k * n, y, n);
-        for (size_t k = 0; k < J; k++) {
-            double v = 0.0;
-            for (size_t l = 0; l < J; l++)
-                v += G[j * J + l] * T[l * J + k];
-            Z[j * J + k] = v;
-        }
     }
+    mat_mul(J, G, T, Z);
     for (size_t j = 0; j < J; j++) {
         for (size_t k = 0; k <= j; k++) {
             double v = 0.0;
@@ -2328,10 +2339,7 @@ deflation_start(struct fit *f, int max_it, double tol)
                 for (size_t u = 0; u < n; u++)
                     for (size_t v = 0; v < n; v++)
                         C[u * n + v] += p * a[u] * a[v] - y[u] * a[v] - a[u] * y[v];
-                double tr = 0.0;
-                for (size_t u = 0; u < n; u++)
-                    tr += C[u * n + u];
-                g.Ci[i] = tr;
+                g.Ci[i] = trace(C, n);
             }
         } else {
             for (size_t row = 0; row < rows; row++) {
@@ -2410,17 +2418,8 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         goto out;
     for (size_t i = 0; i < I; i++) {
         memcpy(V, f->C + i * n * n, n * n * sizeof(double));
-        lapack_int info =
-            LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', 'U', (lapack_int)n, V, (lapack_int)n, lambda);
-        if (info == LAPACK_WORK_MEMORY_ERROR) {
-            status = PRIM_ENOMEM;
+        if ((status = sym_eigen('U', n, V, lambda)))
             goto out;
-        }
-        assert(info >= 0);
-        if (info > 0) {
-            status = PRIM_ENUMERIC;
-            goto out;
-        }
         double *P = g.C + i * n * n;
         for (size_t k = 0; k < J; k++) {
             const double *v = V + (n - 1 - k) * n;
@@ -2468,10 +2467,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
                 q[u] /= nq;
             for (size_t u = 0; u < n; u++)
                 axpy(-q[u], q, P + u * n, n);
-            double tr = 0.0;
-            for (size_t u = 0; u < n; u++)
-                tr += P[u * n + u];
-            g.Ci[i] = tr;
+            g.Ci[i] = trace(P, n);
         }
     }
 out:
