@@ -2529,31 +2529,47 @@ fit_cost(struct fit *f, const double *weights)
     return total;
 }
 
-int
-prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_options *opt,
-                struct prim__demix_model *out)
+/*
+ * What every fit checks of its data and its number of sources J, for PRIM_EINVAL (no trials,
+ * signals or sources, fewer than 4 samples or more than INT32_MAX / 4, more sources than
+ * samples), PRIM_ENOMEM (the arrays' sizes overflow) and PRIM_ENUMERIC (a sample is not
+ * finite), in that order; on success the number of weights, R I J, into *n_weights.
+ */
+static int
+check_data(const struct prim__demix_data *data, size_t J, size_t *n_weights)
 {
-    if (!data || !opt || !out || !data->x)
-        return PRIM_EINVAL;
-    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = opt->n_sources;
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples;
     if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
-        return PRIM_EINVAL;
-    if (opt->max_iterations < 0 || opt->restarts < 0 || !(opt->tolerance >= 0.0) ||
-        !isfinite(opt->tolerance))
         return PRIM_EINVAL;
     size_t rows, count, nw;
     if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
         return PRIM_ENOMEM;
     if (!prim__all_finite(data->x, count))
         return PRIM_ENUMERIC;
+    *n_weights = nw;
+    return 0;
+}
+
+int
+prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_options *opt,
+                struct prim__demix_model *out)
+{
+    if (!data || !opt || !out || !data->x)
+        return PRIM_EINVAL;
+    if (opt->max_iterations < 0 || opt->restarts < 0 || !(opt->tolerance >= 0.0) ||
+        !isfinite(opt->tolerance))
+        return PRIM_EINVAL;
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = opt->n_sources, nw;
+    int status = check_data(data, J, &nw);
+    if (status)
+        return status;
     int max_it = opt->max_iterations ? opt->max_iterations : DEFAULT_MAX_ITERATIONS;
     int restarts = opt->restarts ? opt->restarts : DEFAULT_RESTARTS;
     double tol = opt->tolerance > 0.0 ? opt->tolerance : DEFAULT_TOLERANCE;
 
     struct fit f;
     struct prim__demix_model m = {0};
-    int status = fit_init(&f, R, I, n, J, opt->shared_delays, (size_t)max_it);
-    if (status)
+    if ((status = fit_init(&f, R, I, n, J, opt->shared_delays, (size_t)max_it)))
         goto fail;
     fit_load(&f, data->x);
     if ((status = fit_pca_start(&f)))
@@ -2670,18 +2686,15 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
 {
     if (!data || !data->x || !sources || !delays || !weights)
         return PRIM_EINVAL;
-    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources;
-    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
-        return PRIM_EINVAL;
-    size_t rows, count, nw;
-    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
-        return PRIM_ENOMEM;
-    if (!prim__all_finite(data->x, count) || !prim__all_finite(delays, I * J))
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources, nw;
+    int status = check_data(data, J, &nw);
+    if (status)
+        return status;
+    if (!prim__all_finite(delays, I * J))
         return PRIM_ENUMERIC;
     struct fit f;
     double *w = NULL;
-    int status = fit_init(&f, R, I, n, J, true, 0);
-    if (status)
+    if ((status = fit_init(&f, R, I, n, J, true, 0)))
         goto out;
     if ((status = load_sources(&f, sources)))
         goto out;
@@ -2723,17 +2736,12 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
 {
     if (!data || !data->x || !sources || !delays || !weights || rounds <= 0)
         return PRIM_EINVAL;
-    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources;
-    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
-        return PRIM_EINVAL;
-    size_t rows, count, nw;
-    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
-        return PRIM_ENOMEM;
-    if (!prim__all_finite(data->x, count))
-        return PRIM_ENUMERIC;
-    struct fit f;
-    int status = fit_init(&f, R, I, n, J, false, 0);
+    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources, nw;
+    int status = check_data(data, J, &nw);
     if (status)
+        return status;
+    struct fit f;
+    if ((status = fit_init(&f, R, I, n, J, false, 0)))
         goto out;
     if ((status = load_sources(&f, sources)))
         goto out;
