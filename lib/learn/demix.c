@@ -491,46 +491,23 @@ lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, 
 
 /*
  * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives, with
- * exp(2 pi i d tau / n) = c + i s by recurrence from (c1, s1) = (cos, sin)(2 pi tau / n).
+ * exp(2 pi i d tau / n) = c + i s by recurrence from (c1, s1) = (cos, sin)(2 pi tau / n). When
+ * tc is not NULL the recurrence's c and s go to tc[h] and ts[h] as well, for the polynomials
+ * evaluated at the same tau after it (trig_sum4): the chain of multiplications then runs
+ * beside the sums instead of before them.
  */
 static void
-trig_eval_at(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
-             double s1, double g[3])
+trig_eval(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
+          double s1, double *tc, double *ts, double g[3])
 {
     double th = PRIM_TAU / (double)d->n;
     double c = 1.0, s = 0.0;
     double g0 = 0.0, g1 = 0.0, g2 = 0.0;
     for (size_t h = 0; h < count; h++) {
-        double re = cr[h] * c + ci[h] * s;
-        double im = ci[h] * c - cr[h] * s;
-        double w = (double)h;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    g[0] = g0;
-    g[1] = th * g1;
-    g[2] = -th * th * g2;
-}
-
-/*
- * trig_eval_at that also writes the recurrence's c and s to tc[h] and ts[h] for the
- * polynomials evaluated at the same tau after it (trig_sum2): the recurrence's chain of
- * multiplications then runs beside the sums instead of before them.
- */
-static void
-trig_sum_table(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
-               double s1, double *tc, double *ts, double g[3])
-{
-    double th = PRIM_TAU / (double)d->n;
-    double c = 1.0, s = 0.0;
-    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        tc[h] = c;
-        ts[h] = s;
+        if (tc) {
+            tc[h] = c;
+            ts[h] = s;
+        }
         double re = cr[h] * c + ci[h] * s;
         double im = ci[h] * c - cr[h] * s;
         double w = (double)h;
@@ -562,8 +539,8 @@ pack4(const double *const cr[4], const double *const ci[4], size_t count, double
 
 /*
  * Four polynomials at once (pack4's il), polynomial u in lane u of a vector, its g in g[u],
- * from the table of c and s that trig_sum_table or trig_sum4_table wrote. Each lane does
- * trig_eval_at's arithmetic in its order (no contraction, no reordering), so the results are
+ * from the table of c and s that trig_eval or trig_sum4_table wrote. Each lane does
+ * trig_eval's arithmetic in its order (no contraction, no reordering), so the results are
  * its bits, at close to the cost of one polynomial.
  */
 KERNEL static void
@@ -589,7 +566,7 @@ trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc,
     }
 }
 
-/* trig_sum4 that writes the table as it goes, as trig_sum_table does. */
+/* trig_sum4 that writes the table as it goes, as trig_eval does. */
 KERNEL static void
 trig_sum4_table(const struct dft *d, const double *il, size_t count, double c1, double s1,
                 double *tc, double *ts, double *const g[4])
@@ -731,7 +708,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         size_t m = o->m;
         double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
         if (m == 0) {
-            trig_eval_at(o->d, o->vr, o->vi, nb, c1, s1, g);
+            trig_eval(o->d, o->vr, o->vi, nb, c1, s1, NULL, NULL, g);
         } else {
             /* g and the alphas four at a time (o->il, pack), the first four writing the
              * table; a last group's spare lanes go to a scratch result. */
@@ -769,13 +746,13 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     }
     size_t m = o->m;
     if (m == 0) {
-        trig_eval_at(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, num);
+        trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, NULL, NULL, num);
         return;
     }
     /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
-    trig_sum_table(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
+    trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
     /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack;
      * spare lanes as above). */
     double spare[4][3];
