@@ -39,10 +39,8 @@
  *      symmetric 2J x 2J system (J x J and real at h = 0 and n / 2, so the sources stay real),
  *      over-relaxed by OMEGA (a convex quadratic, so any factor in (0, 2) still lowers it);
  *      then each source is scaled to unit norm, the scale moved into the weights.
- * Every solve is LAPACK's Cholesky (dpotrf/dpotri, for orders up to 64 as cholesky.c
- * computes them, LAPACK's arithmetic without its calls); singular or nearly singular normal
- * equations fall back to the eigen-decomposition's pseudo-inverse (dsyev), which still gives
- * a minimizer.
+ * Every solve is linalg.c's: LAPACK's Cholesky, or where normal equations are singular or
+ * nearly so a pseudo-inverse, which still gives a minimizer.
  *
  * Starts, restart by restart, the lowest final cost kept (with its index and seed):
  *   0  the principal components of all rows (the eigenvectors of X^T X, prim__pca_fit's
@@ -66,18 +64,14 @@
  * Single-threaded, any thread, no global state; the same seed gives bit-identical results.
  */
 #include <float.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 
-#include "cholesky.h"
 #include "demix.h"
+#include "lanes.h"
+#include "linalg.h"
 #include "private.h"
 #include "random.h"
-
-/* lapacke.h brings <complex.h>, whose I would shadow the signal count; no complex type is
- * used here (complex systems are solved in their real form). */
-#undef I
 
 #define DEFAULT_MAX_ITERATIONS 300
 #define DEFAULT_TOLERANCE 1e-6
@@ -97,8 +91,6 @@
 /* Starts of each single-source fit of the whitened start. */
 #define WHITE_TRIES 4
 
-/* Eigenvalues below this fraction of the largest are dropped from a pseudo-inverse. */
-#define PINV_RCOND 1e-13
 /* Sources fitted to one action, delayed as it had them, can be nearly dependent for another
  * action's signal (a Gram's determinant 1e-4 of its diagonal's product): least squares then
  * gives that signal weights of 100 that cancel and vary wildly from trial to trial, and the
@@ -115,67 +107,7 @@
 #define FREE_FIT_ROUNDS 20
 #define FREE_FIT_TOLERANCE 1e-8
 
-/* ---- Small vector helpers ----------------------------------------------------------------- */
-
-/*
- * Two or four doubles as one vector, for loops whose lanes are independent sums or
- * butterflies: each lane does what the scalar code would in the same order (vectors are never
- * reduced inside a loop, and ISO C mode contracts nothing into fused multiply-adds), so the
- * bits are the same. A four-lane vector is two SSE2 instructions, or one where the kernels'
- * AVX2 versions run: with GCC or clang on x86-64 Linux the functions marked KERNEL are built
- * twice and the C library picks one at load time (AVX2 has no fused multiply-add either).
- */
-typedef double v2d __attribute__((vector_size(2 * sizeof(double))));
-typedef double v4d __attribute__((vector_size(4 * sizeof(double))));
-
-#if defined(__x86_64__) && defined(__linux__) && (defined(__GNUC__) || defined(__clang__))
-#define KERNEL __attribute__((target_clones("avx2", "default")))
-#else
-#define KERNEL
-#endif
-
-static v2d
-load2(const double *p)
-{
-    v2d v;
-    memcpy(&v, p, sizeof(v));
-    return v;
-}
-
-static void
-store2(double *p, v2d v)
-{
-    memcpy(p, &v, sizeof(v));
-}
-
-/* Four doubles at p, any alignment; macros, since passing a v4d by value to a function not
- * built for AVX would change the ABI. */
-typedef double v4d_at
-    __attribute__((vector_size(4 * sizeof(double)), aligned(sizeof(double)), may_alias));
-#define LOAD4(p) (*(const v4d_at *)(p))
-#define STORE4(p, v) (*(v4d_at *)(p) = (v))
-
-/* Four partial sums: the dependency chain of one would bound the speed (and the order is
- * fixed, so results stay bit-identical run to run); the four share a vector. */
-KERNEL static double
-dot(const double *a, const double *b, size_t n)
-{
-    v4d s = {0.0, 0.0, 0.0, 0.0};
-    size_t k = 0;
-    for (; k + 4 <= n; k += 4)
-        s += LOAD4(a + k) * LOAD4(b + k);
-    double s0 = s[0];
-    for (; k < n; k++)
-        s0 += a[k] * b[k];
-    return (s0 + s[1]) + (s[2] + s[3]);
-}
-
-static void
-axpy(double a, const double *x, double *y, size_t n)
-{
-    for (size_t k = 0; k < n; k++)
-        y[k] += a * x[k];
-}
+/* ---- Small helpers ------------------------------------------------------------------------ */
 
 /* tau wrapped into [0, n). */
 static double
@@ -246,7 +178,7 @@ fft_table(struct dft *d)
  * t = q w, q = p - t, p = p + t in that order, lane by lane, so the bits are those of one
  * butterfly at a time.
  */
-KERNEL static void
+PRIM__KERNEL static void
 fft(const struct dft *d, double *re, double *im)
 {
     size_t n = d->n;
@@ -256,22 +188,24 @@ fft(const struct dft *d, double *re, double *im)
             double *pr = re + s, *pi = im + s, *qr = pr + half, *qi = pi + half;
             size_t k = 0;
             for (; k + 4 <= half; k += 4) {
-                v4d wr = LOAD4(twr + k), wi = LOAD4(twi + k);
-                v4d ar = LOAD4(pr + k), ai = LOAD4(pi + k), br = LOAD4(qr + k), bi = LOAD4(qi + k);
-                v4d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
-                STORE4(qr + k, ar - tr);
-                STORE4(qi + k, ai - ti);
-                STORE4(pr + k, ar + tr);
-                STORE4(pi + k, ai + ti);
+                prim__v4d wr = PRIM__LOAD4(twr + k), wi = PRIM__LOAD4(twi + k);
+                prim__v4d ar = PRIM__LOAD4(pr + k), ai = PRIM__LOAD4(pi + k),
+                          br = PRIM__LOAD4(qr + k), bi = PRIM__LOAD4(qi + k);
+                prim__v4d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                PRIM__STORE4(qr + k, ar - tr);
+                PRIM__STORE4(qi + k, ai - ti);
+                PRIM__STORE4(pr + k, ar + tr);
+                PRIM__STORE4(pi + k, ai + ti);
             }
             for (; k + 2 <= half; k += 2) {
-                v2d wr = load2(twr + k), wi = load2(twi + k);
-                v2d ar = load2(pr + k), ai = load2(pi + k), br = load2(qr + k), bi = load2(qi + k);
-                v2d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
-                store2(qr + k, ar - tr);
-                store2(qi + k, ai - ti);
-                store2(pr + k, ar + tr);
-                store2(pi + k, ai + ti);
+                prim__v2d wr = prim__load2(twr + k), wi = prim__load2(twi + k);
+                prim__v2d ar = prim__load2(pr + k), ai = prim__load2(pi + k),
+                          br = prim__load2(qr + k), bi = prim__load2(qi + k);
+                prim__v2d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
+                prim__store2(qr + k, ar - tr);
+                prim__store2(qi + k, ai - ti);
+                prim__store2(pr + k, ar + tr);
+                prim__store2(pi + k, ai + ti);
             }
             for (; k < half; k++) {
                 double wr = twr[k], wi = twi[k];
@@ -398,24 +332,24 @@ rotate_by(const struct dft *d, const double *z, const struct rot *r, double *out
  * vectors does rotate_by's arithmetic in its order (so its bits), the four recurrences'
  * chains of multiplications side by side. out[u] may not be any z.
  */
-KERNEL static void
+PRIM__KERNEL static void
 rotate4_by(const struct dft *d, const double *const z[4], const struct rot r[4],
            double *const out[4])
 {
     size_t n = d->n;
-    v4d c1 = {r[0].c1, r[1].c1, r[2].c1, r[3].c1}, s1 = {r[0].s1, r[1].s1, r[2].s1, r[3].s1};
-    v4d c = c1, s = s1;
+    prim__v4d c1 = {r[0].c1, r[1].c1, r[2].c1, r[3].c1}, s1 = {r[0].s1, r[1].s1, r[2].s1, r[3].s1};
+    prim__v4d c = c1, s = s1;
     for (size_t u = 0; u < 4; u++)
         out[u][0] = z[u][0];
     for (size_t h = 1; h <= d->nh; h++) {
-        v4d re = {z[0][2 * h - 1], z[1][2 * h - 1], z[2][2 * h - 1], z[3][2 * h - 1]};
-        v4d im = {z[0][2 * h], z[1][2 * h], z[2][2 * h], z[3][2 * h]};
-        v4d a = re * c - im * s, b = re * s + im * c;
+        prim__v4d re = {z[0][2 * h - 1], z[1][2 * h - 1], z[2][2 * h - 1], z[3][2 * h - 1]};
+        prim__v4d im = {z[0][2 * h], z[1][2 * h], z[2][2 * h], z[3][2 * h]};
+        prim__v4d a = re * c - im * s, b = re * s + im * c;
         for (size_t u = 0; u < 4; u++) {
             out[u][2 * h - 1] = a[u];
             out[u][2 * h] = b[u];
         }
-        v4d cn = c * c1 - s * s1;
+        prim__v4d cn = c * c1 - s * s1;
         s = s * c1 + c * s1;
         c = cn;
     }
@@ -543,17 +477,17 @@ pack4(const double *const cr[4], const double *const ci[4], size_t count, double
  * trig_eval's arithmetic in its order (no contraction, no reordering), so the results are
  * its bits, at close to the cost of one polynomial.
  */
-KERNEL static void
+PRIM__KERNEL static void
 trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc, const double *ts,
           double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
-    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
+    prim__v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
     for (size_t h = 0; h < count; h++) {
-        v4d cv = {tc[h], tc[h], tc[h], tc[h]}, sv = {ts[h], ts[h], ts[h], ts[h]};
-        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
-        v4d re = r * cv + i * sv;
-        v4d im = i * cv - r * sv;
+        prim__v4d cv = {tc[h], tc[h], tc[h], tc[h]}, sv = {ts[h], ts[h], ts[h], ts[h]};
+        prim__v4d r = PRIM__LOAD4(il + 8 * h), i = PRIM__LOAD4(il + 8 * h + 4);
+        prim__v4d re = r * cv + i * sv;
+        prim__v4d im = i * cv - r * sv;
         g0 += re;
         g1 += w * im;
         g2 += w * w * re;
@@ -567,20 +501,20 @@ trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc,
 }
 
 /* trig_sum4 that writes the table as it goes, as trig_eval does. */
-KERNEL static void
+PRIM__KERNEL static void
 trig_sum4_table(const struct dft *d, const double *il, size_t count, double c1, double s1,
                 double *tc, double *ts, double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
     double c = 1.0, s = 0.0;
-    v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
+    prim__v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
     for (size_t h = 0; h < count; h++) {
         tc[h] = c;
         ts[h] = s;
-        v4d cv = {c, c, c, c}, sv = {s, s, s, s};
-        v4d r = LOAD4(il + 8 * h), i = LOAD4(il + 8 * h + 4);
-        v4d re = r * cv + i * sv;
-        v4d im = i * cv - r * sv;
+        prim__v4d cv = {c, c, c, c}, sv = {s, s, s, s};
+        prim__v4d r = PRIM__LOAD4(il + 8 * h), i = PRIM__LOAD4(il + 8 * h + 4);
+        prim__v4d re = r * cv + i * sv;
+        prim__v4d im = i * cv - r * sv;
         g0 += re;
         g1 += w * im;
         g2 += w * w * re;
@@ -732,10 +666,10 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         /* den = D - alpha^T H alpha */
         for (size_t q = 0; q < m; q++) {
             /* (H alpha)_q for derivative orders 0 and 1 (order 2 is not needed), a lane each. */
-            v2d ha = {0.0, 0.0};
+            prim__v2d ha = {0.0, 0.0};
             for (size_t r = 0; r < m; r++) {
                 double h = o->H[q * m + r];
-                ha += (v2d){h, h} * load2(al + 3 * r);
+                ha += (prim__v2d){h, h} * prim__load2(al + 3 * r);
             }
             const double *aq = al + 3 * q;
             den[0] -= aq[0] * ha[0];
@@ -767,14 +701,14 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     for (size_t q = 0; q < m; q++) {
         /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
          * and 1 (order 2 is not needed); orders 0 and 1 a lane each. */
-        v2d hg01 = {0.0, 0.0}, ma = hg01, ha = hg01;
+        prim__v2d hg01 = {0.0, 0.0}, ma = hg01, ha = hg01;
         double hg2 = 0.0;
         for (size_t r = 0; r < m; r++) {
             double h = o->H[q * m + r], mm = o->M[q * m + r];
-            v2d hv = {h, h}, ar = load2(al + 3 * r);
-            hg01 += hv * load2(ga + 3 * r);
+            prim__v2d hv = {h, h}, ar = prim__load2(al + 3 * r);
+            hg01 += hv * prim__load2(ga + 3 * r);
             hg2 += h * ga[3 * r + 2];
-            ma += (v2d){mm, mm} * ar;
+            ma += (prim__v2d){mm, mm} * ar;
             ha += hv * ar;
         }
         double hg[3] = {hg01[0], hg01[1], hg2};
@@ -888,151 +822,6 @@ best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], co
     return best;
 }
 
-/* ---- Symmetric positive semi-definite inverse ---------------------------------------------- */
-
-/* Scratch doubles psd_inverse needs for an m x m matrix. */
-static size_t
-psd_work_size(size_t m)
-{
-    return m * m + 4 * m + 1;
-}
-
-/* LAPACK's dpotrf, then dpotri, of f (m x m, upper): cholesky.c's for the small ones. */
-static lapack_int
-cholesky_factor(size_t m, double *f)
-{
-    if (m <= PRIM__CHOLESKY_MAX)
-        return (lapack_int)prim__cholesky_factor(m, f);
-    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
-    assert(info >= 0);
-    return info;
-}
-
-static lapack_int
-cholesky_invert(size_t m, double *f)
-{
-    if (m <= PRIM__CHOLESKY_MAX)
-        return (lapack_int)prim__cholesky_invert(m, f);
-    lapack_int info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
-    assert(info >= 0);
-    return info;
-}
-
-/*
- * a (m x m, symmetric) <- its inverse by Cholesky, or when it is singular or nearly so its
- * eigen-decomposition's pseudo-inverse, which keeps least squares solutions exact minimizers.
- * Returns 0 or PRIM_ENUMERIC.
- */
-static int
-psd_inverse(size_t m, double *a, double *work)
-{
-    lapack_int mi = (lapack_int)m;
-    double *f = work;
-    memcpy(f, a, m * m * sizeof(*f));
-    lapack_int info = cholesky_factor(m, f);
-    if (info == 0) {
-        double dmin = HUGE_VAL, dmax = 0.0;
-        for (size_t k = 0; k < m; k++) {
-            double v = f[k * m + k];
-            dmin = fmin(dmin, v);
-            dmax = fmax(dmax, v);
-        }
-        /* cond(a) = (dmax / dmin)^2 roughly; beyond 1 / PINV_RCOND use the pseudo-inverse. */
-        if (dmin * dmin > PINV_RCOND * dmax * dmax) {
-            info = cholesky_invert(m, f);
-            if (info == 0) {
-                for (size_t c = 0; c < m; c++)
-                    for (size_t r = 0; r <= c; r++)
-                        a[c * m + r] = a[r * m + c] = f[c * m + r];
-                return 0;
-            }
-        }
-    }
-    memcpy(f, a, m * m * sizeof(*f));
-    double *lambda = work + m * m, *ev_work = lambda + m;
-    info = LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'V', 'U', mi, f, mi, lambda, ev_work,
-                              (lapack_int)(3 * m + 1));
-    assert(info >= 0);
-    if (info > 0)
-        return PRIM_ENUMERIC;
-    double lmax = m > 0 ? lambda[m - 1] : 0.0;
-    memset(a, 0, m * m * sizeof(*a));
-    for (size_t k = 0; k < m; k++) {
-        if (!(lambda[k] > PINV_RCOND * lmax) || !(lambda[k] > 0.0))
-            continue;
-        const double *v = f + k * m;
-        double inv = 1.0 / lambda[k];
-        for (size_t c = 0; c < m; c++)
-            for (size_t r = 0; r < m; r++)
-                a[c * m + r] += inv * v[r] * v[c];
-    }
-    return 0;
-}
-
-/* y = a x, a m x m symmetric. */
-static void
-sym_mul(size_t m, const double *a, const double *x, double *y)
-{
-    for (size_t r = 0; r < m; r++)
-        y[r] = dot(a + r * m, x, m);
-}
-
-/*
- * G[q m + r] = G[r m + q] = <a_q, b_r> for r <= q < m, with a_q = a + rows[q] n and b_r =
- * b + rows[r] n (rows NULL: rows q and r): the Gram of the rows when a is b, else the
- * symmetric A C A^T of the rows of a and b = C a, the lower triangle's products written to
- * both triangles.
- */
-static void
-gram(const double *a, const double *b, const size_t *rows, size_t m, size_t n, double *G)
-{
-    for (size_t q = 0; q < m; q++) {
-        const double *aq = a + (rows ? rows[q] : q) * n;
-        for (size_t r = 0; r <= q; r++)
-            G[q * m + r] = G[r * m + q] = dot(aq, b + (rows ? rows[r] : r) * n, n);
-    }
-}
-
-/* out = a b, all m x m. */
-static void
-mat_mul(size_t m, const double *a, const double *b, double *out)
-{
-    for (size_t q = 0; q < m; q++) {
-        for (size_t r = 0; r < m; r++) {
-            double v = 0.0;
-            for (size_t t = 0; t < m; t++)
-                v += a[q * m + t] * b[t * m + r];
-            out[q * m + r] = v;
-        }
-    }
-}
-
-/* The trace of the n x n a. */
-static double
-trace(const double *a, size_t n)
-{
-    double tr = 0.0;
-    for (size_t k = 0; k < n; k++)
-        tr += a[k * n + k];
-    return tr;
-}
-
-/*
- * The eigen-decomposition of the n x n symmetric a (column-major, its triangle uplo) by
- * LAPACK's dsyevd: the eigenvectors into a's columns, their eigenvalues ascending into
- * lambda. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
- */
-static int
-sym_eigen(char uplo, size_t n, double *a, double *lambda)
-{
-    lapack_int info =
-        LAPACKE_dsyevd(LAPACK_COL_MAJOR, 'V', uplo, (lapack_int)n, a, (lapack_int)n, lambda);
-    if (info == LAPACK_WORK_MEMORY_ERROR)
-        return PRIM_ENOMEM;
-    assert(info >= 0);
-    return info > 0 ? PRIM_ENUMERIC : 0;
-}
-
 /* ---- The fit's workspace ------------------------------------------------------------------- */
 
 struct fit {
@@ -1063,7 +852,7 @@ struct fit {
     double *Z;                 /* J J */
     double *rhs;               /* 2J */
     double *sol;               /* 2J */
-    double *psd;               /* psd_work_size(2J) */
+    double *psd;               /* prim__linalg_psd_work_size(2J) */
     double *cr, *ci;           /* n / 2 + 1 */
     double *pr, *pi, *qr, *qi; /* J (n / 2 + 1): cross-spectra of the other sources */
     double *kr, *ki;           /* J (n + 1): u^T C u of each source for the signal at hand */
@@ -1134,59 +923,59 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
     ep = shared ? I * J : J;
     size_t nh = (n - 1) / 2, jj = J * J, m2 = 4 * jj;
     size_t sizes[] = {
-        rn,                             /* xs */
-        rows,                           /* xx */
-        inn,                            /* C */
-        shared ? I : 0,                 /* Ci */
-        J * n,                          /* start */
-        J * n,                          /* S */
-        taus,                           /* tau */
-        shared ? 0 : taus,              /* w */
-        shared ? ijn : 0,               /* Y */
-        shared ? I * jj : 0,            /* P */
-        J * n,                          /* S_prev */
-        taus,                           /* tau_prev */
-        shared ? 0 : taus,              /* w_prev */
-        J * n,                          /* S_best */
-        taus,                           /* tau_best */
-        shared ? 0 : taus,              /* w_best */
-        max_hist,                       /* hist */
-        max_hist,                       /* hist_best */
-        J * n,                          /* A */
-        J * n,                          /* B */
-        m2,                             /* G */
-        jj,                             /* T */
-        jj,                             /* Z */
-        2 * J,                          /* rhs */
-        2 * J,                          /* sol */
-        psd_work_size(2 * J),           /* psd */
-        n / 2 + 1,                      /* cr */
-        n / 2 + 1,                      /* ci */
-        J * (n / 2 + 1),                /* pr */
-        J * (n / 2 + 1),                /* pi */
-        J * (n / 2 + 1),                /* qr */
-        J * (n / 2 + 1),                /* qi */
-        J * (n + 1),                    /* kr */
-        J * (n + 1),                    /* ki */
-        J * n,                          /* kgrid */
-        n,                              /* grid */
-        (2 * J + 1) * n,                /* grids */
-        2 * jj * n,                     /* pgrid */
-        6 * J + 2 * (n + 1),            /* work */
-        J * n,                          /* A2 */
-        J * n,                          /* CA2 */
-        J,                              /* tau2 */
-        (4 * J + 8) * (n / 2 + 1),      /* il */
-        4 * n,                          /* spare */
-        4 * taus,                       /* rc */
-        n,                              /* V */
-        n,                              /* E */
-        2 * ep,                         /* ep */
-        2 * ep,                         /* cur */
-        shared ? 0 : 2 * (nh + 2) * jj, /* Nh */
-        shared ? 0 : 2 * (nh + 2) * J,  /* bh */
-        2 * n,                          /* cs */
-        2 * n,                          /* tw */
+        rn,                                /* xs */
+        rows,                              /* xx */
+        inn,                               /* C */
+        shared ? I : 0,                    /* Ci */
+        J * n,                             /* start */
+        J * n,                             /* S */
+        taus,                              /* tau */
+        shared ? 0 : taus,                 /* w */
+        shared ? ijn : 0,                  /* Y */
+        shared ? I * jj : 0,               /* P */
+        J * n,                             /* S_prev */
+        taus,                              /* tau_prev */
+        shared ? 0 : taus,                 /* w_prev */
+        J * n,                             /* S_best */
+        taus,                              /* tau_best */
+        shared ? 0 : taus,                 /* w_best */
+        max_hist,                          /* hist */
+        max_hist,                          /* hist_best */
+        J * n,                             /* A */
+        J * n,                             /* B */
+        m2,                                /* G */
+        jj,                                /* T */
+        jj,                                /* Z */
+        2 * J,                             /* rhs */
+        2 * J,                             /* sol */
+        prim__linalg_psd_work_size(2 * J), /* psd */
+        n / 2 + 1,                         /* cr */
+        n / 2 + 1,                         /* ci */
+        J * (n / 2 + 1),                   /* pr */
+        J * (n / 2 + 1),                   /* pi */
+        J * (n / 2 + 1),                   /* qr */
+        J * (n / 2 + 1),                   /* qi */
+        J * (n + 1),                       /* kr */
+        J * (n + 1),                       /* ki */
+        J * n,                             /* kgrid */
+        n,                                 /* grid */
+        (2 * J + 1) * n,                   /* grids */
+        2 * jj * n,                        /* pgrid */
+        6 * J + 2 * (n + 1),               /* work */
+        J * n,                             /* A2 */
+        J * n,                             /* CA2 */
+        J,                                 /* tau2 */
+        (4 * J + 8) * (n / 2 + 1),         /* il */
+        4 * n,                             /* spare */
+        4 * taus,                          /* rc */
+        n,                                 /* V */
+        n,                                 /* E */
+        2 * ep,                            /* ep */
+        2 * ep,                            /* cur */
+        shared ? 0 : 2 * (nh + 2) * jj,    /* Nh */
+        shared ? 0 : 2 * (nh + 2) * J,     /* bh */
+        2 * n,                             /* cs */
+        2 * n,                             /* tw */
     };
     size_t total = 0;
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(sizes); k++) {
@@ -1256,7 +1045,7 @@ fit_load(struct fit *f, const double *x)
     for (size_t row = 0; row < rows; row++) {
         double *z = f->xs + row * n;
         spec_forward(&f->d, x + row * n, z);
-        f->xx[row] = dot(z, z, n);
+        f->xx[row] = prim__linalg_dot(z, z, n);
         f->total += f->xx[row];
     }
     if (!f->shared)
@@ -1266,12 +1055,12 @@ fit_load(struct fit *f, const double *x)
         for (size_t r = 0; r < f->R; r++) {
             const double *z = f->xs + (r * f->I + i) * n;
             for (size_t a = 0; a < n; a++)
-                axpy(z[a], z + a, C + a * n + a, n - a);
+                prim__linalg_axpy(z[a], z + a, C + a * n + a, n - a);
         }
         for (size_t a = 0; a < n; a++)
             for (size_t b = a + 1; b < n; b++)
                 C[b * n + a] = C[a * n + b];
-        f->Ci[i] = trace(C, n);
+        f->Ci[i] = prim__linalg_trace(C, n);
     }
 }
 
@@ -1292,15 +1081,15 @@ fit_pca_start(struct fit *f)
     }
     if (f->shared) {
         for (size_t i = 0; i < f->I; i++)
-            axpy(1.0, f->C + i * n * n, xtx, n * n);
+            prim__linalg_axpy(1.0, f->C + i * n * n, xtx, n * n);
     } else {
         for (size_t row = 0; row < f->R * f->I; row++) {
             const double *z = f->xs + row * n;
             for (size_t a = 0; a < n; a++)
-                axpy(z[a], z + a, xtx + a * n + a, n - a);
+                prim__linalg_axpy(z[a], z + a, xtx + a * n + a, n - a);
         }
     }
-    if ((status = sym_eigen('L', n, xtx, lambda)))
+    if ((status = prim__linalg_sym_eigen('L', n, xtx, lambda)))
         goto out;
     for (size_t j = 0; j < f->J; j++)
         memcpy(f->start + j * n, xtx + (n - 1 - j) * n, n * sizeof(double));
@@ -1394,10 +1183,10 @@ unit_delayed(struct fit *f, size_t u, double *A)
 static int
 solve_normal(struct fit *f, size_t m)
 {
-    int status = psd_inverse(m, f->G, f->psd);
+    int status = prim__linalg_psd_inverse(m, f->G, f->psd);
     if (status)
         return status;
-    sym_mul(m, f->G, f->rhs, f->sol);
+    prim__linalg_sym_mul(m, f->G, f->rhs, f->sol);
     return 0;
 }
 
@@ -1435,23 +1224,23 @@ pack(struct fit *f, size_t m)
  * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
  * tail's scalar arithmetic in its order.
  */
-KERNEL static void
+PRIM__KERNEL static void
 shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
                  const double *const *ag, const double *const *gg, double *F)
 {
     size_t lag = 0;
     for (; lag + 4 <= n; lag += 4) {
-        v4d num = LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
+        prim__v4d num = PRIM__LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
         for (size_t q = 0; q < m; q++) {
-            v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
+            prim__v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
             for (size_t r = 0; r < m; r++) {
                 double h = H[q * m + r], mm = M[q * m + r];
-                v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = LOAD4(ag[r] + lag);
-                hg += hv * LOAD4(gg[r] + lag);
+                prim__v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = PRIM__LOAD4(ag[r] + lag);
+                hg += hv * PRIM__LOAD4(gg[r] + lag);
                 ma += mv * ar;
                 ha += hv * ar;
             }
-            v4d a = LOAD4(ag[q] + lag);
+            prim__v4d a = PRIM__LOAD4(ag[q] + lag);
             num += a * (ma - two * hg);
             den -= a * ha;
         }
@@ -1480,23 +1269,23 @@ shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *
  * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
  * tail's scalar arithmetic in its order.
  */
-KERNEL static void
+PRIM__KERNEL static void
 free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
                const double *const *ag, double *F)
 {
     size_t lag = 0;
     for (; lag + 8 <= n; lag += 8) {
-        v4d d0 = {ss, ss, ss, ss}, d1 = d0;
+        prim__v4d d0 = {ss, ss, ss, ss}, d1 = d0;
         for (size_t q = 0; q < m; q++) {
-            v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
+            prim__v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
             for (size_t t = 0; t < m; t++) {
                 double h = H[q * m + t];
-                v4d hv = {h, h, h, h};
-                h0 += hv * LOAD4(ag[t] + lag);
-                h1 += hv * LOAD4(ag[t] + lag + 4);
+                prim__v4d hv = {h, h, h, h};
+                h0 += hv * PRIM__LOAD4(ag[t] + lag);
+                h1 += hv * PRIM__LOAD4(ag[t] + lag + 4);
             }
-            d0 -= LOAD4(ag[q] + lag) * h0;
-            d1 -= LOAD4(ag[q] + lag + 4) * h1;
+            d0 -= PRIM__LOAD4(ag[q] + lag) * h0;
+            d1 -= PRIM__LOAD4(ag[q] + lag + 4) * h1;
         }
         for (size_t u = 0; u < 4; u++) {
             size_t l = lag + u;
@@ -1520,8 +1309,8 @@ free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
 static int
 others_gram_inverse(struct fit *f, const double *A, const size_t *others, size_t m)
 {
-    gram(A, A, others, m, f->n, f->T);
-    return m > 0 ? psd_inverse(m, f->T, f->psd) : 0;
+    prim__linalg_gram(A, A, others, m, f->n, f->T);
+    return m > 0 ? prim__linalg_psd_inverse(m, f->T, f->psd) : 0;
 }
 
 /*
@@ -1537,9 +1326,9 @@ others_shared(struct fit *f, const double *A, const double *CA, const size_t *ot
         return status;
     /* M = H K H, K = A_o C A_o^T, through KH in the (now free) inverse's scratch. */
     double *H = f->T, *K = f->Z, *KH = f->psd;
-    gram(A, CA, others, m, f->n, K);
-    mat_mul(m, K, H, KH);
-    mat_mul(m, H, KH, f->G);
+    prim__linalg_gram(A, CA, others, m, f->n, K);
+    prim__linalg_mat_mul(m, K, H, KH);
+    prim__linalg_mat_mul(m, H, KH, f->G);
     return 0;
 }
 
@@ -1556,13 +1345,13 @@ others_free(struct fit *f, const double *x, const double *A, const size_t *other
     if (status)
         return status;
     for (size_t q = 0; q < m; q++)
-        beta[q] = dot(A + others[q] * n, x, n);
+        beta[q] = prim__linalg_dot(A + others[q] * n, x, n);
     memcpy(r, x, n * sizeof(*r));
     if (m == 0)
         return 0;
-    sym_mul(m, f->T, beta, b);
+    prim__linalg_sym_mul(m, f->T, beta, b);
     for (size_t q = 0; q < m; q++)
-        axpy(-b[q], A + others[q] * n, r, n);
+        prim__linalg_axpy(-b[q], A + others[q] * n, r, n);
     return 0;
 }
 
@@ -1586,7 +1375,7 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
 {
     size_t n = f->n, nb = n / 2 + 1, J = f->J;
     const double *s = f->S + j * n;
-    double ss = dot(s, s, n);
+    double ss = prim__linalg_dot(s, s, n);
     *tau_best = tau_cur;
     *f_best = *f_cur = 0.0;
     if (!(ss > DBL_MIN))
@@ -1676,20 +1465,20 @@ explained(struct fit *f, const struct unit *u, const double *A, const double *CA
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->Z, *b = f->E, v = 0.0;
     int status;
-    gram(A, A, NULL, J, n, G);
+    prim__linalg_gram(A, A, NULL, J, n, G);
     if (f->shared) {
-        gram(A, CA, NULL, J, n, T);
-        if ((status = psd_inverse(J, G, f->psd)))
+        prim__linalg_gram(A, CA, NULL, J, n, T);
+        if ((status = prim__linalg_psd_inverse(J, G, f->psd)))
             return status;
         for (size_t k = 0; k < J * J; k++)
             v += G[k] * T[k];
     } else {
         for (size_t j = 0; j < J; j++)
-            b[j] = dot(A + j * n, u->x, n);
-        if ((status = psd_inverse(J, G, f->psd)))
+            b[j] = prim__linalg_dot(A + j * n, u->x, n);
+        if ((status = prim__linalg_psd_inverse(J, G, f->psd)))
             return status;
         for (size_t j = 0; j < J; j++)
-            v += b[j] * dot(G + j * J, b, J);
+            v += b[j] * prim__linalg_dot(G + j * J, b, J);
     }
     *e = v;
     return 0;
@@ -1746,7 +1535,7 @@ greedy_reassign(struct fit *f, const struct unit *u, double *A, double *CA, size
         tau2[bj] = bt;
         rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
         if (f->shared)
-            sym_mul(n, u->C, A2 + bj * n, CA2 + bj * n);
+            prim__linalg_sym_mul(n, u->C, A2 + bj * n, CA2 + bj * n);
         total -= bf;
     }
     /* The sum of the gains is what the chosen delays explain together. */
@@ -1778,7 +1567,7 @@ unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool r
     unit_delayed(f, unit, A);
     if (f->shared) {
         for (size_t k = 0; k < J; k++) {
-            sym_mul(n, u.C, A + k * n, CA + k * n);
+            prim__linalg_sym_mul(n, u.C, A + k * n, CA + k * n);
             /* kappa = u^T C u of each source, and its lag grid, for every search below. */
             double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
             quad_spectrum(&f->d, u.C, f->S + k * n, kr, ki);
@@ -1806,7 +1595,7 @@ unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool r
         *tau = t;
         rotate_slot(f, f->S + j * n, u.k0 + j, A + j * n);
         if (f->shared)
-            sym_mul(n, u.C, A + j * n, CA + j * n);
+            prim__linalg_sym_mul(n, u.C, A + j * n, CA + j * n);
     }
     return 0;
 }
@@ -1824,9 +1613,9 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->T, *Z = f->Z;
     double *Y = f->Y + i * J * n, *P = f->P + i * J * J;
-    gram(A, A, NULL, J, n, G);
-    gram(B, A, NULL, J, n, T);
-    int status = psd_inverse(J, G, f->psd);
+    prim__linalg_gram(A, A, NULL, J, n, G);
+    prim__linalg_gram(B, A, NULL, J, n, T);
+    int status = prim__linalg_psd_inverse(J, G, f->psd);
     if (status)
         return status;
     /* Y = G^-1 B, Z = G^-1 T, P = Z G^-1. */
@@ -1834,9 +1623,9 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
         double *y = Y + j * n;
         memset(y, 0, n * sizeof(*y));
         for (size_t k = 0; k < J; k++)
-            axpy(G[j * J + k], B + k * n, y, n);
+            prim__linalg_axpy(G[j * J + k], B + k * n, y, n);
     }
-    mat_mul(J, G, T, Z);
+    prim__linalg_mat_mul(J, G, T, Z);
     for (size_t j = 0; j < J; j++) {
         for (size_t k = 0; k <= j; k++) {
             double v = 0.0;
@@ -1847,7 +1636,7 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
     }
     double fit = 0.0;
     for (size_t j = 0; j < J; j++)
-        fit += dot(Y + j * n, A + j * n, n);
+        fit += prim__linalg_dot(Y + j * n, A + j * n, n);
     *cost = f->Ci[i] - fit;
     return 0;
 }
@@ -1862,7 +1651,7 @@ shared_weights(struct fit *f, double *cost)
         const double *C = f->C + i * n * n;
         unit_delayed(f, i, f->A);
         for (size_t j = 0; j < J; j++)
-            sym_mul(n, C, f->A + j * n, f->B + j * n);
+            prim__linalg_sym_mul(n, C, f->A + j * n, f->B + j * n);
         double c;
         int status = signal_weights(f, i, f->A, f->B, &c);
         if (status)
@@ -1888,10 +1677,10 @@ shared_cost_fixed(struct fit *f)
         double c = f->Ci[i];
         for (size_t j = 0; j < J; j++) {
             const double *a = f->A + j * n;
-            c -= 2.0 * dot(Y + j * n, a, n);
-            c += P[j * J + j] * dot(a, a, n);
+            c -= 2.0 * prim__linalg_dot(Y + j * n, a, n);
+            c += P[j * J + j] * prim__linalg_dot(a, a, n);
             for (size_t k = 0; k < j; k++)
-                c += 2.0 * P[j * J + k] * dot(a, f->A + k * n, n);
+                c += 2.0 * P[j * J + k] * prim__linalg_dot(a, f->A + k * n, n);
         }
         total += c;
     }
@@ -1910,7 +1699,7 @@ shared_sources(struct fit *f)
     memset(G, 0, J * J * sizeof(*G));
     memset(rhs, 0, J * sizeof(*rhs));
     for (size_t i = 0; i < I; i++) {
-        axpy(1.0, f->P + i * J * J, G, J * J);
+        prim__linalg_axpy(1.0, f->P + i * J * J, G, J * J);
         for (size_t j = 0; j < J; j++)
             rhs[j] += f->Y[(i * J + j) * n];
     }
@@ -2015,13 +1804,13 @@ free_weights(struct fit *f, double *cost)
         const double *x = f->xs + row * n;
         unit_delayed(f, row, A);
         for (size_t j = 0; j < J; j++)
-            b[j] = dot(A + j * n, x, n);
-        gram(A, A, NULL, J, n, G);
-        int status = psd_inverse(J, G, f->psd);
+            b[j] = prim__linalg_dot(A + j * n, x, n);
+        prim__linalg_gram(A, A, NULL, J, n, G);
+        int status = prim__linalg_psd_inverse(J, G, f->psd);
         if (status)
             return status;
-        sym_mul(J, G, b, w);
-        total += f->xx[row] - dot(w, b, J);
+        prim__linalg_sym_mul(J, G, b, w);
+        total += f->xx[row] - prim__linalg_dot(w, b, J);
     }
     *cost = total > 0.0 ? total : 0.0;
     return 0;
@@ -2176,7 +1965,7 @@ fit_normalize(struct fit *f)
     size_t n = f->n, J = f->J;
     for (size_t j = 0; j < J; j++) {
         double *s = f->S + j * n;
-        double nu = sqrt(dot(s, s, n));
+        double nu = sqrt(prim__linalg_dot(s, s, n));
         if (!(nu > DBL_MIN) || !isfinite(nu)) {
             memcpy(s, f->S_prev + j * n, n * sizeof(*s));
             continue;
@@ -2316,14 +2105,14 @@ deflation_start(struct fit *f, int max_it, double tol)
                 for (size_t u = 0; u < n; u++)
                     for (size_t v = 0; v < n; v++)
                         C[u * n + v] += p * a[u] * a[v] - y[u] * a[v] - a[u] * y[v];
-                g.Ci[i] = trace(C, n);
+                g.Ci[i] = prim__linalg_trace(C, n);
             }
         } else {
             for (size_t row = 0; row < rows; row++) {
                 double *x = g.xs + row * n;
                 rotate(&g.d, g.S, g.tau[row], g.A);
-                axpy(-g.w[row], g.A, x, n);
-                g.xx[row] = dot(x, x, n);
+                prim__linalg_axpy(-g.w[row], g.A, x, n);
+                g.xx[row] = prim__linalg_dot(x, x, n);
             }
         }
     }
@@ -2343,7 +2132,7 @@ random_start(struct fit *f, uint64_t seed)
         double *s = f->S + j * n;
         for (size_t k = 0; k < n; k++)
             s[k] = prim__random_normal(&g);
-        double nu = sqrt(dot(s, s, n));
+        double nu = sqrt(prim__linalg_dot(s, s, n));
         for (size_t k = 0; k < n; k++)
             s[k] /= nu;
     }
@@ -2395,13 +2184,13 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         goto out;
     for (size_t i = 0; i < I; i++) {
         memcpy(V, f->C + i * n * n, n * n * sizeof(double));
-        if ((status = sym_eigen('U', n, V, lambda)))
+        if ((status = prim__linalg_sym_eigen('U', n, V, lambda)))
             goto out;
         double *P = g.C + i * n * n;
         for (size_t k = 0; k < J; k++) {
             const double *v = V + (n - 1 - k) * n;
             for (size_t u = 0; u < n; u++)
-                axpy(v[u], v, P + u * n, n);
+                prim__linalg_axpy(v[u], v, P + u * n, n);
         }
         g.Ci[i] = (double)J;
     }
@@ -2436,15 +2225,15 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         for (size_t i = 0; i < I; i++) {
             double *P = g.C + i * n * n, *a = g.A, *q = g.E;
             rotate(&g.d, g.S, g.tau[i], a);
-            sym_mul(n, P, a, q);
-            double nq = sqrt(dot(q, q, n));
+            prim__linalg_sym_mul(n, P, a, q);
+            double nq = sqrt(prim__linalg_dot(q, q, n));
             if (!(nq > 1e-12))
                 continue;
             for (size_t u = 0; u < n; u++)
                 q[u] /= nq;
             for (size_t u = 0; u < n; u++)
-                axpy(-q[u], q, P + u * n, n);
-            g.Ci[i] = trace(P, n);
+                prim__linalg_axpy(-q[u], q, P + u * n, n);
+            g.Ci[i] = prim__linalg_trace(P, n);
         }
     }
 out:
@@ -2465,19 +2254,19 @@ shared_final_weights(struct fit *f, double ridge, double *weights)
     for (size_t i = 0; i < f->I; i++) {
         double *A = f->A, *G = f->G, *b = f->rhs, energy = 0.0;
         unit_delayed(f, i, A);
-        gram(A, A, NULL, J, n, G);
+        prim__linalg_gram(A, A, NULL, J, n, G);
         for (size_t j = 0; j < J; j++)
             energy += G[j * J + j] / (double)J;
         for (size_t j = 0; j < J; j++)
             G[j * J + j] += ridge * energy;
-        int status = psd_inverse(J, G, f->psd);
+        int status = prim__linalg_psd_inverse(J, G, f->psd);
         if (status)
             return status;
         for (size_t r = 0; r < f->R; r++) {
             const double *x = f->xs + (r * f->I + i) * n;
             for (size_t j = 0; j < J; j++)
-                b[j] = dot(A + j * n, x, n);
-            sym_mul(J, G, b, weights + (r * f->I + i) * J);
+                b[j] = prim__linalg_dot(A + j * n, x, n);
+            prim__linalg_sym_mul(J, G, b, weights + (r * f->I + i) * J);
         }
     }
     return 0;
@@ -2499,8 +2288,8 @@ fit_cost(struct fit *f, const double *weights)
             double *e = f->E;
             memcpy(e, f->xs + row * n, n * sizeof(*e));
             for (size_t j = 0; j < J; j++)
-                axpy(-weights[row * J + j], f->A + j * n, e, n);
-            total += dot(e, e, n);
+                prim__linalg_axpy(-weights[row * J + j], f->A + j * n, e, n);
+            total += prim__linalg_dot(e, e, n);
         }
     }
     return total;
@@ -2850,7 +2639,7 @@ shift_add(const double *s, size_t n, double tau, double w, double *out)
     } else if (n <= STACK_N) {
         double tmp[STACK_N];
         shift_spectral(s, n, tau, tmp);
-        axpy(w, tmp, out, n);
+        prim__linalg_axpy(w, tmp, out, n);
     } else {
         shift_kernel_add(s, n, tau, w, out);
     }
@@ -2872,7 +2661,7 @@ prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples, siz
                 /* One shift serves every trial. */
                 prim__demix_shift(s, n, delays[i * J + j], tmp);
                 for (size_t r = 0; r < R; r++)
-                    axpy(weights[(r * I + i) * J + j], tmp, xhat + (r * I + i) * n, n);
+                    prim__linalg_axpy(weights[(r * I + i) * J + j], tmp, xhat + (r * I + i) * n, n);
                 continue;
             }
             for (size_t r = 0; r < R; r++) {

@@ -3,6 +3,7 @@
 # regression, and the trial (an action instance in the model's one frame).
 libprim_sources += files(
   'demix.c',
+  'linalg.c',
   'lwlr.c',
   'pca.c',
   'svr.c',
