@@ -9,12 +9,9 @@
  * (r trial, i signal, j source, k sample of n), minimizing the cost |X - Xhat|_F^2 of Fig. 4's
  * Q = 1 - |X - Xhat|^2 / |X|^2.
  *
- * Spectral coordinates. Everything runs on the orthonormal real DFT of each row: z[0] = X_0 /
- * sqrt(n), (z[2h - 1], z[2h]) = sqrt(2 / n) (Re X_h, Im X_h) for h = 1 .. (n - 1) / 2 and, for
- * even n, z[n - 1] = X_{n/2} / sqrt(n), X_h = sum_k x_k exp(-2 pi i h k / n). Dot products are
- * those of the samples, and a delay by tau is the rotation R(tau): harmonic h times
- * exp(-2 pi i h tau / n), the real Nyquist coefficient times cos(pi tau) (the band-limited
- * delay of a real signal, not invertible off the integers).
+ * Everything runs in spectral coordinates (spectral.c), the orthonormal real DFT of each row,
+ * where dot products are those of the samples and a delay by tau is a rotation R(tau) of
+ * each harmonic.
  *
  * Alternating least squares after Chiovetto, d'Avella and Giese (2013), every step an exact
  * minimization (or at least a decrease) of the cost with the other unknowns fixed. One
@@ -72,6 +69,7 @@
 #include "linalg.h"
 #include "private.h"
 #include "random.h"
+#include "spectral.h"
 
 #define DEFAULT_MAX_ITERATIONS 300
 #define DEFAULT_TOLERANCE 1e-6
@@ -109,19 +107,6 @@
 
 /* ---- Small helpers ------------------------------------------------------------------------ */
 
-/* tau wrapped into [0, n). */
-static double
-wrap_delay(double tau, size_t n)
-{
-    double nn = (double)n;
-    tau = fmod(tau, nn);
-    if (tau < 0.0)
-        tau += nn;
-    if (tau >= nn)
-        tau -= nn;
-    return tau;
-}
-
 /* a * b without overflow, else false. */
 static bool
 mul_size(size_t a, size_t b, size_t *out)
@@ -130,466 +115,6 @@ mul_size(size_t a, size_t b, size_t *out)
         return false;
     *out = a * b;
     return true;
-}
-
-/* ---- Spectral coordinates ------------------------------------------------------------------ */
-
-struct dft {
-    size_t n;    /* samples */
-    size_t nh;   /* complex harmonics 1 .. nh, nh = (n - 1) / 2 */
-    bool even;   /* n even: z[n - 1] is the Nyquist harmonic n / 2 */
-    double *cs;  /* 2 n: cos and sin of 2 pi m / n at [2 m], [2 m + 1] */
-    size_t *rev; /* n: bit reversal when n is a power of two (FFT), else NULL (direct DFT) */
-    double *buf; /* 2 n: one complex sequence for the FFT, real parts then imaginary parts;
-                  * NULL with rev NULL */
-    double *tw;  /* 2 n: the FFT's twiddles exp(-i pi k / h), k < h, of its stage of half
-                  * length h at [h - 1 + k], real parts then (at + n) imaginary; NULL with rev
-                  * NULL */
-};
-
-static void
-dft_table(struct dft *d)
-{
-    for (size_t m = 0; m < d->n; m++) {
-        double a = PRIM_TAU * (double)m / (double)d->n;
-        d->cs[2 * m] = cos(a);
-        d->cs[2 * m + 1] = sin(a);
-    }
-}
-
-/* The twiddles of fft, from the cos and sin table (the same numbers, only gathered). */
-static void
-fft_table(struct dft *d)
-{
-    size_t n = d->n;
-    for (size_t half = 1; half < n; half <<= 1) {
-        size_t step = n / (2 * half);
-        for (size_t k = 0; k < half; k++) {
-            d->tw[half - 1 + k] = d->cs[2 * k * step];
-            d->tw[n + half - 1 + k] = -d->cs[2 * k * step + 1];
-        }
-    }
-}
-
-/*
- * In place, re[m] + i im[m] <- sum_k a_k exp(-2 pi i m k / n), n a power of two, with a_k
- * given at position rev[k] (bit-reversed order): radix 2, decimation in time. The real and
- * imaginary parts lie apart so that neighbouring butterflies share a vector; each does
- * t = q w, q = p - t, p = p + t in that order, lane by lane, so the bits are those of one
- * butterfly at a time.
- */
-PRIM__KERNEL static void
-fft(const struct dft *d, double *re, double *im)
-{
-    size_t n = d->n;
-    for (size_t half = 1; half < n; half <<= 1) {
-        const double *twr = d->tw + half - 1, *twi = twr + n;
-        for (size_t s = 0; s < n; s += 2 * half) {
-            double *pr = re + s, *pi = im + s, *qr = pr + half, *qi = pi + half;
-            size_t k = 0;
-            for (; k + 4 <= half; k += 4) {
-                prim__v4d wr = PRIM__LOAD4(twr + k), wi = PRIM__LOAD4(twi + k);
-                prim__v4d ar = PRIM__LOAD4(pr + k), ai = PRIM__LOAD4(pi + k),
-                          br = PRIM__LOAD4(qr + k), bi = PRIM__LOAD4(qi + k);
-                prim__v4d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
-                PRIM__STORE4(qr + k, ar - tr);
-                PRIM__STORE4(qi + k, ai - ti);
-                PRIM__STORE4(pr + k, ar + tr);
-                PRIM__STORE4(pi + k, ai + ti);
-            }
-            for (; k + 2 <= half; k += 2) {
-                prim__v2d wr = prim__load2(twr + k), wi = prim__load2(twi + k);
-                prim__v2d ar = prim__load2(pr + k), ai = prim__load2(pi + k),
-                          br = prim__load2(qr + k), bi = prim__load2(qi + k);
-                prim__v2d tr = br * wr - bi * wi, ti = br * wi + bi * wr;
-                prim__store2(qr + k, ar - tr);
-                prim__store2(qi + k, ai - ti);
-                prim__store2(pr + k, ar + tr);
-                prim__store2(pi + k, ai + ti);
-            }
-            for (; k < half; k++) {
-                double wr = twr[k], wi = twi[k];
-                double tr = qr[k] * wr - qi[k] * wi, ti = qr[k] * wi + qi[k] * wr;
-                qr[k] = pr[k] - tr;
-                qi[k] = pi[k] - ti;
-                pr[k] += tr;
-                pi[k] += ti;
-            }
-        }
-    }
-}
-
-static bool
-is_pow2(size_t n)
-{
-    return n >= 2 && (n & (n - 1)) == 0;
-}
-
-/* Spectral coordinates z of the n samples x (x and z must not overlap). */
-static void
-spec_forward(const struct dft *d, const double *x, double *z)
-{
-    size_t n = d->n, top = n / 2;
-    double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
-    if (d->rev) {
-        double *re = d->buf, *im = re + n;
-        for (size_t k = 0; k < n; k++) {
-            re[d->rev[k]] = x[k];
-            im[d->rev[k]] = 0.0;
-        }
-        fft(d, re, im);
-        z[0] = a * re[0];
-        for (size_t h = 1; h <= d->nh; h++) {
-            z[2 * h - 1] = b * re[h];
-            z[2 * h] = b * im[h];
-        }
-        if (d->even)
-            z[n - 1] = a * re[top];
-        return;
-    }
-    double s0 = 0.0;
-    for (size_t k = 0; k < n; k++)
-        s0 += x[k];
-    z[0] = a * s0;
-    for (size_t h = 1; h <= top; h++) {
-        double re = 0.0, im = 0.0;
-        size_t idx = 0;
-        for (size_t k = 0; k < n; k++) {
-            re += x[k] * d->cs[2 * idx];
-            im -= x[k] * d->cs[2 * idx + 1];
-            idx += h;
-            if (idx >= n)
-                idx -= n;
-        }
-        if (h <= d->nh) {
-            z[2 * h - 1] = b * re;
-            z[2 * h] = b * im;
-        } else {
-            z[n - 1] = a * re;
-        }
-    }
-}
-
-/* The n samples x of spectral coordinates z (x and z must not overlap). */
-static void
-spec_inverse(const struct dft *d, const double *z, double *x)
-{
-    size_t n = d->n;
-    double a = 1.0 / sqrt((double)n), b = sqrt(2.0 / (double)n);
-    for (size_t k = 0; k < n; k++) {
-        double sum = 0.0;
-        size_t idx = 0;
-        for (size_t h = 1; h <= d->nh; h++) {
-            idx += k;
-            if (idx >= n)
-                idx -= n;
-            sum += z[2 * h - 1] * d->cs[2 * idx] - z[2 * h] * d->cs[2 * idx + 1];
-        }
-        double v = a * z[0] + b * sum;
-        if (d->even)
-            v += a * z[n - 1] * ((k & 1) ? -1.0 : 1.0);
-        x[k] = v;
-    }
-}
-
-/* What R(tau) needs of the trigonometric functions: exp(-i theta tau), theta = 2 pi / n, as
- * (c1, s1), and cos(pi tau) for the Nyquist coordinate (0 for odd n). */
-struct rot {
-    double c1, s1, cn;
-};
-
-static void
-rot_of(const struct dft *d, double tau, struct rot *r)
-{
-    double th = PRIM_TAU * tau / (double)d->n;
-    r->c1 = cos(th);
-    r->s1 = -sin(th);
-    r->cn = d->even ? cos(PRIM_PI * tau) : 0.0;
-}
-
-/* out = R(tau) z from rot_of(tau). out may be z. */
-static void
-rotate_by(const struct dft *d, const double *z, const struct rot *r, double *out)
-{
-    size_t n = d->n;
-    double c1 = r->c1, s1 = r->s1;
-    double c = c1, s = s1;
-    out[0] = z[0];
-    for (size_t h = 1; h <= d->nh; h++) {
-        double re = z[2 * h - 1], im = z[2 * h];
-        out[2 * h - 1] = re * c - im * s;
-        out[2 * h] = re * s + im * c;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    if (d->even)
-        out[n - 1] = z[n - 1] * r->cn;
-}
-
-/*
- * Four rotations at once, out[u] = R(tau_u) z[u] from r[u] = rot_of(tau_u): lane u of the
- * vectors does rotate_by's arithmetic in its order (so its bits), the four recurrences'
- * chains of multiplications side by side. out[u] may not be any z.
- */
-PRIM__KERNEL static void
-rotate4_by(const struct dft *d, const double *const z[4], const struct rot r[4],
-           double *const out[4])
-{
-    size_t n = d->n;
-    prim__v4d c1 = {r[0].c1, r[1].c1, r[2].c1, r[3].c1}, s1 = {r[0].s1, r[1].s1, r[2].s1, r[3].s1};
-    prim__v4d c = c1, s = s1;
-    for (size_t u = 0; u < 4; u++)
-        out[u][0] = z[u][0];
-    for (size_t h = 1; h <= d->nh; h++) {
-        prim__v4d re = {z[0][2 * h - 1], z[1][2 * h - 1], z[2][2 * h - 1], z[3][2 * h - 1]};
-        prim__v4d im = {z[0][2 * h], z[1][2 * h], z[2][2 * h], z[3][2 * h]};
-        prim__v4d a = re * c - im * s, b = re * s + im * c;
-        for (size_t u = 0; u < 4; u++) {
-            out[u][2 * h - 1] = a[u];
-            out[u][2 * h] = b[u];
-        }
-        prim__v4d cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    if (d->even)
-        for (size_t u = 0; u < 4; u++)
-            out[u][n - 1] = z[u][n - 1] * r[u].cn;
-}
-
-/* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
-static void
-rotate(const struct dft *d, const double *z, double tau, double *out)
-{
-    struct rot r;
-    rot_of(d, tau, &r);
-    rotate_by(d, z, &r, out);
-}
-
-/*
- * The cross-spectrum of v with s: c_h = conj(v_h) s_h for h = 0 .. n / 2 (real at 0 and at
- * the Nyquist harmonic), so that <v, R(tau) s> = Re sum_h c_h exp(-2 pi i h tau / n).
- */
-static void
-cross_spectrum(const struct dft *d, const double *v, const double *s, double *cr, double *ci)
-{
-    size_t n = d->n;
-    cr[0] = v[0] * s[0];
-    ci[0] = 0.0;
-    for (size_t h = 1; h <= d->nh; h++) {
-        double va = v[2 * h - 1], vb = v[2 * h], sa = s[2 * h - 1], sb = s[2 * h];
-        cr[h] = va * sa + vb * sb;
-        ci[h] = va * sb - vb * sa;
-    }
-    if (d->even) {
-        cr[n / 2] = v[n - 1] * s[n - 1];
-        ci[n / 2] = 0.0;
-    }
-}
-
-/*
- * g[m] = Re sum_{d < count} c_d exp(-2 pi i d m / n) at the n integer lags m, count <= n + 1
- * (frequency n equals frequency 0 there).
- */
-static void
-lag_grid(const struct dft *d, const double *cr, const double *ci, size_t count, double *g)
-{
-    size_t n = d->n;
-    double extra = count > n ? cr[n] : 0.0;
-    if (count > n)
-        count = n;
-    if (d->rev) {
-        double *re = d->buf, *im = re + n;
-        for (size_t h = 0; h < n; h++) {
-            re[d->rev[h]] = h < count ? cr[h] : 0.0;
-            im[d->rev[h]] = h < count ? ci[h] : 0.0;
-        }
-        re[0] += extra; /* rev[0] = 0 */
-        fft(d, re, im);
-        memcpy(g, re, n * sizeof(*g));
-        return;
-    }
-    for (size_t m = 0; m < n; m++) {
-        double sum = cr[0] + extra;
-        size_t idx = 0;
-        for (size_t h = 1; h < count; h++) {
-            idx += m;
-            if (idx >= n)
-                idx -= n;
-            sum += cr[h] * d->cs[2 * idx] + ci[h] * d->cs[2 * idx + 1];
-        }
-        g[m] = sum;
-    }
-}
-
-/*
- * g(tau) = Re sum_{d < count} c_d exp(-2 pi i d tau / n) and its first two derivatives, with
- * exp(2 pi i d tau / n) = c + i s by recurrence from (c1, s1) = (cos, sin)(2 pi tau / n). When
- * tc is not NULL the recurrence's c and s go to tc[h] and ts[h] as well, for the polynomials
- * evaluated at the same tau after it (trig_sum4): the chain of multiplications then runs
- * beside the sums instead of before them.
- */
-static void
-trig_eval(const struct dft *d, const double *cr, const double *ci, size_t count, double c1,
-          double s1, double *tc, double *ts, double g[3])
-{
-    double th = PRIM_TAU / (double)d->n;
-    double c = 1.0, s = 0.0;
-    double g0 = 0.0, g1 = 0.0, g2 = 0.0;
-    for (size_t h = 0; h < count; h++) {
-        if (tc) {
-            tc[h] = c;
-            ts[h] = s;
-        }
-        double re = cr[h] * c + ci[h] * s;
-        double im = ci[h] * c - cr[h] * s;
-        double w = (double)h;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    g[0] = g0;
-    g[1] = th * g1;
-    g[2] = -th * th * g2;
-}
-
-/*
- * Four polynomials' coefficients interleaved as trig_sum4 reads them: at il[8 h + u] the real
- * part of polynomial u's coefficient h, at il[8 h + 4 + u] its imaginary part, h < count.
- */
-static void
-pack4(const double *const cr[4], const double *const ci[4], size_t count, double *il)
-{
-    for (size_t h = 0; h < count; h++)
-        for (size_t u = 0; u < 4; u++) {
-            il[8 * h + u] = cr[u][h];
-            il[8 * h + 4 + u] = ci[u][h];
-        }
-}
-
-/*
- * Four polynomials at once (pack4's il), polynomial u in lane u of a vector, its g in g[u],
- * from the table of c and s that trig_eval or trig_sum4_table wrote. Each lane does
- * trig_eval's arithmetic in its order (no contraction, no reordering), so the results are
- * its bits, at close to the cost of one polynomial.
- */
-PRIM__KERNEL static void
-trig_sum4(const struct dft *d, const double *il, size_t count, const double *tc, const double *ts,
-          double *const g[4])
-{
-    double th = PRIM_TAU / (double)d->n;
-    prim__v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
-    for (size_t h = 0; h < count; h++) {
-        prim__v4d cv = {tc[h], tc[h], tc[h], tc[h]}, sv = {ts[h], ts[h], ts[h], ts[h]};
-        prim__v4d r = PRIM__LOAD4(il + 8 * h), i = PRIM__LOAD4(il + 8 * h + 4);
-        prim__v4d re = r * cv + i * sv;
-        prim__v4d im = i * cv - r * sv;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-        w += one; /* (double)h: exact for any count a table can have */
-    }
-    for (int u = 0; u < 4; u++) {
-        g[u][0] = g0[u];
-        g[u][1] = th * g1[u];
-        g[u][2] = -th * th * g2[u];
-    }
-}
-
-/* trig_sum4 that writes the table as it goes, as trig_eval does. */
-PRIM__KERNEL static void
-trig_sum4_table(const struct dft *d, const double *il, size_t count, double c1, double s1,
-                double *tc, double *ts, double *const g[4])
-{
-    double th = PRIM_TAU / (double)d->n;
-    double c = 1.0, s = 0.0;
-    prim__v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
-    for (size_t h = 0; h < count; h++) {
-        tc[h] = c;
-        ts[h] = s;
-        prim__v4d cv = {c, c, c, c}, sv = {s, s, s, s};
-        prim__v4d r = PRIM__LOAD4(il + 8 * h), i = PRIM__LOAD4(il + 8 * h + 4);
-        prim__v4d re = r * cv + i * sv;
-        prim__v4d im = i * cv - r * sv;
-        g0 += re;
-        g1 += w * im;
-        g2 += w * w * re;
-        w += one;
-        double cn = c * c1 - s * s1;
-        s = s * c1 + c * s1;
-        c = cn;
-    }
-    for (int u = 0; u < 4; u++) {
-        g[u][0] = g0[u];
-        g[u][1] = th * g1[u];
-        g[u][2] = -th * th * g2[u];
-    }
-}
-
-/* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */
-static void
-trig_add(double *kr, double *ki, long d, double cr, double ci)
-{
-    if (d < 0) {
-        kr[-d] += cr;
-        ki[-d] -= ci;
-    } else {
-        kr[d] += cr;
-        ki[d] += ci;
-    }
-}
-
-/*
- * kappa(tau) = u^T C u with u = R(tau) s, C symmetric n x n in spectral coordinates, as
- * Re sum_{d <= n} k_d exp(-2 pi i d tau / n). A 2 x 2 block B between harmonics h and h' is
- * p^T B q = Re(a conj(z_p) z_q + b z_p z_q) with a = (B11 + B22 + i (B21 - B12)) / 2 and
- * b = (B11 - B22 - i (B12 + B21)) / 2, so it contributes at frequencies h' - h and h + h';
- * the Nyquist coordinate, s_N cos(pi tau), shifts frequencies by n / 2.
- */
-static void
-quad_spectrum(const struct dft *d, const double *C, const double *s, double *kr, double *ki)
-{
-    size_t n = d->n, nh = d->nh;
-    memset(kr, 0, (n + 1) * sizeof(*kr));
-    memset(ki, 0, (n + 1) * sizeof(*ki));
-    double s0 = s[0];
-    kr[0] += C[0] * s0 * s0;
-    for (size_t h = 1; h <= nh; h++) {
-        double sa = s[2 * h - 1], sb = s[2 * h];
-        double c1 = C[2 * h - 1], c2 = C[2 * h];
-        trig_add(kr, ki, (long)h, 2.0 * s0 * (c1 * sa + c2 * sb), 2.0 * s0 * (c1 * sb - c2 * sa));
-        const double *r1 = C + (2 * h - 1) * n, *r2 = C + 2 * h * n;
-        for (size_t h2 = h; h2 <= nh; h2++) {
-            double ta = s[2 * h2 - 1], tb = s[2 * h2];
-            double b11 = r1[2 * h2 - 1], b12 = r1[2 * h2], b21 = r2[2 * h2 - 1], b22 = r2[2 * h2];
-            double mult = h2 == h ? 0.5 : 1.0;
-            double ar = mult * (b11 + b22), ai = mult * (b21 - b12);
-            double br = mult * (b11 - b22), bi = -mult * (b12 + b21);
-            double pr = sa * ta + sb * tb, pi = sa * tb - sb * ta;
-            double qr = sa * ta - sb * tb, qi = sa * tb + sb * ta;
-            trig_add(kr, ki, (long)(h2 - h), ar * pr - ai * pi, ar * pi + ai * pr);
-            trig_add(kr, ki, (long)(h + h2), br * qr - bi * qi, br * qi + bi * qr);
-        }
-    }
-    if (d->even) {
-        size_t N = n - 1;
-        long half = (long)(n / 2);
-        double sn = s[N];
-        kr[n / 2] += 2.0 * C[N] * s0 * sn;
-        for (size_t h = 1; h <= nh; h++) {
-            double sa = s[2 * h - 1], sb = s[2 * h];
-            double c1 = C[(2 * h - 1) * n + N], c2 = C[2 * h * n + N];
-            double wr = sn * (c1 * sa + c2 * sb), wi = sn * (c1 * sb - c2 * sa);
-            trig_add(kr, ki, (long)h + half, wr, wi);
-            trig_add(kr, ki, (long)h - half, wr, wi);
-        }
-        kr[0] += 0.5 * C[N * n + N] * sn * sn;
-        kr[n] += 0.5 * C[N * n + N] * sn * sn;
-    }
 }
 
 /* ---- One delay as a 1-D problem ------------------------------------------------------------ */
@@ -610,15 +135,15 @@ quad_spectrum(const struct dft *d, const double *C, const double *s, double *kr,
  * and first and second derivatives anywhere for Newton's method.
  */
 struct delay_cost {
-    const struct dft *d;
+    const struct prim__spectral *d;
     bool shared;
     size_t m;                        /* other sources */
     const double *vr, *vi;           /* free: the cross-spectrum of r with s */
     const double *kr, *ki;           /* shared: kappa, n + 1 frequencies */
     const double *ar, *ai, *gr, *gi; /* alpha_k (and, shared, gamma_k), m x (n / 2 + 1) */
     const double *H, *M;             /* m x m; M only for shared delays */
-    const double *il;                /* the polynomials but kappa, four to a group (pack4):
-                                      * free g, alpha_0, ...; shared alpha_0, gamma_0, ... */
+    const double *il; /* the polynomials but kappa, four to a group (prim__spectral_pack4):
+                       * free g, alpha_0, ...; shared alpha_0, gamma_0, ... */
     double *work;                    /* 6 m + 2 (n + 1) */
     double ss;                       /* |s|^2 */
     double sn2;                      /* s_N^2, 0 for odd n */
@@ -642,7 +167,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
         size_t m = o->m;
         double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
         if (m == 0) {
-            trig_eval(o->d, o->vr, o->vi, nb, c1, s1, NULL, NULL, g);
+            prim__spectral_trig_eval(o->d, o->vr, o->vi, nb, c1, s1, NULL, NULL, g);
         } else {
             /* g and the alphas four at a time (o->il, pack), the first four writing the
              * table; a last group's spare lanes go to a scratch result. */
@@ -655,9 +180,9 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
                 }
                 const double *il = o->il + 2 * p0 * nb;
                 if (p0 == 0)
-                    trig_sum4_table(o->d, il, nb, c1, s1, tc, ts, out);
+                    prim__spectral_trig_sum4_table(o->d, il, nb, c1, s1, tc, ts, out);
                 else
-                    trig_sum4(o->d, il, nb, tc, ts, out);
+                    prim__spectral_trig_sum4(o->d, il, nb, tc, ts, out);
             }
         }
         num[0] = g[0] * g[0];
@@ -680,13 +205,13 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
     }
     size_t m = o->m;
     if (m == 0) {
-        trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, NULL, NULL, num);
+        prim__spectral_trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, NULL, NULL, num);
         return;
     }
     /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
-    trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
+    prim__spectral_trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
     /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack;
      * spare lanes as above). */
     double spare[4][3];
@@ -696,7 +221,7 @@ delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double d
             size_t p = p0 + u, q = p / 2;
             out[u] = p >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
         }
-        trig_sum4(o->d, o->il + 2 * p0 * nb, nb, tc, ts, out);
+        prim__spectral_trig_sum4(o->d, o->il + 2 * p0 * nb, nb, tc, ts, out);
     }
     for (size_t q = 0; q < m; q++) {
         /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
@@ -799,7 +324,7 @@ best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], co
                 mb = m;
             }
         double m = (double)mb, half = 0.5 * (double)n;
-        if (fabs(wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
+        if (fabs(prim__spectral_wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
             x0 = m;
             delay_cost_eval(o, m, f0);
             if (f0[0] < fb) {
@@ -827,7 +352,7 @@ best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], co
 struct fit {
     size_t R, I, n, J;
     bool shared;
-    struct dft d;
+    struct prim__spectral d;
     double *xs;    /* R I n: rows in spectral coordinates */
     double *xx;    /* R I: |x_ri|^2 */
     double *C;     /* shared: I n n, the signals' Grams sum_r x_ri x_ri^T */
@@ -879,8 +404,6 @@ struct fit {
     double *Nh;                /* free: 2 (nh + 2) J J normal matrices */
     double *bh;                /* free: 2 (nh + 2) J right-hand sides */
     double *block;             /* everything above */
-    size_t *rev;
-    double *fftbuf;
 };
 
 static size_t
@@ -897,8 +420,7 @@ fit_fini(struct fit *f)
     free(f->gp);
     free(f->used);
     free(f->block);
-    free(f->rev);
-    free(f->fftbuf);
+    prim__spectral_fini(&f->d);
     memset(f, 0, sizeof(*f));
 }
 
@@ -983,7 +505,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
             return PRIM_ENOMEM;
         total += sizes[k];
     }
-    double *p = prim__calloc(total, sizeof(double));
+    double *p = prim__calloc(total, sizeof(double)), *cs, *tw;
     if (!p)
         return PRIM_ENOMEM;
     f->block = p;
@@ -995,7 +517,7 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
         &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
         &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
         &f->il,       &f->spare,  &f->rc,    &f->V,         &f->E,        &f->ep,     &f->cur,
-        &f->Nh,       &f->bh,     &f->d.cs,  &f->d.tw,
+        &f->Nh,       &f->bh,     &cs,       &tw,
     };
     static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
     for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
@@ -1008,32 +530,10 @@ fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, siz
     f->gp = prim__calloc2(2, J, sizeof(*f->gp));
     if (!f->idx || !f->used || !f->pvalid || !f->gp)
         return PRIM_ENOMEM;
-    f->d.n = n;
-    f->d.nh = nh;
-    f->d.even = n % 2 == 0;
-    dft_table(&f->d);
+    prim__spectral_init(&f->d, n, cs);
     for (size_t k = 0; k < taus; k++)
         f->rc[4 * k] = (double)NAN;
-    if (is_pow2(n)) {
-        f->rev = prim__calloc(n, sizeof(*f->rev));
-        f->fftbuf = prim__calloc2(2, n, sizeof(*f->fftbuf));
-        if (!f->rev || !f->fftbuf)
-            return PRIM_ENOMEM;
-        size_t bits = 0;
-        while (((size_t)1 << bits) < n)
-            bits++;
-        for (size_t k = 0; k < n; k++) {
-            size_t r = 0;
-            for (size_t b = 0; b < bits; b++)
-                if (k & ((size_t)1 << b))
-                    r |= (size_t)1 << (bits - 1 - b);
-            f->rev[k] = r;
-        }
-        f->d.rev = f->rev;
-        f->d.buf = f->fftbuf;
-        fft_table(&f->d);
-    }
-    return 0;
+    return prim__spectral_init_fft(&f->d, tw);
 }
 
 /* Rows to spectral coordinates, their energies, and (shared) the Grams. */
@@ -1044,7 +544,7 @@ fit_load(struct fit *f, const double *x)
     f->total = 0.0;
     for (size_t row = 0; row < rows; row++) {
         double *z = f->xs + row * n;
-        spec_forward(&f->d, x + row * n, z);
+        prim__spectral_forward(&f->d, x + row * n, z);
         f->xx[row] = prim__linalg_dot(z, z, n);
         f->total += f->xx[row];
     }
@@ -1105,30 +605,31 @@ out:
  * functions are kept with the tau they are of, compared bit for bit.
  */
 static void
-slot_rot(struct fit *f, size_t k, struct rot *r)
+slot_rot(struct fit *f, size_t k, struct prim__spectral_rot *r)
 {
     double tau = f->tau[k], *c = f->rc + 4 * k;
     if (memcmp(&c[0], &tau, sizeof(tau)) != 0) {
-        rot_of(&f->d, tau, r);
+        prim__spectral_rot_of(&f->d, tau, r);
         c[0] = tau;
         c[1] = r->c1;
         c[2] = r->s1;
         c[3] = r->cn;
     }
-    *r = (struct rot){c[1], c[2], c[3]};
+    *r = (struct prim__spectral_rot){c[1], c[2], c[3]};
 }
 
 static void
 rotate_slot(struct fit *f, const double *z, size_t k, double *out)
 {
-    struct rot r;
+    struct prim__spectral_rot r;
     slot_rot(f, k, &r);
-    rotate_by(&f->d, z, &r, out);
+    prim__spectral_rotate_by(&f->d, z, &r, out);
 }
 
 /*
  * A (J x n) <- the sources delayed by the fit's delays k0 .. k0 + J - 1, four at a time
- * (rotate4_by; a last group of two or three has its spare lanes written to f->spare).
+ * (prim__spectral_rotate4_by; a last group of two or three has its spare lanes written to
+ * f->spare).
  */
 static void
 delayed(struct fit *f, size_t k0, double *A)
@@ -1136,7 +637,7 @@ delayed(struct fit *f, size_t k0, double *A)
     size_t n = f->n, J = f->J, j = 0;
     for (; j + 2 <= J; j += 4) {
         const double *z[4];
-        struct rot r[4];
+        struct prim__spectral_rot r[4];
         double *out[4];
         for (size_t u = 0; u < 4; u++) {
             size_t q = j + u < J ? j + u : J - 1;
@@ -1144,7 +645,7 @@ delayed(struct fit *f, size_t k0, double *A)
             slot_rot(f, k0 + q, &r[u]);
             out[u] = j + u < J ? A + q * n : f->spare + u * n;
         }
-        rotate4_by(&f->d, z, r, out);
+        prim__spectral_rotate4_by(&f->d, z, r, out);
     }
     for (; j < J; j++)
         rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
@@ -1215,7 +716,7 @@ pack(struct fit *f, size_t m)
                 ci[u] = p == 0 ? f->ci : f->pi + q * nb;
             }
         }
-        pack4(cr, ci, nb, f->il + 2 * p0 * nb);
+        prim__spectral_pack4(cr, ci, nb, f->il + 2 * p0 * nb);
     }
 }
 
@@ -1390,12 +891,12 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
     /* The cross-spectra with s of the others (shared delays: and of C times them; free
      * delays: and of the residual). */
     for (size_t q = 0; q < m; q++) {
-        cross_spectrum(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
+        prim__spectral_cross(&f->d, A + others[q] * n, s, f->pr + q * nb, f->pi + q * nb);
         if (f->shared)
-            cross_spectrum(&f->d, CA + others[q] * n, s, f->qr + q * nb, f->qi + q * nb);
+            prim__spectral_cross(&f->d, CA + others[q] * n, s, f->qr + q * nb, f->qi + q * nb);
     }
     if (!f->shared)
-        cross_spectrum(&f->d, f->V, s, f->cr, f->ci);
+        prim__spectral_cross(&f->d, f->V, s, f->cr, f->ci);
     struct delay_cost o = {
         .d = &f->d,
         .shared = f->shared,
@@ -1428,12 +929,12 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
             bool make = !cached || !f->pvalid[pair];
             double *a = cached ? f->pgrid + pair * n : f->grids + q * n;
             if (make)
-                lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
+                prim__spectral_lag_grid(&f->d, f->pr + q * nb, f->pi + q * nb, nb, a);
             ag[q] = a;
             if (f->shared) {
                 double *g = cached ? f->pgrid + (J * J + pair) * n : f->grids + (m + q) * n;
                 if (make)
-                    lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
+                    prim__spectral_lag_grid(&f->d, f->qr + q * nb, f->qi + q * nb, nb, g);
                 gg[q] = g;
             }
             if (cached)
@@ -1442,7 +943,7 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
         if (f->shared) {
             shared_grid_cost(n, m, ss, f->kgrid + j * n, o.H, o.M, ag, gg, F);
         } else {
-            lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
+            prim__spectral_lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
             free_grid_cost(n, m, ss, f->grid, o.H, ag, F);
         }
     }
@@ -1450,7 +951,7 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
     double fc[3];
     delay_cost_eval(&o, tau_cur, fc);
     *f_cur = fc[0];
-    *tau_best = wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
+    *tau_best = prim__spectral_wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
     return 0;
 }
 
@@ -1533,7 +1034,7 @@ greedy_reassign(struct fit *f, const struct unit *u, double *A, double *CA, size
         used[bj] = true;
         chosen[step] = bj;
         tau2[bj] = bt;
-        rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
+        prim__spectral_rotate(&f->d, f->S + bj * n, bt, A2 + bj * n);
         if (f->shared)
             prim__linalg_sym_mul(n, u->C, A2 + bj * n, CA2 + bj * n);
         total -= bf;
@@ -1570,9 +1071,9 @@ unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool r
             prim__linalg_sym_mul(n, u.C, A + k * n, CA + k * n);
             /* kappa = u^T C u of each source, and its lag grid, for every search below. */
             double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
-            quad_spectrum(&f->d, u.C, f->S + k * n, kr, ki);
+            prim__spectral_quad(&f->d, u.C, f->S + k * n, kr, ki);
             if (grid || reassign)
-                lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
+                prim__spectral_lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
         }
     }
     int status;
@@ -2101,7 +1602,7 @@ deflation_start(struct fit *f, int max_it, double tol)
                 double *C = g.C + i * n * n, *a = g.A;
                 const double *y = g.Y + i * n;
                 double p = g.P[i];
-                rotate(&g.d, g.S, g.tau[i], a);
+                prim__spectral_rotate(&g.d, g.S, g.tau[i], a);
                 for (size_t u = 0; u < n; u++)
                     for (size_t v = 0; v < n; v++)
                         C[u * n + v] += p * a[u] * a[v] - y[u] * a[v] - a[u] * y[v];
@@ -2110,7 +1611,7 @@ deflation_start(struct fit *f, int max_it, double tol)
         } else {
             for (size_t row = 0; row < rows; row++) {
                 double *x = g.xs + row * n;
-                rotate(&g.d, g.S, g.tau[row], g.A);
+                prim__spectral_rotate(&g.d, g.S, g.tau[row], g.A);
                 prim__linalg_axpy(-g.w[row], g.A, x, n);
                 g.xx[row] = prim__linalg_dot(x, x, n);
             }
@@ -2156,7 +1657,7 @@ shared_start(struct fit *f, const struct prim__demix_data *data,
         return status;
     size_t n = f->n, IJ = f->I * f->J;
     for (size_t j = 0; j < f->J; j++)
-        spec_forward(&f->d, m.sources + j * n, f->S + j * n);
+        prim__spectral_forward(&f->d, m.sources + j * n, f->S + j * n);
     for (size_t r = 0; r < f->R; r++)
         memcpy(f->tau + r * IJ, m.delays, IJ * sizeof(double));
     prim__demix_model_fini(&m);
@@ -2224,7 +1725,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         /* P' = P - q q^T, q the unit projection of the delayed source on P's subspace. */
         for (size_t i = 0; i < I; i++) {
             double *P = g.C + i * n * n, *a = g.A, *q = g.E;
-            rotate(&g.d, g.S, g.tau[i], a);
+            prim__spectral_rotate(&g.d, g.S, g.tau[i], a);
             prim__linalg_sym_mul(n, P, a, q);
             double nq = sqrt(prim__linalg_dot(q, q, n));
             if (!(nq > 1e-12))
@@ -2393,9 +1894,9 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
         goto fail;
     }
     for (size_t j = 0; j < J; j++)
-        spec_inverse(&f.d, f.S + j * n, m.sources + j * n);
+        prim__spectral_inverse(&f.d, f.S + j * n, m.sources + j * n);
     for (size_t k = 0; k < ntau; k++)
-        m.delays[k] = wrap_delay(f.tau[k], n);
+        m.delays[k] = prim__spectral_wrap_delay(f.tau[k], n);
     if (f.shared) {
         if ((status = shared_final_weights(&f, 0.0, m.weights)))
             goto fail;
@@ -2442,7 +1943,7 @@ load_sources(struct fit *f, const double *sources)
     if (!prim__all_finite(sources, f->J * f->n))
         return PRIM_ENUMERIC;
     for (size_t j = 0; j < f->J; j++)
-        spec_forward(&f->d, sources + j * f->n, f->S + j * f->n);
+        prim__spectral_forward(&f->d, sources + j * f->n, f->S + j * f->n);
     return 0;
 }
 
@@ -2468,7 +1969,7 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
         f.tau[k] = delays[k];
     /* The rows' spectral coordinates (the Grams are not needed). */
     for (size_t row = 0; row < R * I; row++)
-        spec_forward(&f.d, data->x + row * n, f.xs + row * n);
+        prim__spectral_forward(&f.d, data->x + row * n, f.xs + row * n);
     w = prim__calloc(nw, sizeof(*w));
     if (!w) {
         status = PRIM_ENOMEM;
@@ -2536,7 +2037,7 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
         goto out;
     }
     for (size_t k = 0; k < nw; k++)
-        delays[k] = wrap_delay(f.tau[k], n);
+        delays[k] = prim__spectral_wrap_delay(f.tau[k], n);
     memcpy(weights, f.w, nw * sizeof(*weights));
 out:
     fit_fini(&f);
@@ -2573,11 +2074,11 @@ static void
 shift_spectral(const double *s, size_t n, double tau, double *out)
 {
     double cs[2 * STACK_N], z[STACK_N];
-    struct dft d = {.n = n, .nh = (n - 1) / 2, .even = n % 2 == 0, .cs = cs};
-    dft_table(&d);
-    spec_forward(&d, s, z);
-    rotate(&d, z, tau, z);
-    spec_inverse(&d, z, out);
+    struct prim__spectral d;
+    prim__spectral_init(&d, n, cs);
+    prim__spectral_forward(&d, s, z);
+    prim__spectral_rotate(&d, z, tau, z);
+    prim__spectral_inverse(&d, z, out);
 }
 
 /* out (+)= w s delayed by the integer t: a rotation. */

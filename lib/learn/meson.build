@@ -6,6 +6,7 @@ libprim_sources += files(
   'linalg.c',
   'lwlr.c',
   'pca.c',
+  'spectral.c',
   'svr.c',
   'trial.c',
 )
