@@ -64,6 +64,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "delay_cost.h"
 #include "demix.h"
 #include "lanes.h"
 #include "linalg.h"
@@ -79,9 +80,6 @@
  * signal's delays) in the first GRID_FIRST iterations and every GRID_EVERY-th. */
 #define GRID_FIRST 5
 #define GRID_EVERY 10
-
-/* Newton steps for a delay below one sample. */
-#define REFINE_STEPS 12
 
 /* The sources step's over-relaxation factor, in (0, 2). */
 #define OMEGA 1.6
@@ -115,236 +113,6 @@ mul_size(size_t a, size_t b, size_t *out)
         return false;
     *out = a * b;
     return true;
-}
-
-/* ---- One delay as a 1-D problem ------------------------------------------------------------ */
-
-/*
- * The cost of one delay as F(tau) = -num(tau) / den(tau), the energy the delayed source adds
- * with the weights re-fitted to it:
- *   free delays (all weights of the row re-fitted, the other m = J - 1 delayed sources a_k
- *     fixed): num = g^2 with g = <r, R(tau) s>, r the row minus its projection P_o on the
- *     others, and den = D - alpha^T H alpha = |(I - P_o) u|^2, D = |R(tau) s|^2 = |s|^2 -
- *     s_N^2 sin^2(pi tau);
- *   shared delays (all weights of the signal re-fitted, the other m = J - 1 delayed sources
- *     a_k fixed): with u = R(tau) s, alpha_k = <a_k, u>, gamma_k = <C a_k, u>, kappa = u^T C u,
- *     H = (A_o A_o^T)^-1 and M = H (A_o C A_o^T) H, the projection's gain
- *     num = kappa - 2 alpha^T H gamma + alpha^T M alpha = |C^1/2 (I - P_o) u|^2,
- *     den = D - alpha^T H alpha = |(I - P_o) u|^2.
- * Every ingredient is a trigonometric polynomial in tau: exact values on the lag grid by FFT,
- * and first and second derivatives anywhere for Newton's method.
- */
-struct delay_cost {
-    const struct prim__spectral *d;
-    bool shared;
-    size_t m;                        /* other sources */
-    const double *vr, *vi;           /* free: the cross-spectrum of r with s */
-    const double *kr, *ki;           /* shared: kappa, n + 1 frequencies */
-    const double *ar, *ai, *gr, *gi; /* alpha_k (and, shared, gamma_k), m x (n / 2 + 1) */
-    const double *H, *M;             /* m x m; M only for shared delays */
-    const double *il; /* the polynomials but kappa, four to a group (prim__spectral_pack4):
-                       * free g, alpha_0, ...; shared alpha_0, gamma_0, ... */
-    double *work;                    /* 6 m + 2 (n + 1) */
-    double ss;                       /* |s|^2 */
-    double sn2;                      /* s_N^2, 0 for odd n */
-};
-
-static void
-delay_cost_parts(const struct delay_cost *o, double tau, double num[3], double den[3])
-{
-    size_t nb = o->d->n / 2 + 1;
-    double a = PRIM_TAU * tau / (double)o->d->n, c1 = cos(a), s1 = sin(a);
-    den[0] = o->ss;
-    den[1] = den[2] = 0.0;
-    if (o->sn2 > 0.0) {
-        double sp = sin(PRIM_PI * tau);
-        den[0] -= o->sn2 * sp * sp;
-        den[1] = -o->sn2 * PRIM_PI * sin(PRIM_TAU * tau);
-        den[2] = -2.0 * PRIM_PI * PRIM_PI * o->sn2 * cos(PRIM_TAU * tau);
-    }
-    if (!o->shared) {
-        double g[3];
-        size_t m = o->m;
-        double *al = o->work, *tc = al + 3 * m, *ts = tc + nb;
-        if (m == 0) {
-            prim__spectral_trig_eval(o->d, o->vr, o->vi, nb, c1, s1, NULL, NULL, g);
-        } else {
-            /* g and the alphas four at a time (o->il, pack), the first four writing the
-             * table; a last group's spare lanes go to a scratch result. */
-            double spare[4][3];
-            for (size_t p0 = 0; p0 <= m; p0 += 4) {
-                double *out[4];
-                for (size_t u = 0; u < 4; u++) {
-                    size_t p = p0 + u;
-                    out[u] = p > m ? spare[u] : p == 0 ? g : al + 3 * (p - 1);
-                }
-                const double *il = o->il + 2 * p0 * nb;
-                if (p0 == 0)
-                    prim__spectral_trig_sum4_table(o->d, il, nb, c1, s1, tc, ts, out);
-                else
-                    prim__spectral_trig_sum4(o->d, il, nb, tc, ts, out);
-            }
-        }
-        num[0] = g[0] * g[0];
-        num[1] = 2.0 * g[0] * g[1];
-        num[2] = 2.0 * (g[1] * g[1] + g[0] * g[2]);
-        /* den = D - alpha^T H alpha */
-        for (size_t q = 0; q < m; q++) {
-            /* (H alpha)_q for derivative orders 0 and 1 (order 2 is not needed), a lane each. */
-            prim__v2d ha = {0.0, 0.0};
-            for (size_t r = 0; r < m; r++) {
-                double h = o->H[q * m + r];
-                ha += (prim__v2d){h, h} * prim__load2(al + 3 * r);
-            }
-            const double *aq = al + 3 * q;
-            den[0] -= aq[0] * ha[0];
-            den[1] -= 2.0 * aq[1] * ha[0];
-            den[2] -= 2.0 * (aq[2] * ha[0] + aq[1] * ha[1]);
-        }
-        return;
-    }
-    size_t m = o->m;
-    if (m == 0) {
-        prim__spectral_trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, NULL, NULL, num);
-        return;
-    }
-    /* One table of exp(i h theta tau) for every polynomial; al[3 q + k], ga[3 q + k]:
-     * alpha_q, gamma_q and their derivatives. */
-    double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
-    prim__spectral_trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
-    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack;
-     * spare lanes as above). */
-    double spare[4][3];
-    for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
-        double *out[4];
-        for (size_t u = 0; u < 4; u++) {
-            size_t p = p0 + u, q = p / 2;
-            out[u] = p >= 2 * m ? spare[u] : (p % 2 ? ga : al) + 3 * q;
-        }
-        prim__spectral_trig_sum4(o->d, o->il + 2 * p0 * nb, nb, tc, ts, out);
-    }
-    for (size_t q = 0; q < m; q++) {
-        /* (H gamma)_q for derivative orders 0, 1, 2, (M alpha)_q and (H alpha)_q for orders 0
-         * and 1 (order 2 is not needed); orders 0 and 1 a lane each. */
-        prim__v2d hg01 = {0.0, 0.0}, ma = hg01, ha = hg01;
-        double hg2 = 0.0;
-        for (size_t r = 0; r < m; r++) {
-            double h = o->H[q * m + r], mm = o->M[q * m + r];
-            prim__v2d hv = {h, h}, ar = prim__load2(al + 3 * r);
-            hg01 += hv * prim__load2(ga + 3 * r);
-            hg2 += h * ga[3 * r + 2];
-            ma += (prim__v2d){mm, mm} * ar;
-            ha += hv * ar;
-        }
-        double hg[3] = {hg01[0], hg01[1], hg2};
-        const double *aq = al + 3 * q;
-        num[0] += -2.0 * aq[0] * hg[0] + aq[0] * ma[0];
-        num[1] += -2.0 * (aq[1] * hg[0] + aq[0] * hg[1]) + 2.0 * aq[1] * ma[0];
-        num[2] += -2.0 * (aq[2] * hg[0] + 2.0 * aq[1] * hg[1] + aq[0] * hg[2]) +
-                  2.0 * (aq[2] * ma[0] + aq[1] * ma[1]);
-        den[0] -= aq[0] * ha[0];
-        den[1] -= 2.0 * aq[1] * ha[0];
-        den[2] -= 2.0 * (aq[2] * ha[0] + aq[1] * ha[1]);
-    }
-}
-
-/* F = -num / den and its derivatives; 0 where den vanishes (nothing new to explain). */
-static void
-delay_cost_eval(const struct delay_cost *o, double tau, double f[3])
-{
-    double u[3], dd[3];
-    delay_cost_parts(o, tau, u, dd);
-    if (!(dd[0] > 1e-12 * o->ss)) {
-        f[0] = f[1] = f[2] = 0.0;
-        return;
-    }
-    double q = u[1] * dd[0] - u[0] * dd[1];
-    double d2 = dd[0] * dd[0];
-    f[0] = -u[0] / dd[0];
-    f[1] = -q / d2;
-    f[2] = -((u[2] * dd[0] - u[0] * dd[2]) / d2 - 2.0 * dd[1] * q / (d2 * dd[0]));
-}
-
-static double
-delay_cost_value(const struct delay_cost *o, double tau)
-{
-    double f[3];
-    delay_cost_eval(o, tau, f);
-    return f[0];
-}
-
-/* A stationary point of F in (lo, hi) from x, where F and its derivatives are f0: Newton
- * steps, bisection when they leave the bracket or the curvature is not positive. */
-static double
-refine(const struct delay_cost *o, double x, const double f0[3], double lo, double hi)
-{
-    for (int it = 0; it < REFINE_STEPS; it++) {
-        double f[3] = {f0[0], f0[1], f0[2]};
-        if (it > 0)
-            delay_cost_eval(o, x, f);
-        if (f[1] > 0.0)
-            hi = x;
-        else
-            lo = x;
-        double xn = 0.5 * (lo + hi);
-        if (f[2] > 0.0) {
-            double t = x - f[1] / f[2];
-            if (t > lo && t < hi)
-                xn = t;
-        }
-        double step = fabs(xn - x);
-        x = xn;
-        if (step < 1e-9 || hi - lo < 1e-9)
-            break;
-    }
-    return x;
-}
-
-/*
- * The best delay for one 1-D problem, given F and its derivatives at the current delay
- * (f_cur): the best lag of grid (F on the n integer lags) when it is given and not within a
- * sample of the current delay, refined below one sample when polish is set (from the current
- * delay when the grid's best is near it); the current delay itself stays a candidate. Returns
- * it with its F in *f_best. F is evaluated once a point: it is most of a search's cost.
- */
-static double
-best_delay(const struct delay_cost *o, double tau_cur, const double f_cur[3], const double *grid,
-           bool polish, double *f_best)
-{
-    size_t n = o->d->n;
-    double best = tau_cur, fb = f_cur[0], x0 = tau_cur;
-    double f0[3] = {f_cur[0], f_cur[1], f_cur[2]};
-    if (grid) {
-        /* The first lowest lag; its value kept at hand, not loaded again at every lag. */
-        size_t mb = 0;
-        double low = grid[0];
-        for (size_t m = 1; m < n; m++)
-            if (grid[m] < low) {
-                low = grid[m];
-                mb = m;
-            }
-        double m = (double)mb, half = 0.5 * (double)n;
-        if (fabs(prim__spectral_wrap_delay(m - tau_cur + half, n) - half) > 1.0) {
-            x0 = m;
-            delay_cost_eval(o, m, f0);
-            if (f0[0] < fb) {
-                best = m;
-                fb = f0[0];
-            }
-        }
-    }
-    if (!polish) {
-        *f_best = fb;
-        return best;
-    }
-    double x = refine(o, x0, f0, x0 - 1.0, x0 + 1.0);
-    double fx = delay_cost_value(o, x);
-    if (fx < fb) {
-        best = x;
-        fb = fx;
-    }
-    *f_best = fb;
-    return best;
 }
 
 /* ---- The fit's workspace ------------------------------------------------------------------- */
@@ -694,7 +462,7 @@ solve_normal(struct fit *f, size_t m)
 /* ---- The delays step, for either fit --------------------------------------------------- */
 
 /*
- * The polynomials a delay's cost evaluates, four to a group in f->il (struct delay_cost's
+ * The polynomials a delay's cost evaluates, four to a group in f->il (struct prim__delay_cost's
  * il), a last group's spare lanes repeating its last polynomial: for free delays g (f->cr,
  * f->ci) and the m alphas (f->pr, f->pi), none when m is 0 (g is then evaluated alone); for
  * shared delays alpha_q and gamma_q (f->qr, f->qi) in turn. Once a search, for all of its
@@ -717,92 +485,6 @@ pack(struct fit *f, size_t m)
             }
         }
         prim__spectral_pack4(cr, ci, nb, f->il + 2 * p0 * nb);
-    }
-}
-
-/*
- * F on the integer lags for shared delays (where D = |s|^2), from the lag grids of kappa (kg)
- * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
- * tail's scalar arithmetic in its order.
- */
-PRIM__KERNEL static void
-shared_grid_cost(size_t n, size_t m, double ss, const double *kg, const double *H, const double *M,
-                 const double *const *ag, const double *const *gg, double *F)
-{
-    size_t lag = 0;
-    for (; lag + 4 <= n; lag += 4) {
-        prim__v4d num = PRIM__LOAD4(kg + lag), den = {ss, ss, ss, ss}, two = {2.0, 2.0, 2.0, 2.0};
-        for (size_t q = 0; q < m; q++) {
-            prim__v4d hg = {0.0, 0.0, 0.0, 0.0}, ma = hg, ha = hg;
-            for (size_t r = 0; r < m; r++) {
-                double h = H[q * m + r], mm = M[q * m + r];
-                prim__v4d hv = {h, h, h, h}, mv = {mm, mm, mm, mm}, ar = PRIM__LOAD4(ag[r] + lag);
-                hg += hv * PRIM__LOAD4(gg[r] + lag);
-                ma += mv * ar;
-                ha += hv * ar;
-            }
-            prim__v4d a = PRIM__LOAD4(ag[q] + lag);
-            num += a * (ma - two * hg);
-            den -= a * ha;
-        }
-        for (size_t u = 0; u < 4; u++)
-            F[lag + u] = den[u] > 1e-12 * ss ? -num[u] / den[u] : 0.0;
-    }
-    for (; lag < n; lag++) {
-        double num = kg[lag], den = ss;
-        for (size_t q = 0; q < m; q++) {
-            double hg = 0.0, ma = 0.0, ha = 0.0;
-            for (size_t r = 0; r < m; r++) {
-                hg += H[q * m + r] * gg[r][lag];
-                ma += M[q * m + r] * ag[r][lag];
-                ha += H[q * m + r] * ag[r][lag];
-            }
-            double a = ag[q][lag];
-            num += a * (ma - 2.0 * hg);
-            den -= a * ha;
-        }
-        F[lag] = den > 1e-12 * ss ? -num / den : 0.0;
-    }
-}
-
-/*
- * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
- * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
- * tail's scalar arithmetic in its order.
- */
-PRIM__KERNEL static void
-free_grid_cost(size_t n, size_t m, double ss, const double *g, const double *H,
-               const double *const *ag, double *F)
-{
-    size_t lag = 0;
-    for (; lag + 8 <= n; lag += 8) {
-        prim__v4d d0 = {ss, ss, ss, ss}, d1 = d0;
-        for (size_t q = 0; q < m; q++) {
-            prim__v4d h0 = {0.0, 0.0, 0.0, 0.0}, h1 = h0;
-            for (size_t t = 0; t < m; t++) {
-                double h = H[q * m + t];
-                prim__v4d hv = {h, h, h, h};
-                h0 += hv * PRIM__LOAD4(ag[t] + lag);
-                h1 += hv * PRIM__LOAD4(ag[t] + lag + 4);
-            }
-            d0 -= PRIM__LOAD4(ag[q] + lag) * h0;
-            d1 -= PRIM__LOAD4(ag[q] + lag + 4) * h1;
-        }
-        for (size_t u = 0; u < 4; u++) {
-            size_t l = lag + u;
-            F[l] = d0[u] > 1e-12 * ss ? -g[l] * g[l] / d0[u] : 0.0;
-            F[l + 4] = d1[u] > 1e-12 * ss ? -g[l + 4] * g[l + 4] / d1[u] : 0.0;
-        }
-    }
-    for (; lag < n; lag++) {
-        double den = ss;
-        for (size_t q = 0; q < m; q++) {
-            double ha = 0.0;
-            for (size_t t = 0; t < m; t++)
-                ha += H[q * m + t] * ag[t][lag];
-            den -= ag[q][lag] * ha;
-        }
-        F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
     }
 }
 
@@ -860,8 +542,8 @@ others_free(struct fit *f, const double *x, const double *A, const size_t *other
  * The best delay of source j in unit u given m other delayed sources, rows others[] of A
  * (and, for shared delays, of CA = C A; for them the unit's kappa polynomials and lag grids
  * are prepared, f->kr, f->ki and f->kgrid): the lag grid when grid is set, refined below one
- * sample when polish is set (best_delay). Returns 0 or PRIM_ENUMERIC, with the best delay,
- * its F (minus the energy it adds) and F at tau_cur.
+ * sample when polish is set (prim__delay_cost_best). Returns 0 or PRIM_ENUMERIC, with the best
+ * delay, its F (minus the energy it adds) and F at tau_cur.
  *
  * What does not depend on j (others_shared's H and M, others_free's H and residual) is made
  * when *ready is false, then *ready is set: searches against the same others (a greedy
@@ -897,7 +579,7 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
     }
     if (!f->shared)
         prim__spectral_cross(&f->d, f->V, s, f->cr, f->ci);
-    struct delay_cost o = {
+    struct prim__delay_cost o = {
         .d = &f->d,
         .shared = f->shared,
         .m = m,
@@ -941,17 +623,18 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
                 f->pvalid[pair] = true;
         }
         if (f->shared) {
-            shared_grid_cost(n, m, ss, f->kgrid + j * n, o.H, o.M, ag, gg, F);
+            prim__delay_cost_grid_shared(n, m, ss, f->kgrid + j * n, o.H, o.M, ag, gg, F);
         } else {
             prim__spectral_lag_grid(&f->d, f->cr, f->ci, nb, f->grid);
-            free_grid_cost(n, m, ss, f->grid, o.H, ag, F);
+            prim__delay_cost_grid_free(n, m, ss, f->grid, o.H, ag, F);
         }
     }
     pack(f, m);
     double fc[3];
-    delay_cost_eval(&o, tau_cur, fc);
+    prim__delay_cost_eval(&o, tau_cur, fc);
     *f_cur = fc[0];
-    *tau_best = prim__spectral_wrap_delay(best_delay(&o, tau_cur, fc, F, polish, f_best), n);
+    *tau_best =
+        prim__spectral_wrap_delay(prim__delay_cost_best(&o, tau_cur, fc, F, polish, f_best), n);
     return 0;
 }
 

@@ -2,6 +2,7 @@
 # learn: the methods: anechoic demixing, PCA, support vector regression, locally weighted
 # regression, and the trial (an action instance in the model's one frame).
 libprim_sources += files(
+  'delay_cost.c',
   'demix.c',
   'linalg.c',
   'lwlr.c',
