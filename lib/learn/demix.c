@@ -25,8 +25,8 @@
  *      the quadratic form u^T C u), evaluated exactly on the n integer lags by FFT (n a power
  *      of two, else a direct DFT) and refined below one sample by safeguarded Newton steps;
  *      the best candidate is taken only if it gains. In "global" iterations (the first
- *      GRID_FIRST and every GRID_EVERY-th) the lag grid is searched and, before the sweep,
- *      each signal's (row's) delays are re-assigned greedily from scratch (the source and
+ *      PRIM__FIT_GRID_FIRST and every PRIM__FIT_GRID_EVERY-th) the lag grid is searched and, before
+ * the sweep, each signal's (row's) delays are re-assigned greedily from scratch (the source and
  *      delay that explain most, then the one adding most, ...) and kept if they explain
  *      more; the other iterations only refine around the current delays.
  *   2. weights, per trial and signal, real least squares on the J delayed sources (shared:
@@ -66,6 +66,7 @@
 
 #include "delay_cost.h"
 #include "demix.h"
+#include "fit.h"
 #include "lanes.h"
 #include "linalg.h"
 #include "private.h"
@@ -75,14 +76,6 @@
 #define DEFAULT_MAX_ITERATIONS 300
 #define DEFAULT_TOLERANCE 1e-6
 #define DEFAULT_RESTARTS 4
-
-/* The global moves (the lag grid; for shared delays also the greedy re-assignment of a
- * signal's delays) in the first GRID_FIRST iterations and every GRID_EVERY-th. */
-#define GRID_FIRST 5
-#define GRID_EVERY 10
-
-/* The sources step's over-relaxation factor, in (0, 2). */
-#define OMEGA 1.6
 
 /* Starts of each single-source fit of the whitened start. */
 #define WHITE_TRIES 4
@@ -103,322 +96,6 @@
 #define FREE_FIT_ROUNDS 20
 #define FREE_FIT_TOLERANCE 1e-8
 
-/* ---- Small helpers ------------------------------------------------------------------------ */
-
-/* a * b without overflow, else false. */
-static bool
-mul_size(size_t a, size_t b, size_t *out)
-{
-    if (a != 0 && b > SIZE_MAX / a)
-        return false;
-    *out = a * b;
-    return true;
-}
-
-/* ---- The fit's workspace ------------------------------------------------------------------- */
-
-struct fit {
-    size_t R, I, n, J;
-    bool shared;
-    struct prim__spectral d;
-    double *xs;    /* R I n: rows in spectral coordinates */
-    double *xx;    /* R I: |x_ri|^2 */
-    double *C;     /* shared: I n n, the signals' Grams sum_r x_ri x_ri^T */
-    double *Ci;    /* shared: I, their traces */
-    double total;  /* |X|^2 */
-    double *start; /* J n: the principal components, restart 0's sources */
-    /* The state of a restart. */
-    double *S;   /* J n: sources, spectral */
-    double *tau; /* shared I J, free R I J */
-    double *w;   /* free: R I J weights */
-    double *Y;   /* shared: I J n, W_i^T X_i */
-    double *P;   /* shared: I J J, W_i^T W_i */
-    /* Saved for undoing an iteration, and the best restart. */
-    double *S_prev, *tau_prev, *w_prev;
-    double *S_best, *tau_best, *w_best;
-    double *hist, *hist_best;
-    /* Scratch. */
-    double *A;                 /* J n: the delayed sources of one signal or row */
-    double *B;                 /* J n */
-    double *G;                 /* (2J)^2 */
-    double *T;                 /* J J */
-    double *Z;                 /* J J */
-    double *rhs;               /* 2J */
-    double *sol;               /* 2J */
-    double *psd;               /* prim__linalg_psd_work_size(2J) */
-    double *cr, *ci;           /* n / 2 + 1 */
-    double *pr, *pi, *qr, *qi; /* J (n / 2 + 1): cross-spectra of the other sources */
-    double *kr, *ki;           /* J (n + 1): u^T C u of each source for the signal at hand */
-    double *kgrid;             /* J n: their lag grids */
-    double *grid;              /* n */
-    double *grids;             /* (2 J + 1) n */
-    double *pgrid;             /* 2 J J n: a greedy re-assignment's lag grids of the pairs of a
-                                * chosen delayed source k (and, shared, of C times it) with
-                                * source j, at [(k J + j) n] (and [(J J + k J + j) n]) */
-    bool *pvalid;              /* J J: which of them are made */
-    const double **gp;         /* 2 J: the lag grids of the others in a search */
-    double *work;              /* 6 J + 2 (n + 1) */
-    double *A2, *CA2;          /* J n: a signal's greedily re-assigned delayed sources */
-    double *tau2;              /* J */
-    double *il;                /* (4 J + 8) (n / 2 + 1): pack's groups */
-    double *spare;             /* 4 n: delayed's spare lanes */
-    double *rc;                /* 4 per delay (tau_count): the tau it was last rotated by
-                                * (NaN: none yet) and that tau's rot, for rotate_slot */
-    size_t *idx;               /* 2 J */
-    bool *used;                /* J */
-    double *V, *E;             /* n */
-    double *ep;                /* 2 max(I J, R I J for free): exp(i theta tau) */
-    double *cur;               /* 2 (I J or J) */
-    double *Nh;                /* free: 2 (nh + 2) J J normal matrices */
-    double *bh;                /* free: 2 (nh + 2) J right-hand sides */
-    double *block;             /* everything above */
-};
-
-static size_t
-tau_count(const struct fit *f)
-{
-    return f->shared ? f->I * f->J : f->R * f->I * f->J;
-}
-
-static void
-fit_fini(struct fit *f)
-{
-    free(f->idx);
-    free(f->pvalid);
-    free(f->gp);
-    free(f->used);
-    free(f->block);
-    prim__spectral_fini(&f->d);
-    memset(f, 0, sizeof(*f));
-}
-
-/* The arena: each array's size in doubles, in order. */
-static int
-fit_init(struct fit *f, size_t R, size_t I, size_t n, size_t J, bool shared, size_t max_hist)
-{
-    memset(f, 0, sizeof(*f));
-    f->R = R;
-    f->I = I;
-    f->n = n;
-    f->J = J;
-    f->shared = shared;
-    size_t rows, rn, taus, ijn, nn, inn = 0, ep;
-    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &rn) || !mul_size(I * J, n, &ijn) ||
-        !mul_size(n, n, &nn) || !mul_size(rows, J, &taus))
-        return PRIM_ENOMEM;
-    if (shared && !mul_size(I, nn, &inn))
-        return PRIM_ENOMEM;
-    if (shared)
-        taus = I * J;
-    ep = shared ? I * J : J;
-    size_t nh = (n - 1) / 2, jj = J * J, m2 = 4 * jj;
-    size_t sizes[] = {
-        rn,                                /* xs */
-        rows,                              /* xx */
-        inn,                               /* C */
-        shared ? I : 0,                    /* Ci */
-        J * n,                             /* start */
-        J * n,                             /* S */
-        taus,                              /* tau */
-        shared ? 0 : taus,                 /* w */
-        shared ? ijn : 0,                  /* Y */
-        shared ? I * jj : 0,               /* P */
-        J * n,                             /* S_prev */
-        taus,                              /* tau_prev */
-        shared ? 0 : taus,                 /* w_prev */
-        J * n,                             /* S_best */
-        taus,                              /* tau_best */
-        shared ? 0 : taus,                 /* w_best */
-        max_hist,                          /* hist */
-        max_hist,                          /* hist_best */
-        J * n,                             /* A */
-        J * n,                             /* B */
-        m2,                                /* G */
-        jj,                                /* T */
-        jj,                                /* Z */
-        2 * J,                             /* rhs */
-        2 * J,                             /* sol */
-        prim__linalg_psd_work_size(2 * J), /* psd */
-        n / 2 + 1,                         /* cr */
-        n / 2 + 1,                         /* ci */
-        J * (n / 2 + 1),                   /* pr */
-        J * (n / 2 + 1),                   /* pi */
-        J * (n / 2 + 1),                   /* qr */
-        J * (n / 2 + 1),                   /* qi */
-        J * (n + 1),                       /* kr */
-        J * (n + 1),                       /* ki */
-        J * n,                             /* kgrid */
-        n,                                 /* grid */
-        (2 * J + 1) * n,                   /* grids */
-        2 * jj * n,                        /* pgrid */
-        6 * J + 2 * (n + 1),               /* work */
-        J * n,                             /* A2 */
-        J * n,                             /* CA2 */
-        J,                                 /* tau2 */
-        (4 * J + 8) * (n / 2 + 1),         /* il */
-        4 * n,                             /* spare */
-        4 * taus,                          /* rc */
-        n,                                 /* V */
-        n,                                 /* E */
-        2 * ep,                            /* ep */
-        2 * ep,                            /* cur */
-        shared ? 0 : 2 * (nh + 2) * jj,    /* Nh */
-        shared ? 0 : 2 * (nh + 2) * J,     /* bh */
-        2 * n,                             /* cs */
-        2 * n,                             /* tw */
-    };
-    size_t total = 0;
-    for (size_t k = 0; k < PRIM_ARRAY_SIZE(sizes); k++) {
-        if (sizes[k] > SIZE_MAX / sizeof(double) - total)
-            return PRIM_ENOMEM;
-        total += sizes[k];
-    }
-    double *p = prim__calloc(total, sizeof(double)), *cs, *tw;
-    if (!p)
-        return PRIM_ENOMEM;
-    f->block = p;
-    double **dest[] = {
-        &f->xs,       &f->xx,     &f->C,     &f->Ci,        &f->start,    &f->S,      &f->tau,
-        &f->w,        &f->Y,      &f->P,     &f->S_prev,    &f->tau_prev, &f->w_prev, &f->S_best,
-        &f->tau_best, &f->w_best, &f->hist,  &f->hist_best, &f->A,        &f->B,      &f->G,
-        &f->T,        &f->Z,      &f->rhs,   &f->sol,       &f->psd,      &f->cr,     &f->ci,
-        &f->pr,       &f->pi,     &f->qr,    &f->qi,        &f->kr,       &f->ki,     &f->kgrid,
-        &f->grid,     &f->grids,  &f->pgrid, &f->work,      &f->A2,       &f->CA2,    &f->tau2,
-        &f->il,       &f->spare,  &f->rc,    &f->V,         &f->E,        &f->ep,     &f->cur,
-        &f->Nh,       &f->bh,     &cs,       &tw,
-    };
-    static_assert(PRIM_ARRAY_SIZE(dest) == PRIM_ARRAY_SIZE(sizes), "one pointer a size");
-    for (size_t k = 0; k < PRIM_ARRAY_SIZE(dest); k++) {
-        *dest[k] = p;
-        p += sizes[k];
-    }
-    f->idx = prim__calloc2(2, J, sizeof(*f->idx));
-    f->used = prim__calloc(J, sizeof(*f->used));
-    f->pvalid = prim__calloc2(J, J, sizeof(*f->pvalid));
-    f->gp = prim__calloc2(2, J, sizeof(*f->gp));
-    if (!f->idx || !f->used || !f->pvalid || !f->gp)
-        return PRIM_ENOMEM;
-    prim__spectral_init(&f->d, n, cs);
-    for (size_t k = 0; k < taus; k++)
-        f->rc[4 * k] = (double)NAN;
-    return prim__spectral_init_fft(&f->d, tw);
-}
-
-/* Rows to spectral coordinates, their energies, and (shared) the Grams. */
-static void
-fit_load(struct fit *f, const double *x)
-{
-    size_t n = f->n, rows = f->R * f->I;
-    f->total = 0.0;
-    for (size_t row = 0; row < rows; row++) {
-        double *z = f->xs + row * n;
-        prim__spectral_forward(&f->d, x + row * n, z);
-        f->xx[row] = prim__linalg_dot(z, z, n);
-        f->total += f->xx[row];
-    }
-    if (!f->shared)
-        return;
-    for (size_t i = 0; i < f->I; i++) {
-        double *C = f->C + i * n * n;
-        for (size_t r = 0; r < f->R; r++) {
-            const double *z = f->xs + (r * f->I + i) * n;
-            for (size_t a = 0; a < n; a++)
-                prim__linalg_axpy(z[a], z + a, C + a * n + a, n - a);
-        }
-        for (size_t a = 0; a < n; a++)
-            for (size_t b = a + 1; b < n; b++)
-                C[b * n + a] = C[a * n + b];
-        f->Ci[i] = prim__linalg_trace(C, n);
-    }
-}
-
-/*
- * The start of restart 0: the top J eigenvectors of X^T X over all rows, the right singular
- * vectors prim__pca_fit returns. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
- */
-static int
-fit_pca_start(struct fit *f)
-{
-    size_t n = f->n;
-    int status = 0;
-    double *xtx = prim__calloc2(n, n, sizeof(*xtx));
-    double *lambda = prim__calloc(n, sizeof(*lambda));
-    if (!xtx || !lambda) {
-        status = PRIM_ENOMEM;
-        goto out;
-    }
-    if (f->shared) {
-        for (size_t i = 0; i < f->I; i++)
-            prim__linalg_axpy(1.0, f->C + i * n * n, xtx, n * n);
-    } else {
-        for (size_t row = 0; row < f->R * f->I; row++) {
-            const double *z = f->xs + row * n;
-            for (size_t a = 0; a < n; a++)
-                prim__linalg_axpy(z[a], z + a, xtx + a * n + a, n - a);
-        }
-    }
-    if ((status = prim__linalg_sym_eigen('L', n, xtx, lambda)))
-        goto out;
-    for (size_t j = 0; j < f->J; j++)
-        memcpy(f->start + j * n, xtx + (n - 1 - j) * n, n * sizeof(double));
-out:
-    free(lambda);
-    free(xtx);
-    return status;
-}
-
-/*
- * out = R(tau) z for the fit's delay k (f->tau[k]): a delay is rotated by many times between
- * its changes (every weights step, every delays step, the cost), so its trigonometric
- * functions are kept with the tau they are of, compared bit for bit.
- */
-static void
-slot_rot(struct fit *f, size_t k, struct prim__spectral_rot *r)
-{
-    double tau = f->tau[k], *c = f->rc + 4 * k;
-    if (memcmp(&c[0], &tau, sizeof(tau)) != 0) {
-        prim__spectral_rot_of(&f->d, tau, r);
-        c[0] = tau;
-        c[1] = r->c1;
-        c[2] = r->s1;
-        c[3] = r->cn;
-    }
-    *r = (struct prim__spectral_rot){c[1], c[2], c[3]};
-}
-
-static void
-rotate_slot(struct fit *f, const double *z, size_t k, double *out)
-{
-    struct prim__spectral_rot r;
-    slot_rot(f, k, &r);
-    prim__spectral_rotate_by(&f->d, z, &r, out);
-}
-
-/*
- * A (J x n) <- the sources delayed by the fit's delays k0 .. k0 + J - 1, four at a time
- * (prim__spectral_rotate4_by; a last group of two or three has its spare lanes written to
- * f->spare).
- */
-static void
-delayed(struct fit *f, size_t k0, double *A)
-{
-    size_t n = f->n, J = f->J, j = 0;
-    for (; j + 2 <= J; j += 4) {
-        const double *z[4];
-        struct prim__spectral_rot r[4];
-        double *out[4];
-        for (size_t u = 0; u < 4; u++) {
-            size_t q = j + u < J ? j + u : J - 1;
-            z[u] = f->S + q * n;
-            slot_rot(f, k0 + q, &r[u]);
-            out[u] = j + u < J ? A + q * n : f->spare + u * n;
-        }
-        prim__spectral_rotate4_by(&f->d, z, r, out);
-    }
-    for (; j < J; j++)
-        rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
-}
-
 /*
  * The units of a fit, what a delays step fits at a time: for shared delays the I signals
  * (unit i, its Gram C_i over all trials), for free delays the R I rows (unit r I + i, one
@@ -431,7 +108,7 @@ struct unit {
 };
 
 static struct unit
-unit_of(const struct fit *f, size_t u)
+unit_of(const struct prim__fit *f, size_t u)
 {
     struct unit v = {u * f->J, NULL, NULL};
     if (f->shared)
@@ -439,24 +116,6 @@ unit_of(const struct fit *f, size_t u)
     else
         v.x = f->xs + u * f->n;
     return v;
-}
-
-/* A (J x n) <- the sources delayed as for unit u: signal u or row u. */
-static void
-unit_delayed(struct fit *f, size_t u, double *A)
-{
-    delayed(f, u * f->J, A);
-}
-
-/* Solves the real symmetric m x m system in f->G with right-hand side f->rhs into f->sol. */
-static int
-solve_normal(struct fit *f, size_t m)
-{
-    int status = prim__linalg_psd_inverse(m, f->G, f->psd);
-    if (status)
-        return status;
-    prim__linalg_sym_mul(m, f->G, f->rhs, f->sol);
-    return 0;
 }
 
 /* ---- The delays step, for either fit --------------------------------------------------- */
@@ -469,7 +128,7 @@ solve_normal(struct fit *f, size_t m)
  * evaluations.
  */
 static void
-pack(struct fit *f, size_t m)
+pack(struct prim__fit *f, size_t m)
 {
     size_t nb = f->n / 2 + 1, count = f->shared ? 2 * m : m > 0 ? m + 1 : 0;
     for (size_t p0 = 0; p0 < count; p0 += 4) {
@@ -490,7 +149,7 @@ pack(struct fit *f, size_t m)
 
 /* The others' Gram inverse H = (A_o A_o^T)^-1 into f->T. Returns 0 or PRIM_ENUMERIC. */
 static int
-others_gram_inverse(struct fit *f, const double *A, const size_t *others, size_t m)
+others_gram_inverse(struct prim__fit *f, const double *A, const size_t *others, size_t m)
 {
     prim__linalg_gram(A, A, others, m, f->n, f->T);
     return m > 0 ? prim__linalg_psd_inverse(m, f->T, f->psd) : 0;
@@ -502,7 +161,8 @@ others_gram_inverse(struct fit *f, const double *A, const size_t *others, size_t
  * into f->G. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-others_shared(struct fit *f, const double *A, const double *CA, const size_t *others, size_t m)
+others_shared(struct prim__fit *f, const double *A, const double *CA, const size_t *others,
+              size_t m)
 {
     int status = others_gram_inverse(f, A, others, m);
     if (status || m == 0)
@@ -520,7 +180,7 @@ others_shared(struct fit *f, const double *A, const double *CA, const size_t *ot
  * row's residual after them, r = x - A_o^T H A_o x, into f->V. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-others_free(struct fit *f, const double *x, const double *A, const size_t *others, size_t m)
+others_free(struct prim__fit *f, const double *x, const double *A, const size_t *others, size_t m)
 {
     size_t n = f->n;
     double *r = f->V, *beta = f->sol, *b = f->rhs;
@@ -552,7 +212,7 @@ others_free(struct fit *f, const double *x, const double *A, const size_t *other
  * come from stay as they are (the greedy re-assignments).
  */
 static int
-delay_search(struct fit *f, const struct unit *u, const double *A, const double *CA, size_t j,
+delay_search(struct prim__fit *f, const struct unit *u, const double *A, const double *CA, size_t j,
              const size_t *others, size_t m, double tau_cur, bool grid, bool polish, bool cached,
              bool *ready, double *tau_best, double *f_best, double *f_cur)
 {
@@ -644,7 +304,7 @@ delay_search(struct fit *f, const struct unit *u, const double *A, const double 
  * Returns 0 or PRIM_ENUMERIC.
  */
 static int
-explained(struct fit *f, const struct unit *u, const double *A, const double *CA, double *e)
+explained(struct prim__fit *f, const struct unit *u, const double *A, const double *CA, double *e)
 {
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->Z, *b = f->E, v = 0.0;
@@ -676,7 +336,7 @@ explained(struct fit *f, const struct unit *u, const double *A, const double *CA
  * shared delays only the chosen one. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-greedy_reassign(struct fit *f, const struct unit *u, double *A, double *CA, size_t first)
+greedy_reassign(struct prim__fit *f, const struct unit *u, double *A, double *CA, size_t first)
 {
     size_t n = f->n, J = f->J;
     double *A2 = f->A2, *CA2 = f->CA2, *tau2 = f->tau2, e_cur;
@@ -742,13 +402,13 @@ greedy_reassign(struct fit *f, const struct unit *u, double *A, double *CA, size
  * in CA. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool reassign,
+unit_delays(struct prim__fit *f, size_t unit, double *A, double *CA, bool grid, bool reassign,
             bool thorough)
 {
     size_t n = f->n, J = f->J;
     size_t *others = f->idx + J;
     struct unit u = unit_of(f, unit);
-    unit_delayed(f, unit, A);
+    prim__fit_delayed(f, unit, A);
     if (f->shared) {
         for (size_t k = 0; k < J; k++) {
             prim__linalg_sym_mul(n, u.C, A + k * n, CA + k * n);
@@ -777,7 +437,7 @@ unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool r
         if (!(fb < fc))
             continue;
         *tau = t;
-        rotate_slot(f, f->S + j * n, u.k0 + j, A + j * n);
+        prim__fit_rotate_slot(f, f->S + j * n, u.k0 + j, A + j * n);
         if (f->shared)
             prim__linalg_sym_mul(n, u.C, A + j * n, CA + j * n);
     }
@@ -792,7 +452,7 @@ unit_delays(struct fit *f, size_t unit, double *A, double *CA, bool grid, bool r
  * <Y_i, A>. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-signal_weights(struct fit *f, size_t i, const double *A, const double *B, double *cost)
+signal_weights(struct prim__fit *f, size_t i, const double *A, const double *B, double *cost)
 {
     size_t n = f->n, J = f->J;
     double *G = f->G, *T = f->T, *Z = f->Z;
@@ -827,13 +487,13 @@ signal_weights(struct fit *f, size_t i, const double *A, const double *B, double
 
 /* The weights step, implicitly: Y, P and the cost. Returns 0 or PRIM_ENUMERIC. */
 static int
-shared_weights(struct fit *f, double *cost)
+shared_weights(struct prim__fit *f, double *cost)
 {
     size_t n = f->n, J = f->J;
     double total = 0.0;
     for (size_t i = 0; i < f->I; i++) {
         const double *C = f->C + i * n * n;
-        unit_delayed(f, i, f->A);
+        prim__fit_delayed(f, i, f->A);
         for (size_t j = 0; j < J; j++)
             prim__linalg_sym_mul(n, C, f->A + j * n, f->B + j * n);
         double c;
@@ -851,13 +511,13 @@ shared_weights(struct fit *f, double *cost)
  * + <P_i, A_i A_i^T>, where the sources step left it (clamped at 0).
  */
 static double
-shared_cost_fixed(struct fit *f)
+shared_cost_fixed(struct prim__fit *f)
 {
     size_t n = f->n, J = f->J;
     double total = 0.0;
     for (size_t i = 0; i < f->I; i++) {
         const double *P = f->P + i * J * J, *Y = f->Y + i * J * n;
-        unit_delayed(f, i, f->A);
+        prim__fit_delayed(f, i, f->A);
         double c = f->Ci[i];
         for (size_t j = 0; j < J; j++) {
             const double *a = f->A + j * n;
@@ -873,7 +533,7 @@ shared_cost_fixed(struct fit *f)
 
 /* The sources step from Y and P. Returns 0 or PRIM_ENUMERIC. */
 static int
-shared_sources(struct fit *f)
+shared_sources(struct prim__fit *f)
 {
     size_t n = f->n, J = f->J, I = f->I, J2 = 2 * J;
     double *G = f->G, *rhs = f->rhs, *sol = f->sol;
@@ -887,7 +547,7 @@ shared_sources(struct fit *f)
         for (size_t j = 0; j < J; j++)
             rhs[j] += f->Y[(i * J + j) * n];
     }
-    if ((status = solve_normal(f, J)))
+    if ((status = prim__fit_solve_normal(f, J)))
         return status;
     for (size_t j = 0; j < J; j++)
         f->S[j * n] = sol[j];
@@ -920,7 +580,7 @@ shared_sources(struct fit *f)
                 }
             }
         }
-        if ((status = solve_normal(f, J2)))
+        if ((status = prim__fit_solve_normal(f, J2)))
             return status;
         for (size_t j = 0; j < J; j++) {
             f->S[j * n + 2 * h - 1] = sol[j];
@@ -947,7 +607,7 @@ shared_sources(struct fit *f)
                     G[j * J + k] += P[j * J + k] * cj * cos(PRIM_PI * f->tau[i * J + k]);
             }
         }
-        if ((status = solve_normal(f, J)))
+        if ((status = prim__fit_solve_normal(f, J)))
             return status;
         for (size_t j = 0; j < J; j++)
             f->S[j * n + n - 1] = sol[j];
@@ -961,7 +621,7 @@ shared_sources(struct fit *f)
  * Returns 0 or PRIM_ENUMERIC.
  */
 static int
-shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
+shared_delays(struct prim__fit *f, bool grid, bool reassign, double *cost)
 {
     double total = 0.0, *A = f->A, *CA = f->B;
     for (size_t i = 0; i < f->I; i++) {
@@ -979,14 +639,14 @@ shared_delays(struct fit *f, bool grid, bool reassign, double *cost)
 
 /* The weights step, row by row, and the cost. Returns 0 or PRIM_ENUMERIC. */
 static int
-free_weights(struct fit *f, double *cost)
+free_weights(struct prim__fit *f, double *cost)
 {
     size_t n = f->n, J = f->J;
     double total = 0.0;
     for (size_t row = 0; row < f->R * f->I; row++) {
         double *A = f->A, *G = f->G, *b = f->rhs, *w = f->w + row * J;
         const double *x = f->xs + row * n;
-        unit_delayed(f, row, A);
+        prim__fit_delayed(f, row, A);
         for (size_t j = 0; j < J; j++)
             b[j] = prim__linalg_dot(A + j * n, x, n);
         prim__linalg_gram(A, A, NULL, J, n, G);
@@ -1002,7 +662,7 @@ free_weights(struct fit *f, double *cost)
 
 /* The sources step over all rows, each with its own delays. Returns 0 or PRIM_ENUMERIC. */
 static int
-free_sources(struct fit *f)
+free_sources(struct prim__fit *f)
 {
     size_t n = f->n, J = f->J, J2 = 2 * J, nh = f->d.nh, jj = J * J;
     /* Nh[h] holds the complex J x J normal matrix of harmonic h as (re, im) pairs, h = 0 ..
@@ -1066,7 +726,7 @@ free_sources(struct fit *f)
                 for (size_t k = 0; k < J; k++)
                     G[j * J + k] = N[2 * (j * J + k)];
             }
-            if ((status = solve_normal(f, J)))
+            if ((status = prim__fit_solve_normal(f, J)))
                 return status;
             for (size_t j = 0; j < J; j++)
                 f->S[j * n + (h == 0 ? 0 : n - 1)] = f->sol[j];
@@ -1086,7 +746,7 @@ free_sources(struct fit *f)
                 G[k * J2 + J + j] = ni;
             }
         }
-        if ((status = solve_normal(f, J2)))
+        if ((status = prim__fit_solve_normal(f, J2)))
             return status;
         for (size_t j = 0; j < J; j++) {
             f->S[j * n + 2 * h - 1] = f->sol[j];
@@ -1102,7 +762,7 @@ free_sources(struct fit *f)
  * by refinement. The weights are stale afterwards. Returns 0 or PRIM_ENUMERIC.
  */
 static int
-free_delays(struct fit *f, bool global, bool thorough)
+free_delays(struct prim__fit *f, bool global, bool thorough)
 {
     for (size_t row = 0; row < f->R * f->I; row++) {
         int status = unit_delays(f, row, f->A, NULL, global, global, thorough);
@@ -1115,117 +775,49 @@ free_delays(struct fit *f, bool global, bool thorough)
 /* ---- Restarts ------------------------------------------------------------------------------ */
 
 static int
-fit_weights_step(struct fit *f, double *cost)
+fit_weights_step(struct prim__fit *f, double *cost)
 {
     return f->shared ? shared_weights(f, cost) : free_weights(f, cost);
 }
 
-static void
-fit_save(struct fit *f, double *S, double *tau, double *w)
-{
-    memcpy(S, f->S, f->J * f->n * sizeof(*S));
-    memcpy(tau, f->tau, tau_count(f) * sizeof(*tau));
-    if (!f->shared)
-        memcpy(w, f->w, tau_count(f) * sizeof(*w));
-}
-
-static void
-fit_restore(struct fit *f, const double *S, const double *tau, const double *w)
-{
-    memcpy(f->S, S, f->J * f->n * sizeof(*S));
-    memcpy(f->tau, tau, tau_count(f) * sizeof(*tau));
-    if (!f->shared)
-        memcpy(f->w, w, tau_count(f) * sizeof(*w));
-}
-
-/*
- * Unit norm for every source, the scale into the weights (shared delays: Y and P, which
- * stand for them; free delays: w). A source the step set to zero (none of its weights is
- * non-zero) gets its previous coordinates back.
- */
-static void
-fit_normalize(struct fit *f)
-{
-    size_t n = f->n, J = f->J;
-    for (size_t j = 0; j < J; j++) {
-        double *s = f->S + j * n;
-        double nu = sqrt(prim__linalg_dot(s, s, n));
-        if (!(nu > DBL_MIN) || !isfinite(nu)) {
-            memcpy(s, f->S_prev + j * n, n * sizeof(*s));
-            continue;
-        }
-        for (size_t k = 0; k < n; k++)
-            s[k] /= nu;
-        if (!f->shared) {
-            for (size_t row = 0; row < f->R * f->I; row++)
-                f->w[row * J + j] *= nu;
-            continue;
-        }
-        for (size_t i = 0; i < f->I; i++) {
-            double *y = f->Y + (i * J + j) * n, *P = f->P + i * J * J;
-            for (size_t k = 0; k < n; k++)
-                y[k] *= nu;
-            for (size_t k = 0; k < J; k++) {
-                P[j * J + k] *= nu;
-                P[k * J + j] *= nu;
-            }
-        }
-    }
-}
-
-/*
- * The sources step over-relaxed: S_prev + OMEGA (S_LS - S_prev). With the weights and delays
- * fixed the cost is a convex quadratic in the sources, so any factor in (0, 2) still lowers
- * it (by 1 - (1 - OMEGA)^2 of the exact step's decrease); beyond 1 it moves faster along the
- * narrow valleys where alternating least squares crawls.
- */
-static void
-over_relax(struct fit *f)
-{
-    /* One source converges in a few plain steps; relaxing it would only make it ring. */
-    if (f->J == 1)
-        return;
-    for (size_t k = 0; k < f->J * f->n; k++)
-        f->S[k] = f->S_prev[k] + OMEGA * (f->S[k] - f->S_prev[k]);
-}
-
 /* Runs one restart from f->S and zero delays (or f->tau); its history into f->hist. */
 static int
-fit_restart(struct fit *f, const struct prim__demix_options *opt, int restart, int max_it,
+fit_restart(struct prim__fit *f, const struct prim__demix_options *opt, int restart, int max_it,
             double tol, bool keep_tau, double *cost_out, size_t *n_hist)
 {
     double cost;
     size_t nh = 0;
     if (!keep_tau)
-        memset(f->tau, 0, tau_count(f) * sizeof(*f->tau));
+        memset(f->tau, 0, prim__fit_tau_count(f) * sizeof(*f->tau));
     int status = fit_weights_step(f, &cost);
     if (status)
         return status;
     for (int it = 1; it <= max_it; it++) {
-        fit_save(f, f->S_prev, f->tau_prev, f->w_prev);
+        prim__fit_save(f, f->S_prev, f->tau_prev, f->w_prev);
         double c;
         if (f->shared) {
             /* Delays first (they need only the Grams) with the weights the sources step
              * needs; the cost is that of the new sources with those weights. */
             double c0;
-            bool global = it <= GRID_FIRST || it % GRID_EVERY == 0;
+            bool global = it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0;
             if ((status = shared_delays(f, global, global, &c0)) || (status = shared_sources(f)))
                 return status;
-            over_relax(f);
-            fit_normalize(f);
+            prim__fit_over_relax(f);
+            prim__fit_normalize(f);
             c = shared_cost_fixed(f);
         } else {
             if ((status = free_sources(f)))
                 return status;
-            over_relax(f);
-            fit_normalize(f);
-            if ((status = free_delays(f, it <= GRID_FIRST || it % GRID_EVERY == 0, false)) ||
+            prim__fit_over_relax(f);
+            prim__fit_normalize(f);
+            if ((status = free_delays(
+                     f, it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0, false)) ||
                 (status = free_weights(f, &c)))
                 return status;
         }
         if (!(c <= cost)) {
             /* Rounding (or a non-finite value): undo the iteration and stop. */
-            fit_restore(f, f->S_prev, f->tau_prev, f->w_prev);
+            prim__fit_restore(f, f->S_prev, f->tau_prev, f->w_prev);
             break;
         }
         f->hist[nh++] = c;
@@ -1247,12 +839,12 @@ fit_restart(struct fit *f, const struct prim__demix_options *opt, int restart, i
  * reduced by that source's least-squares contribution. Writes f->S and f->tau.
  */
 static int
-deflation_start(struct fit *f, int max_it, double tol)
+deflation_start(struct prim__fit *f, int max_it, double tol)
 {
     size_t n = f->n, J = f->J, I = f->I, R = f->R, rows = R * I;
-    struct fit g;
+    struct prim__fit g;
     struct prim__demix_options quiet = {0};
-    int status = fit_init(&g, R, I, n, 1, f->shared, (size_t)max_it);
+    int status = prim__fit_init(&g, R, I, n, 1, f->shared, (size_t)max_it);
     if (status)
         goto out;
     if (f->shared) {
@@ -1263,7 +855,7 @@ deflation_start(struct fit *f, int max_it, double tol)
         memcpy(g.xx, f->xx, rows * sizeof(double));
     }
     for (size_t j = 0; j < J; j++) {
-        if ((status = fit_pca_start(&g)))
+        if ((status = prim__fit_pca_start(&g)))
             goto out;
         memcpy(g.S, g.start, n * sizeof(double));
         double cost;
@@ -1301,13 +893,13 @@ deflation_start(struct fit *f, int max_it, double tol)
         }
     }
 out:
-    fit_fini(&g);
+    prim__fit_fini(&g);
     return status;
 }
 
 /* Random unit sources for restart r. */
 static void
-random_start(struct fit *f, uint64_t seed)
+random_start(struct prim__fit *f, uint64_t seed)
 {
     struct prim__random g;
     prim__random_seed(&g, seed);
@@ -1327,7 +919,7 @@ random_start(struct fit *f, uint64_t seed)
  * PCA and deflation restarts), its delays copied to every trial. Writes f->S and f->tau.
  */
 static int
-shared_start(struct fit *f, const struct prim__demix_data *data,
+shared_start(struct prim__fit *f, const struct prim__demix_data *data,
              const struct prim__demix_options *opt)
 {
     struct prim__demix_options o = *opt;
@@ -1355,13 +947,13 @@ shared_start(struct fit *f, const struct prim__demix_data *data,
  * f->S and f->tau. Returns 0, PRIM_ENUMERIC or PRIM_ENOMEM.
  */
 static int
-whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
+whitened_start(struct prim__fit *f, int max_it, double tol, uint64_t seed)
 {
     size_t n = f->n, J = f->J, I = f->I, R = f->R;
-    struct fit g;
+    struct prim__fit g;
     struct prim__demix_options quiet = {0};
     double *V = prim__calloc2(n, n, sizeof(double)), *lambda = prim__calloc(n, sizeof(double));
-    int status = fit_init(&g, R, I, n, 1, true, (size_t)max_it);
+    int status = prim__fit_init(&g, R, I, n, 1, true, (size_t)max_it);
     if (!status && (!V || !lambda))
         status = PRIM_ENOMEM;
     if (status)
@@ -1383,7 +975,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         double best = HUGE_VAL;
         for (int t = 0; t < WHITE_TRIES; t++) {
             if (t == 0) {
-                if ((status = fit_pca_start(&g)))
+                if ((status = prim__fit_pca_start(&g)))
                     goto out;
                 memcpy(g.S, g.start, n * sizeof(double));
             } else {
@@ -1421,7 +1013,7 @@ whitened_start(struct fit *f, int max_it, double tol, uint64_t seed)
         }
     }
 out:
-    fit_fini(&g);
+    prim__fit_fini(&g);
     free(lambda);
     free(V);
     return status;
@@ -1432,12 +1024,12 @@ out:
  * times the mean energy of the signal's delayed sources (0: none).
  */
 static int
-shared_final_weights(struct fit *f, double ridge, double *weights)
+shared_final_weights(struct prim__fit *f, double ridge, double *weights)
 {
     size_t n = f->n, J = f->J;
     for (size_t i = 0; i < f->I; i++) {
         double *A = f->A, *G = f->G, *b = f->rhs, energy = 0.0;
-        unit_delayed(f, i, A);
+        prim__fit_delayed(f, i, A);
         prim__linalg_gram(A, A, NULL, J, n, G);
         for (size_t j = 0; j < J; j++)
             energy += G[j * J + j] / (double)J;
@@ -1456,50 +1048,6 @@ shared_final_weights(struct fit *f, double ridge, double *weights)
     return 0;
 }
 
-/* |X - Xhat|^2 of the state with the given weights, explicitly, row by row. */
-static double
-fit_cost(struct fit *f, const double *weights)
-{
-    size_t n = f->n, J = f->J;
-    double total = 0.0;
-    for (size_t i = 0; i < f->I; i++) {
-        if (f->shared)
-            unit_delayed(f, i, f->A);
-        for (size_t r = 0; r < f->R; r++) {
-            size_t row = r * f->I + i;
-            if (!f->shared)
-                unit_delayed(f, row, f->A);
-            double *e = f->E;
-            memcpy(e, f->xs + row * n, n * sizeof(*e));
-            for (size_t j = 0; j < J; j++)
-                prim__linalg_axpy(-weights[row * J + j], f->A + j * n, e, n);
-            total += prim__linalg_dot(e, e, n);
-        }
-    }
-    return total;
-}
-
-/*
- * What every fit checks of its data and its number of sources J, for PRIM_EINVAL (no trials,
- * signals or sources, fewer than 4 samples or more than INT32_MAX / 4, more sources than
- * samples), PRIM_ENOMEM (the arrays' sizes overflow) and PRIM_ENUMERIC (a sample is not
- * finite), in that order; on success the number of weights, R I J, into *n_weights.
- */
-static int
-check_data(const struct prim__demix_data *data, size_t J, size_t *n_weights)
-{
-    size_t R = data->n_trials, I = data->n_signals, n = data->n_samples;
-    if (R == 0 || I == 0 || n < 4 || J == 0 || J > n || n > (size_t)INT32_MAX / 4)
-        return PRIM_EINVAL;
-    size_t rows, count, nw;
-    if (!mul_size(R, I, &rows) || !mul_size(rows, n, &count) || !mul_size(rows, J, &nw))
-        return PRIM_ENOMEM;
-    if (!prim__all_finite(data->x, count))
-        return PRIM_ENUMERIC;
-    *n_weights = nw;
-    return 0;
-}
-
 int
 prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_options *opt,
                 struct prim__demix_model *out)
@@ -1510,19 +1058,19 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
         !isfinite(opt->tolerance))
         return PRIM_EINVAL;
     size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = opt->n_sources, nw;
-    int status = check_data(data, J, &nw);
+    int status = prim__fit_check_data(data, J, &nw);
     if (status)
         return status;
     int max_it = opt->max_iterations ? opt->max_iterations : DEFAULT_MAX_ITERATIONS;
     int restarts = opt->restarts ? opt->restarts : DEFAULT_RESTARTS;
     double tol = opt->tolerance > 0.0 ? opt->tolerance : DEFAULT_TOLERANCE;
 
-    struct fit f;
+    struct prim__fit f;
     struct prim__demix_model m = {0};
-    if ((status = fit_init(&f, R, I, n, J, opt->shared_delays, (size_t)max_it)))
+    if ((status = prim__fit_init(&f, R, I, n, J, opt->shared_delays, (size_t)max_it)))
         goto fail;
-    fit_load(&f, data->x);
-    if ((status = fit_pca_start(&f)))
+    prim__fit_load(&f, data->x);
+    if ((status = prim__fit_pca_start(&f)))
         goto fail;
 
     double best = HUGE_VAL;
@@ -1553,16 +1101,16 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
             goto fail;
         if (cost < best || r == 0) {
             best = cost;
-            fit_save(&f, f.S_best, f.tau_best, f.w_best);
+            prim__fit_save(&f, f.S_best, f.tau_best, f.w_best);
             memcpy(f.hist_best, f.hist, nh * sizeof(*f.hist));
             best_hist = nh;
             m.restart = r;
             m.seed = seed;
         }
     }
-    fit_restore(&f, f.S_best, f.tau_best, f.w_best);
+    prim__fit_restore(&f, f.S_best, f.tau_best, f.w_best);
 
-    size_t ntau = tau_count(&f);
+    size_t ntau = prim__fit_tau_count(&f);
     m.n_sources = J;
     m.n_signals = I;
     m.n_samples = n;
@@ -1586,7 +1134,7 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
     } else {
         memcpy(m.weights, f.w, nw * sizeof(double));
     }
-    m.cost = fit_cost(&f, m.weights);
+    m.cost = prim__fit_cost(&f, m.weights);
     m.q = f.total > 0.0 ? 1.0 - m.cost / f.total : 1.0;
     memcpy(m.history, f.hist_best, best_hist * sizeof(double));
     m.n_history = best_hist;
@@ -1596,12 +1144,12 @@ prim__demix_fit(const struct prim__demix_data *data, const struct prim__demix_op
         status = PRIM_ENUMERIC;
         goto fail;
     }
-    fit_fini(&f);
+    prim__fit_fini(&f);
     *out = m;
     return 0;
 fail:
     prim__demix_model_fini(&m);
-    fit_fini(&f);
+    prim__fit_fini(&f);
     return status;
 }
 
@@ -1621,7 +1169,7 @@ prim__demix_model_fini(struct prim__demix_model *model)
 
 /* The sources' spectral coordinates into f->S, checked finite. */
 static int
-load_sources(struct fit *f, const double *sources)
+load_sources(struct prim__fit *f, const double *sources)
 {
     if (!prim__all_finite(sources, f->J * f->n))
         return PRIM_ENUMERIC;
@@ -1637,14 +1185,14 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
     if (!data || !data->x || !sources || !delays || !weights)
         return PRIM_EINVAL;
     size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources, nw;
-    int status = check_data(data, J, &nw);
+    int status = prim__fit_check_data(data, J, &nw);
     if (status)
         return status;
     if (!prim__all_finite(delays, I * J))
         return PRIM_ENUMERIC;
-    struct fit f;
+    struct prim__fit f;
     double *w = NULL;
-    if ((status = fit_init(&f, R, I, n, J, true, 0)))
+    if ((status = prim__fit_init(&f, R, I, n, J, true, 0)))
         goto out;
     if ((status = load_sources(&f, sources)))
         goto out;
@@ -1667,7 +1215,7 @@ prim__demix_fit_weights(const struct prim__demix_data *data, size_t n_sources,
     memcpy(weights, w, nw * sizeof(*w));
 out:
     free(w);
-    fit_fini(&f);
+    prim__fit_fini(&f);
     return status;
 }
 
@@ -1687,27 +1235,27 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
     if (!data || !data->x || !sources || !delays || !weights || rounds <= 0)
         return PRIM_EINVAL;
     size_t R = data->n_trials, I = data->n_signals, n = data->n_samples, J = n_sources, nw;
-    int status = check_data(data, J, &nw);
+    int status = prim__fit_check_data(data, J, &nw);
     if (status)
         return status;
-    struct fit f;
-    if ((status = fit_init(&f, R, I, n, J, false, 0)))
+    struct prim__fit f;
+    if ((status = prim__fit_init(&f, R, I, n, J, false, 0)))
         goto out;
     if ((status = load_sources(&f, sources)))
         goto out;
-    fit_load(&f, data->x);
+    prim__fit_load(&f, data->x);
     /* From zero weights the first delays step is a matching pursuit over the lag grid; then
      * weights and delays alternate, each round lowering the cost. */
     double cost = f.total;
     for (int round = 0; round < rounds; round++) {
-        fit_save(&f, f.S_prev, f.tau_prev, f.w_prev);
+        prim__fit_save(&f, f.S_prev, f.tau_prev, f.w_prev);
         double c;
-        bool global = round == 0 || round % GRID_EVERY == 0;
+        bool global = round == 0 || round % PRIM__FIT_GRID_EVERY == 0;
         if ((status = free_delays(&f, global, thorough && round == 0)) ||
             (status = free_weights(&f, &c)))
             goto out;
         if (!(c <= cost)) {
-            fit_restore(&f, f.S_prev, f.tau_prev, f.w_prev);
+            prim__fit_restore(&f, f.S_prev, f.tau_prev, f.w_prev);
             break;
         }
         bool done = cost - c <= FREE_FIT_TOLERANCE * cost;
@@ -1723,7 +1271,7 @@ prim__demix_fit_weights_delays_budget(const struct prim__demix_data *data, size_
         delays[k] = prim__spectral_wrap_delay(f.tau[k], n);
     memcpy(weights, f.w, nw * sizeof(*weights));
 out:
-    fit_fini(&f);
+    prim__fit_fini(&f);
     return status;
 }
 

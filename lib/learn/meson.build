@@ -4,6 +4,7 @@
 libprim_sources += files(
   'delay_cost.c',
   'demix.c',
+  'fit.c',
   'linalg.c',
   'lwlr.c',
   'pca.c',
