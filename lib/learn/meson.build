@@ -3,6 +3,7 @@
 # regression, and the trial (an action instance in the model's one frame).
 libprim_sources += files(
   'delay_cost.c',
+  'delay_search.c',
   'demix.c',
   'fit.c',
   'linalg.c',
