@@ -9,6 +9,7 @@ libprim_sources += files(
   'linalg.c',
   'lwlr.c',
   'pca.c',
+  'shared_fit.c',
   'spectral.c',
   'svr.c',
   'trial.c',
