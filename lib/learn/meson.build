@@ -6,6 +6,7 @@ libprim_sources += files(
   'delay_search.c',
   'demix.c',
   'fit.c',
+  'free_fit.c',
   'linalg.c',
   'lwlr.c',
   'pca.c',
