@@ -10,6 +10,7 @@ libprim_sources += files(
   'linalg.c',
   'lwlr.c',
   'pca.c',
+  'refit.c',
   'shared_fit.c',
   'spectral.c',
   'svr.c',
