@@ -1,32 +1,32 @@
 /* SPDX-License-Identifier: MIT */
 /*
  * demix.c - anechoic demixing of periodic trials (demix.h), the paper's Eq. 1 without the
- * means and the non-periodic source (section 2.3's step-wise regression removes those first):
+ * means and the non-periodic source (section 2.3's step-wise regression removes those first,
+ * nonperiodic.c):
  *
  *     x_ri(k) = sum_j w_rij s_j(k - tau_ij)      shared delays (the paper's constraint)
  *     x_ri(k) = sum_j w_rij s_j(k - tau_rij)     free delays (Omlor and Giese 2011)
  *
  * (r trial, i signal, j source, k sample of n), minimizing the cost |X - Xhat|_F^2 of Fig. 4's
- * Q = 1 - |X - Xhat|^2 / |X|^2.
- *
- * Everything runs in spectral coordinates (spectral.c), the orthonormal real DFT of each row,
- * where dot products are those of the samples and a delay by tau is a rotation R(tau) of
- * each harmonic.
+ * Q = 1 - |X - Xhat|^2 / |X|^2: prim__demix_fit, its restarts, their starts and iterations.
+ * The rest of demix.h is refit.c's (the weights and delays of new trials) and
+ * reconstruct.c's (shifts, Xhat and Q).
  *
  * Alternating least squares after Chiovetto, d'Avella and Giese (2013), every step an exact
- * minimization (or at least a decrease) of the cost with the other unknowns fixed. One
- * iteration (in the order 3, 1, 2 for free delays, after the start's weights):
- *   1. delays, one at a time with the weights it touches re-fitted exactly (delay_search.c):
- *      in the global iterations (the first PRIM__FIT_GRID_FIRST and every
- *      PRIM__FIT_GRID_EVERY-th) the lag grid is searched and each unit's delays are
- *      re-assigned greedily first; the other iterations refine around the current delays.
- *   2. weights, per trial and signal, real least squares on the J delayed sources (shared:
- *      implicitly, as Y_i = W_i^T X_i = G^-1 A_i C_i and P_i = W_i^T W_i, G = A_i A_i^T).
- *   3. sources, per harmonic h the complex least squares X_ri(h) = sum_j w_rij
- *      e^{-2 pi i h tau / n} S_j(h) over all rows by its normal equations, written as a real
- *      symmetric 2J x 2J system (J x J and real at h = 0 and n / 2, so the sources stay real),
- *      over-relaxed by OMEGA (a convex quadratic, so any factor in (0, 2) still lowers it);
- *      then each source is scaled to unit norm, the scale moved into the weights.
+ * minimization (or at least a decrease) of the cost with the other unknowns fixed, all of it
+ * in spectral coordinates (spectral.c), where a delay by tau is a rotation R(tau) of each
+ * harmonic. One iteration (in the order 3, 1, 2 for free delays, after the start's weights):
+ *   1. delays, one at a time with the weights it touches re-fitted exactly (delay_search.c,
+ *      the cost of one delay delay_cost.c): in the global iterations (the first
+ *      PRIM__FIT_GRID_FIRST and every PRIM__FIT_GRID_EVERY-th) the lag grid is searched and
+ *      each unit's delays are re-assigned greedily first; the others refine around the
+ *      current delays;
+ *   2. weights, per trial and signal, real least squares on the J delayed sources (for
+ *      shared delays implicitly, shared_fit.c; for free delays free_fit.c);
+ *   3. sources, per harmonic the complex least squares over all rows by its normal
+ *      equations (shared_fit.c, free_fit.c), over-relaxed, then each source scaled to unit
+ *      norm, the scale moved into the weights (fit.c, which holds the state of a fit and the
+ *      steps both fits take alike).
  * Every solve is linalg.c's: LAPACK's Cholesky, or where normal equations are singular or
  * nearly so a pseudo-inverse, which still gives a minimizer.
  *
@@ -51,11 +51,9 @@
  *
  * Single-threaded, any thread, no global state; the same seed gives bit-identical results.
  */
-#include <float.h>
 #include <math.h>
 #include <string.h>
 
-#include "delay_search.h"
 #include "demix.h"
 #include "fit.h"
 #include "free_fit.h"
@@ -71,8 +69,6 @@
 
 /* Starts of each single-source fit of the whitened start. */
 #define WHITE_TRIES 4
-
-/* ---- Restarts ------------------------------------------------------------------------------ */
 
 static int
 fit_weights_step(struct prim__fit *f, double *cost)

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
-# learn: the methods: anechoic demixing, PCA, support vector regression, locally weighted
-# regression, and the trial (an action instance in the model's one frame).
+# learn: the methods: anechoic demixing (demix.c, made of the files it names, from the spectral
+# coordinates up), PCA, support vector regression, locally weighted regression, and the trial
+# (an action instance in the model's one frame).
 libprim_sources += files(
   'delay_cost.c',
   'delay_search.c',
