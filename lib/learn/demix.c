@@ -130,6 +130,16 @@ fit_restart(struct prim__fit *f, const struct prim__demix_options *opt, int rest
     return 0;
 }
 
+/* Source j of f and its delays (in every unit) those of the single-source fit g. */
+static void
+take_source(struct prim__fit *f, size_t j, const struct prim__fit *g)
+{
+    size_t n = f->n, J = f->J;
+    memcpy(f->S + j * n, g->S, n * sizeof(double));
+    for (size_t k = 0; k < prim__fit_tau_count(g); k++)
+        f->tau[k * J + j] = g->tau[k];
+}
+
 /*
  * The greedy start of restart 1: one source at a time, each the single-source fit (from
  * the first principal component) of what the sources before it leave, the residual then
@@ -159,10 +169,7 @@ deflation_start(struct prim__fit *f, int max_it, double tol)
         size_t nh;
         if ((status = fit_restart(&g, &quiet, 0, max_it, tol, false, &cost, &nh)))
             goto out;
-        memcpy(f->S + j * n, g.S, n * sizeof(double));
-        size_t count = f->shared ? I : rows;
-        for (size_t k = 0; k < count; k++)
-            f->tau[k * J + j] = g.tau[k];
+        take_source(f, j, &g);
         if (j + 1 == J)
             break;
         /* The weights of the state kept (Y and P, or w), then the residual. */
@@ -284,9 +291,7 @@ whitened_start(struct prim__fit *f, int max_it, double tol, uint64_t seed)
                 goto out;
             if (cost < best) {
                 best = cost;
-                memcpy(f->S + j * n, g.S, n * sizeof(double));
-                for (size_t i = 0; i < I; i++)
-                    f->tau[i * J + j] = g.tau[i];
+                take_source(f, j, &g);
             }
         }
         if (j + 1 == J)
