@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: MIT
 project('prim', 'c',
-  version: '0.1.0',
+  version: '0.2.0',
   license: 'MIT',
   meson_version: '>= 1.0.0',
   default_options: [

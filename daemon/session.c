@@ -197,8 +197,10 @@ do_spawn(struct primd_session *ss, const struct command *c, uint32_t seq)
         }
         ss->cap_agents = cap;
     }
-    struct prim_agent_options opt = {c->req.position[0], c->req.position[1], c->req.heading_rad,
-                                     PRIM_EVALUATOR_FAST};
+    struct prim_agent_options opt = PRIM_AGENT_OPTIONS_INIT;
+    opt.x_m = c->req.position[0];
+    opt.z_m = c->req.position[1];
+    opt.heading_rad = c->req.heading_rad;
     /* A place among the address's agents and the server's, taken before the agent is made
      * (every worker spawns) and given back if making it fails. */
     uint64_t *all = &ss->owner->counters.agents, *mine = &ss->share->agents;

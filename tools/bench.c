@@ -130,6 +130,7 @@ run_phase(struct prim_model *model, enum prim_evaluator evaluator, size_t n_agen
         struct bench_agent *a = &agents[i];
         a->rng = (seed << 32) ^ (uint64_t)i;
         struct prim_agent_options opt = {
+            .size = sizeof(struct prim_agent_options),
             .x_m = BENCH_FIELD_M * (2.0 * uniform(&a->rng) - 1.0),
             .z_m = BENCH_FIELD_M * (2.0 * uniform(&a->rng) - 1.0),
             .heading_rad = BENCH_TAU * uniform(&a->rng),

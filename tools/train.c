@@ -268,7 +268,7 @@ prim_tool_train(int argc, char **argv)
 {
     struct take_list list = {0};
     const char *out = NULL, *report_path = NULL, *plots = NULL;
-    struct prim_train_options opt = {0};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
     int rc = 0;
     for (int i = 0; i < argc && rc == 0; i++) {
         bool more = i + 1 < argc;

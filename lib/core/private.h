@@ -55,6 +55,14 @@ void prim__error_begin(struct prim_error *err);
 int prim__error_done(struct prim_error *err, int rc, const char *path);
 
 /*
+ * An options struct the caller passed (prim.h: its first field is its size), read into out,
+ * the library's own struct of out_size bytes: the bytes the caller's size covers, the rest 0
+ * (the defaults), out's size set to out_size. PRIM_EINVAL where the caller's size is below
+ * first_size, the size of the struct's first version.
+ */
+int prim__options_read(void *out, size_t out_size, const void *in, size_t first_size);
+
+/*
  * Reads a whole file into a new NUL-terminated buffer (owned by the caller; the NUL is not
  * counted in len). Returns 0, PRIM_EIO (err names the file and the system's reason) or
  * PRIM_ENOMEM / PRIM_ERANGE (beyond PRIM__FILE_MAX bytes).

@@ -26,9 +26,9 @@ extern "C" {
 /* The library's version (semantic: a new major breaks callers, a new minor only adds). The
  * build checks that they are the project's version. */
 #define PRIM_VERSION_MAJOR 0
-#define PRIM_VERSION_MINOR 1
+#define PRIM_VERSION_MINOR 2
 #define PRIM_VERSION_PATCH 0
-#define PRIM_VERSION "0.1.0"
+#define PRIM_VERSION "0.2.0"
 
 /* What the shared library exports: this header's functions and nothing else. */
 #if defined(__GNUC__)
@@ -331,7 +331,15 @@ struct prim_train_take {
     const char *licence; /* recorded in the provenance */
 };
 
+/*
+ * The options structs (prim_train_options, prim_agent_options) can grow at their end without
+ * breaking a program built against an older prim.h: each begins with `size`, the struct's
+ * sizeof as the program was compiled, which its PRIM_..._OPTIONS_INIT sets (with every other
+ * field 0, its default). The library reads no byte beyond `size` and gives a field it does not
+ * reach its default; a size smaller than the first version's is PRIM_EINVAL.
+ */
 struct prim_train_options {
+    size_t size;                         /* sizeof(struct prim_train_options) */
     const struct prim_train_take *takes; /* borrowed, n_takes */
     size_t n_takes;
     size_t samples;        /* samples per action instance; 0 = 64 */
@@ -344,6 +352,10 @@ struct prim_train_options {
                      size_t total);
     void *progress_ctx;
 };
+#define PRIM_TRAIN_OPTIONS_INIT                                                                    \
+    {                                                                                              \
+        .size = sizeof(struct prim_train_options)                                                  \
+    }
 
 /*
  * The whole pipeline: import, retarget, segment, time-normalize, step-wise anechoic
@@ -391,10 +403,15 @@ enum prim_evaluator {
 };
 
 struct prim_agent_options {
+    size_t size;           /* sizeof(struct prim_agent_options); see prim_train_options */
     double x_m, z_m;       /* where it stands on the floor (the hips above it) */
     double heading_rad;    /* the way it faces: 0 = +Z, positive turns left (towards +X) */
     enum prim_evaluator evaluator;
 };
+#define PRIM_AGENT_OPTIONS_INIT                                                                    \
+    {                                                                                              \
+        .size = sizeof(struct prim_agent_options)                                                  \
+    }
 
 /* What prim_agent_step() reports besides the pose (bits of prim_pose.events). */
 enum prim_agent_event {
@@ -438,7 +455,8 @@ struct prim_plan_action {
 
 /*
  * A new standing agent. model: a reference is taken; it must come from prim_model_load()
- * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator). The first agent of a
+ * or prim_train(). opt may be NULL (origin, facing +Z, fast evaluator): the defaults of
+ * PRIM_AGENT_OPTIONS_INIT. The first agent of a
  * model measures how far its gait cycles carry the hips (7 ms for the default model; an
  * agent made at the same moment on another thread waits for it). Returns 0, PRIM_EINVAL or
  * PRIM_ENOMEM.

@@ -20,6 +20,7 @@
 #include <inttypes.h>
 #include <math.h>
 #include <pthread.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -1619,9 +1620,18 @@ train_jobs(struct trainer *tr, struct prim_model *m)
 /* ---- Entry points --------------------------------------------------------------------- */
 
 static int
-train(const struct prim_train_options *opt, struct prim_model **model, char **report_json,
+train(const struct prim_train_options *given, struct prim_model **model, char **report_json,
       struct prim_error *err)
 {
+    /* The first version of the struct ends with progress_ctx. */
+    struct prim_train_options copy;
+    if (given != NULL && prim__options_read(&copy, sizeof(copy), given,
+                                            offsetof(struct prim_train_options, progress_ctx) +
+                                                sizeof(given->progress_ctx)) != 0)
+        return prim__error(err, PRIM_EINVAL, NULL, 0,
+                           "options: expected size set to sizeof(struct prim_train_options) "
+                           "(PRIM_TRAIN_OPTIONS_INIT)");
+    const struct prim_train_options *opt = given != NULL ? &copy : NULL;
     if (opt == NULL || model == NULL || opt->n_takes == 0 || opt->takes == NULL)
         return prim__error(err, PRIM_EINVAL, NULL, 0, "expected at least one take to train on");
     struct timespec t0, t1;

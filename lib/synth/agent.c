@@ -152,9 +152,13 @@ prim_agent_new(struct prim_model *model, const struct prim_agent_options *opt,
         !model->actions[PRIM__ACTION_ADAPT].present || !model->actions[PRIM__ACTION_STEP].present ||
         !model->actions[PRIM__ACTION_START].present)
         return PRIM_EINVAL;
-    struct prim_agent_options defaults = {0};
-    if (opt == NULL)
-        opt = &defaults;
+    /* The first version of the struct ends with evaluator. */
+    struct prim_agent_options given = PRIM_AGENT_OPTIONS_INIT;
+    if (opt != NULL && prim__options_read(&given, sizeof(given), opt,
+                                          offsetof(struct prim_agent_options, evaluator) +
+                                              sizeof(opt->evaluator)) != 0)
+        return PRIM_EINVAL;
+    opt = &given;
     if (!isfinite(opt->x_m) || !isfinite(opt->z_m) || !isfinite(opt->heading_rad) ||
         (opt->evaluator != PRIM_EVALUATOR_FAST && opt->evaluator != PRIM_EVALUATOR_LIBSVM))
         return PRIM_EINVAL;

@@ -80,10 +80,24 @@ test_bad_arguments(void)
     struct prim_agent *a = NULL;
     struct prim_error err;
     ASSERT_EQ(prim_agent_new(NULL, NULL, &a), PRIM_EINVAL);
-    struct prim_agent_options bad = {.evaluator = (enum prim_evaluator)7};
+    struct prim_agent_options bad = {.size = sizeof(bad), .evaluator = (enum prim_evaluator)7};
     ASSERT_EQ(prim_agent_new(model, &bad, &a), PRIM_EINVAL);
-    struct prim_agent_options nan = {.x_m = (double)NAN};
+    struct prim_agent_options nan = {.size = sizeof(nan), .x_m = (double)NAN};
     ASSERT_EQ(prim_agent_new(model, &nan, &a), PRIM_EINVAL);
+    /* Options structs carry their size (prim.h): none is refused, a longer one (a newer
+     * prim.h) is read up to what this library knows. */
+    struct prim_agent_options unsized = {.x_m = 1.0};
+    ASSERT_EQ(prim_agent_new(model, &unsized, &a), PRIM_EINVAL);
+    struct {
+        struct prim_agent_options known;
+        double later_field;
+    } newer = {{.size = sizeof(newer), .x_m = 3.0}, 1.0};
+    ASSERT_EQ(prim_agent_new(model, &newer.known, &a), 0);
+    struct prim_pose pose;
+    ASSERT_EQ(prim_agent_step(a, 1.0 / 60.0, &pose), 0);
+    ASSERT_NEAR(pose.root[0], 3.0, 0.05);
+    prim_agent_free(a);
+    a = NULL;
     ASSERT_EQ(prim_agent_new(model, NULL, &a), 0);
 
     double range[2];
@@ -113,7 +127,8 @@ test_bad_arguments(void)
 static void
 test_standing_still(void)
 {
-    struct prim_agent_options opt = {.x_m = 1.0, .z_m = -2.0, .heading_rad = 0.5};
+    struct prim_agent_options opt = {
+        .size = sizeof(opt), .x_m = 1.0, .z_m = -2.0, .heading_rad = 0.5};
     struct prim_agent *a;
     ASSERT_EQ(prim_agent_new(model, &opt, &a), 0);
     struct prim_pose p, first;
@@ -146,7 +161,7 @@ test_spawn_heading(void)
 {
     const double headings[] = {0.0, 0.5 * PI, -0.5 * PI, PI, 1.0};
     for (size_t i = 0; i < sizeof(headings) / sizeof(headings[0]); i++) {
-        struct prim_agent_options opt = {.heading_rad = headings[i]};
+        struct prim_agent_options opt = {.size = sizeof(opt), .heading_rad = headings[i]};
         struct prim_agent *a;
         ASSERT_EQ(prim_agent_new(model, &opt, &a), 0);
         for (int f = 0; f < 120; f++) {
@@ -511,7 +526,7 @@ test_walk_deterministic_no_allocation(void)
 static void
 test_libsvm_path(void)
 {
-    struct prim_agent_options slow = {.evaluator = PRIM_EVALUATOR_LIBSVM};
+    struct prim_agent_options slow = {.size = sizeof(slow), .evaluator = PRIM_EVALUATOR_LIBSVM};
     struct prim_agent *fast, *ref;
     ASSERT_EQ(prim_agent_new(model, NULL, &fast), 0);
     ASSERT_EQ(prim_agent_new(model, &slow, &ref), 0);
@@ -551,7 +566,7 @@ test_turns_to_goals(void)
         double a = degrees[g] * 3.14159265358979323846 / 180.0;
         double goal[3] = {3.0 * sin(a), h, 3.0 * cos(a)};
         struct prim_agent *agent;
-        struct prim_agent_options opt = {0.0, 0.0, 0.0, PRIM_EVALUATOR_FAST};
+        struct prim_agent_options opt = PRIM_AGENT_OPTIONS_INIT;
         struct prim_error err;
         ASSERT_EQ(prim_agent_new(model, &opt, &agent), 0);
         ASSERT_EQ(prim_agent_set_goal(agent, goal, &err), 0);

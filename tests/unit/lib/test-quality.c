@@ -173,7 +173,9 @@ test_known_answer(void)
     char path[4096], out[PRIM_TEST_PATH_MAX + 64];
     snprintf(path, sizeof(path), "%s/%s", mocap, name);
     struct prim_train_take take = {path, NULL, name, "accad-Male1", "CC BY 3.0"};
-    struct prim_train_options opt = {.takes = &take, .n_takes = 1};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
+    opt.takes = &take;
+    opt.n_takes = 1;
     struct prim_model *model = NULL;
     char *report = NULL;
     struct prim_error err = {0};
