@@ -1192,24 +1192,6 @@ prim__segmentation_fini(struct prim__segmentation *seg)
     seg->n_frames = 0;
 }
 
-const char *
-prim__action_name(enum prim__action_type type)
-{
-    switch (type) {
-    case PRIM__ACTION_STEP:
-        return "step";
-    case PRIM__ACTION_ADAPT:
-        return "adapt";
-    case PRIM__ACTION_REACH:
-        return "reach";
-    case PRIM__ACTION_START:
-        return "start";
-    case PRIM__ACTION_STOP:
-        return "stop";
-    }
-    return "unknown";
-}
-
 int
 prim_clip_actions(const struct prim_clip *clip, struct prim_action_info **actions, size_t *n,
                   char note[256])

@@ -14,17 +14,8 @@
 
 #include <stddef.h>
 
+#include "action.h"
 #include "prim.h"
-
-enum prim__action_type {
-    PRIM__ACTION_STEP = 1,  /* action 1: a normal gait cycle */
-    PRIM__ACTION_ADAPT = 2, /* action 2: the gait cycle in which a reach begins */
-    PRIM__ACTION_REACH = 3, /* action 3: the reach while standing */
-    PRIM__ACTION_START = 4, /* the first gait cycle, from standing */
-    PRIM__ACTION_STOP = 5,  /* the last gait cycle, into standing, without a reach */
-};
-
-#define PRIM__ACTION_TYPES 6 /* index by type; 0 unused */
 
 struct prim__action {
     enum prim__action_type type;
@@ -77,8 +68,5 @@ struct prim__segmentation {
 int prim__segment_clip(const struct prim_clip *clip, struct prim__segmentation *out);
 
 void prim__segmentation_fini(struct prim__segmentation *seg);
-
-/* "step", "adapt", "reach", "start", "stop". */
-const char *prim__action_name(enum prim__action_type type);
 
 #endif /* PRIM_SEGMENT_H */

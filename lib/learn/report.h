@@ -9,7 +9,7 @@
 #include <stddef.h>
 
 #include "prim.h"
-#include "segment.h"
+#include "action.h"
 
 #define PRIM__CURVE_K 8 /* Fig. 4: 1 to 8 sources */
 

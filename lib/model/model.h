@@ -23,7 +23,7 @@
 #include "lwlr.h"
 #include "prim.h"
 #include "runtime.h"
-#include "segment.h"
+#include "action.h"
 #include "signals.h"
 #include "svr.h"
 

@@ -15,7 +15,7 @@
 #include <stdint.h>
 
 #include "prim.h"
-#include "segment.h"
+#include "action.h"
 #include "signals.h"
 #include "source_table.h"
 

@@ -30,7 +30,7 @@
 #include <stddef.h>
 
 #include "runtime.h"
-#include "segment.h"
+#include "action.h"
 
 #define PRIM__PLAN_MAX 64
 /* The most an action whose map has no turn turns (rad): the adaptive step, aiming. */
