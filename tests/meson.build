@@ -2,15 +2,18 @@
 test_env = environment()
 test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 
+# harness.c: the tests' shared helpers (harness.h); segment-check.c: the invariants every
+# segmentation keeps, for the segmenter's synthetic cases and its real takes alike.
 harness_inc = include_directories('.')
-harness = static_library('harness', 'harness.c',
+harness = static_library('harness', 'harness.c', 'segment-check.c',
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   dependencies: libprim_dep,
 )
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
-# tools'.
+# tools'. They read only what is in the tree (tests/data, cases made in memory): the parsers'
+# and the segmenter's cases on the real takes are tests/mocap/'s.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -135,6 +138,8 @@ foreach name, corpus : fuzz_targets
   endif
 endforeach
 
+# The real takes of ../shared/mocap: suite 'mocap', skipped without them (tests/mocap/).
+subdir('mocap')
 subdir('integration')
 subdir('interop')
 subdir('bench')

@@ -1,11 +1,4 @@
 # SPDX-License-Identifier: MIT
-test_mocap = executable('test-mocap', 'test-mocap.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: libprim_dep,
-)
-test('mocap', test_mocap, suite: 'integration', env: test_env, timeout: 600)
-
 test('default-model', find_program('default-model.sh'),
   args: [prim_exe, meson.project_source_root(), meson.current_build_dir()],
   suite: 'integration', env: test_env, timeout: 900)
