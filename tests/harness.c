@@ -2,6 +2,7 @@
 /*
  * harness.c - what the tests share beyond harness.h's macros.
  */
+#include <dirent.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <strings.h>
@@ -79,6 +80,106 @@ prim_test_shipped_model(void)
     if (prim_model_load(path, &model, &err) != 0)
         FAIL("%s: %s", path, err.text);
     return model;
+}
+
+/* The folders of prim_test_mocap_dir() the trained model learns from, and their licence. */
+static const char *const trained_folders[] = {"accad-female1", "accad-male1"};
+#define TRAINED_LICENCE "CC BY 3.0; ACCAD, The Ohio State University"
+
+static int
+by_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+/* Adds the .bvh files of mocap/folder, sorted, to names (grown as needed); how many. */
+static size_t
+add_takes(const char *mocap, const char *folder, char ***names, size_t *n, size_t *cap)
+{
+    char dir_path[PRIM_TEST_PATH_MAX];
+    snprintf(dir_path, sizeof(dir_path), "%s/%s", mocap, folder);
+    DIR *dir = opendir(dir_path);
+    if (dir == NULL)
+        return 0;
+    size_t first = *n;
+    struct dirent *e;
+    while ((e = readdir(dir)) != NULL) {
+        if (e->d_name[0] == '.' || !prim_test_has_suffix(e->d_name, ".bvh"))
+            continue;
+        if (*n == *cap) {
+            *cap = *cap ? 2 * *cap : 64;
+            *names = realloc(*names, *cap * sizeof(**names));
+            if (*names == NULL)
+                FAIL("out of memory");
+        }
+        size_t len = strlen(folder) + strlen(e->d_name) + 2;
+        char *name = malloc(len);
+        if (name == NULL)
+            FAIL("out of memory");
+        snprintf(name, len, "%s/%s", folder, e->d_name);
+        (*names)[(*n)++] = name;
+    }
+    closedir(dir);
+    qsort(*names + first, *n - first, sizeof(**names), by_name);
+    return *n - first;
+}
+
+struct prim_model *
+prim_test_trained_model(size_t samples)
+{
+    static struct prim_model *trained;
+    static size_t trained_samples;
+    if (trained != NULL) {
+        if (samples != trained_samples)
+            FAIL("a model trained at %zu samples is asked for at %zu", trained_samples, samples);
+        return prim_model_ref(trained);
+    }
+    const char *mocap = prim_test_mocap_dir();
+    if (mocap == NULL) {
+        fprintf(stderr, "no motion capture (set PRIM_MOCAP or put it at ../shared/mocap): "
+                        "no model to train\n");
+        return NULL;
+    }
+    char **names = NULL;
+    size_t n = 0, cap = 0;
+    for (size_t i = 0; i < sizeof(trained_folders) / sizeof(trained_folders[0]); i++)
+        if (add_takes(mocap, trained_folders[i], &names, &n, &cap) == 0) {
+            fprintf(stderr, "%s/%s: no BVH takes: no model to train\n", mocap, trained_folders[i]);
+            for (size_t k = 0; k < n; k++)
+                free(names[k]);
+            free(names);
+            return NULL;
+        }
+    struct prim_train_take *takes = calloc(n, sizeof(*takes));
+    struct {
+        char path[PRIM_TEST_PATH_MAX], actor[64];
+    } *strings = calloc(n, sizeof(*strings));
+    if (takes == NULL || strings == NULL)
+        FAIL("out of memory");
+    for (size_t i = 0; i < n; i++) {
+        /* "accad-female1/Female1_B03_Walk1.bvh" was performed by "accad-Female1" */
+        const char *file = strchr(names[i], '/') + 1;
+        char *path = strings[i].path, *actor = strings[i].actor;
+        snprintf(path, sizeof(strings[i].path), "%s/%s", mocap, names[i]);
+        snprintf(actor, sizeof(strings[i].actor), "accad-%.*s", (int)strcspn(file, "_"), file);
+        takes[i] = (struct prim_train_take){path, NULL, names[i], actor, TRAINED_LICENCE};
+    }
+    struct prim_train_options opt = {
+        .takes = takes, .n_takes = n, .samples = samples, .arguments = "(a test's own model)"};
+    struct prim_error err = {0};
+    double t0 = prim_test_seconds();
+    int rc = prim_train(&opt, &trained, NULL, &err);
+    if (rc != 0)
+        FAIL("training the test model: %s (%s: %s)", prim_strerror(rc), err.path, err.text);
+    trained_samples = samples;
+    fprintf(stderr, "a model trained on the %zu ACCAD takes (samples %zu) in %.1f s\n", n, samples,
+            prim_test_seconds() - t0);
+    for (size_t i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
+    free(takes);
+    free(strings);
+    return prim_model_ref(trained);
 }
 
 /* The six characters mkdtemp(3) and mkstemp(3) replace with a unique name's. */

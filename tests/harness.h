@@ -85,6 +85,17 @@ const char *prim_test_mocap_dir(void);
 /* The shipped models/default.json, loaded (one reference); a failure ends the test. */
 struct prim_model *prim_test_shipped_model(void);
 
+/*
+ * A model the test trains itself, for tests of what uses a model that must not hang on the
+ * shipped one's figures: prim_train() with seed 1 and `samples` samples an action (0: its
+ * default, 64) on every BVH take of the ACCAD folders of prim_test_mocap_dir() (accad-female1
+ * and accad-male1, the shipped model's ACCAD half), in name order. Trained at the first call
+ * (as long as `prim train` takes on those takes); every call returns a new reference to that
+ * one model (prim_model_unref() each), so a program asks for one number of samples. NULL when
+ * the takes are absent (the test then skips, PRIM_TEST_SKIP); any other failure ends the test.
+ */
+struct prim_model *prim_test_trained_model(size_t samples);
+
 /* Room for a temporary path from the functions below. */
 #define PRIM_TEST_PATH_MAX 4096
 

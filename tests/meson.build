@@ -12,8 +12,10 @@ harness = static_library('harness', 'harness.c', 'segment-check.c',
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
-# tools'. They read only what is in the tree (tests/data, cases made in memory): the parsers'
-# and the segmenter's cases on the real takes are tests/mocap/'s.
+# tools'. They read what is in the tree (tests/data, cases made in memory; the parsers' and the
+# segmenter's cases on the real takes are tests/mocap/'s), but for agent and runtime: they
+# train a model of their own on the ACCAD takes (prim_test_trained_model()) and are skipped
+# without them.
 unit_tests = [
   'acclaim',
   'cholesky',
