@@ -13,10 +13,10 @@ harness = static_library('harness', 'harness.c', 'segment-check.c', 'walker.c',
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
-# tools'. They read what is in the tree (tests/data, cases made in memory; the parsers' and the
-# segmenter's cases on the real takes are tests/mocap/'s), but for agent and runtime: they
-# train a model of their own on the ACCAD takes (prim_test_trained_model()) and are skipped
-# without them.
+# tools'. They read what is in the tree (tests/data, cases made in memory or written to
+# $TMPDIR, like train's synthetic takes; the parsers' and the segmenter's cases on the real
+# takes are tests/mocap/'s), but for agent and runtime: they train a model of their own on the
+# ACCAD takes (prim_test_trained_model()) and are skipped without them.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -40,6 +40,7 @@ unit_tests = [
   'agent',
   'quality',
   'error',
+  'train',
 ]
 
 foreach name : unit_tests
