@@ -43,6 +43,10 @@ unit_tests = [
   'train',
 ]
 
+# Those that train a model first (agent and runtime their own fixture, train its synthetic
+# takes, twice): they start first, and have the time training takes under the sanitizers.
+unit_training = {'agent': 900, 'runtime': 600, 'train': 600}
+
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
     link_with: harness,
@@ -51,7 +55,8 @@ foreach name : unit_tests
     c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data'),
       '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   )
-  test(name, exe, suite: 'unit', env: test_env, timeout: 300)
+  test(name, exe, suite: 'unit', env: test_env, timeout: unit_training.get(name, 300),
+    priority: name in unit_training ? 1 : 0)
 endforeach
 
 # The daemon's configuration (daemon/config.c).
