@@ -2,15 +2,21 @@
 test_env = environment()
 test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 
+# harness.c: the tests' shared helpers (harness.h); segment-check.c: the invariants every
+# segmentation keeps, for the segmenter's synthetic cases and its real takes alike; walker.c:
+# the synthetic actor whose walks and reaches the segmenter cuts and the trainer learns from.
 harness_inc = include_directories('.')
-harness = static_library('harness', 'harness.c',
+harness = static_library('harness', 'harness.c', 'segment-check.c', 'walker.c',
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   dependencies: libprim_dep,
 )
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
-# tools'.
+# tools'. They read what is in the tree (tests/data, cases made in memory or written to
+# $TMPDIR, like train's synthetic takes; the parsers' and the segmenter's cases on the real
+# takes are tests/mocap/'s), but for agent and runtime: they train a model of their own on the
+# ACCAD takes (prim_test_trained_model()) and are skipped without them.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -34,7 +40,12 @@ unit_tests = [
   'agent',
   'quality',
   'error',
+  'train',
 ]
+
+# Those that train a model first (agent and runtime their own fixture, train its synthetic
+# takes, twice): they start first, and have the time training takes under the sanitizers.
+unit_training = {'agent': 900, 'runtime': 600, 'train': 600}
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
@@ -44,7 +55,8 @@ foreach name : unit_tests
     c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data'),
       '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   )
-  test(name, exe, suite: 'unit', env: test_env, timeout: 300)
+  test(name, exe, suite: 'unit', env: test_env, timeout: unit_training.get(name, 300),
+    priority: name in unit_training ? 1 : 0)
 endforeach
 
 # The daemon's configuration (daemon/config.c).
@@ -135,6 +147,8 @@ foreach name, corpus : fuzz_targets
   endif
 endforeach
 
+# The real takes of ../shared/mocap: suite 'mocap', skipped without them (tests/mocap/).
+subdir('mocap')
 subdir('integration')
 subdir('interop')
 subdir('bench')
