@@ -15,8 +15,9 @@ harness = static_library('harness', 'harness.c', 'segment-check.c', 'walker.c',
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
 # tools'. They read what is in the tree (tests/data, cases made in memory or written to
 # $TMPDIR, like train's synthetic takes; the parsers' and the segmenter's cases on the real
-# takes are tests/mocap/'s), but for agent and runtime: they train a model of their own on the
-# ACCAD takes (prim_test_trained_model()) and are skipped without them.
+# takes are tests/mocap/'s), but for runtime, which trains a model of its own on the ACCAD takes
+# (prim_test_trained_model()) and is skipped without them, and agent and quality, which still
+# load models/default.json.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -43,9 +44,9 @@ unit_tests = [
   'train',
 ]
 
-# Those that train a model first (agent and runtime their own fixture, train its synthetic
-# takes, twice): they start first, and have the time training takes under the sanitizers.
-unit_training = {'agent': 900, 'runtime': 600, 'train': 600}
+# Those that train a model first (runtime its own fixture, train its synthetic takes, twice):
+# they start first, and have the time training takes under the sanitizers.
+unit_training = {'runtime': 600, 'train': 600}
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',

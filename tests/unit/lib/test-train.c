@@ -20,6 +20,8 @@
 #include <unistd.h>
 
 #include "clip.h"
+#include <stdint.h>
+
 #include "harness.h"
 #include "model.h"
 #include "prim.h"
@@ -200,7 +202,8 @@ static void
 test_bad_options(void)
 {
     struct prim_error err;
-    struct prim_train_options opt = {.takes = takes, .n_takes = N_SYNTHETIC, .samples = SAMPLES};
+    struct prim_train_options opt = {
+        .size = sizeof(opt), .takes = takes, .n_takes = N_SYNTHETIC, .samples = SAMPLES};
     ASSERT_EQ(train_fails(NULL, &err), PRIM_EINVAL);
     ASSERT_STR_EQ(err.text, "expected at least one take to train on");
     struct prim_train_options none = opt;
@@ -222,6 +225,16 @@ test_bad_options(void)
         ASSERT_EQ(train_fails(&o, &err), PRIM_EINVAL);
         ASSERT_STR_EQ(err.text, want);
     }
+    /* The struct carries its size (prim.h), and the provenance holds the seed as a JSON
+     * integer. */
+    struct prim_train_options unsized = opt;
+    unsized.size = 0;
+    ASSERT_EQ(train_fails(&unsized, &err), PRIM_EINVAL);
+    ASSERT(strstr(err.text, "PRIM_TRAIN_OPTIONS_INIT") != NULL);
+    struct prim_train_options big_seed = opt;
+    big_seed.seed = (unsigned long)INT64_MAX + 1UL;
+    ASSERT_EQ(train_fails(&big_seed, &err), PRIM_EINVAL);
+    ASSERT(strstr(err.text, "seed: expected 0 to 9223372036854775807") != NULL);
     /* A NULL error sink is allowed. */
     struct prim_model *m = untouched_model;
     ASSERT_EQ(prim_train(NULL, &m, NULL, NULL), PRIM_EINVAL);
@@ -233,7 +246,7 @@ test_bad_takes(void)
 {
     struct prim_error err;
     struct prim_train_take t[17];
-    struct prim_train_options opt = {.takes = t, .samples = SAMPLES};
+    struct prim_train_options opt = {.size = sizeof(opt), .takes = t, .samples = SAMPLES};
     for (size_t i = 0; i < PRIM_ARRAY_SIZE(t); i++)
         t[i] = takes[0];
 
@@ -427,7 +440,8 @@ test_train(void)
 {
     struct expected e;
     expect(&e);
-    struct prim_train_options opt = {.takes = takes,
+    struct prim_train_options opt = {.size = sizeof(opt),
+                                     .takes = takes,
                                      .n_takes = N_SYNTHETIC,
                                      .samples = SAMPLES,
                                      .seed = 7,
