@@ -21,6 +21,15 @@ typedef double prim__v4d __attribute__((vector_size(4 * sizeof(double))));
 #else
 #define PRIM__KERNEL
 #endif
+/* A kernel's declaration in its header, for the files that call it: clang names the function
+ * that picks the version only for callers that see the attribute, while GCC, given it on a
+ * declaration, makes a picker in each caller that looks for versions only the definition's
+ * file has. */
+#if defined(__clang__)
+#define PRIM__KERNEL_DECL PRIM__KERNEL
+#else
+#define PRIM__KERNEL_DECL
+#endif
 
 /* Two doubles at p, any alignment. */
 static inline prim__v2d
