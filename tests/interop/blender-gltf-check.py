@@ -23,31 +23,13 @@ What must hold:
 Prints the worst figure of each group; exits 1 when a check fails, 2 on bad usage.
 """
 import json
-import math
+import os
 import sys
 
 import bpy
 
-LIMITS = {"legs": 0.02, "ends": 0.06, "root": 0.01, "reader": 0.001}
-LEGS = ("l_knee", "l_ankle", "r_knee", "r_ankle")
-ENDS = ("head", "l_wrist", "r_wrist")
-
-
-def dist(a, b):
-    return math.sqrt(sum((a[k] - b[k]) ** 2 for k in range(3)))
-
-
-def sub(a, b):
-    return [a[k] - b[k] for k in range(3)]
-
-
-class Checker:
-    def __init__(self):
-        self.failures = []
-
-    def fail(self, text):
-        self.failures.append(text)
-        print("FAIL: " + text)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blender_truth import Checker, check_bones, check_keys, compare_frames, report  # noqa: E402
 
 
 def work_around_np_bool():
@@ -117,21 +99,12 @@ def main(argv):
     if imported is None:
         return 1
     arm, mesh = imported
-    scene = bpy.context.scene
     names = expected["joints"]
 
     # Skeleton: bones in joint order, with the contract names and parents.
-    bones = arm.data.bones
-    got_names = [b.name for b in bones]
-    if got_names != names:
-        check.fail("bones %s, expected %s" % (got_names, names))
+    if not check_bones(arm, expected, check):
         return 1
-    for j, name in enumerate(names):
-        p = expected["parents"][j]
-        want = names[p] if p >= 0 else None
-        got = bones[name].parent.name if bones[name].parent else None
-        if got != want:
-            check.fail("%s: parent %s, expected %s" % (name, got, want))
+    bones = arm.data.bones
     # The mesh: deformed by the armature through one vertex group a joint.
     mods = [m for m in mesh.modifiers if m.type == "ARMATURE"]
     if mesh.parent != arm or len(mods) != 1 or mods[0].object != arm:
@@ -150,45 +123,14 @@ def main(argv):
     if action is None:
         check.fail("the armature has no action")
         return 1
-    for fc in action.fcurves:
-        n = len(fc.keyframe_points)
-        if n != frames:
-            check.fail("%s[%d]: %d keyframes, expected %d" % (fc.data_path, fc.array_index,
-                                                              n, frames))
-            return 1
+    if not check_keys(action, frames, check):
+        return 1
     first, last = action.frame_range
     if frames > 1 and (abs(first) > 1e-3 or abs(last - (frames - 1)) > 1e-3):
         check.fail("action frames %g..%g, expected 0..%d" % (first, last, frames - 1))
         return 1
 
-    worst = {g: (0.0, "", 0) for g in ("legs", "ends", "root", "reader", "other")}
-
-    def note(group, e, joint, frame):
-        if e > worst[group][0]:
-            worst[group] = (e, joint, frame)
-
-    hips = names.index("hips")
-    got0 = None
-    for f in range(frames):
-        scene.frame_set(f)
-        depsgraph = bpy.context.evaluated_depsgraph_get()
-        ev = arm.evaluated_get(depsgraph)
-        mw = ev.matrix_world
-        got = []
-        for name in names:
-            b = mw @ ev.pose.bones[name].head
-            got.append([b.x, b.z, -b.y])  # Blender Z-up, -Y forward -> glTF Y-up, +Z forward
-        if f == 0:
-            got0 = got[hips]
-        src, fk = expected["source"][f], expected["clip"][f]
-        for j, name in enumerate(names):
-            note("reader", dist(got[j], fk[j]), name, f)
-            if j == hips:
-                continue
-            e = dist(sub(got[j], got[hips]), sub(src[j], src[hips]))
-            note("legs" if name in LEGS else "ends" if name in ENDS else "other", e, name, f)
-        note("root", dist(sub(got[hips], got0), sub(src[hips], expected["source"][0][hips])),
-             "hips", f)
+    worst = compare_frames(arm, expected, 0)
 
     print("Blender %s %s: armature %s with %d bones, mesh %s with %d vertices; action %s, "
           "frames %g..%g at %d fps (%d keys a curve, %.6f s)" % (
@@ -196,20 +138,7 @@ def main(argv):
               len(mesh.data.vertices), action.name, first, last, fps, frames,
               (last - first) / fps))
 
-    def line(label, group, limit=None):
-        e, joint, frame = worst[group]
-        verdict = "info" if limit is None else "ok" if e <= limit else "FAIL"
-        lim = "" if limit is None else " (limit %.3f mm)" % (1000 * limit)
-        print("Blender %s: %.3f mm at %s, frame %d%s %s" % (label, 1000 * e, joint, frame,
-                                                          lim, verdict))
-        if verdict == "FAIL":
-            check.failures.append(label)
-
-    line("knees/ankles vs source, relative to hips", "legs", LIMITS["legs"])
-    line("head/wrists vs source, relative to hips", "ends", LIMITS["ends"])
-    line("root travel vs source", "root", LIMITS["root"])
-    line("other joints vs source, relative to hips", "other")
-    line("all joints vs prim FK of the clip", "reader", LIMITS["reader"])
+    report(worst, check)
     return 1 if check.failures else 0
 
 
