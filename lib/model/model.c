@@ -272,11 +272,14 @@ bad(const struct where *w, int status, const char *field, const char *fmt, ...)
     return prim__error(w->err, status, w->name, 0, "field \"%s\": %s", field, text);
 }
 
+#define FIELD_MAX 128
+
+/* Member key of obj in *out; field receives its dotted name ("parent.key") for messages. */
 static int
-get_member(const struct where *w, json_t *obj, const char *parent, const char *key, json_t **out)
+get_field(const struct where *w, json_t *obj, const char *parent, const char *key,
+          char field[FIELD_MAX], json_t **out)
 {
-    char field[128];
-    snprintf(field, sizeof(field), "%s%s%s", parent, parent[0] ? "." : "", key);
+    snprintf(field, FIELD_MAX, "%s%s%s", parent, parent[0] ? "." : "", key);
     json_t *v = json_is_object(obj) ? json_object_get(obj, key) : NULL;
     *out = v; /* NULL when missing, so that no caller reads an unset pointer */
     if (v == NULL)
@@ -285,15 +288,21 @@ get_member(const struct where *w, json_t *obj, const char *parent, const char *k
 }
 
 static int
+get_member(const struct where *w, json_t *obj, const char *parent, const char *key, json_t **out)
+{
+    char field[FIELD_MAX];
+    return get_field(w, obj, parent, key, field, out);
+}
+
+static int
 get_number(const struct where *w, json_t *obj, const char *parent, const char *key, double lo,
            double hi, double *out)
 {
     json_t *v;
-    int rc = get_member(w, obj, parent, key, &v);
+    char field[FIELD_MAX];
+    int rc = get_field(w, obj, parent, key, field, &v);
     if (rc != 0)
         return rc;
-    char field[128];
-    snprintf(field, sizeof(field), "%s%s%s", parent, parent[0] ? "." : "", key);
     if (!json_is_number(v))
         return bad(w, PRIM_EFORMAT, field, "expected a number");
     double x = json_number_value(v);
@@ -310,11 +319,10 @@ get_size(const struct where *w, json_t *obj, const char *parent, const char *key
          size_t hi, size_t *out)
 {
     json_t *v;
-    int rc = get_member(w, obj, parent, key, &v);
+    char field[FIELD_MAX];
+    int rc = get_field(w, obj, parent, key, field, &v);
     if (rc != 0)
         return rc;
-    char field[128];
-    snprintf(field, sizeof(field), "%s%s%s", parent, parent[0] ? "." : "", key);
     if (!json_is_integer(v))
         return bad(w, PRIM_EFORMAT, field, "expected an integer");
     json_int_t x = json_integer_value(v);
@@ -333,11 +341,10 @@ get_numbers(const struct where *w, json_t *obj, const char *parent, const char *
             double lo, double hi, double *dst, double **out)
 {
     json_t *v;
-    int rc = get_member(w, obj, parent, key, &v);
+    char field[FIELD_MAX];
+    int rc = get_field(w, obj, parent, key, field, &v);
     if (rc != 0)
         return rc;
-    char field[128];
-    snprintf(field, sizeof(field), "%s%s%s", parent, parent[0] ? "." : "", key);
     if (!json_is_array(v))
         return bad(w, PRIM_EFORMAT, field, "expected an array of %zu numbers", n);
     if (json_array_size(v) != n)
