@@ -78,9 +78,12 @@ prim_client__encode_command(const char *type, const char *id, uint64_t req)
 
 /* ---- server messages ---- */
 
-/* The n numbers of array a into out; false unless a is an array of n numbers. */
+/*
+ * The n numbers of array a into d or, when d is NULL, into f (as floats); false unless a is
+ * an array of n numbers.
+ */
 static bool
-get_floats(const json_t *a, size_t n, float *out)
+get_numbers(const json_t *a, size_t n, double *d, float *f)
 {
     if (!json_is_array(a) || json_array_size(a) != n)
         return false;
@@ -88,23 +91,24 @@ get_floats(const json_t *a, size_t n, float *out)
         const json_t *v = json_array_get(a, i);
         if (!json_is_number(v))
             return false;
-        out[i] = (float)json_number_value(v);
+        if (d != NULL)
+            d[i] = json_number_value(v);
+        else
+            f[i] = (float)json_number_value(v);
     }
     return true;
 }
 
 static bool
+get_floats(const json_t *a, size_t n, float *out)
+{
+    return get_numbers(a, n, NULL, out);
+}
+
+static bool
 get_doubles(const json_t *a, size_t n, double *out)
 {
-    if (!json_is_array(a) || json_array_size(a) != n)
-        return false;
-    for (size_t i = 0; i < n; i++) {
-        const json_t *v = json_array_get(a, i);
-        if (!json_is_number(v))
-            return false;
-        out[i] = json_number_value(v);
-    }
-    return true;
+    return get_numbers(a, n, out, NULL);
 }
 
 static bool
