@@ -331,48 +331,55 @@ expect_file_refused(const char *text, int line, const char *part)
 static void
 test_bad_file(void)
 {
-    /* Malformed JSON, with jansson's line. */
-    expect_file_refused("{\n  \"rate_hz\": 60,\n}\n", 3, "expected");
-    expect_file_refused("{\n  \"rate_hz\": 60\n", 3, "expected");
-    expect_file_refused("", 1, "expected");
-    expect_file_refused("{\"a\": 1} {}", 1, "end of file expected");
-    expect_file_refused("{\n\"rate_hz\": 60,\n\"rate_hz\": 61}", 3, "duplicate");
-    expect_file_refused("\n\n[1, 2]", 3, "expected a JSON object");
-    /* Unknown keys, with a hint when a flag's name was used. */
-    expect_file_refused("{\n  \"http_port\": 1,\n  \"rate\": 60\n}", 3,
-                        "unknown key \"rate\" (did you mean \"rate_hz\"?)");
-    expect_file_refused("{\"config\": \"x.json\"}", 1, "unknown key \"config\"");
-    expect_file_refused("{\"colour\": 1}", 1, "unknown key \"colour\"");
-    /* Wrong types and ranges, at the key's line, even with a decoy inside a nested value. */
-    expect_file_refused("{\n  \"origins\": [\"http://a\"],\n  \"rate_hz\": \"fast\"\n}", 3,
-                        "expected an integer 30..240 for \"rate_hz\", got \"fast\"");
-    expect_file_refused("{\"model_path\": \"\\\"rate_hz\\\": 1\",\n\n \"rate_hz\": 7}", 3,
-                        "expected an integer 30..240 for \"rate_hz\", got 7");
-    expect_file_refused("{\"rate_hz\": 60.5}", 1, "for \"rate_hz\", got 60.5");
-    expect_file_refused("{\"rate_hz\": null}", 1, "for \"rate_hz\", got null");
-    expect_file_refused("{\"http_port\": 65536}", 1,
-                        "expected an integer 0..65535 for \"http_port\"");
-    expect_file_refused("{\"ws_port\": 0}", 1, "expected an integer 1..65535 for \"ws_port\"");
-    expect_file_refused("{\"workers\": 0}", 1, "for \"workers\"");
-    expect_file_refused("{\"workers\": 100000}", 1, "(the number of online cores)");
-    expect_file_refused("{\"max_sessions\": -1}", 1, "for \"max_sessions\", got -1");
-    expect_file_refused("{\"max_message_bytes\": 1e9}", 1, "for \"max_message_bytes\"");
-    expect_file_refused("{\"max_messages_per_s\": 0}", 1, "a number 0.1..10000 for");
-    expect_file_refused("{\"ping_after_s\": \"20\"}", 1, "for \"ping_after_s\"");
-    expect_file_refused("{\"linger_s\": -1}", 1, "for \"linger_s\"");
-    expect_file_refused("{\"verbose\": 1}", 1, "expected true or false for \"verbose\"");
-    expect_file_refused("{\"bind_address\": \"localhost\"}", 1, "numeric IPv4 or IPv6");
-    expect_file_refused("{\"model_path\": \"\"}", 1, "for \"model_path\"");
-    expect_file_refused("{\"model_path\": 3}", 1, "for \"model_path\", got 3");
-    expect_file_refused("{\"node_prefix\": \"a/b\"}", 1, "[A-Za-z0-9_.-]");
-    expect_file_refused("{\"node_prefix\": \"0123456789012345678901234567890123\"}", 1,
-                        "for \"node_prefix\"");
-    expect_file_refused("{\"token\": \"a b\"}", 1, "visible ASCII");
-    expect_file_refused("{\"origins\": \"http://a\"}", 1, "expected an array of at most 32");
-    expect_file_refused("{\"origins\": [\"http://a\", \"http://b/\"]}", 1,
-                        "for \"origins\"[1], got \"http://b/\"");
-    expect_file_refused("{\"origins\": [\"a.example\"]}", 1, "scheme://host[:port]");
-    expect_file_refused("{\"origins\": [1]}", 1, "for \"origins\"[0]");
+    static const struct {
+        const char *text;
+        int line; /* 0: the message has no line */
+        const char *part;
+    } files[] = {
+        /* Malformed JSON, with jansson's line. */
+        {"{\n  \"rate_hz\": 60,\n}\n", 3, "expected"},
+        {"{\n  \"rate_hz\": 60\n", 3, "expected"},
+        {"", 1, "expected"},
+        {"{\"a\": 1} {}", 1, "end of file expected"},
+        {"{\n\"rate_hz\": 60,\n\"rate_hz\": 61}", 3, "duplicate"},
+        {"\n\n[1, 2]", 3, "expected a JSON object"},
+        /* Unknown keys, with a hint when a flag's name was used. */
+        {"{\n  \"http_port\": 1,\n  \"rate\": 60\n}", 3,
+         "unknown key \"rate\" (did you mean \"rate_hz\"?)"},
+        {"{\"config\": \"x.json\"}", 1, "unknown key \"config\""},
+        {"{\"colour\": 1}", 1, "unknown key \"colour\""},
+        /* Wrong types and ranges, at the key's line, even with a decoy inside a nested value. */
+        {"{\n  \"origins\": [\"http://a\"],\n  \"rate_hz\": \"fast\"\n}", 3,
+         "expected an integer 30..240 for \"rate_hz\", got \"fast\""},
+        {"{\"model_path\": \"\\\"rate_hz\\\": 1\",\n\n \"rate_hz\": 7}", 3,
+         "expected an integer 30..240 for \"rate_hz\", got 7"},
+        {"{\"rate_hz\": 60.5}", 1, "for \"rate_hz\", got 60.5"},
+        {"{\"rate_hz\": null}", 1, "for \"rate_hz\", got null"},
+        {"{\"http_port\": 65536}", 1, "expected an integer 0..65535 for \"http_port\""},
+        {"{\"ws_port\": 0}", 1, "expected an integer 1..65535 for \"ws_port\""},
+        {"{\"workers\": 0}", 1, "for \"workers\""},
+        {"{\"workers\": 100000}", 1, "(the number of online cores)"},
+        {"{\"max_sessions\": -1}", 1, "for \"max_sessions\", got -1"},
+        {"{\"max_message_bytes\": 1e9}", 1, "for \"max_message_bytes\""},
+        {"{\"max_messages_per_s\": 0}", 1, "a number 0.1..10000 for"},
+        {"{\"ping_after_s\": \"20\"}", 1, "for \"ping_after_s\""},
+        {"{\"linger_s\": -1}", 1, "for \"linger_s\""},
+        {"{\"verbose\": 1}", 1, "expected true or false for \"verbose\""},
+        {"{\"bind_address\": \"localhost\"}", 1, "numeric IPv4 or IPv6"},
+        {"{\"model_path\": \"\"}", 1, "for \"model_path\""},
+        {"{\"model_path\": 3}", 1, "for \"model_path\", got 3"},
+        {"{\"node_prefix\": \"a/b\"}", 1, "[A-Za-z0-9_.-]"},
+        {"{\"node_prefix\": \"0123456789012345678901234567890123\"}", 1, "for \"node_prefix\""},
+        {"{\"token\": \"a b\"}", 1, "visible ASCII"},
+        {"{\"origins\": \"http://a\"}", 1, "expected an array of at most 32"},
+        {"{\"origins\": [\"http://a\", \"http://b/\"]}", 1,
+         "for \"origins\"[1], got \"http://b/\""},
+        {"{\"origins\": [\"a.example\"]}", 1, "scheme://host[:port]"},
+        {"{\"origins\": [1]}", 1, "for \"origins\"[0]"},
+    };
+    for (size_t i = 0; i < sizeof(files) / sizeof(files[0]); i++)
+        expect_file_refused(files[i].text, files[i].line, files[i].part);
+
     /* A rule between options broken by the file names both options. */
     struct primd_config c;
     char err[512];
