@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 """What the Python integration tests share: checks that are counted, not raised, so that one
-run reports every failure; and a free loopback port for a primd of their own."""
+run reports every failure, and the run's verdict on them; and a free loopback port for a primd
+of their own."""
 import socket
 
 failures = []
@@ -11,6 +12,15 @@ def check(ok, what):
         failures.append(what)
         print("FAIL:", what, flush=True)
     return ok
+
+
+def verdict():
+    """The exit status of the run: 1 after saying how many checks failed, else 0."""
+    if failures:
+        print(f"{len(failures)} check(s) failed")
+        return 1
+    print("all checks passed")
+    return 0
 
 
 def free_port():

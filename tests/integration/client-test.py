@@ -12,7 +12,7 @@ primd that wants a token.
 import subprocess
 import sys
 
-from checks import check, failures, free_port
+from checks import check, free_port, verdict
 from daemon import Daemon
 
 TEST_CLIENT, PRIMD, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
@@ -41,11 +41,7 @@ def main():
         run("a token", "token", HOST, str(d.ws), TOKEN)
     finally:
         d.stop()
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        return 1
-    print("all checks passed")
-    return 0
+    return verdict()
 
 
 if __name__ == "__main__":

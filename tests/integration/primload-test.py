@@ -18,7 +18,7 @@ import sys
 import time
 import urllib.request
 
-from checks import check, failures, free_port
+from checks import check, free_port, verdict
 
 PRIMD, PRIMLOAD, OUT = sys.argv[1], sys.argv[2], sys.argv[3]
 SECONDS = 2
@@ -129,11 +129,7 @@ def main():
         stop_primd(proc)
     test_pongs()
     test_refusals()
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        return 1
-    print("all checks passed")
-    return 0
+    return verdict()
 
 
 if __name__ == "__main__":

@@ -11,14 +11,8 @@ import os
 import subprocess
 import sys
 
-failures = []
-
-
-def check(ok, what):
-    if not ok:
-        failures.append(what)
-        print("FAIL:", what, flush=True)
-    return ok
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+from checks import check, failures  # noqa: E402
 
 
 def prim(argv):
