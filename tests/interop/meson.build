@@ -35,6 +35,9 @@ interop_tools = {
   'blender': interop_blender,
 }
 
+# [test name, run-check.py arguments] of every take and tool, BVH then glTF.
+interop_checks = []
+
 foreach tool, program : interop_tools
   foreach t : interop_takes
     name = t[0].split('/')[-1].split('.')[0]
@@ -50,12 +53,7 @@ foreach tool, program : interop_tools
     if t[1] != ''
       args += ['--asf', t[1]]
     endif
-    test('@0@-@1@'.format(tool, name), interop_python,
-      args: args,
-      env: test_env,
-      suite: ['integration', 'interop'],
-      timeout: 300,
-    )
+    interop_checks += [['@0@-@1@'.format(tool, name), args]]
   endforeach
 endforeach
 
@@ -94,13 +92,17 @@ foreach tool, program : gltf_tools
     if c[2] != ''
       args += ['--asf', c[2]]
     endif
-    test('gltf-@0@-@1@'.format(tool, c[0]), interop_python,
-      args: args,
-      env: test_env,
-      suite: ['integration', 'interop'],
-      timeout: 300,
-    )
+    interop_checks += [['gltf-@0@-@1@'.format(tool, c[0]), args]]
   endforeach
+endforeach
+
+foreach check : interop_checks
+  test(check[0], interop_python,
+    args: check[1],
+    env: test_env,
+    suite: ['integration', 'interop'],
+    timeout: 300,
+  )
 endforeach
 
 # The prim command's choice of format by the output's extension (.glb, .bvh; .gltf refused).
