@@ -50,28 +50,35 @@ number(const char *s, int *rc)
 static void
 test_numbers(void)
 {
+    /* Strict numbers, and what the lexer says of text that is none. */
+    static const struct {
+        const char *text;
+        double value, tol;
+    } good[] = {
+        {"12", 12.0, 0},
+        {"-1.5e-3", -1.5e-3, 0},
+        {"7.62852e-016", 7.62852e-16, 1e-30},
+        {"1e-400", 0.0, 1e-300}, /* underflow to a denormal or zero is a number */
+    };
+    static const struct {
+        const char *text;
+        int rc;
+    } bad[] = {
+        {"nan", PRIM_ENUMERIC}, {"-inf", PRIM_ENUMERIC}, {"1e999", PRIM_ENUMERIC},
+        {"0x10", PRIM_EFORMAT}, {"1.2.3", PRIM_EFORMAT}, {"abc", PRIM_EFORMAT},
+    };
     int rc;
-    ASSERT_NEAR(number("12", &rc), 12.0, 0);
-    ASSERT_EQ(rc, 0);
-    ASSERT_NEAR(number("-1.5e-3", &rc), -1.5e-3, 0);
-    ASSERT_EQ(rc, 0);
-    ASSERT_NEAR(number("7.62852e-016", &rc), 7.62852e-16, 1e-30);
-    ASSERT_EQ(rc, 0);
-    number("nan", &rc);
-    ASSERT_EQ(rc, PRIM_ENUMERIC);
-    number("-inf", &rc);
-    ASSERT_EQ(rc, PRIM_ENUMERIC);
-    number("1e999", &rc);
-    ASSERT_EQ(rc, PRIM_ENUMERIC);
-    number("0x10", &rc);
-    ASSERT_EQ(rc, PRIM_EFORMAT);
-    number("1.2.3", &rc);
-    ASSERT_EQ(rc, PRIM_EFORMAT);
-    number("abc", &rc);
-    ASSERT_EQ(rc, PRIM_EFORMAT);
-    /* Underflow to a denormal or zero is a number, not an error. */
-    ASSERT_NEAR(number("1e-400", &rc), 0.0, 1e-300);
-    ASSERT_EQ(rc, 0);
+    for (size_t i = 0; i < PRIM_ARRAY_SIZE(good); i++) {
+        double v = number(good[i].text, &rc);
+        if (rc != 0)
+            FAIL("\"%s\": status %d, expected 0", good[i].text, rc);
+        ASSERT_NEAR(v, good[i].value, good[i].tol);
+    }
+    for (size_t i = 0; i < PRIM_ARRAY_SIZE(bad); i++) {
+        number(bad[i].text, &rc);
+        if (rc != bad[i].rc)
+            FAIL("\"%s\": status %d, expected %d", bad[i].text, rc, bad[i].rc);
+    }
 }
 
 static void
