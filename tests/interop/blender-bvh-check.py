@@ -30,14 +30,13 @@ travel right but shift every joint by minus the OFFSET: the check against prim's
 kinematics catches that (tried: OFFSET 0 0.1 0 gives a 100 mm error here, none in three.js).
 """
 import builtins
-import json
 import os
 import sys
 
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from blender_truth import Checker, check_bones, check_keys, compare_frames, report  # noqa: E402
+from blender_truth import check_action, check_bones, compare_frames, report, run  # noqa: E402
 
 
 def work_around_rU():
@@ -93,15 +92,7 @@ def import_bvh(path, check):
     return arms[0]
 
 
-def main(argv):
-    if len(argv) != 2:
-        print("usage: blender -b --python blender-bvh-check.py -- OUT.bvh OUT.json",
-              file=sys.stderr)
-        return 2
-    bvh_path, json_path = argv
-    with open(json_path, encoding="utf-8") as f:
-        expected = json.load(f)
-    check = Checker()
+def main(bvh_path, expected, check):
     arm = import_bvh(bvh_path, check)
     if arm is None:
         return 1
@@ -117,11 +108,8 @@ def main(argv):
     fps = scene.render.fps / scene.render.fps_base
     if abs(fps / expected["fps"] - 1.0) > 1e-5:
         check.fail("scene frame rate %.6f Hz, expected %.6f Hz" % (fps, expected["fps"]))
-    action = arm.animation_data.action if arm.animation_data else None
+    action = check_action(arm, frames, check)
     if action is None:
-        check.fail("the armature has no action")
-        return 1
-    if not check_keys(action, frames, check):
         return 1
     first, last = action.frame_range
     if (first, last) != (1.0, float(frames)) and frames > 1:
@@ -138,8 +126,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    code = main(args)
-    sys.stdout.flush()
-    if code != 0:
-        sys.exit(code)
+    run(main, "blender -b --python blender-bvh-check.py -- OUT.bvh OUT.json")

@@ -22,14 +22,13 @@ What must hold:
     2 cm, head and wrists 6 cm, root travel 1 cm.
 Prints the worst figure of each group; exits 1 when a check fails, 2 on bad usage.
 """
-import json
 import os
 import sys
 
 import bpy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from blender_truth import Checker, check_bones, check_keys, compare_frames, report  # noqa: E402
+from blender_truth import check_action, check_bones, compare_frames, report, run  # noqa: E402
 
 
 def work_around_np_bool():
@@ -81,15 +80,7 @@ def import_gltf(path, fps, check):
     return arms[0], meshes[0]
 
 
-def main(argv):
-    if len(argv) != 2:
-        print("usage: blender -b --python blender-gltf-check.py -- OUT.glb OUT.json",
-              file=sys.stderr)
-        return 2
-    glb_path, json_path = argv
-    with open(json_path, encoding="utf-8") as f:
-        expected = json.load(f)
-    check = Checker()
+def main(glb_path, expected, check):
     fps = round(expected["fps"])
     if abs(fps - expected["fps"]) > 1e-6 * fps:
         check.fail("a take at %g Hz: Blender's scene rate (and the importer's keys) are "
@@ -119,11 +110,8 @@ def main(argv):
 
     # Frames: one action, keys on frames 0 .. frames - 1, one a frame on every curve.
     frames = expected["frames"]
-    action = arm.animation_data.action if arm.animation_data else None
+    action = check_action(arm, frames, check)
     if action is None:
-        check.fail("the armature has no action")
-        return 1
-    if not check_keys(action, frames, check):
         return 1
     first, last = action.frame_range
     if frames > 1 and (abs(first) > 1e-3 or abs(last - (frames - 1)) > 1e-3):
@@ -143,8 +131,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    code = main(args)
-    sys.stdout.flush()
-    if code != 0:
-        sys.exit(code)
+    run(main, "blender -b --python blender-gltf-check.py -- OUT.glb OUT.json")

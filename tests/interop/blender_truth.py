@@ -9,7 +9,9 @@ measurement (pose bone heads of the evaluated armature in world space, turned ba
 Blender's axes to the file's: (x, y, z)_file = (x, z, -y)_blender) and of the report keeps
 the two checks saying the same thing about the same motion.
 """
+import json
 import math
+import sys
 
 import bpy
 
@@ -54,16 +56,20 @@ def check_bones(arm, expected, check):
     return True
 
 
-def check_keys(action, frames, check):
-    """One keyframe a frame on every curve of the action; False after reporting the first
-    curve that has another count."""
+def check_action(arm, frames, check):
+    """The armature's action, with one keyframe a frame on every curve; None after reporting
+    that there is none or the first curve that has another count."""
+    action = arm.animation_data.action if arm.animation_data else None
+    if action is None:
+        check.fail("the armature has no action")
+        return None
     for fc in action.fcurves:
         n = len(fc.keyframe_points)
         if n != frames:
             check.fail("%s[%d]: %d keyframes, expected %d" % (fc.data_path, fc.array_index,
                                                               n, frames))
-            return False
-    return True
+            return None
+    return action
 
 
 def compare_frames(arm, expected, first_frame):
@@ -120,3 +126,19 @@ def report(worst, check):
     line("root travel vs source", "root", LIMITS["root"])
     line("other joints vs source, relative to hips", "other")
     line("all joints vs prim FK of the clip", "reader", LIMITS["reader"])
+
+
+def run(main, usage):
+    """The script's entry: main(path, expected, check) on the two arguments after "--", the
+    file and OUT.json (loaded), with a new Checker; exits with its status, 2 on bad usage."""
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    if len(argv) != 2:
+        print("usage: " + usage, file=sys.stderr)
+        code = 2
+    else:
+        with open(argv[1], encoding="utf-8") as f:
+            expected = json.load(f)
+        code = main(argv[0], expected, Checker())
+    sys.stdout.flush()
+    if code != 0:
+        sys.exit(code)
