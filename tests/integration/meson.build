@@ -33,24 +33,26 @@ test('model-report', debian_python,
   args: [files('model-report.py'), meson.project_source_root()],
   suite: 'integration', env: test_env, timeout: 60)
 
-test('primd', debian_python,
-  args: [files('primd-test.py'), primd_exe, meson.project_source_root(),
-    meson.current_build_dir() / 'primd'],
-  suite: 'integration', env: test_env, timeout: 300)
-
-# The retargeting contract of proto/engines.md: streamed frames in Unity's, Unreal's and
-# Godot's conventions, and onto a rig of its own bone lengths and bind pose.
-test('engines', debian_python,
-  args: [files('engines-test.py'), primd_exe, meson.project_source_root(),
-    meson.current_build_dir() / 'engines'],
-  suite: 'integration', env: test_env, timeout: 120)
-
-# The Godot client (clients/godot) run headless by Debian's godot3-server against a real primd:
-# its bones' global transforms against the stream's own forward kinematics.
-test('godot', debian_python,
-  args: [files('godot-test.py'), primd_exe, meson.project_source_root(),
-    meson.current_build_dir() / 'godot'],
-  suite: 'integration', env: test_env, timeout: 180)
+# Tests of a real primd in Python: [name, script, timeout in s]; each is given the daemon, the
+# source root and a build folder of its own.
+primd_tests = [
+  ['primd', 'primd-test.py', 300],
+  # The retargeting contract of proto/engines.md: streamed frames in Unity's, Unreal's and
+  # Godot's conventions, and onto a rig of its own bone lengths and bind pose.
+  ['engines', 'engines-test.py', 120],
+  # The Godot client (clients/godot) run headless by Debian's godot3-server against a real
+  # primd: its bones' global transforms against the stream's own forward kinematics.
+  ['godot', 'godot-test.py', 180],
+  ['security-sessions', 'security-sessions.py', 300],
+  # A build without the preview client's node or node_modules says what is missing, and primd
+  # serves a page at / that says the same (web/build-page.py).
+  ['web-page', 'web-page.py', 60],
+]
+foreach t : primd_tests
+  test(t[0], debian_python,
+    args: [files(t[1]), primd_exe, meson.project_source_root(), meson.current_build_dir() / t[0]],
+    suite: 'integration', env: test_env, timeout: t[2])
+endforeach
 
 test('systemd', find_program('systemd.sh'),
   args: [primd_exe, meson.project_source_root(), meson.current_build_dir() / 'systemd'],
@@ -60,23 +62,11 @@ test('primload', debian_python,
   args: [files('primload-test.py'), primd_exe, primload_exe, meson.current_build_dir() / 'primload'],
   suite: 'integration', env: test_env, timeout: 120)
 
-test('security-sessions', debian_python,
-  args: [files('security-sessions.py'), primd_exe, meson.project_source_root(),
-    meson.current_build_dir() / 'security-sessions'],
-  suite: 'integration', env: test_env, timeout: 300)
-
 # Alone: its floods would cost the timing checks of tests running beside it.
 test('security-transport', debian_python,
   args: [files('security-transport.py'), primd_exe, meson.project_source_root(),
     meson.current_build_dir() / 'security-transport'],
   suite: 'integration', env: test_env, timeout: 180, is_parallel: false)
-
-# A build without the preview client's node or node_modules says what is missing, and primd
-# serves a page at / that says the same (web/build-page.py).
-test('web-page', debian_python,
-  args: [files('web-page.py'), primd_exe, meson.project_source_root(),
-    meson.current_build_dir() / 'web-page'],
-  suite: 'integration', env: test_env, timeout: 60)
 
 test('install-libprim', find_program('install-libprim.sh'),
   args: [meson.project_build_root(), meson.project_source_root(), meson.current_build_dir()],
