@@ -205,10 +205,10 @@ prim__delay_cost_best(const struct prim__delay_cost *o, double tau_cur, const do
     return best;
 }
 
-PRIM__KERNEL void
-prim__delay_cost_grid_shared(size_t n, size_t m, double ss, const double *kg, const double *H,
-                             const double *M, const double *const *ag, const double *const *gg,
-                             double *F)
+PRIM__KERNEL static void
+prim__delay_cost_grid_shared_kernel(size_t n, size_t m, double ss, const double *kg,
+                                    const double *H, const double *M, const double *const *ag,
+                                    const double *const *gg, double *F)
 {
     size_t lag = 0;
     for (; lag + 4 <= n; lag += 4) {
@@ -246,9 +246,18 @@ prim__delay_cost_grid_shared(size_t n, size_t m, double ss, const double *kg, co
     }
 }
 
-PRIM__KERNEL void
-prim__delay_cost_grid_free(size_t n, size_t m, double ss, const double *g, const double *H,
-                           const double *const *ag, double *F)
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+void
+prim__delay_cost_grid_shared(size_t n, size_t m, double ss, const double *kg, const double *H,
+                             const double *M, const double *const *ag, const double *const *gg,
+                             double *F)
+{
+    prim__delay_cost_grid_shared_kernel(n, m, ss, kg, H, M, ag, gg, F);
+}
+
+PRIM__KERNEL static void
+prim__delay_cost_grid_free_kernel(size_t n, size_t m, double ss, const double *g, const double *H,
+                                  const double *const *ag, double *F)
 {
     size_t lag = 0;
     for (; lag + 8 <= n; lag += 8) {
@@ -280,4 +289,12 @@ prim__delay_cost_grid_free(size_t n, size_t m, double ss, const double *g, const
         }
         F[lag] = den > 1e-12 * ss ? -g[lag] * g[lag] / den : 0.0;
     }
+}
+
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+void
+prim__delay_cost_grid_free(size_t n, size_t m, double ss, const double *g, const double *H,
+                           const double *const *ag, double *F)
+{
+    prim__delay_cost_grid_free_kernel(n, m, ss, g, H, ag, F);
 }

@@ -15,8 +15,6 @@
 
 #include "spectral.h"
 
-#include "lanes.h"
-
 /*
  * The cost of one delay as F(tau) = -num(tau) / den(tau), the energy the delayed source adds
  * with the weights re-fitted to it:
@@ -66,18 +64,16 @@ double prim__delay_cost_best(const struct prim__delay_cost *o, double tau_cur,
  * and of the others' alpha_q and gamma_q (ag[q], gg[q]): four lags a vector, each lane the
  * tail's scalar arithmetic in its order.
  */
-PRIM__KERNEL_DECL void prim__delay_cost_grid_shared(size_t n, size_t m, double ss, const double *kg,
-                                                    const double *H, const double *M,
-                                                    const double *const *ag,
-                                                    const double *const *gg, double *F);
+void prim__delay_cost_grid_shared(size_t n, size_t m, double ss, const double *kg, const double *H,
+                                  const double *M, const double *const *ag, const double *const *gg,
+                                  double *F);
 
 /*
  * F = -g^2 / (D - alpha^T H alpha) on the integer lags for free delays (D = |s|^2), from the
  * lag grids of g and of the others' alpha_q (ag[q]): eight lags in two vectors, each lane the
  * tail's scalar arithmetic in its order.
  */
-PRIM__KERNEL_DECL void prim__delay_cost_grid_free(size_t n, size_t m, double ss, const double *g,
-                                                  const double *H, const double *const *ag,
-                                                  double *F);
+void prim__delay_cost_grid_free(size_t n, size_t m, double ss, const double *g, const double *H,
+                                const double *const *ag, double *F);
 
 #endif /* PRIM_DELAY_COST_H */

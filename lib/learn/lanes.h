@@ -6,7 +6,9 @@
  * multiply-adds), so the bits are the same. A four-lane vector is two SSE2 instructions, or
  * one where the kernels' AVX2 versions run: with GCC or clang on x86-64 Linux the functions
  * marked PRIM__KERNEL are built twice and the C library picks one at load time (AVX2 has no
- * fused multiply-add either).
+ * fused multiply-add either). A kernel is static: another file calls a plain function that
+ * calls it, since clang makes the function that picks the version only for callers that see
+ * the attribute, and GCC, given it on a declaration, one in each caller that finds no versions.
  */
 #ifndef PRIM_LANES_H
 #define PRIM_LANES_H
@@ -20,15 +22,6 @@ typedef double prim__v4d __attribute__((vector_size(4 * sizeof(double))));
 #define PRIM__KERNEL __attribute__((target_clones("avx2", "default")))
 #else
 #define PRIM__KERNEL
-#endif
-/* A kernel's declaration in its header, for the files that call it: clang names the function
- * that picks the version only for callers that see the attribute, while GCC, given it on a
- * declaration, makes a picker in each caller that looks for versions only the definition's
- * file has. */
-#if defined(__clang__)
-#define PRIM__KERNEL_DECL PRIM__KERNEL
-#else
-#define PRIM__KERNEL_DECL
 #endif
 
 /* Two doubles at p, any alignment. */

@@ -20,8 +20,8 @@
 
 /* Four partial sums: the dependency chain of one would bound the speed (and the order is
  * fixed, so results stay bit-identical run to run); the four share a vector. */
-PRIM__KERNEL double
-prim__linalg_dot(const double *a, const double *b, size_t n)
+PRIM__KERNEL static double
+prim__linalg_dot_kernel(const double *a, const double *b, size_t n)
 {
     prim__v4d s = {0.0, 0.0, 0.0, 0.0};
     size_t k = 0;
@@ -31,6 +31,13 @@ prim__linalg_dot(const double *a, const double *b, size_t n)
     for (; k < n; k++)
         s0 += a[k] * b[k];
     return (s0 + s[1]) + (s[2] + s[3]);
+}
+
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+double
+prim__linalg_dot(const double *a, const double *b, size_t n)
+{
+    return prim__linalg_dot_kernel(a, b, n);
 }
 
 size_t

@@ -10,10 +10,8 @@
 
 #include <stddef.h>
 
-#include "lanes.h"
-
 /* <a, b> over n: four partial sums, so the order and with it the bits are always the same. */
-PRIM__KERNEL_DECL double prim__linalg_dot(const double *a, const double *b, size_t n);
+double prim__linalg_dot(const double *a, const double *b, size_t n);
 
 /* y += a x over n. */
 static inline void

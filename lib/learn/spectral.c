@@ -228,9 +228,9 @@ prim__spectral_rotate_by(const struct prim__spectral *d, const double *z,
         out[n - 1] = z[n - 1] * r->cn;
 }
 
-PRIM__KERNEL void
-prim__spectral_rotate4_by(const struct prim__spectral *d, const double *const z[4],
-                          const struct prim__spectral_rot r[4], double *const out[4])
+PRIM__KERNEL static void
+prim__spectral_rotate4_by_kernel(const struct prim__spectral *d, const double *const z[4],
+                                 const struct prim__spectral_rot r[4], double *const out[4])
 {
     size_t n = d->n;
     prim__v4d c1 = {r[0].c1, r[1].c1, r[2].c1, r[3].c1}, s1 = {r[0].s1, r[1].s1, r[2].s1, r[3].s1};
@@ -252,6 +252,14 @@ prim__spectral_rotate4_by(const struct prim__spectral *d, const double *const z[
     if (d->even)
         for (size_t u = 0; u < 4; u++)
             out[u][n - 1] = z[u][n - 1] * r[u].cn;
+}
+
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+void
+prim__spectral_rotate4_by(const struct prim__spectral *d, const double *const z[4],
+                          const struct prim__spectral_rot r[4], double *const out[4])
+{
+    prim__spectral_rotate4_by_kernel(d, z, r, out);
 }
 
 void
@@ -349,9 +357,9 @@ prim__spectral_pack4(const double *const cr[4], const double *const ci[4], size_
         }
 }
 
-PRIM__KERNEL void
-prim__spectral_trig_sum4(const struct prim__spectral *d, const double *il, size_t count,
-                         const double *tc, const double *ts, double *const g[4])
+PRIM__KERNEL static void
+prim__spectral_trig_sum4_kernel(const struct prim__spectral *d, const double *il, size_t count,
+                                const double *tc, const double *ts, double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
     prim__v4d g0 = {0.0, 0.0, 0.0, 0.0}, g1 = g0, g2 = g0, w = g0, one = {1.0, 1.0, 1.0, 1.0};
@@ -372,9 +380,18 @@ prim__spectral_trig_sum4(const struct prim__spectral *d, const double *il, size_
     }
 }
 
-PRIM__KERNEL void
-prim__spectral_trig_sum4_table(const struct prim__spectral *d, const double *il, size_t count,
-                               double c1, double s1, double *tc, double *ts, double *const g[4])
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+void
+prim__spectral_trig_sum4(const struct prim__spectral *d, const double *il, size_t count,
+                         const double *tc, const double *ts, double *const g[4])
+{
+    prim__spectral_trig_sum4_kernel(d, il, count, tc, ts, g);
+}
+
+PRIM__KERNEL static void
+prim__spectral_trig_sum4_table_kernel(const struct prim__spectral *d, const double *il,
+                                      size_t count, double c1, double s1, double *tc, double *ts,
+                                      double *const g[4])
 {
     double th = PRIM_TAU / (double)d->n;
     double c = 1.0, s = 0.0;
@@ -399,6 +416,14 @@ prim__spectral_trig_sum4_table(const struct prim__spectral *d, const double *il,
         g[u][1] = th * g1[u];
         g[u][2] = -th * th * g2[u];
     }
+}
+
+/* The kernel for the other files: they would not find its versions (see lanes.h). */
+void
+prim__spectral_trig_sum4_table(const struct prim__spectral *d, const double *il, size_t count,
+                               double c1, double s1, double *tc, double *ts, double *const g[4])
+{
+    prim__spectral_trig_sum4_table_kernel(d, il, count, c1, s1, tc, ts, g);
 }
 
 /* Adds c to frequency d of a trigonometric polynomial (a negative d as conj(c) at -d). */

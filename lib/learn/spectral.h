@@ -14,8 +14,6 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "lanes.h"
-
 struct prim__spectral {
     size_t n;    /* samples */
     size_t nh;   /* complex harmonics 1 .. nh, nh = (n - 1) / 2 */
@@ -69,10 +67,8 @@ void prim__spectral_rotate_by(const struct prim__spectral *d, const double *z,
  * lane u of the vectors does prim__spectral_rotate_by's arithmetic in its order (so its bits),
  * the four recurrences' chains of multiplications side by side. out[u] may not be any z.
  */
-PRIM__KERNEL_DECL void prim__spectral_rotate4_by(const struct prim__spectral *d,
-                                                 const double *const z[4],
-                                                 const struct prim__spectral_rot r[4],
-                                                 double *const out[4]);
+void prim__spectral_rotate4_by(const struct prim__spectral *d, const double *const z[4],
+                               const struct prim__spectral_rot r[4], double *const out[4]);
 
 /* out = R(tau) z: the spectral coordinates of the signal delayed by tau samples. out may be z. */
 void prim__spectral_rotate(const struct prim__spectral *d, const double *z, double tau,
@@ -118,15 +114,13 @@ void prim__spectral_pack4(const double *const cr[4], const double *const ci[4], 
  * in its order (no contraction, no reordering), so the results are its bits, at close to the
  * cost of one polynomial.
  */
-PRIM__KERNEL_DECL void prim__spectral_trig_sum4(const struct prim__spectral *d, const double *il,
-                                                size_t count, const double *tc, const double *ts,
-                                                double *const g[4]);
+void prim__spectral_trig_sum4(const struct prim__spectral *d, const double *il, size_t count,
+                              const double *tc, const double *ts, double *const g[4]);
 
 /* prim__spectral_trig_sum4 that writes the table as it goes, as prim__spectral_trig_eval does. */
-PRIM__KERNEL_DECL void prim__spectral_trig_sum4_table(const struct prim__spectral *d,
-                                                      const double *il, size_t count, double c1,
-                                                      double s1, double *tc, double *ts,
-                                                      double *const g[4]);
+void prim__spectral_trig_sum4_table(const struct prim__spectral *d, const double *il, size_t count,
+                                    double c1, double s1, double *tc, double *ts,
+                                    double *const g[4]);
 
 /*
  * kappa(tau) = u^T C u with u = R(tau) s, C symmetric n x n in spectral coordinates, as
