@@ -3,6 +3,7 @@
  * harness.c - what the tests share beyond harness.h's macros.
  */
 #include <dirent.h>
+#include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <strings.h>
@@ -62,6 +63,65 @@ prim_test_has_suffix(const char *s, const char *suffix)
     return n >= m && strcasecmp(s + n - m, suffix) == 0;
 }
 
+static int
+by_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+char **
+prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as)
+{
+    DIR *d = opendir(dir);
+    if (d == NULL)
+        FAIL("cannot open the folder %s: %s", dir, strerror(errno));
+    size_t n = 0, cap = 16, m = strlen(suffix);
+    char **names = malloc(cap * sizeof(*names));
+    if (names == NULL)
+        FAIL("out of memory");
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (e->d_name[0] == '.' || !prim_test_has_suffix(e->d_name, suffix))
+            continue;
+        if (n + 1 == cap) {
+            cap *= 2;
+            names = realloc(names, cap * sizeof(*names));
+            if (names == NULL)
+                FAIL("out of memory");
+        }
+        size_t len = strlen(e->d_name) - (as == PRIM_TEST_STEMS ? m : 0);
+        size_t room = (as == PRIM_TEST_PATHS ? strlen(dir) + 1 : 0) + len + 1;
+        char *name = malloc(room);
+        if (name == NULL)
+            FAIL("out of memory");
+        if (as == PRIM_TEST_PATHS)
+            snprintf(name, room, "%s/%s", dir, e->d_name);
+        else
+            snprintf(name, room, "%.*s", (int)len, e->d_name);
+        names[n++] = name;
+    }
+    closedir(d);
+    names[n] = NULL;
+    qsort(names, n, sizeof(*names), by_name);
+    return names;
+}
+
+void
+prim_test_free_names(char **names)
+{
+    for (size_t i = 0; names != NULL && names[i] != NULL; i++)
+        free(names[i]);
+    free(names);
+}
+
+void
+prim_test_path(char *out, size_t size, const char *dir, const char *stem, const char *ext)
+{
+    int n = snprintf(out, size, "%s/%s%s", dir, stem, ext);
+    if (n < 0 || (size_t)n >= size)
+        FAIL("path too long: %s/%s%s", dir, stem, ext);
+}
+
 void
 prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc)
 {
@@ -85,12 +145,6 @@ prim_test_shipped_model(void)
 /* The folders of prim_test_mocap_dir() the trained model learns from, and their licence. */
 static const char *const trained_folders[] = {"accad-female1", "accad-male1"};
 #define TRAINED_LICENCE "CC BY 3.0; ACCAD, The Ohio State University"
-
-static int
-by_name(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
 
 /* Adds the .bvh files of mocap/folder, sorted, to names (grown as needed); how many. */
 static size_t

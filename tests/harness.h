@@ -70,6 +70,18 @@ double prim_test_normal(uint64_t *state);
 /* Whether s ends in suffix, in any letter case (".AMC" is an ".amc"). */
 bool prim_test_has_suffix(const char *s, const char *suffix);
 
+/*
+ * The files of dir whose names end in suffix (prim_test_has_suffix), sorted, NULL-terminated:
+ * as dir/NAME (PRIM_TEST_PATHS), NAME (PRIM_TEST_NAMES) or NAME without the suffix
+ * (PRIM_TEST_STEMS). FAILs when dir cannot be read. Free with prim_test_free_names().
+ */
+enum prim_test_listing { PRIM_TEST_PATHS, PRIM_TEST_NAMES, PRIM_TEST_STEMS };
+char **prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as);
+void prim_test_free_names(char **names);
+
+/* dir/stem followed by ext into out, which must hold it (FAILs otherwise). */
+void prim_test_path(char *out, size_t size, const char *dir, const char *stem, const char *ext);
+
 /* The ASF of an HDM05 AMC take in dir: HDM_<actor>_... uses dir/HDM_<actor>.asf. */
 void prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc);
 

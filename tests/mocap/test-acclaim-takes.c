@@ -7,7 +7,6 @@
  * above the clip's floor, its time, the root's path, head and root heights. The importer's
  * synthetic cases are tests/unit/lib/test-acclaim.c.
  */
-#include <dirent.h>
 #include <stdbool.h>
 #include <time.h>
 
@@ -16,56 +15,7 @@
 #include "private.h"
 #include "take.h"
 
-#define MAX_NAMES 256
-
 /* ---- small helpers -------------------------------------------------------------------- */
-
-/* dir/stem.ext into buf, which must hold it. */
-static void
-path_of(char *buf, size_t size, const char *dir, const char *stem, const char *ext)
-{
-    int n = snprintf(buf, size, "%s/%s%s", dir, stem, ext);
-    if (n < 0 || (size_t)n >= size)
-        FAIL("path too long: %s/%s%s", dir, stem, ext);
-}
-
-static int
-cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-/* The names in dir ending in suffix, without it, sorted; returns how many. */
-static size_t
-list_stems(const char *dir, const char *suffix, char **names, size_t max)
-{
-    DIR *d = opendir(dir);
-    if (d == NULL)
-        FAIL("cannot open directory %s", dir);
-    size_t n = 0, m = strlen(suffix);
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        size_t len = strlen(e->d_name);
-        if (len <= m || strcmp(e->d_name + len - m, suffix) != 0)
-            continue;
-        ASSERT(n < max);
-        names[n] = malloc(len - m + 1);
-        ASSERT(names[n] != NULL);
-        memcpy(names[n], e->d_name, len - m);
-        names[n][len - m] = '\0';
-        n++;
-    }
-    closedir(d);
-    qsort(names, n, sizeof(*names), cmp_str);
-    return n;
-}
-
-static void
-free_names(char **names, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        free(names[i]);
-}
 
 /* World positions and bone ends at one frame, in source units: n_joints * 3 each. */
 static void
@@ -241,8 +191,8 @@ load_hdm(const char *dir, const char *file)
         FAIL("%s: no actor code in the name", file);
     char stem[64];
     snprintf(stem, sizeof(stem), "HDM_%s", actor);
-    path_of(asf, sizeof(asf), dir, stem, ".asf");
-    path_of(amc, sizeof(amc), dir, file, "");
+    prim_test_path(asf, sizeof(asf), dir, stem, ".asf");
+    prim_test_path(amc, sizeof(amc), dir, file, "");
     struct prim_take *take = NULL;
     struct prim_error err = {0};
     int rc = prim__acclaim_load(asf, amc, &take, &err);
@@ -262,9 +212,10 @@ test_hdm05(void)
     }
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/hdm05-cut", mocap);
-    char *stems[MAX_NAMES];
-    size_t n_lower = list_stems(dir, ".amc", stems, MAX_NAMES);
-    size_t n = n_lower + list_stems(dir, ".AMC", stems + n_lower, MAX_NAMES - n_lower);
+    char **files = prim_test_list_files(dir, ".amc", PRIM_TEST_NAMES); /* and .AMC */
+    size_t n = 0;
+    while (files[n] != NULL)
+        n++;
     if (n == 0) {
         fprintf(stderr, "skip: no AMC files in %s\n", dir);
         return PRIM_TEST_SKIP;
@@ -273,8 +224,7 @@ test_hdm05(void)
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     for (size_t i = 0; i < n; i++) {
-        char file[512];
-        snprintf(file, sizeof(file), "%s.%s", stems[i], i < n_lower ? "amc" : "AMC");
+        const char *file = files[i];
         struct prim_take *take = load_hdm(dir, file);
         ASSERT_EQ(take->n_joints, 31);
         ASSERT_NEAR(take->fps, 120.0, 0);
@@ -349,7 +299,7 @@ test_hdm05(void)
     ASSERT_NEAR(m.rhand_min_s, 1.35, 0.05);
     prim_take_free(take);
 
-    free_names(stems, n);
+    prim_test_free_names(files);
     return 0;
 }
 int

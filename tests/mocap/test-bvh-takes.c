@@ -6,7 +6,6 @@
  * proportions by forward kinematics in every frame. Exits 77 (skipped) without the takes;
  * the parser's synthetic cases are tests/unit/lib/test-bvh.c.
  */
-#include <dirent.h>
 #include <errno.h>
 #include <stdbool.h>
 #include <sys/stat.h>
@@ -15,49 +14,6 @@
 #include "kinematics.h"
 #include "private.h"
 #include "take.h"
-
-/* The NAME.bvh files of a folder, sorted, NULL-terminated (free with free_names()). */
-static char **
-list_bvh(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (d == NULL)
-        FAIL("cannot open %s: %s", dir, strerror(errno));
-    size_t n = 0, cap = 16;
-    char **names = malloc(cap * sizeof(*names));
-    ASSERT(names != NULL);
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.' || !prim_test_has_suffix(e->d_name, ".bvh"))
-            continue;
-        if (n + 1 >= cap) {
-            cap *= 2;
-            names = realloc(names, cap * sizeof(*names));
-            ASSERT(names != NULL);
-        }
-        names[n] = malloc(strlen(dir) + strlen(e->d_name) + 2);
-        ASSERT(names[n] != NULL);
-        sprintf(names[n], "%s/%s", dir, e->d_name);
-        n++;
-    }
-    closedir(d);
-    names[n] = NULL;
-    for (size_t i = 1; i < n; i++)
-        for (size_t j = i; j > 0 && strcmp(names[j - 1], names[j]) > 0; j--) {
-            char *t = names[j];
-            names[j] = names[j - 1];
-            names[j - 1] = t;
-        }
-    return names;
-}
-
-static void
-free_names(char **names)
-{
-    for (size_t i = 0; names[i]; i++)
-        free(names[i]);
-    free(names);
-}
 
 /* The "Frames:" count and the position channels of the first two frame lines of a BVH file. */
 static void
@@ -196,7 +152,7 @@ test_real_takes(void)
             fprintf(stderr, "   %s: absent\n", dir);
             continue;
         }
-        char **names = list_bvh(dir);
+        char **names = prim_test_list_files(dir, ".bvh", PRIM_TEST_PATHS);
         size_t n = 0;
         for (; names[n]; n++)
             if (!check_real_take(names[n], folders[i][0] == 'a')) {
@@ -206,7 +162,7 @@ test_real_takes(void)
             }
         fprintf(stderr, "   %s: %zu takes\n", folders[i], n);
         ASSERT(n > 0);
-        free_names(names);
+        prim_test_free_names(names);
     }
     /*
      * Checked last, after every other fact of every take: the rule is take.c's

@@ -11,7 +11,6 @@
  * fault ("asf" or "amc"). Then the API around the parser, hand-computed rotations and the
  * limits, on texts made here. The real HDM05 takes are tests/mocap/test-acclaim-takes.c's.
  */
-#include <dirent.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -19,8 +18,6 @@
 #include "kinematics.h"
 #include "private.h"
 #include "take.h"
-
-#define MAX_NAMES 256
 
 /* ---- small helpers -------------------------------------------------------------------- */
 
@@ -33,53 +30,6 @@ read_text(const char *path)
     if (prim__file_read(path, &text, &len, &err) != 0)
         FAIL("cannot read %s: %s", path, err.text);
     return text;
-}
-
-/* dir/stem.ext into buf, which must hold it. */
-static void
-path_of(char *buf, size_t size, const char *dir, const char *stem, const char *ext)
-{
-    int n = snprintf(buf, size, "%s/%s%s", dir, stem, ext);
-    if (n < 0 || (size_t)n >= size)
-        FAIL("path too long: %s/%s%s", dir, stem, ext);
-}
-
-static int
-cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-/* The names in dir ending in suffix, without it, sorted; returns how many. */
-static size_t
-list_stems(const char *dir, const char *suffix, char **names, size_t max)
-{
-    DIR *d = opendir(dir);
-    if (d == NULL)
-        FAIL("cannot open directory %s", dir);
-    size_t n = 0, m = strlen(suffix);
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        size_t len = strlen(e->d_name);
-        if (len <= m || strcmp(e->d_name + len - m, suffix) != 0)
-            continue;
-        ASSERT(n < max);
-        names[n] = malloc(len - m + 1);
-        ASSERT(names[n] != NULL);
-        memcpy(names[n], e->d_name, len - m);
-        names[n][len - m] = '\0';
-        n++;
-    }
-    closedir(d);
-    qsort(names, n, sizeof(*names), cmp_str);
-    return n;
-}
-
-static void
-free_names(char **names, size_t n)
-{
-    for (size_t i = 0; i < n; i++)
-        free(names[i]);
 }
 
 static bool
@@ -110,8 +60,8 @@ static struct prim_take *
 load_pair(const char *dir, const char *stem)
 {
     char asf[4096], amc[4096];
-    path_of(asf, sizeof(asf), dir, stem, ".asf");
-    path_of(amc, sizeof(amc), dir, stem, ".amc");
+    prim_test_path(asf, sizeof(asf), dir, stem, ".asf");
+    prim_test_path(amc, sizeof(amc), dir, stem, ".amc");
     struct prim_take *take = NULL;
     struct prim_error err = {0};
     int rc = prim__acclaim_load(asf, amc, &take, &err);
@@ -206,8 +156,10 @@ test_valid_data(void)
 {
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/valid/acclaim", PRIM_TEST_DATA);
-    char *stems[MAX_NAMES];
-    size_t n = list_stems(dir, ".asf", stems, MAX_NAMES);
+    char **stems = prim_test_list_files(dir, ".asf", PRIM_TEST_STEMS);
+    size_t n = 0;
+    while (stems[n] != NULL)
+        n++;
     ASSERT(n >= 5);
     for (size_t i = 0; i < n; i++) {
         fprintf(stderr, "  valid %s\n", stems[i]);
@@ -216,7 +168,7 @@ test_valid_data(void)
         ASSERT_STR_EQ(take->joints[0].name, "root");
         ASSERT(ends_with(take->path, ".amc"));
         char facts[4096];
-        path_of(facts, sizeof(facts), dir, stems[i], ".facts");
+        prim_test_path(facts, sizeof(facts), dir, stems[i], ".facts");
         FILE *f = fopen(facts, "r");
         if (f != NULL) {
             fclose(f);
@@ -225,7 +177,7 @@ test_valid_data(void)
         prim_take_free(take);
     }
     fprintf(stderr, "  %zu valid cases\n", n);
-    free_names(stems, n);
+    prim_test_free_names(stems);
 }
 
 /* ---- invalid data --------------------------------------------------------------------- */
@@ -235,14 +187,16 @@ test_invalid_data(void)
 {
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/invalid/acclaim", PRIM_TEST_DATA);
-    char *stems[MAX_NAMES];
-    size_t n = list_stems(dir, ".err", stems, MAX_NAMES);
+    char **stems = prim_test_list_files(dir, ".err", PRIM_TEST_STEMS);
+    size_t n = 0;
+    while (stems[n] != NULL)
+        n++;
     ASSERT(n >= 20);
     for (size_t i = 0; i < n; i++) {
         char path[4096], asf[4096], amc[4096];
-        path_of(path, sizeof(path), dir, stems[i], ".err");
-        path_of(asf, sizeof(asf), dir, stems[i], ".asf");
-        path_of(amc, sizeof(amc), dir, stems[i], ".amc");
+        prim_test_path(path, sizeof(path), dir, stems[i], ".err");
+        prim_test_path(asf, sizeof(asf), dir, stems[i], ".asf");
+        prim_test_path(amc, sizeof(amc), dir, stems[i], ".amc");
         char *text = read_text(path);
         char *save = NULL;
         const char *status = strtok_r(text, "\n", &save);
@@ -270,7 +224,7 @@ test_invalid_data(void)
         free(text);
     }
     fprintf(stderr, "  %zu invalid cases\n", n);
-    free_names(stems, n);
+    prim_test_free_names(stems);
 }
 
 /* ---- the API around the parser -------------------------------------------------------- */
@@ -358,8 +312,8 @@ test_api(void)
     /* The public entry point dispatches an AMC with its ASF here. */
     char dir[4096], asf_path[4096], amc_path[4096];
     snprintf(dir, sizeof(dir), "%s/valid/acclaim", PRIM_TEST_DATA);
-    path_of(asf_path, sizeof(asf_path), dir, "three-bones", ".asf");
-    path_of(amc_path, sizeof(amc_path), dir, "three-bones", ".amc");
+    prim_test_path(asf_path, sizeof(asf_path), dir, "three-bones", ".asf");
+    prim_test_path(amc_path, sizeof(amc_path), dir, "three-bones", ".amc");
     ASSERT_EQ(prim_take_load(amc_path, asf_path, &take, &err), 0);
     ASSERT_EQ(prim_take_joint_count(take), 4);
     ASSERT_EQ(prim_take_frame_count(take), 3);

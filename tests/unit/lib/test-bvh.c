@@ -17,7 +17,6 @@
  * (b) The writer: a hand-made clip saved and parsed back gives the same world positions.
  * Nothing here reads the real takes: tests/mocap/test-bvh-takes.c does.
  */
-#include <dirent.h>
 #include <errno.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -32,56 +31,6 @@
 #include "take.h"
 
 #define TOL 1e-6
-
-static bool
-has_suffix(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcmp(s + n - m, suffix) == 0;
-}
-
-/* The NAME.bvh files of a folder, sorted, NULL-terminated (free with free_names()). */
-static char **
-list_bvh(const char *dir)
-{
-    DIR *d = opendir(dir);
-    if (d == NULL)
-        FAIL("cannot open %s: %s", dir, strerror(errno));
-    size_t n = 0, cap = 16;
-    char **names = malloc(cap * sizeof(*names));
-    ASSERT(names != NULL);
-    struct dirent *e;
-    while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.' || !has_suffix(e->d_name, ".bvh"))
-            continue;
-        if (n + 1 >= cap) {
-            cap *= 2;
-            names = realloc(names, cap * sizeof(*names));
-            ASSERT(names != NULL);
-        }
-        names[n] = malloc(strlen(dir) + strlen(e->d_name) + 2);
-        ASSERT(names[n] != NULL);
-        sprintf(names[n], "%s/%s", dir, e->d_name);
-        n++;
-    }
-    closedir(d);
-    names[n] = NULL;
-    for (size_t i = 1; i < n; i++)
-        for (size_t j = i; j > 0 && strcmp(names[j - 1], names[j]) > 0; j--) {
-            char *t = names[j];
-            names[j] = names[j - 1];
-            names[j - 1] = t;
-        }
-    return names;
-}
-
-static void
-free_names(char **names)
-{
-    for (size_t i = 0; names[i]; i++)
-        free(names[i]);
-    free(names);
-}
 
 /* PATH with ".bvh" replaced by suffix, opened for reading, or NULL if absent. */
 static FILE *
@@ -241,7 +190,7 @@ test_valid_files(void)
 {
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/valid/bvh", PRIM_TEST_DATA);
-    char **names = list_bvh(dir);
+    char **names = prim_test_list_files(dir, ".bvh", PRIM_TEST_PATHS);
     size_t n = 0, with_expect = 0;
     for (; names[n]; n++) {
         struct prim_take *take = NULL;
@@ -261,7 +210,7 @@ test_valid_files(void)
     }
     fprintf(stderr, "   %zu valid files, %zu with .expect\n", n, with_expect);
     ASSERT(n >= 19);
-    free_names(names);
+    prim_test_free_names(names);
 }
 
 static void
@@ -269,7 +218,7 @@ test_invalid_files(void)
 {
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/invalid/bvh", PRIM_TEST_DATA);
-    char **names = list_bvh(dir);
+    char **names = prim_test_list_files(dir, ".bvh", PRIM_TEST_PATHS);
     size_t n = 0;
     for (; names[n]; n++) {
         FILE *fp = open_sidecar(names[n], ".err");
@@ -301,7 +250,7 @@ test_invalid_files(void)
     }
     fprintf(stderr, "   %zu invalid files\n", n);
     ASSERT(n >= 20);
-    free_names(names);
+    prim_test_free_names(names);
 }
 
 static const char minimal[] = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Yrotation\n"
