@@ -11,30 +11,12 @@
 #include <time.h>
 
 #include "harness.h"
+#include "take-check.h"
 #include "kinematics.h"
 #include "private.h"
 #include "take.h"
 
 /* ---- small helpers -------------------------------------------------------------------- */
-
-/* World positions and bone ends at one frame, in source units: n_joints * 3 each. */
-static void
-fk(const struct prim_take *take, size_t frame, double *pos, double *end)
-{
-    double *rot = malloc(take->n_joints * 4 * sizeof(double));
-    ASSERT(rot != NULL);
-    prim__take_fk(take, frame, rot, pos, end);
-    free(rot);
-}
-
-static int
-joint_or_fail(const struct prim_take *take, const char *name)
-{
-    int j = prim__take_find_joint(take, name);
-    if (j < 0)
-        FAIL("%s: no joint \"%s\"", take->path, name);
-    return j;
-}
 
 struct hdm_row {
     const char *file;
@@ -120,12 +102,12 @@ measure(const struct prim_take *take, struct measures *m)
     const char *foot_names[] = {"lfoot", "ltoes", "rfoot", "rtoes"};
     int feet[4];
     for (int i = 0; i < 4; i++)
-        feet[i] = joint_or_fail(take, foot_names[i]);
-    int rh = joint_or_fail(take, "rhand"), lh = joint_or_fail(take, "lhand");
-    int hd = joint_or_fail(take, "head");
+        feet[i] = prim_test_take_joint(take, foot_names[i]);
+    int rh = prim_test_take_joint(take, "rhand"), lh = prim_test_take_joint(take, "lhand");
+    int hd = prim_test_take_joint(take, "head");
     double floor = HUGE_VAL;
     for (size_t f = 0; f < nf; f++) {
-        fk(take, f, pos, end);
+        prim_test_take_fk(take, f, pos, end);
         for (int i = 0; i < 4; i++) {
             floor = fmin(floor, pos[feet[i] * 3 + 1]);
             floor = fmin(floor, end[feet[i] * 3 + 1]);

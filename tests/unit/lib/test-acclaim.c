@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "harness.h"
+#include "take-check.h"
 #include "kinematics.h"
 #include "private.h"
 #include "take.h"
@@ -70,25 +71,6 @@ load_pair(const char *dir, const char *stem)
     return take;
 }
 
-/* World positions and bone ends at one frame, in source units: n_joints * 3 each. */
-static void
-fk(const struct prim_take *take, size_t frame, double *pos, double *end)
-{
-    double *rot = malloc(take->n_joints * 4 * sizeof(double));
-    ASSERT(rot != NULL);
-    prim__take_fk(take, frame, rot, pos, end);
-    free(rot);
-}
-
-static int
-joint_or_fail(const struct prim_take *take, const char *name)
-{
-    int j = prim__take_find_joint(take, name);
-    if (j < 0)
-        FAIL("%s: no joint \"%s\"", take->path, name);
-    return j;
-}
-
 /* ---- valid data ----------------------------------------------------------------------- */
 
 static void
@@ -136,8 +118,8 @@ check_facts(const struct prim_take *take, const char *path)
         } else if (strcmp(key, "pos") == 0 || strcmp(key, "end") == 0) {
             ASSERT(sscanf(rest, "%ld %63s %lf %lf %lf", &f, name, &v[0], &v[1], &v[2]) == 5);
             ASSERT(f >= 0 && (size_t)f < take->n_frames);
-            fk(take, (size_t)f, pos, end);
-            int j = joint_or_fail(take, name);
+            prim_test_take_fk(take, (size_t)f, pos, end);
+            int j = prim_test_take_joint(take, name);
             const double *got = key[0] == 'p' ? &pos[j * 3] : &end[j * 3];
             fprintf(stderr, "   %s %ld %s: %.9g %.9g %.9g\n", key, f, name, got[0], got[1], got[2]);
             for (int k = 0; k < 3; k++)
@@ -335,7 +317,7 @@ test_three_bones_analytic(void)
     snprintf(dir, sizeof(dir), "%s/valid/acclaim", PRIM_TEST_DATA);
     struct prim_take *take = load_pair(dir, "three-bones");
     double pos[4 * 3], end[4 * 3];
-    fk(take, 0, pos, end);
+    prim_test_take_fk(take, 0, pos, end);
     /* Rz(20) Rx(10) Rz(-20) (0, -7, 0), expanded by hand. */
     double c = cos(20 * PRIM_DEG), s = sin(20 * PRIM_DEG), ca = cos(10 * PRIM_DEG),
            sa = sin(10 * PRIM_DEG);
@@ -387,7 +369,7 @@ test_limits(void)
     double *pos = malloc(take->n_joints * 3 * sizeof(double));
     double *end = malloc(take->n_joints * 3 * sizeof(double));
     ASSERT(pos != NULL && end != NULL);
-    fk(take, 0, pos, end);
+    prim_test_take_fk(take, 0, pos, end);
     ASSERT_NEAR(end[(take->n_joints - 1) * 3 + 1], (double)(take->n_joints - 1), 1e-6);
     free(pos);
     free(end);
