@@ -239,8 +239,9 @@ prim_test_trained_model(size_t samples)
     return prim_model_ref(trained);
 }
 
-/* The six characters mkdtemp(3) and mkstemp(3) replace with a unique name's. */
-#define UNIQUE_SUFFIX "XXXXXX"
+/* How a template for mkdtemp(3) and mkstemp(3) must end, as POSIX requires: six capital Xs,
+ * which the call overwrites with the unique part of the name it makes. */
+#define MKSTEMP_TEMPLATE_END "XXXXXX"
 
 /* out: the pattern of a temporary name under $TMPDIR, for mkdtemp and mkstemp. */
 static void
@@ -249,7 +250,7 @@ temp_pattern(char out[PRIM_TEST_PATH_MAX], const char *name)
     const char *dir = getenv("TMPDIR");
     if (dir == NULL || dir[0] == '\0')
         dir = "/tmp";
-    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-" UNIQUE_SUFFIX, dir, name) >=
+    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-" MKSTEMP_TEMPLATE_END, dir, name) >=
         PRIM_TEST_PATH_MAX)
         FAIL("temporary path for %s too long under %s", name, dir);
 }
