@@ -4,10 +4,12 @@ test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 
 # harness.c: the tests' shared helpers (harness.h); segment-check.c: the invariants every
 # segmentation keeps, for the segmenter's synthetic cases and its real takes alike;
-# take-check.c: a take's joints for the importers' tests, synthetic and real; walker.c:
+# take-check.c: a take's joints for the importers' tests, synthetic and real; clip-fixture.c:
+# the writers' synthetic clip (BVH and glTF); walker.c:
 # the synthetic actor whose walks and reaches the segmenter cuts and the trainer learns from.
 harness_inc = include_directories('.')
-harness = static_library('harness', 'harness.c', 'segment-check.c', 'take-check.c', 'walker.c',
+harness = static_library('harness', 'harness.c', 'clip-fixture.c', 'segment-check.c', 'take-check.c',
+  'walker.c',
   c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   dependencies: libprim_dep,
 )

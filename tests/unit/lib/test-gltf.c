@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "clip.h"
+#include "clip-fixture.h"
 #include "harness.h"
 #include "prim.h"
 #include "private.h"
@@ -155,41 +156,19 @@ floats(const struct glb_file *g, size_t i, size_t *count, int *n_comp)
     return v;
 }
 
-/* A clip in the canonical rest pose with some motion; deterministic (as test-bvh.c's). */
+/* The synthetic clip (clip-fixture.h), its rotations scaled; deterministic. */
 static struct prim_clip *
 make_clip(size_t n_frames, double fps)
 {
-    struct prim_clip *clip = prim__clip_new(n_frames, fps);
-    ASSERT(clip != NULL);
-    static const double offsets[PRIM_JOINT_COUNT][3] = {
-        {0, 0, 0},       {0, 0.1, 0},   {0, 0.25, 0},  {0, 0.2, 0},      {0, 0.1, 0},
-        {0.18, 0.15, 0}, {0.28, 0, 0},  {0.25, 0, 0},  {-0.18, 0.15, 0}, {-0.28, 0, 0},
-        {-0.25, 0, 0},   {0.09, 0, 0},  {0, -0.45, 0}, {0, -0.43, 0},    {-0.09, 0, 0},
-        {0, -0.45, 0},   {0, -0.43, 0},
-    };
-    memcpy(clip->offsets, offsets, sizeof(offsets));
-    clip->ends[PRIM_JOINT_HEAD][1] = 0.2;
-    clip->ends[PRIM_JOINT_L_WRIST][0] = 0.18;
-    clip->ends[PRIM_JOINT_R_WRIST][0] = -0.18;
-    clip->ends[PRIM_JOINT_L_ANKLE][1] = -0.06;
-    clip->ends[PRIM_JOINT_L_ANKLE][2] = 0.15;
-    clip->ends[PRIM_JOINT_R_ANKLE][1] = -0.06;
-    clip->ends[PRIM_JOINT_R_ANKLE][2] = 0.15;
-    uint64_t s = 12345;
-    for (size_t f = 0; f < n_frames; f++) {
-        clip->root[f * 3 + 0] = 0.01 * (double)f;
-        clip->root[f * 3 + 1] = 0.95 + 0.02 * sin(0.3 * (double)f);
-        clip->root[f * 3 + 2] = -1.5 + 0.013 * (double)f;
+    struct prim_clip *clip = prim_test_synthetic_clip(n_frames, fps);
+    for (size_t f = 0; f < n_frames; f++)
         for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
             double *q = &clip->rot[(f * PRIM_JOINT_COUNT + (size_t)j) * 4];
-            for (int k = 0; k < 4; k++)
-                q[k] = prim_test_uniform(&s) - 0.5;
             /* Not unit, and every other frame of the other sign: the writer normalizes, and
              * keeps neighbouring keys in one hemisphere. */
             for (int k = 0; k < 4; k++)
                 q[k] *= (f % 2 ? -3.0 : 0.5);
         }
-    }
     return clip;
 }
 
