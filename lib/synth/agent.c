@@ -70,6 +70,9 @@ public_action(int type)
 void
 prim__agent_start_walk(struct prim_agent *a)
 {
+    /* A mirrored start's hips face as far right of the heading as the stand's face left. */
+    a->start_turn = a->gait_mirrored ? -2.0 * prim__slot_held_yaw(&a->stand) : 0.0;
+    a->heading -= a->start_turn;
     prim__agent_begin_action(a);
     prim__hopf_init(&a->net, a->net.omega, COUPLING, (unsigned)a->rt->n_sources, 0.0);
     a->phase_prev = 0.0;
@@ -338,6 +341,8 @@ prim_agent_step(struct prim_agent *a, double dt, struct prim_pose *out)
      * that the hips' own sway, learned about it, comes back as it was. */
     double u = phi / PRIM_TAU;
     a->heading = a->heading0 + a->turn * u;
+    if (a->slot[a->cur].type == PRIM__ACTION_START && phi < PRIM__AGENT_BETA)
+        a->heading += a->start_turn * (1.0 - prim__agent_blend_alpha(phi));
 
     double rot[PRIM_JOINT_COUNT * 4], wr[PRIM_JOINT_COUNT * 4], pos[PRIM_JOINT_COUNT * 3];
     double soles[4][3];

@@ -23,7 +23,10 @@ prim__slot_fill_asked(const struct prim_agent *a, const struct prim__planned *p,
     const struct prim__action_model *am = &a->model->actions[p->type];
     const struct prim__action_range *r = &a->rt->range[p->type];
     bool turns = r->turn_hi_rad > 0.0;
-    double q[3] = {p->length_m, p->duration_s, turns ? p->turn_rad : p->height_m};
+    /* A mirrored cycle turns the other way in the data's terms. */
+    bool mirrored = p->type == PRIM__ACTION_REACH ? a->left_hand : a->gait_mirrored;
+    double turn = mirrored ? -p->turn_rad : p->turn_rad;
+    double q[3] = {p->length_m, p->duration_s, turns ? turn : p->height_m};
     for (size_t k = 0; k < am->n_inputs; k++) {
         bool reach_height = p->type == PRIM__ACTION_REACH && k == 2;
         q[k] = fmin(fmax(q[k], r->input_lo[k] - (reach_height ? PRIM__REACH_BELOW_M : 0.0)),
@@ -36,7 +39,7 @@ prim__slot_fill_asked(const struct prim_agent *a, const struct prim__planned *p,
         memcpy(y, am->defaults, prim__action_outputs(am->n_sources) * sizeof(double));
     memset(s, 0, sizeof(*s));
     s->type = (int)p->type;
-    s->mirrored = p->type == PRIM__ACTION_REACH && a->left_hand;
+    s->mirrored = mirrored;
     s->n_sources = am->n_sources;
     s->contact = am->contact;
     s->length_m = p->length_m;

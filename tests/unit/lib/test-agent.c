@@ -11,7 +11,9 @@
  * fast evaluator's poses to within 1e-3; and a goal 3 m to the side or behind is faced after
  * two gait cycles (within 0.5 rad, as the third action begins), reached within 15 cm by the learned
  * reach, along a path of the hips no longer than the straight line to where they stop plus a metre
- * (two behind: the turns there still walk further than the issue allows).
+ * (two behind: the turns there still walk further than the issue allows); a goal to the right
+ * is walked to as the mirror image of the walk to the goal mirrored on the left, the other
+ * foot first.
  */
 #include <math.h>
 #include <stdio.h>
@@ -606,6 +608,65 @@ test_turns_to_goals(void)
     }
 }
 
+/* A walk towards goal from the spawn: the hips' path length, where they stop, and the foot
+ * (0 left, 1 right) the walk first lifts off the floor. */
+static void
+walk_from_spawn(const double goal[3], double *path, double stop[2], int *first_lifted)
+{
+    struct prim_agent *agent;
+    struct prim_error err;
+    ASSERT_EQ(prim_agent_new(model, NULL, &agent), 0);
+    ASSERT_EQ(prim_agent_set_goal(agent, goal, &err), 0);
+    struct prim_pose p;
+    double prev[2] = {0.0, 0.0};
+    int reached = 0;
+    *path = 0.0;
+    *first_lifted = -1;
+    for (int f = 0; f < 60 * 30 && !reached; f++) {
+        ASSERT_EQ(prim_agent_step(agent, 1.0 / 60.0, &p), 0);
+        if (f > 0)
+            *path += hypot(p.root[0] - prev[0], p.root[2] - prev[1]);
+        prev[0] = p.root[0];
+        prev[1] = p.root[2];
+        bool c[4];
+        prim_agent_contacts(agent, c);
+        if (*first_lifted < 0 && !(c[0] || c[1]))
+            *first_lifted = 0;
+        else if (*first_lifted < 0 && !(c[2] || c[3]))
+            *first_lifted = 1;
+        reached += (p.events & PRIM_EVENT_REACHED) != 0;
+    }
+    ASSERT_EQ(reached, 1);
+    memcpy(stop, prev, sizeof(prev));
+    prim_agent_free(agent);
+}
+
+/* A walk set off turning right is the mirror image of the one to the mirrored goal on the
+ * left: it lifts the other foot first and walks as far to a mirrored stance. */
+static void
+test_right_turns_mirror_left(void)
+{
+    double h = prim_model_reach_height_m(model, NULL);
+    const double degrees[] = {45.0, 90.0, 135.0};
+    for (size_t g = 0; g < sizeof(degrees) / sizeof(degrees[0]); g++) {
+        double a = degrees[g] * PI / 180.0;
+        double left_goal[3] = {3.0 * sin(a), h, 3.0 * cos(a)};
+        double right_goal[3] = {-left_goal[0], h, left_goal[2]};
+        double path[2], stop[2][2];
+        int lifted[2];
+        walk_from_spawn(left_goal, &path[0], stop[0], &lifted[0]);
+        walk_from_spawn(right_goal, &path[1], stop[1], &lifted[1]);
+        double apart = hypot(stop[0][0] + stop[1][0], stop[0][1] - stop[1][1]);
+        printf("goal %.0f degrees left and right: paths %.2f and %.2f m, stances %.3f m from "
+               "mirrored, first lifted foot %s and %s\n",
+               degrees[g], path[0], path[1], apart, lifted[0] == 0 ? "left" : "right",
+               lifted[1] == 0 ? "left" : "right");
+        ASSERT(lifted[0] >= 0 && lifted[1] >= 0 && lifted[0] != lifted[1]);
+        ASSERT(fabs(path[0] - path[1]) < 0.15);
+        ASSERT(apart < 0.15);
+    }
+}
+
 int
 main(void)
 {
@@ -622,6 +683,7 @@ main(void)
     RUN(test_walk_deterministic_no_allocation);
     RUN(test_libsvm_path);
     RUN(test_turns_to_goals);
+    RUN(test_right_turns_mirror_left);
     prim_model_unref(model);
     return 0;
 }
