@@ -153,13 +153,17 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
             double c_max = shortest > 0.0 ? floor((walk_m - a_lo) / shortest) : HUGE_VAL;
             if (c_max >= 1.0 && c_min > c_max)
                 c_min = c_max;
-            /* The cycles the plan had, while they still fit within the data's lengths. */
+            /* The cycles the plan had, while they still fit within the data's lengths: up to
+             * its longest, without the headroom a new plan leaves. */
+            bool kept = false;
             if (keep_cycles >= 1 && (double)keep_cycles <= c_max) {
                 double keep_len = walk_m / ((double)keep_cycles + rho);
                 double keep_last = fmin(fmax(rho * keep_len, a_lo), a_fit);
                 keep_len = (walk_m - keep_last) / (double)keep_cycles;
-                if (keep_len >= shortest && keep_len * HEADROOM <= hi)
+                if (keep_len >= shortest && keep_len * HEADROOM <= hi) {
                     c_min = (double)keep_cycles;
+                    kept = extra_cycles == 0;
+                }
             }
             size_t c = (c_min < 1.0 ? 1 : (size_t)c_min) + extra_cycles;
             if (c == 1 && standing && walk_m / (1.0 + rho) > first_hi && c_max >= 2.0)
@@ -174,7 +178,7 @@ plan_ahead(const struct prim__runtime *rt, bool standing, double walk_m, double 
                     first = first_hi;
                     len = c > 1 ? (walk_m - first) / ((double)(c - 1) + rho) : first;
                 }
-                if (len <= hi || (double)c >= c_max || c >= PRIM__PLAN_MAX)
+                if (len <= (kept ? hi / HEADROOM : hi) || (double)c >= c_max || c >= PRIM__PLAN_MAX)
                     break;
                 c++;
             }

@@ -8,7 +8,8 @@
  * START from standing, then steps, then the adaptive step,
  * whose lengths add up to the walk, each cycle within the data's lengths and the adaptive
  * step within what it travels; farther walks never take fewer actions; an extra cycle adds
- * one and keeps the sum; a plan cut short still says how long it is. A goal to the side or
+ * one and keeps the sum; a plan cut short still says how long it is; a replan keeps its cycles
+ * up to the data's longest. A goal to the side or
  * behind is turned to in the first cycles, each within the turn its type has in the data and
  * no longer than the data's cycles that turn so far; the rest of the plan is the straight one.
  */
@@ -144,6 +145,26 @@ test_extra_cycle_and_cut(void)
     ASSERT_NEAR(few[1].length_m, p[1].length_m, 0.0);
 }
 
+/* A replan keeps the plan's cycles while they stay within the data's longest, though a new
+ * plan of that walk leaves headroom and takes one more: the walk does not drop from long
+ * strides to short ones near its end. */
+static void
+test_replan_keeps_cycles(void)
+{
+    struct prim__runtime rt;
+    make_runtime(&rt);
+    struct prim__planned fresh[PRIM__PLAN_MAX], kept[PRIM__PLAN_MAX];
+    size_t n = prim__plan(&rt, false, 3.6, 0.0, 1.0, 0, 0, fresh, PRIM__PLAN_MAX);
+    size_t m = prim__plan(&rt, false, 3.6, 0.0, 1.0, 2, 0, kept, PRIM__PLAN_MAX);
+    size_t c_fresh, c_kept;
+    ASSERT_NEAR(cycles_and_sum(fresh, n, &c_fresh), cycles_and_sum(kept, m, &c_kept), 1e-9);
+    ASSERT_EQ(c_fresh, 3);
+    ASSERT_EQ(c_kept, 2);
+    for (size_t i = 0; i + 2 < m; i++)
+        ASSERT(kept[i].length_m > 0.9 * rt.range[PRIM__ACTION_STEP].length_hi_m &&
+               kept[i].length_m <= rt.range[PRIM__ACTION_STEP].length_hi_m + 1e-9);
+}
+
 static void
 test_turns(void)
 {
@@ -187,6 +208,7 @@ main(void)
 {
     RUN(test_sweep);
     RUN(test_extra_cycle_and_cut);
+    RUN(test_replan_keeps_cycles);
     RUN(test_turns);
     return 0;
 }
