@@ -496,32 +496,12 @@ prim__svr_predict(const struct prim__svr *svr, double x, double y)
     return predict_node(&svr->model, x, y);
 }
 
-double
-prim__svr_gamma(const struct prim__svr *svr)
+struct prim__svr_parts
+prim__svr_parts(const struct prim__svr *svr)
 {
-    return svr->gamma;
-}
-
-double
-prim__svr_rho(const struct prim__svr *svr)
-{
-    return svr->rho;
-}
-
-size_t
-prim__svr_sv_count(const struct prim__svr *svr)
-{
-    return svr->n_sv;
-}
-
-const double *
-prim__svr_sv(const struct prim__svr *svr)
-{
-    return svr->sv;
-}
-
-const double *
-prim__svr_coef(const struct prim__svr *svr)
-{
-    return svr->coef;
+    return (struct prim__svr_parts){.gamma = svr->gamma,
+                                    .rho = svr->rho,
+                                    .n_sv = svr->n_sv,
+                                    .sv_xy = svr->sv,
+                                    .coef = svr->coef};
 }

@@ -55,11 +55,17 @@ void prim__svr_free(struct prim__svr *svr);
 /* libsvm's prediction at state (x, y): the reference evaluator. */
 double prim__svr_predict(const struct prim__svr *svr, double x, double y);
 
-/* The numbers, for the model file: borrowed, live as long as svr. */
-double prim__svr_gamma(const struct prim__svr *svr);
-double prim__svr_rho(const struct prim__svr *svr);
-size_t prim__svr_sv_count(const struct prim__svr *svr);
-const double *prim__svr_sv(const struct prim__svr *svr);   /* n_sv * 2 */
-const double *prim__svr_coef(const struct prim__svr *svr); /* n_sv */
+/* The numbers a model is made of: what prim__svr_parts() gives for the model file. */
+struct prim__svr_parts {
+    double gamma;        /* RBF gamma, > 0 */
+    double rho;          /* the decision function's offset (subtracted) */
+    size_t n_sv;         /* support vectors */
+    const double *sv_xy; /* n_sv * 2: x, y of each support vector */
+    const double *coef;  /* n_sv */
+};
+
+/* svr's numbers, as prim__svr_from_parts() takes them: the arrays borrowed, live as long as
+ * svr. */
+struct prim__svr_parts prim__svr_parts(const struct prim__svr *svr);
 
 #endif /* PRIM_SVR_H */

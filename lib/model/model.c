@@ -126,10 +126,9 @@ numbers(const double *v, size_t n)
 static json_t *
 svr_dump(const struct prim__svr *svr)
 {
-    size_t n = prim__svr_sv_count(svr);
-    return json_pack("{s:f, s:f, s:o, s:o}", "gamma", prim__svr_gamma(svr), "rho",
-                     prim__svr_rho(svr), "sv", numbers(prim__svr_sv(svr), 2 * n), "coef",
-                     numbers(prim__svr_coef(svr), n));
+    struct prim__svr_parts p = prim__svr_parts(svr);
+    return json_pack("{s:f, s:f, s:o, s:o}", "gamma", p.gamma, "rho", p.rho, "sv",
+                     numbers(p.sv_xy, 2 * p.n_sv), "coef", numbers(p.coef, p.n_sv));
 }
 
 /* The name of LWLR input i of an action type: the third is the target's height for the reach

@@ -54,7 +54,7 @@ main(int argc, char **argv)
     }
     size_t n_src = model->n_sources, n_sv = 0;
     for (size_t j = 0; j < n_src; j++)
-        n_sv += prim__svr_sv_count(model->svr[j]);
+        n_sv += prim__svr_parts(model->svr[j]).n_sv;
 
     struct prim__source_table *table = NULL;
     double build_s = HUGE_VAL;

@@ -294,8 +294,9 @@ test_default_model(void)
             model->n_sources, prim__source_table_bytes(t), 1e3 * build_s);
     for (size_t j = 0; j < model->n_sources; j++) {
         double range, e = max_error(t, j, model->svr[j], 100 + j, &range);
+        struct prim__svr_parts p = prim__svr_parts(model->svr[j]);
         fprintf(stderr, "   source %zu (gamma %g, %zu SVs): max error %.2e (range %.3f)\n", j,
-                prim__svr_gamma(model->svr[j]), prim__svr_sv_count(model->svr[j]), e, range);
+                p.gamma, p.n_sv, e, range);
         ASSERT(e < PRIM__SOURCE_TABLE_TOLERANCE);
         check_delayed(t, j, 200 + j);
         check_cycle(t, j, 300 + j);

@@ -100,7 +100,7 @@ test_learns_phase_function(void)
     ASSERT(rep.cv_rmse < 0.005 * TARGET_RANGE);
     ASSERT(rep.train_rmse < 0.005 * TARGET_RANGE);
     ASSERT(rep.n_sv > 0 && rep.n_sv <= n);
-    ASSERT_EQ(prim__svr_sv_count(svr), rep.n_sv);
+    ASSERT_EQ(prim__svr_parts(svr).n_sv, rep.n_sv);
     prim__svr_free(svr);
     free(target);
     free(xy);
@@ -155,11 +155,9 @@ test_parts_round_trip(void)
     size_t n = make_data(64, 3, &xy, &target);
     struct prim__svr *svr = NULL, *copy = NULL;
     ASSERT_EQ(prim__svr_train(xy, target, n, NULL, &svr, NULL), 0);
-    ASSERT_EQ(prim__svr_from_parts(prim__svr_gamma(svr), prim__svr_rho(svr),
-                                   prim__svr_sv_count(svr), prim__svr_sv(svr), prim__svr_coef(svr),
-                                   &copy),
-              0);
-    ASSERT_EQ(prim__svr_sv_count(copy), prim__svr_sv_count(svr));
+    struct prim__svr_parts p = prim__svr_parts(svr);
+    ASSERT_EQ(prim__svr_from_parts(p.gamma, p.rho, p.n_sv, p.sv_xy, p.coef, &copy), 0);
+    ASSERT_EQ(prim__svr_parts(copy).n_sv, p.n_sv);
     for (int i = 0; i < 500; i++) {
         double theta = 0.0123 * i, radius = 0.6 + 0.0015 * i;
         double x = radius * cos(theta), y = radius * sin(theta);
@@ -171,11 +169,11 @@ test_parts_round_trip(void)
 
     /* The plain numbers are the decision function: sum coef K - rho. */
     double x = 0.3, y = -0.9, sum = 0.0;
-    for (size_t i = 0; i < prim__svr_sv_count(svr); i++) {
-        double dx = x - prim__svr_sv(svr)[2 * i], dy = y - prim__svr_sv(svr)[2 * i + 1];
-        sum += prim__svr_coef(svr)[i] * exp(-prim__svr_gamma(svr) * (dx * dx + dy * dy));
+    for (size_t i = 0; i < p.n_sv; i++) {
+        double dx = x - p.sv_xy[2 * i], dy = y - p.sv_xy[2 * i + 1];
+        sum += p.coef[i] * exp(-p.gamma * (dx * dx + dy * dy));
     }
-    ASSERT_NEAR(sum - prim__svr_rho(svr), prim__svr_predict(svr, x, y), 1e-12);
+    ASSERT_NEAR(sum - p.rho, prim__svr_predict(svr, x, y), 1e-12);
 
     /* No support vectors: the constant -rho. */
     ASSERT_EQ(prim__svr_from_parts(2.0, -0.25, 0, NULL, NULL, &copy), 0);
@@ -195,12 +193,11 @@ test_deterministic(void)
     struct prim__svr_report ra, rb;
     ASSERT_EQ(prim__svr_train(xy, target, n, NULL, &a, &ra), 0);
     ASSERT_EQ(prim__svr_train(xy, target, n, NULL, &b, &rb), 0);
-    ASSERT_EQ(prim__svr_sv_count(a), prim__svr_sv_count(b));
-    size_t m = prim__svr_sv_count(a);
-    ASSERT(memcmp(prim__svr_sv(a), prim__svr_sv(b), 2 * m * sizeof(double)) == 0);
-    ASSERT(memcmp(prim__svr_coef(a), prim__svr_coef(b), m * sizeof(double)) == 0);
-    double rho_a = prim__svr_rho(a), rho_b = prim__svr_rho(b);
-    ASSERT(memcmp(&rho_a, &rho_b, sizeof(rho_a)) == 0);
+    struct prim__svr_parts pa = prim__svr_parts(a), pb = prim__svr_parts(b);
+    ASSERT_EQ(pa.n_sv, pb.n_sv);
+    ASSERT(memcmp(pa.sv_xy, pb.sv_xy, 2 * pa.n_sv * sizeof(double)) == 0);
+    ASSERT(memcmp(pa.coef, pb.coef, pa.n_sv * sizeof(double)) == 0);
+    ASSERT(memcmp(&pa.rho, &pb.rho, sizeof(pa.rho)) == 0);
     ASSERT(memcmp(&ra, &rb, sizeof(ra)) == 0);
     prim__svr_free(b);
     prim__svr_free(a);
