@@ -228,6 +228,16 @@ decimals_apart(double value, double bound)
     return 17;
 }
 
+/* The plan in play given up (a new goal, or none): the next action is planned afresh, the
+ * adaptive step's length not yet fixed and no gait cycle added. */
+static void
+drop_plan(struct prim_agent *agent)
+{
+    agent->adapt_planned = false;
+    agent->extra_cycles = 0;
+    agent->n_plan = 0;
+}
+
 int
 prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct prim_error *err)
 {
@@ -271,12 +281,10 @@ prim_agent_set_goal(struct prim_agent *agent, const double target[3], struct pri
     bool standing = agent->slot[agent->cur].type == PRIM__AGENT_STAND;
     agent->has_goal = true;
     agent->goal_pending = standing;
-    agent->adapt_planned = false;
-    agent->extra_cycles = 0;
+    drop_plan(agent);
     agent->approach_miss = 0.0;
     agent->reach_nearer = 0.0;
     agent->aim_bias = 0.0;
-    agent->n_plan = 0;
     prim__approach_replan(agent);
     return 0;
 }
@@ -418,8 +426,6 @@ prim_agent_stop(struct prim_agent *agent)
     agent->has_goal = false;
     agent->has_next_goal = false;
     agent->goal_pending = false;
-    agent->adapt_planned = false;
-    agent->extra_cycles = 0;
-    agent->n_plan = 0;
+    drop_plan(agent);
     return 0;
 }
