@@ -7,12 +7,15 @@ test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 # take-check.c: a take's joints for the importers' tests, synthetic and real; clip-fixture.c:
 # the writers' synthetic clip (BVH and glTF); walker.c:
 # the synthetic actor whose walks and reaches the segmenter cuts and the trainer learns from.
-harness_inc = include_directories('.')
+# A program built with harness_dep links it, includes harness.h and has PRIM_SOURCE_ROOT.
+source_root_arg = '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())
 harness = static_library('harness', 'harness.c', 'clip-fixture.c', 'segment-check.c', 'take-check.c',
   'walker.c',
-  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+  c_args: [source_root_arg],
   dependencies: libprim_dep,
 )
+harness_dep = declare_dependency(link_with: harness, include_directories: include_directories('.'),
+  compile_args: [source_root_arg])
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
@@ -53,57 +56,31 @@ unit_training = {'runtime': 600, 'train': 600}
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
-    link_with: harness,
-    include_directories: harness_inc,
-    dependencies: libprim_dep,
-    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data'),
-      '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
+    dependencies: [harness_dep, libprim_dep],
+    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')],
   )
   test(name, exe, suite: 'unit', env: test_env, timeout: unit_training.get(name, 300),
     priority: name in unit_training ? 1 : 0)
 endforeach
 
-# The daemon's configuration (daemon/config.c).
-test_config = executable('test-config', 'unit/daemon/test-config.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: primd_dep,
-  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
-)
-test('config', test_config, suite: 'unit', env: test_env, timeout: 60)
-
-# The daemon's float32 numbers for JSON frames (daemon/number.c).
-test_number = executable('test-number', 'unit/daemon/test-number.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: primd_dep,
-)
-test('number', test_number, suite: 'unit', env: test_env, timeout: 120)
-
-# Clients' addresses as primd's per-address limits group them (daemon/address.c).
-test_address = executable('test-address', 'unit/daemon/test-address.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: primd_dep,
-)
-test('address', test_address, suite: 'unit', env: test_env, timeout: 60)
-
-# libprim-client's WebSocket framing (clients/c/ws.c).
-test_client_ws = executable('test-client-ws', 'unit/clients/test-client-ws.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: prim_client_internal_dep,
-)
-test('client-ws', test_client_ws, suite: 'unit', env: test_env, timeout: 60)
-
-# libprim-client's decoding of the server's messages (clients/c/frame.c, message.c).
-test_client_messages = executable('test-client-messages', 'unit/clients/test-client-messages.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: prim_client_internal_dep,
-  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
-)
-test('client-messages', test_client_messages, suite: 'unit', env: test_env, timeout: 60)
+# The daemon's and the client library's parts, tests/unit/daemon/ and tests/unit/clients/:
+# [source, dependency, timeout in s].
+parts_unit_tests = {
+  # The daemon's configuration (daemon/config.c).
+  'config': ['daemon/test-config.c', primd_dep, 60],
+  # The daemon's float32 numbers for JSON frames (daemon/number.c).
+  'number': ['daemon/test-number.c', primd_dep, 120],
+  # Clients' addresses as primd's per-address limits group them (daemon/address.c).
+  'address': ['daemon/test-address.c', primd_dep, 60],
+  # libprim-client's WebSocket framing (clients/c/ws.c).
+  'client-ws': ['clients/test-client-ws.c', prim_client_internal_dep, 60],
+  # libprim-client's decoding of the server's messages (clients/c/frame.c, message.c).
+  'client-messages': ['clients/test-client-messages.c', prim_client_internal_dep, 60],
+}
+foreach name, t : parts_unit_tests
+  exe = executable('test-' + name, 'unit/' + t[0], dependencies: [harness_dep, t[1]])
+  test(name, exe, suite: 'unit', env: test_env, timeout: t[2])
+endforeach
 
 # The tools' pure functions, tests/unit/tools/test-<file>.c: prim's argument parsing
 # (tools/options.c) and primload's command line (tools/primload/options.c).
@@ -113,10 +90,7 @@ tools_unit_tests = {
 }
 foreach name, t : tools_unit_tests
   exe = executable('test-' + name, 'unit/tools/test-' + t[0] + '.c',
-    link_with: harness,
-    include_directories: harness_inc,
-    dependencies: t[1],
-  )
+    dependencies: [harness_dep, t[1]])
   test(name, exe, suite: 'unit', env: test_env, timeout: 60)
 endforeach
 

@@ -7,12 +7,7 @@ test('synth', find_program('synth.sh'),
   args: [prim_exe, meson.project_source_root(), meson.current_build_dir()],
   suite: 'integration', env: test_env, timeout: 600)
 
-test_gait = executable('test-gait', 'test-gait.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: libprim_dep,
-  c_args: ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
-)
+test_gait = executable('test-gait', 'test-gait.c', dependencies: [harness_dep, libprim_dep])
 test('gait', test_gait, suite: 'integration', env: test_env, timeout: 600)
 
 # Debian's own interpreter: the one python3-jsonschema and python3-websockets install into.
@@ -71,10 +66,7 @@ test('include-order', debian_python,
 
 # libprim-client (clients/c) against a real primd, through its header only.
 test_client = executable('test-client', 'test-client.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: [libprim_client_dep, libprim_dep],
-)
+  dependencies: [harness_dep, libprim_client_dep, libprim_dep])
 test('client', debian_python,
   args: [files('client-test.py'), test_client, primd_exe, meson.current_build_dir() / 'client'],
   suite: 'integration', env: test_env, timeout: 120)
@@ -86,11 +78,7 @@ test('client-install', find_program('client-install.sh'),
   suite: 'integration', timeout: 120)
 
 # libprim in a host program of a comma-decimal locale.
-test_locale = executable('test-locale', 'test-locale.c',
-  link_with: harness,
-  include_directories: harness_inc,
-  dependencies: libprim_dep,
-)
+test_locale = executable('test-locale', 'test-locale.c', dependencies: [harness_dep, libprim_dep])
 test('locale', find_program('locale-test.sh'),
   args: [test_locale, meson.project_source_root(), meson.current_build_dir()],
   suite: 'integration', env: test_env, timeout: 120)

@@ -11,10 +11,6 @@ mocap_tests = {
 }
 
 foreach name, timeout : mocap_tests
-  exe = executable('test-' + name, 'test-' + name + '.c',
-    link_with: harness,
-    include_directories: harness_inc,
-    dependencies: libprim_dep,
-  )
+  exe = executable('test-' + name, 'test-' + name + '.c', dependencies: [harness_dep, libprim_dep])
   test(name, exe, suite: 'mocap', env: test_env, timeout: timeout)
 endforeach
