@@ -26,6 +26,17 @@ prim_test_mocap_dir(void)
     return stat(path, &st) == 0 && S_ISDIR(st.st_mode) ? path : NULL;
 }
 
+const char *
+prim_test_mocap_dir_or_skip(void)
+{
+    const char *mocap = prim_test_mocap_dir();
+    if (mocap == NULL) {
+        fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
+        exit(PRIM_TEST_SKIP);
+    }
+    return mocap;
+}
+
 static uint64_t
 splitmix64(uint64_t *s)
 {

@@ -94,6 +94,10 @@ double prim_test_seconds(void);
  */
 const char *prim_test_mocap_dir(void);
 
+/* prim_test_mocap_dir(), or, when there is none, the test ends skipped (PRIM_TEST_SKIP) with
+ * a line saying why. */
+const char *prim_test_mocap_dir_or_skip(void);
+
 /* The shipped models/default.json, loaded (one reference); a failure ends the test. */
 struct prim_model *prim_test_shipped_model(void);
 

@@ -167,11 +167,7 @@ synthesized_cycles(struct prim_model *model, double distance, struct cycles *s)
 int
 main(void)
 {
-    const char *mocap = prim_test_mocap_dir();
-    if (mocap == NULL) {
-        printf("no motion capture at ../shared/mocap or $PRIM_MOCAP: skipped\n");
-        return 77;
-    }
+    const char *mocap = prim_test_mocap_dir_or_skip();
     static const char *const folders[] = {"accad-female1", "accad-male1", "cmu-daz"};
     struct cycles real = {0}, synth = {0};
     for (size_t i = 0; i < sizeof(folders) / sizeof(folders[0]); i++) {

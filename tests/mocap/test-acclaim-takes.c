@@ -186,12 +186,7 @@ load_hdm(const char *dir, const char *file)
 static int
 test_hdm05(void)
 {
-    const char *mocap = prim_test_mocap_dir();
-    if (mocap == NULL) {
-        fprintf(stderr, "skip: no real takes (set PRIM_MOCAP or put ../shared/mocap beside "
-                        "the source tree)\n");
-        return PRIM_TEST_SKIP;
-    }
+    const char *mocap = prim_test_mocap_dir_or_skip();
     char dir[4096];
     snprintf(dir, sizeof(dir), "%s/hdm05-cut", mocap);
     char **files = prim_test_list_files(dir, ".amc", PRIM_TEST_NAMES); /* and .AMC */

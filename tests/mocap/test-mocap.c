@@ -201,11 +201,7 @@ check_folder(const char *mocap, const char *folder, const char *out_dir)
 int
 main(void)
 {
-    const char *mocap = prim_test_mocap_dir();
-    if (mocap == NULL) {
-        fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
-        return PRIM_TEST_SKIP;
-    }
+    const char *mocap = prim_test_mocap_dir_or_skip();
     char out_dir[PRIM_TEST_PATH_MAX];
     prim_test_temp_dir(out_dir, "mocap");
     /* Every folder of takes, whatever it is called: unseen takes are checked as well. */

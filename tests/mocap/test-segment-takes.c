@@ -359,11 +359,7 @@ test_real_takes(const char *mocap)
 int
 main(void)
 {
-    const char *mocap = prim_test_mocap_dir();
-    if (mocap == NULL) {
-        fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
-        return PRIM_TEST_SKIP;
-    }
+    const char *mocap = prim_test_mocap_dir_or_skip();
     fprintf(stderr, "-- test_real_takes (%s)\n", mocap);
     test_real_takes(mocap);
     return 0;

@@ -202,11 +202,7 @@ test_known_answer(void)
 int
 main(void)
 {
-    mocap = prim_test_mocap_dir();
-    if (mocap == NULL) {
-        fprintf(stderr, "skip: no motion capture (set PRIM_MOCAP or put it at ../shared/mocap)\n");
-        return PRIM_TEST_SKIP;
-    }
+    mocap = prim_test_mocap_dir_or_skip();
     prim_test_temp_dir(tmp_dir, "eval");
     RUN(test_mirror_same_q);
     RUN(test_known_answer);
