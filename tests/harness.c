@@ -125,6 +125,21 @@ prim_test_free_names(char **names)
     free(names);
 }
 
+size_t
+prim_test_each_case(const char *sub, const char *suffix,
+                    void (*check)(const char *dir, const char *stem, void *ctx), void *ctx)
+{
+    char dir[PRIM_TEST_PATH_MAX];
+    prim_test_path(dir, sizeof(dir), PRIM_TEST_DATA, sub, "");
+    char **stems = prim_test_list_files(dir, suffix, PRIM_TEST_STEMS);
+    size_t n = 0;
+    for (; stems[n] != NULL; n++)
+        check(dir, stems[n], ctx);
+    fprintf(stderr, "   %zu cases in %s\n", n, sub);
+    prim_test_free_names(stems);
+    return n;
+}
+
 void
 prim_test_path(char *out, size_t size, const char *dir, const char *stem, const char *ext)
 {

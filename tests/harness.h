@@ -79,6 +79,15 @@ enum prim_test_listing { PRIM_TEST_PATHS, PRIM_TEST_NAMES, PRIM_TEST_STEMS };
 char **prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as);
 void prim_test_free_names(char **names);
 
+/*
+ * The parsers' data-driven cases: check(dir, stem, ctx) for each file of tests/data/SUB
+ * (PRIM_TEST_DATA, defined by tests/meson.build) whose name ends in suffix, in name order, dir
+ * that folder and stem the name without the suffix (for the files beside it). Prints how
+ * many cases there were and returns that number.
+ */
+size_t prim_test_each_case(const char *sub, const char *suffix,
+                           void (*check)(const char *dir, const char *stem, void *ctx), void *ctx);
+
 /* dir/stem followed by ext into out, which must hold it (FAILs otherwise). */
 void prim_test_path(char *out, size_t size, const char *dir, const char *stem, const char *ext);
 

@@ -7,15 +7,17 @@ test_env.set('PRIM_SOURCE_ROOT', meson.project_source_root())
 # take-check.c: a take's joints for the importers' tests, synthetic and real; clip-fixture.c:
 # the writers' synthetic clip (BVH and glTF); walker.c:
 # the synthetic actor whose walks and reaches the segmenter cuts and the trainer learns from.
-# A program built with harness_dep links it, includes harness.h and has PRIM_SOURCE_ROOT.
-source_root_arg = '-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root())
+# A program built with harness_dep links it, includes harness.h and has PRIM_SOURCE_ROOT and
+# PRIM_TEST_DATA (tests/data).
+harness_args = ['-DPRIM_SOURCE_ROOT="@0@"'.format(meson.project_source_root()),
+  '-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')]
 harness = static_library('harness', 'harness.c', 'clip-fixture.c', 'segment-check.c', 'take-check.c',
   'walker.c',
-  c_args: [source_root_arg],
+  c_args: harness_args,
   dependencies: libprim_dep,
 )
 harness_dep = declare_dependency(link_with: harness, include_directories: include_directories('.'),
-  compile_args: [source_root_arg])
+  compile_args: harness_args)
 
 # Unit tests: tests/unit/lib/test-<module>.c mirror lib/'s files; tests/unit/daemon/,
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
@@ -56,9 +58,7 @@ unit_training = {'runtime': 600, 'train': 600}
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
-    dependencies: [harness_dep, libprim_dep],
-    c_args: ['-DPRIM_TEST_DATA="@0@"'.format(meson.current_source_dir() / 'data')],
-  )
+    dependencies: [harness_dep, libprim_dep])
   test(name, exe, suite: 'unit', env: test_env, timeout: unit_training.get(name, 300),
     priority: name in unit_training ? 1 : 0)
 endforeach

@@ -134,79 +134,71 @@ check_facts(const struct prim_take *take, const char *path)
 }
 
 static void
+check_valid_case(const char *dir, const char *stem, void *ctx)
+{
+    (void)ctx;
+    fprintf(stderr, "  valid %s\n", stem);
+    struct prim_take *take = load_pair(dir, stem);
+    ASSERT_STR_EQ(take->format, "amc");
+    ASSERT_STR_EQ(take->joints[0].name, "root");
+    ASSERT(ends_with(take->path, ".amc"));
+    char facts[4096];
+    prim_test_path(facts, sizeof(facts), dir, stem, ".facts");
+    FILE *f = fopen(facts, "r");
+    if (f != NULL) {
+        fclose(f);
+        check_facts(take, facts);
+    }
+    prim_take_free(take);
+}
+
+static void
 test_valid_data(void)
 {
-    char dir[4096];
-    snprintf(dir, sizeof(dir), "%s/valid/acclaim", PRIM_TEST_DATA);
-    char **stems = prim_test_list_files(dir, ".asf", PRIM_TEST_STEMS);
-    size_t n = 0;
-    while (stems[n] != NULL)
-        n++;
-    ASSERT(n >= 5);
-    for (size_t i = 0; i < n; i++) {
-        fprintf(stderr, "  valid %s\n", stems[i]);
-        struct prim_take *take = load_pair(dir, stems[i]);
-        ASSERT_STR_EQ(take->format, "amc");
-        ASSERT_STR_EQ(take->joints[0].name, "root");
-        ASSERT(ends_with(take->path, ".amc"));
-        char facts[4096];
-        prim_test_path(facts, sizeof(facts), dir, stems[i], ".facts");
-        FILE *f = fopen(facts, "r");
-        if (f != NULL) {
-            fclose(f);
-            check_facts(take, facts);
-        }
-        prim_take_free(take);
-    }
-    fprintf(stderr, "  %zu valid cases\n", n);
-    prim_test_free_names(stems);
+    ASSERT(prim_test_each_case("valid/acclaim", ".asf", check_valid_case, NULL) >= 5);
 }
 
 /* ---- invalid data --------------------------------------------------------------------- */
 
 static void
+check_invalid_case(const char *dir, const char *stem, void *ctx)
+{
+    (void)ctx;
+    char path[4096], asf[4096], amc[4096];
+    prim_test_path(path, sizeof(path), dir, stem, ".err");
+    prim_test_path(asf, sizeof(asf), dir, stem, ".asf");
+    prim_test_path(amc, sizeof(amc), dir, stem, ".amc");
+    char *text = read_text(path);
+    char *save = NULL;
+    const char *status = strtok_r(text, "\n", &save);
+    const char *line = strtok_r(NULL, "\n", &save);
+    const char *needle = strtok_r(NULL, "\n", &save);
+    const char *fault = strtok_r(NULL, "\n", &save);
+    if (!status || !line || !needle || !fault)
+        FAIL("%s: expected four lines: status, line, text, asf|amc", path);
+    ASSERT(strcmp(fault, "asf") == 0 || strcmp(fault, "amc") == 0);
+
+    struct prim_take *take = NULL;
+    struct prim_error err = {0};
+    int rc = prim__acclaim_load(asf, amc, &take, &err);
+    fprintf(stderr, "  invalid %s: %s:%ld: %s\n", stem, err.path, err.line, err.text);
+    if (rc == 0)
+        FAIL("%s loaded, expected %s", stem, status);
+    ASSERT(take == NULL);
+    ASSERT_EQ(rc, status_of(status));
+    ASSERT_EQ(err.line, atol(line));
+    if (strstr(err.text, needle) == NULL)
+        FAIL("%s: message \"%s\" lacks \"%s\"", stem, err.text, needle);
+    ASSERT(ends_with(err.path, fault[1] == 's' ? ".asf" : ".amc"));
+    /* The same result without an error struct. */
+    ASSERT_EQ(prim__acclaim_load(asf, amc, &take, NULL), rc);
+    free(text);
+}
+
+static void
 test_invalid_data(void)
 {
-    char dir[4096];
-    snprintf(dir, sizeof(dir), "%s/invalid/acclaim", PRIM_TEST_DATA);
-    char **stems = prim_test_list_files(dir, ".err", PRIM_TEST_STEMS);
-    size_t n = 0;
-    while (stems[n] != NULL)
-        n++;
-    ASSERT(n >= 20);
-    for (size_t i = 0; i < n; i++) {
-        char path[4096], asf[4096], amc[4096];
-        prim_test_path(path, sizeof(path), dir, stems[i], ".err");
-        prim_test_path(asf, sizeof(asf), dir, stems[i], ".asf");
-        prim_test_path(amc, sizeof(amc), dir, stems[i], ".amc");
-        char *text = read_text(path);
-        char *save = NULL;
-        const char *status = strtok_r(text, "\n", &save);
-        const char *line = strtok_r(NULL, "\n", &save);
-        const char *needle = strtok_r(NULL, "\n", &save);
-        const char *fault = strtok_r(NULL, "\n", &save);
-        if (!status || !line || !needle || !fault)
-            FAIL("%s: expected four lines: status, line, text, asf|amc", path);
-        ASSERT(strcmp(fault, "asf") == 0 || strcmp(fault, "amc") == 0);
-
-        struct prim_take *take = NULL;
-        struct prim_error err = {0};
-        int rc = prim__acclaim_load(asf, amc, &take, &err);
-        fprintf(stderr, "  invalid %s: %s:%ld: %s\n", stems[i], err.path, err.line, err.text);
-        if (rc == 0)
-            FAIL("%s loaded, expected %s", stems[i], status);
-        ASSERT(take == NULL);
-        ASSERT_EQ(rc, status_of(status));
-        ASSERT_EQ(err.line, atol(line));
-        if (strstr(err.text, needle) == NULL)
-            FAIL("%s: message \"%s\" lacks \"%s\"", stems[i], err.text, needle);
-        ASSERT(ends_with(err.path, fault[1] == 's' ? ".asf" : ".amc"));
-        /* The same result without an error struct. */
-        ASSERT_EQ(prim__acclaim_load(asf, amc, &take, NULL), rc);
-        free(text);
-    }
-    fprintf(stderr, "  %zu invalid cases\n", n);
-    prim_test_free_names(stems);
+    ASSERT(prim_test_each_case("invalid/acclaim", ".err", check_invalid_case, NULL) >= 20);
 }
 
 /* ---- the API around the parser -------------------------------------------------------- */

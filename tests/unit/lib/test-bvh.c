@@ -187,71 +187,73 @@ check_expect(const struct prim_take *take, const char *bvh, FILE *fp)
 }
 
 static void
+check_valid_file(const char *dir, const char *stem, void *ctx)
+{
+    size_t *with_expect = ctx;
+    char path[4096];
+    prim_test_path(path, sizeof(path), dir, stem, ".bvh");
+    struct prim_take *take = NULL;
+    struct prim_error err = {0};
+    int rc = prim__bvh_load(path, &take, &err);
+    if (rc != 0)
+        FAIL("%s:%ld: %s (%s)", path, err.line, err.text, status_name(rc));
+    ASSERT_STR_EQ(take->format, "bvh");
+    ASSERT_STR_EQ(take->path, path);
+    FILE *fp = open_sidecar(path, ".expect");
+    if (fp != NULL) {
+        check_expect(take, path, fp);
+        fclose(fp);
+        (*with_expect)++;
+    }
+    prim_take_free(take);
+}
+
+static void
 test_valid_files(void)
 {
-    char dir[4096];
-    snprintf(dir, sizeof(dir), "%s/valid/bvh", PRIM_TEST_DATA);
-    char **names = prim_test_list_files(dir, ".bvh", PRIM_TEST_PATHS);
-    size_t n = 0, with_expect = 0;
-    for (; names[n]; n++) {
-        struct prim_take *take = NULL;
-        struct prim_error err = {0};
-        int rc = prim__bvh_load(names[n], &take, &err);
-        if (rc != 0)
-            FAIL("%s:%ld: %s (%s)", names[n], err.line, err.text, status_name(rc));
-        ASSERT_STR_EQ(take->format, "bvh");
-        ASSERT_STR_EQ(take->path, names[n]);
-        FILE *fp = open_sidecar(names[n], ".expect");
-        if (fp != NULL) {
-            check_expect(take, names[n], fp);
-            fclose(fp);
-            with_expect++;
-        }
-        prim_take_free(take);
-    }
-    fprintf(stderr, "   %zu valid files, %zu with .expect\n", n, with_expect);
+    size_t with_expect = 0;
+    size_t n = prim_test_each_case("valid/bvh", ".bvh", check_valid_file, &with_expect);
+    fprintf(stderr, "   %zu with .expect\n", with_expect);
     ASSERT(n >= 19);
-    prim_test_free_names(names);
+}
+
+static void
+check_invalid_file(const char *dir, const char *stem, void *ctx)
+{
+    (void)ctx;
+    char path[4096];
+    prim_test_path(path, sizeof(path), dir, stem, ".bvh");
+    FILE *fp = open_sidecar(path, ".err");
+    if (fp == NULL)
+        FAIL("%s: no .err sidecar", path);
+    char want_status[64] = "", want_line[64] = "", want_text[512] = "";
+    bool ok = fgets(want_status, sizeof(want_status), fp) &&
+              fgets(want_line, sizeof(want_line), fp) && fgets(want_text, sizeof(want_text), fp);
+    fclose(fp);
+    if (!ok)
+        FAIL("%s: its .err needs three lines: status, line, text", path);
+    chomp(want_status);
+    chomp(want_line);
+    chomp(want_text);
+
+    struct prim_take *take = (struct prim_take *)(uintptr_t)0x1;
+    struct prim_error err = {0};
+    int rc = prim__bvh_load(path, &take, &err);
+    if (rc == 0)
+        FAIL("%s: loaded, expected %s", path, want_status);
+    ASSERT(take == (struct prim_take *)(uintptr_t)0x1); /* untouched on failure */
+    if (strcmp(status_name(rc), want_status) != 0 || err.line != atol(want_line) ||
+        strstr(err.text, want_text) == NULL)
+        FAIL("%s: got %s line %ld \"%s\", expected %s line %s \"...%s...\"", path, status_name(rc),
+             err.line, err.text, want_status, want_line, want_text);
+    ASSERT_STR_EQ(err.path, path);
+    ASSERT(strchr(err.text, '\n') == NULL);
 }
 
 static void
 test_invalid_files(void)
 {
-    char dir[4096];
-    snprintf(dir, sizeof(dir), "%s/invalid/bvh", PRIM_TEST_DATA);
-    char **names = prim_test_list_files(dir, ".bvh", PRIM_TEST_PATHS);
-    size_t n = 0;
-    for (; names[n]; n++) {
-        FILE *fp = open_sidecar(names[n], ".err");
-        if (fp == NULL)
-            FAIL("%s: no .err sidecar", names[n]);
-        char want_status[64] = "", want_line[64] = "", want_text[512] = "";
-        bool ok = fgets(want_status, sizeof(want_status), fp) &&
-                  fgets(want_line, sizeof(want_line), fp) &&
-                  fgets(want_text, sizeof(want_text), fp);
-        fclose(fp);
-        if (!ok)
-            FAIL("%s: its .err needs three lines: status, line, text", names[n]);
-        chomp(want_status);
-        chomp(want_line);
-        chomp(want_text);
-
-        struct prim_take *take = (struct prim_take *)(uintptr_t)0x1;
-        struct prim_error err = {0};
-        int rc = prim__bvh_load(names[n], &take, &err);
-        if (rc == 0)
-            FAIL("%s: loaded, expected %s", names[n], want_status);
-        ASSERT(take == (struct prim_take *)(uintptr_t)0x1); /* untouched on failure */
-        if (strcmp(status_name(rc), want_status) != 0 || err.line != atol(want_line) ||
-            strstr(err.text, want_text) == NULL)
-            FAIL("%s: got %s line %ld \"%s\", expected %s line %s \"...%s...\"", names[n],
-                 status_name(rc), err.line, err.text, want_status, want_line, want_text);
-        ASSERT_STR_EQ(err.path, names[n]);
-        ASSERT(strchr(err.text, '\n') == NULL);
-    }
-    fprintf(stderr, "   %zu invalid files\n", n);
-    ASSERT(n >= 20);
-    prim_test_free_names(names);
+    ASSERT(prim_test_each_case("invalid/bvh", ".bvh", check_invalid_file, NULL) >= 20);
 }
 
 static const char minimal[] = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 1 Yrotation\n"
