@@ -224,21 +224,32 @@ fps_for(const char *amc_name)
 static void
 test_frame_rate_from_name(void)
 {
-    ASSERT_NEAR(fps_for("/x/HDM_bd_grabHighR_001_120.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("walk_60.AMC"), 60, 0);
-    ASSERT_NEAR(fps_for("C:\\takes\\run_240.amc"), 240, 0);
-    ASSERT_NEAR(fps_for("take_24"), 24, 0);
-    ASSERT_NEAR(fps_for("take_10000.amc"), 10000, 0);
-    /* Not a rate: a take number with a leading zero, out of range, no underscore. */
-    ASSERT_NEAR(fps_for("HDM_bd_grabHighR_001.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("take_0.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("take_20000.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("take_99999999999999999999.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("take60.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("dir_30/take.amc"), 120, 0);
-    ASSERT_NEAR(fps_for("_50.amc"), 50, 0);
-    ASSERT_NEAR(fps_for(""), 120, 0);
-    ASSERT_NEAR(fps_for(NULL), 120, 0);
+    static const struct {
+        const char *amc_name;
+        double fps;
+    } names[] = {
+        {"/x/HDM_bd_grabHighR_001_120.amc", 120},
+        {"walk_60.AMC", 60},
+        {"C:\\takes\\run_240.amc", 240},
+        {"take_24", 24},
+        {"take_10000.amc", 10000},
+        /* Not a rate: a take number with a leading zero, out of range, no underscore. */
+        {"HDM_bd_grabHighR_001.amc", 120},
+        {"take_0.amc", 120},
+        {"take_20000.amc", 120},
+        {"take_99999999999999999999.amc", 120},
+        {"take60.amc", 120},
+        {"dir_30/take.amc", 120},
+        {"_50.amc", 50},
+        {"", 120},
+        {NULL, 120},
+    };
+    for (size_t i = 0; i < PRIM_ARRAY_SIZE(names); i++) {
+        double fps = fps_for(names[i].amc_name);
+        if (fps != names[i].fps)
+            FAIL("AMC name \"%s\": %g Hz, expected %g",
+                 names[i].amc_name ? names[i].amc_name : "(NULL)", fps, names[i].fps);
+    }
 }
 
 static void
