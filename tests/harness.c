@@ -80,19 +80,32 @@ by_name(const void *a, const void *b)
     return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
-char **
-prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as)
+/* Whether NAME in dir is a folder. */
+static bool
+is_folder(const char *dir, const char *name)
+{
+    char path[PRIM_TEST_PATH_MAX + 256];
+    struct stat st;
+    snprintf(path, sizeof(path), "%s/%s", dir, name);
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* The entries of dir but hidden ones, sorted: the files ending in suffix, or (suffix NULL)
+ * the folders. */
+static char **
+list(const char *dir, const char *suffix, enum prim_test_listing as)
 {
     DIR *d = opendir(dir);
     if (d == NULL)
         FAIL("cannot open the folder %s: %s", dir, strerror(errno));
-    size_t n = 0, cap = 16, m = strlen(suffix);
+    size_t n = 0, cap = 16, m = suffix != NULL ? strlen(suffix) : 0;
     char **names = malloc(cap * sizeof(*names));
     if (names == NULL)
         FAIL("out of memory");
     struct dirent *e;
     while ((e = readdir(d)) != NULL) {
-        if (e->d_name[0] == '.' || !prim_test_has_suffix(e->d_name, suffix))
+        if (e->d_name[0] == '.' ||
+            !(suffix != NULL ? prim_test_has_suffix(e->d_name, suffix) : is_folder(dir, e->d_name)))
             continue;
         if (n + 1 == cap) {
             cap *= 2;
@@ -115,6 +128,18 @@ prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing
     names[n] = NULL;
     qsort(names, n, sizeof(*names), by_name);
     return names;
+}
+
+char **
+prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as)
+{
+    return list(dir, suffix, as);
+}
+
+char **
+prim_test_list_folders(const char *dir)
+{
+    return list(dir, NULL, PRIM_TEST_NAMES);
 }
 
 void

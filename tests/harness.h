@@ -77,6 +77,9 @@ bool prim_test_has_suffix(const char *s, const char *suffix);
  */
 enum prim_test_listing { PRIM_TEST_PATHS, PRIM_TEST_NAMES, PRIM_TEST_STEMS };
 char **prim_test_list_files(const char *dir, const char *suffix, enum prim_test_listing as);
+/* The names of the folders in dir, but hidden ones, sorted, NULL-terminated; the same FAIL and
+ * free. */
+char **prim_test_list_folders(const char *dir);
 void prim_test_free_names(char **names);
 
 /*

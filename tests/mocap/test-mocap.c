@@ -205,20 +205,11 @@ main(void)
     char out_dir[PRIM_TEST_PATH_MAX];
     prim_test_temp_dir(out_dir, "mocap");
     /* Every folder of takes, whatever it is called: unseen takes are checked as well. */
-    DIR *dir = opendir(mocap);
-    ASSERT(dir != NULL);
-    struct dirent *e;
+    char **names = prim_test_list_folders(mocap);
     int folders = 0;
-    while ((e = readdir(dir)) != NULL) {
-        char path[4096 + 256];
-        struct stat sb;
-        snprintf(path, sizeof(path), "%s/%s", mocap, e->d_name);
-        if (e->d_name[0] == '.' || stat(path, &sb) != 0 || !S_ISDIR(sb.st_mode))
-            continue;
-        check_folder(mocap, e->d_name, out_dir);
-        folders++;
-    }
-    closedir(dir);
+    for (; names[folders] != NULL; folders++)
+        check_folder(mocap, names[folders], out_dir);
+    prim_test_free_names(names);
     ASSERT(folders > 0);
     rmdir(out_dir);
     return 0;

@@ -329,18 +329,10 @@ test_real_takes(const char *mocap)
     enum { CAP = 512 };
     static struct take_seg takes[CAP];
     size_t n = 0;
-    DIR *dir = opendir(mocap);
-    ASSERT(dir != NULL);
-    struct dirent *e;
-    while ((e = readdir(dir)) != NULL) {
-        char path[4096 + 256];
-        struct stat sb;
-        snprintf(path, sizeof(path), "%s/%s", mocap, e->d_name);
-        if (e->d_name[0] == '.' || stat(path, &sb) != 0 || !S_ISDIR(sb.st_mode))
-            continue;
-        n = load_folder(mocap, e->d_name, takes, n, CAP);
-    }
-    closedir(dir);
+    char **folders = prim_test_list_folders(mocap);
+    for (size_t i = 0; folders[i] != NULL; i++)
+        n = load_folder(mocap, folders[i], takes, n, CAP);
+    prim_test_free_names(folders);
     ASSERT(n > 0);
     qsort(takes, n, sizeof(*takes), cmp_take);
     fprintf(stderr, "%-40s %5s %3s | %2s %2s %2s %2s %2s | %-26s | %s\n", "take", "frms", "Hz",
