@@ -146,46 +146,70 @@ test_defaults(void)
     ASSERT_EQ(load(&d, err, "--", NULL), 0);
 }
 
+/* A value off its default for every option, the one configuration test_flags spells as flags
+ * and test_file_then_flags as a file. */
+static const struct primd_config every_option = {
+    .http_port = 9000,
+    .ws_port = 9001,
+    .bind_address = "::",
+    .model_path = "/m.json",
+    .web_root = "/w",
+    .rate_hz = 120,
+    .workers = 1,
+    .node_prefix = "eu-1.a_b",
+    .max_message_bytes = 2048,
+    .max_messages_per_s = 2.5,
+    .max_sessions = 3,
+    .max_sessions_per_ip = 2,
+    .max_agents = 33,
+    .max_agents_per_ip = 8,
+    .max_agents_per_session = 4,
+    .max_viewers_per_session = 5,
+    .max_connections_per_ip = 6,
+    .ping_after_s = 1.5,
+    .hangup_after_s = 2.5,
+    .linger_s = 0,
+    .linger_unjoined_s = 3,
+    .max_dropped_frames = 7,
+    .origins = {"http://a.example", "https://[::1]:8443"},
+    .n_origins = 2,
+    .token = "s3cr3t.-_~+/=",
+    .token_backoff_s = 0.5,
+    .token_backoff_max_s = 60,
+    .verbose = true,
+};
+
+/* Every field of got as want's: the same JSON dump (which names every option but the token's
+ * value, test_json) and the same token. */
+static void
+expect_config(const struct primd_config *got, const struct primd_config *want)
+{
+    char *a = primd_config_json(got), *b = primd_config_json(want);
+    ASSERT(a != NULL && b != NULL);
+    ASSERT_STR_EQ(a, b);
+    ASSERT_STR_EQ(got->token, want->token);
+    free(a);
+    free(b);
+}
+
 static void
 test_flags(void)
 {
     struct primd_config c;
     char err[512];
-    int rc = load(&c, err, "--http-port", "9000", "--ws-port=9001", "--bind",
-                  "::", "--model=/m.json", "--web-root", "/w", "--rate", "120", "--workers=1",
-                  "--node", "eu-1.a_b", "--max-message-bytes", "2048", "--max-messages-per-s=2.5",
-                  "--max-sessions", "3", "--max-sessions-per-ip=2", "--max-agents", "33",
-                  "--max-agents-per-session=4", "--max-viewers-per-session", "5",
-                  "--max-connections-per-ip=6", "--ping-after", "1.5", "--hangup-after=2.5",
-                  "--linger", "0", "--max-dropped-frames=7", "--origin", "http://a.example",
-                  "--origin=https://[::1]:8443", "--token", "s3cr3t.-_~+/=", "--verbose", NULL);
+    int rc =
+        load(&c, err, "--http-port", "9000", "--ws-port=9001", "--bind", "::", "--model=/m.json",
+             "--web-root", "/w", "--rate", "120", "--workers=1", "--node", "eu-1.a_b",
+             "--max-message-bytes", "2048", "--max-messages-per-s=2.5", "--max-sessions", "3",
+             "--max-sessions-per-ip=2", "--max-agents", "33", "--max-agents-per-ip=8",
+             "--max-agents-per-session=4", "--max-viewers-per-session", "5",
+             "--max-connections-per-ip=6", "--ping-after", "1.5", "--hangup-after=2.5", "--linger",
+             "0", "--linger-unjoined=3", "--max-dropped-frames=7", "--origin", "http://a.example",
+             "--origin=https://[::1]:8443", "--token", "s3cr3t.-_~+/=", "--token-backoff", "0.5",
+             "--token-backoff-max=60", "--verbose", NULL);
     if (rc != 0)
         FAIL("load: %s", err);
-    ASSERT_EQ(c.http_port, 9000);
-    ASSERT_EQ(c.ws_port, 9001);
-    ASSERT_STR_EQ(c.bind_address, "::");
-    ASSERT_STR_EQ(c.model_path, "/m.json");
-    ASSERT_STR_EQ(c.web_root, "/w");
-    ASSERT_EQ(c.rate_hz, 120);
-    ASSERT_EQ(c.workers, 1);
-    ASSERT_STR_EQ(c.node_prefix, "eu-1.a_b");
-    ASSERT_EQ(c.max_message_bytes, 2048);
-    ASSERT_NEAR(c.max_messages_per_s, 2.5, 0);
-    ASSERT_EQ(c.max_sessions, 3);
-    ASSERT_EQ(c.max_sessions_per_ip, 2);
-    ASSERT_EQ(c.max_agents, 33);
-    ASSERT_EQ(c.max_agents_per_session, 4);
-    ASSERT_EQ(c.max_viewers_per_session, 5);
-    ASSERT_EQ(c.max_connections_per_ip, 6);
-    ASSERT_NEAR(c.ping_after_s, 1.5, 0);
-    ASSERT_NEAR(c.hangup_after_s, 2.5, 0);
-    ASSERT_NEAR(c.linger_s, 0, 0);
-    ASSERT_EQ(c.max_dropped_frames, 7);
-    ASSERT_EQ(c.n_origins, 2);
-    ASSERT_STR_EQ(c.origins[0], "http://a.example");
-    ASSERT_STR_EQ(c.origins[1], "https://[::1]:8443");
-    ASSERT_STR_EQ(c.token, "s3cr3t.-_~+/=");
-    ASSERT(c.verbose);
+    expect_config(&c, &every_option);
 
     /* The file keys spelled as flags; a later flag overrides an earlier one; 0 = no HTTP. */
     rc = load(&c, err, "--rate-hz", "30", "--rate", "240", "--bind-address=0.0.0.0", "--model-path",
@@ -231,59 +255,45 @@ test_file_then_flags(void)
     struct primd_config c;
     char err[512];
     const char *path = write_tmp("{\n"
-                                 "  \"http_port\": 0,\n"
-                                 "  \"ws_port\": 9100,\n"
-                                 "  \"bind_address\": \"::1\",\n"
-                                 "  \"model_path\": \"/srv/model.json\",\n"
-                                 "  \"web_root\": \"/srv/web\",\n"
-                                 "  \"rate_hz\": 90,\n"
+                                 "  \"http_port\": 9000,\n"
+                                 "  \"ws_port\": 9001,\n"
+                                 "  \"bind_address\": \"::\",\n"
+                                 "  \"model_path\": \"/m.json\",\n"
+                                 "  \"web_root\": \"/w\",\n"
+                                 "  \"rate_hz\": 120,\n"
                                  "  \"workers\": 1,\n"
-                                 "  \"node_prefix\": \"n7\",\n"
-                                 "  \"max_message_bytes\": 4096,\n"
-                                 "  \"max_messages_per_s\": 10,\n"
-                                 "  \"max_sessions\": 8,\n"
-                                 "  \"max_sessions_per_ip\": 7,\n"
-                                 "  \"max_agents\": 88,\n"
-                                 "  \"max_agents_per_session\": 9,\n"
-                                 "  \"max_viewers_per_session\": 10,\n"
-                                 "  \"max_connections_per_ip\": 11,\n"
-                                 "  \"ping_after_s\": 12.5,\n"
-                                 "  \"hangup_after_s\": 13,\n"
-                                 "  \"linger_s\": 14,\n"
-                                 "  \"max_dropped_frames\": 15,\n"
-                                 "  \"origins\": [\"http://x.example\", \"http://y.example:1\"],\n"
-                                 "  \"token\": \"tok\",\n"
+                                 "  \"node_prefix\": \"eu-1.a_b\",\n"
+                                 "  \"max_message_bytes\": 2048,\n"
+                                 "  \"max_messages_per_s\": 2.5,\n"
+                                 "  \"max_sessions\": 3,\n"
+                                 "  \"max_sessions_per_ip\": 2,\n"
+                                 "  \"max_agents\": 33,\n"
+                                 "  \"max_agents_per_ip\": 8,\n"
+                                 "  \"max_agents_per_session\": 4,\n"
+                                 "  \"max_viewers_per_session\": 5,\n"
+                                 "  \"max_connections_per_ip\": 6,\n"
+                                 "  \"ping_after_s\": 1.5,\n"
+                                 "  \"hangup_after_s\": 2.5,\n"
+                                 "  \"linger_s\": 0,\n"
+                                 "  \"linger_unjoined_s\": 3,\n"
+                                 "  \"max_dropped_frames\": 7,\n"
+                                 "  \"origins\": [\"http://a.example\", \"https://[::1]:8443\"],\n"
+                                 "  \"token\": \"s3cr3t.-_~+/=\",\n"
+                                 "  \"token_backoff_s\": 0.5,\n"
+                                 "  \"token_backoff_max_s\": 60,\n"
                                  "  \"verbose\": true\n"
                                  "}\n");
+    struct primd_config want = every_option;
+    snprintf(want.config_path, sizeof(want.config_path), "%s", path);
     /* --config after the flags: the file still comes first and the flags win. */
     int rc = load(&c, err, "--rate", "100", "--origin", "http://z.example", "--config", path, NULL);
     if (rc != 0)
         FAIL("load: %s", err);
-    ASSERT_STR_EQ(c.config_path, path);
-    ASSERT_EQ(c.rate_hz, 100);
-    ASSERT_EQ(c.n_origins, 1);
-    ASSERT_STR_EQ(c.origins[0], "http://z.example");
-    ASSERT_EQ(c.http_port, 0);
-    ASSERT_EQ(c.ws_port, 9100);
-    ASSERT_STR_EQ(c.bind_address, "::1");
-    ASSERT_STR_EQ(c.model_path, "/srv/model.json");
-    ASSERT_STR_EQ(c.web_root, "/srv/web");
-    ASSERT_EQ(c.workers, 1);
-    ASSERT_STR_EQ(c.node_prefix, "n7");
-    ASSERT_EQ(c.max_message_bytes, 4096);
-    ASSERT_NEAR(c.max_messages_per_s, 10, 0);
-    ASSERT_EQ(c.max_sessions, 8);
-    ASSERT_EQ(c.max_sessions_per_ip, 7);
-    ASSERT_EQ(c.max_agents, 88);
-    ASSERT_EQ(c.max_agents_per_session, 9);
-    ASSERT_EQ(c.max_viewers_per_session, 10);
-    ASSERT_EQ(c.max_connections_per_ip, 11);
-    ASSERT_NEAR(c.ping_after_s, 12.5, 0);
-    ASSERT_NEAR(c.hangup_after_s, 13, 0);
-    ASSERT_NEAR(c.linger_s, 14, 0);
-    ASSERT_EQ(c.max_dropped_frames, 15);
-    ASSERT_STR_EQ(c.token, "tok");
-    ASSERT(c.verbose);
+    struct primd_config flagged = want;
+    flagged.rate_hz = 100;
+    flagged.n_origins = 1;
+    snprintf(flagged.origins[0], sizeof(flagged.origins[0]), "http://z.example");
+    expect_config(&c, &flagged);
 
     /* Without flags the file's list stands; the last --config is the one read. */
     const char *other = write_tmp("{\"rate_hz\": 33}");
@@ -292,9 +302,7 @@ test_file_then_flags(void)
     rc = load(&c, err, "--config", other, "--config", path, NULL);
     if (rc != 0)
         FAIL("load: %s", err);
-    ASSERT_EQ(c.rate_hz, 90);
-    ASSERT_EQ(c.n_origins, 2);
-    ASSERT_STR_EQ(c.origins[1], "http://y.example:1");
+    expect_config(&c, &want);
 
     /* An empty object is the defaults; flags the file's values need fixing still apply. */
     const char *empty = write_tmp(" {} ");
