@@ -46,23 +46,20 @@ prim__linalg_psd_work_size(size_t m)
     return m * m + 4 * m + 1;
 }
 
-/* LAPACK's dpotrf, then dpotri, of f (m x m, upper): cholesky.c's for the small ones. */
-static lapack_int
-cholesky_factor(size_t m, double *f)
-{
-    if (m <= PRIM__CHOLESKY_MAX)
-        return (lapack_int)prim__cholesky_factor(m, f);
-    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
-    assert(info >= 0);
-    return info;
-}
+/* The two steps of the inverse: LAPACK's dpotrf, then dpotri, of f (m x m, upper). */
+enum cholesky_step { CHOLESKY_FACTOR, CHOLESKY_INVERT };
 
+/* A step of f: cholesky.c's for the small ones, LAPACK's for the others. */
 static lapack_int
-cholesky_invert(size_t m, double *f)
+cholesky(enum cholesky_step step, size_t m, double *f)
 {
     if (m <= PRIM__CHOLESKY_MAX)
-        return (lapack_int)prim__cholesky_invert(m, f);
-    lapack_int info = LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', (lapack_int)m, f, (lapack_int)m);
+        return (lapack_int)(step == CHOLESKY_FACTOR ? prim__cholesky_factor(m, f)
+                                                    : prim__cholesky_invert(m, f));
+    lapack_int mi = (lapack_int)m;
+    lapack_int info = step == CHOLESKY_FACTOR
+                          ? LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'U', mi, f, mi)
+                          : LAPACKE_dpotri_work(LAPACK_COL_MAJOR, 'U', mi, f, mi);
     assert(info >= 0);
     return info;
 }
@@ -73,7 +70,7 @@ prim__linalg_psd_inverse(size_t m, double *a, double *work)
     lapack_int mi = (lapack_int)m;
     double *f = work;
     memcpy(f, a, m * m * sizeof(*f));
-    lapack_int info = cholesky_factor(m, f);
+    lapack_int info = cholesky(CHOLESKY_FACTOR, m, f);
     if (info == 0) {
         double dmin = HUGE_VAL, dmax = 0.0;
         for (size_t k = 0; k < m; k++) {
@@ -83,7 +80,7 @@ prim__linalg_psd_inverse(size_t m, double *a, double *work)
         }
         /* cond(a) = (dmax / dmin)^2 roughly; beyond 1 / PINV_RCOND use the pseudo-inverse. */
         if (dmin * dmin > PINV_RCOND * dmax * dmax) {
-            info = cholesky_invert(m, f);
+            info = cholesky(CHOLESKY_INVERT, m, f);
             if (info == 0) {
                 for (size_t c = 0; c < m; c++)
                     for (size_t r = 0; r <= c; r++)
