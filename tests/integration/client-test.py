@@ -27,14 +27,11 @@ def run(what, *args):
 
 
 def main():
-    d = Daemon(PRIMD, OUT, "client")
-    try:
+    with Daemon(PRIMD, OUT, "client") as d:
         for how in ("json", "binary", "binary1"):
             run(f"walk, {how} frames", "walk", how, HOST, str(d.ws))
         run("a viewer joining the session", "join", HOST, str(d.ws))
         run("errors", "errors", HOST, str(d.ws))
-    finally:
-        check(d.stop() == 0, "primd exits 0 on SIGTERM")
     run("nothing listening", "refused", HOST, str(free_port()))
     d = Daemon(PRIMD, OUT, "client-token", "--token", TOKEN, "--token-backoff", "0")
     try:

@@ -12,18 +12,20 @@ import urllib.request
 
 import websockets
 
-from checks import free_port
+from checks import check, free_port
 
 
 class Daemon:
     """primd ARGS on free ports of bind, its output in OUT_DIR/NAME.log; unless wait is False,
-    up (answering /healthz at host) before the constructor returns."""
+    up (answering /healthz at host) before the constructor returns. As a with statement's
+    context, stopped at the block's end with the check that it drains: exit 0 on SIGTERM."""
 
     def __init__(self, primd, out_dir, name, *args, bind="127.0.0.1", host="127.0.0.1",
                  wait=True):
         self.http = free_port()
         self.ws = free_port()
         self.host = host
+        self.name = name
         os.makedirs(out_dir, exist_ok=True)
         self.log_path = os.path.join(out_dir, name + ".log")
         self.log = open(self.log_path, "w")
@@ -43,6 +45,14 @@ class Daemon:
                     break
                 time.sleep(0.1)
         raise RuntimeError(f"primd did not come up; log {self.log_path}:\n" + self.text())
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        rc = self.stop()
+        check(rc == 0, f"{self.name}: primd drains and exits 0 on SIGTERM, got {rc}")
+        return False
 
     def netloc(self, port):
         return f"[{self.host}]:{port}" if ":" in self.host else f"{self.host}:{port}"

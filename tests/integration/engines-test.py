@@ -422,12 +422,8 @@ def check_retarget(frames, parents, offsets, ends, idx):
 
 
 async def main():
-    d = Daemon(PRIMD, OUT, "engines", "--model", MODEL, "--linger", "2")
-    try:
+    with Daemon(PRIMD, OUT, "engines", "--model", MODEL, "--linger", "2") as d:
         joints, stand, walk = await collect(d)
-    finally:
-        rc = d.stop()
-        check(rc == 0, f"primd exits 0 on SIGTERM, got {rc}")
     parents, offsets, ends, idx = check_rest_pose(joints)
     check_stance(stand, parents, offsets, ends, idx)
     walking = [m for m in walk if any(a["action"] != "stand" for a in m["agents"])]

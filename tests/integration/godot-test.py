@@ -189,12 +189,8 @@ def compare(joints, frames, dumped):
 
 
 async def main():
-    d = Daemon(PRIMD, OUT, "primd", "--model", MODEL, "--linger", "2")
-    try:
+    with Daemon(PRIMD, OUT, "primd", "--model", MODEL, "--linger", "2") as d:
         joints, frames, dumped = await run(d)
-    finally:
-        rc = d.stop()
-        check(rc == 0, f"primd exits 0 on SIGTERM, got {rc}")
     compare(joints, frames, dumped)
 
 

@@ -514,8 +514,7 @@ async def test_http(d):
 
 
 async def test_token():
-    d = start_primd("token", "--model", MODEL, "--token", "s3cret")
-    try:
+    with start_primd("token", "--model", MODEL, "--token", "s3cret") as d:
         c = await connect(d)
         r = await reply(c, {"type": "hello", "token": "wrong"})
         check(r.get("code") == "unauthorized", f"a wrong token: {r}")
@@ -526,14 +525,11 @@ async def test_token():
         r = await reply(c, {"type": "hello", "token": "s3cret"})
         check(r.get("type") == "welcome", f"the right token: {r}")
         await c.close()
-    finally:
-        check(d.stop() == 0, "token daemon drains")
 
 
 async def test_limits():
-    d = start_primd("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
-               "http://ok.example", "--max-agents", "3", "--max-sessions-per-ip", "2")
-    try:
+    with start_primd("limits", "--model", MODEL, "--max-connections-per-ip", "3", "--origin",
+                "http://ok.example", "--max-agents", "3", "--max-sessions-per-ip", "2") as d:
         kept = [await connect(d, origin="http://ok.example") for _ in range(3)]
         try:
             extra = await connect(d, origin="http://ok.example")
@@ -585,8 +581,6 @@ async def test_limits():
         check(r.get("type") == "welcome", f"a session once a lingering one closed: {r}")
         await again.close()
         await c.close()
-    finally:
-        check(d.stop() == 0, "limits daemon drains")
 
 
 def raw_upgrade(port):
@@ -602,8 +596,7 @@ def raw_upgrade(port):
 
 
 async def test_silence():
-    d = start_primd("silence", "--model", MODEL, "--ping-after", "1", "--hangup-after", "2")
-    try:
+    with start_primd("silence", "--model", MODEL, "--ping-after", "1", "--hangup-after", "2") as d:
         # A client that answers pings (websockets does) but sends nothing of its own stays.
         alive = await connect(d, ping_interval=None)
         await reply(alive, {"type": "hello"})
@@ -632,8 +625,6 @@ async def test_silence():
         r = await reply(alive, {"type": "spawn", "id": "still", "position": [0, 0]})
         check(r.get("type") == "spawned", f"a client that answers pings is kept past the hangup time: {r}")
         await alive.close()
-    finally:
-        check(d.stop() == 0, "silence daemon drains")
 
 
 async def test_reload_and_drain():
@@ -680,16 +671,12 @@ async def test_reload_and_drain():
 
 
 async def main():
-    d = start_primd("primd", "--model", MODEL)
-    try:
+    with start_primd("primd", "--model", MODEL) as d:
         await test_walk(d)
         await test_engine_stream(d)
         await test_rejoin(d)
         await test_errors(d)
         await test_http(d)
-    finally:
-        rc = d.stop()
-        check(rc == 0, f"primd drains and exits 0 on SIGTERM, got {rc}")
     await test_slow_viewer()
     await test_token()
     await test_limits()

@@ -47,8 +47,7 @@ async def refused(d, hello, source):
 
 
 async def test_secret():
-    d = start_primd("secret", "--node", "n7")
-    try:
+    with start_primd("secret", "--node", "n7") as d:
         owner = await connect(d)
         w = await reply(owner, {"type": "hello", "req": 1})
         session, secret = w.get("session", ""), w.get("secret", "")
@@ -95,11 +94,8 @@ async def test_secret():
         check(all(x not in body for pair in others for x in pair) and session not in body
               and secret not in body, "/v1/sessions without a token shows no id and no secret")
         await owner.close()
-    finally:
-        check(d.stop() == 0, "secret daemon drains")
 
-    d = start_primd("secret-token", "--token", "t0ken-9")
-    try:
+    with start_primd("secret-token", "--token", "t0ken-9") as d:
         c = await connect(d)
         w = await reply(c, {"type": "hello", "token": "t0ken-9"})
         status, _, body = d.get("/v1/sessions", {"Authorization": "Bearer t0ken-9"})
@@ -107,8 +103,6 @@ async def test_secret():
         check([e.get("id") for e in listed] == [w["session"]] and w["secret"] not in body,
               f"/v1/sessions with the token: ids, no secret: {body}")
         await c.close()
-    finally:
-        check(d.stop() == 0, "token daemon drains")
     print("secret: joining takes the secret; one answer without it, session or not; "
           "/v1/sessions names ids only to the token")
 
@@ -117,8 +111,7 @@ async def test_busy_viewers():
     """14 viewers, each sending 40 commands a second (within the budget of 50), into a 30 Hz
     session, which applies 240 a second: the excess is refused, and a 15th viewer's request
     is answered (not refused) within 1 s."""
-    d = start_primd("busy")
-    try:
+    with start_primd("busy") as d:
         owner = await connect(d)
         w = await reply(owner, {"type": "hello", "rate_hz": 30})
         join = {"type": "hello", "session": w["session"], "secret": w["secret"]}
@@ -173,8 +166,6 @@ async def test_busy_viewers():
             t.cancel()
         for b in busy + [fresh, owner]:
             await b.close()
-    finally:
-        check(d.stop() == 0, "busy daemon drains")
 
 
 def healthz(d):
@@ -184,8 +175,7 @@ def healthz(d):
 async def test_address_quotas():
     """The sessions and agents one address makes are its share: another address is not
     refused; agents spawned by anyone count against the session creator's address."""
-    d = start_primd("quotas", "--max-sessions-per-ip", "3", "--max-agents-per-ip", "5")
-    try:
+    with start_primd("quotas", "--max-sessions-per-ip", "3", "--max-agents-per-ip", "5") as d:
         hog, other = "127.0.0.2", "127.0.0.3"
         held, welcomes = [], []
         for i in range(3):
@@ -227,16 +217,13 @@ async def test_address_quotas():
             await c.close()
         print("quotas: 3 sessions and 5 agents an address, whoever spawns; other addresses not "
               "refused")
-    finally:
-        check(d.stop() == 0, "quotas daemon drains")
 
 
 async def test_flood_of_sessions():
     """With the defaults, four addresses making sessions as fast as they can take 64 of the
     256 (16 each); a fifth still gets one; and sessions nobody came back to are gone within
     the 10 s of --linger-unjoined, while one that was rejoined waits the whole --linger."""
-    d = start_primd("flood")
-    try:
+    with start_primd("flood") as d:
         made, start = 0, time.time()
         for a in range(2, 6):
             while True:
@@ -279,8 +266,6 @@ async def test_flood_of_sessions():
         await c.close()
         print(f"flood: 4 addresses made {made} sessions in {took:.2f} s and were refused, a fifth "
               f"was not; theirs were gone {gone_after:.1f} s after, the rejoined one stayed")
-    finally:
-        check(d.stop() == 0, "flood daemon drains")
 
 
 async def hello_with(d, source, token):
@@ -293,9 +278,8 @@ async def hello_with(d, source, token):
 async def test_token_backoff():
     """A wrong token refuses its address for 1 s, then 2 s, ...: the right token too meanwhile;
     another address is not refused; each wrong token is logged with the address."""
-    d = start_primd("backoff", "--token", "right-t0ken", "--token-backoff", "1",
-               "--token-backoff-max", "4")
-    try:
+    with start_primd("backoff", "--token", "right-t0ken", "--token-backoff", "1",
+                "--token-backoff-max", "4") as d:
         guesser, other = "127.0.0.2", "127.0.0.3"
         r = await hello_with(d, guesser, "wrong")
         check(r.get("code") == "unauthorized", f"a wrong token: {r}")
@@ -330,14 +314,11 @@ async def test_token_backoff():
               "the log names the guessing address and how long it is refused, not the other")
         print(f"backoff: {tries} guesses in 3 s from one address, {looked_at} tokens looked at; "
               f"{logged[-1]}")
-    finally:
-        check(d.stop() == 0, "backoff daemon drains")
 
 
 async def test_req_characters():
     """req is 1 to 64 characters (code points), whatever their UTF-8 bytes or JSON escapes."""
-    d = start_primd("req")
-    try:
+    with start_primd("req") as d:
         c = await connect(d)
         await reply(c, {"type": "hello"})
         fits = {"64 two-byte characters": "é" * 64, "64 four-byte characters": "\U0001F642" * 64,
@@ -354,8 +335,6 @@ async def test_req_characters():
                   f"req of {what} is bad_message: {str(r)[:120]}")
         await c.close()
         print("req: 64 characters fit whatever their bytes; 65 do not")
-    finally:
-        check(d.stop() == 0, "req daemon drains")
 
 
 async def main():

@@ -52,8 +52,7 @@ def refused(address, port):
 
 
 def test_bind_v6():
-    d = start_primd("bind-v6", "--model", MODEL, bind="::1", host="::1")
-    try:
+    with start_primd("bind-v6", "--model", MODEL, bind="::1", host="::1") as d:
         for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
             check(refused("127.0.0.1", port), f"--bind ::1: no IPv4 listener on the {name} port")
             check(not refused("::1", port), f"--bind ::1: the {name} port is on ::1")
@@ -69,15 +68,10 @@ def test_bind_v6():
         check('"welcome"' in said, f"--bind ::1: a hello over IPv6 is welcomed: {said[:60]}")
         check(d.get("/healthz")[0] == 200, "--bind ::1: /healthz over IPv6")
         check("ws://[::1]:" in d.text(), "the serving line writes an IPv6 address in brackets")
-    finally:
-        check(d.stop() == 0, "bind-v6 daemon drains")
-    d = start_primd("bind-v4", "--model", MODEL)
-    try:
+    with start_primd("bind-v4", "--model", MODEL) as d:
         for name, port in (("HTTP", d.http), ("WebSocket", d.ws)):
             check(refused("127.0.0.2", port), f"--bind 127.0.0.1: not on 127.0.0.2 ({name})")
             check(refused("::1", port), f"--bind 127.0.0.1: not on ::1 ({name})")
-    finally:
-        check(d.stop() == 0, "bind-v4 daemon drains")
     print("bind: ::1 and 127.0.0.1 listen only where told, both ports")
 
 
@@ -133,8 +127,7 @@ def test_model_not_a_file():
     if os.path.exists(model):
         os.unlink(model)  # the FIFO of an earlier run
     shutil.copyfile(MODEL, model)
-    d = start_primd("model-fifo", "--model", model)
-    try:
+    with start_primd("model-fifo", "--model", model) as d:
         os.unlink(model)
         os.mkfifo(model)
         d.proc.send_signal(signal.SIGHUP)
@@ -143,8 +136,6 @@ def test_model_not_a_file():
             time.sleep(0.05)
         check("keeping the model" in d.text(), "a FIFO at reload keeps the old model")
         check(d.get("/healthz")[0] == 200, "still serving after a reload of a FIFO")
-    finally:
-        check(d.stop() == 0, "SIGTERM after a reload of a FIFO drains")
 
 
 def handshake(port, path="/v1/stream", host=None, origin=None, extra=b"", address="127.0.0.1",
@@ -185,8 +176,7 @@ def http_status(d, path, host):
 
 
 def test_origin_and_host():
-    d = start_primd("origin-default", "--model", MODEL)
-    try:
+    with start_primd("origin-default", "--model", MODEL) as d:
         own = f"http://127.0.0.1:{d.http}"
         for origin, want in ((own, 101), (f"http://localhost:{d.http}", 101),
                              (f"http://[::1]:{d.http}", 101), (None, 101),
@@ -210,70 +200,61 @@ def test_origin_and_host():
                            (f"evil.example:{d.http}", 403), ("127.0.0.1.evil.example", 403)):
             got = http_status(d, "/v1/model", host)
             check(got == want, f"HTTP Host {host}: {want}, got {got}")
-    finally:
-        check(d.stop() == 0, "origin-default daemon drains")
-    d = start_primd("origin-any", "--model", MODEL, "--origin", "*")
-    try:
+    with start_primd("origin-any", "--model", MODEL, "--origin", "*") as d:
         s, head = handshake(d.ws, origin="http://evil.example")
         s.close()
         check(status(head) == 101, f"--origin '*' takes any page, got {head[:40]}")
         check(http_status(d, "/healthz", "evil.example") == 403,
               "--origin '*' still checks Host")
-    finally:
-        check(d.stop() == 0, "origin-any daemon drains")
-    d = start_primd("origin-list", "--model", MODEL, "--origin", "https://prim.example")
-    try:
+    with start_primd("origin-list", "--model", MODEL, "--origin", "https://prim.example") as d:
         s, head = handshake(d.ws, origin=f"http://127.0.0.1:{d.http}")
         s.close()
         check(status(head) == 403, f"with --origin, only the list: {head[:40]}")
         check(http_status(d, "/healthz", "prim.example") == 200,
               "an --origin's host is a Host primd answers to (behind a proxy)")
-    finally:
-        check(d.stop() == 0, "origin-list daemon drains")
     print("origin and host: the default list, '*', a list; foreign Hosts refused on both ports")
 
 
 def test_slowloris():
-    d = start_primd("slowloris", "--model", MODEL)
-    crowd = []
-    try:
-        for a in range(10):
-            for _ in range(30):
-                c = socket.create_connection(("127.0.0.1", d.http), timeout=5,
-                                             source_address=(f"127.0.0.{a + 2}", 0))
-                c.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-A: ")
-                crowd.append(c)
-        start = time.time()
+    with start_primd("slowloris", "--model", MODEL) as d:
+        crowd = []
         try:
-            code = d.get("/healthz", timeout=3)[0]
-        except OSError as e:
-            code = repr(e)
-        took = time.time() - start
-        check(code == 200 and took < 3,
-              f"/healthz under 300 half-sent requests from 10 addresses: {code} in {took:.2f} s")
-        # The crowd trickles a byte a second: their heads are still overdue after 5 s.
-        dropped, start = 0, time.time()
-        while time.time() - start < 8 and dropped < len(crowd):
-            time.sleep(1)
-            d.get("/healthz")  # connections arriving are when overdue ones are looked for
-            dropped = 0
+            for a in range(10):
+                for _ in range(30):
+                    c = socket.create_connection(("127.0.0.1", d.http), timeout=5,
+                                                 source_address=(f"127.0.0.{a + 2}", 0))
+                    c.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-A: ")
+                    crowd.append(c)
+            start = time.time()
+            try:
+                code = d.get("/healthz", timeout=3)[0]
+            except OSError as e:
+                code = repr(e)
+            took = time.time() - start
+            check(code == 200 and took < 3, f"/healthz under 300 half-sent requests from 10 "
+                  f"addresses: {code} in {took:.2f} s")
+            # The crowd trickles a byte a second: their heads are still overdue after 5 s.
+            dropped, start = 0, time.time()
+            while time.time() - start < 8 and dropped < len(crowd):
+                time.sleep(1)
+                d.get("/healthz")  # connections arriving are when overdue ones are looked for
+                dropped = 0
+                for c in crowd:
+                    try:
+                        c.sendall(b"x")
+                        c.setblocking(False)
+                        dropped += c.recv(1) == b""
+                    except BlockingIOError:
+                        pass
+                    except OSError:
+                        dropped += 1
+            check(dropped == len(crowd), f"heads still unsent after 5 s are dropped: {dropped} of "
+                  f"{len(crowd)} in {time.time() - start:.1f} s")
+            print(f"slowloris: /healthz in {took * 1000:.0f} ms under 300 half-sent requests; "
+                  f"{dropped} of them dropped within {time.time() - start:.1f} s though trickling")
+        finally:
             for c in crowd:
-                try:
-                    c.sendall(b"x")
-                    c.setblocking(False)
-                    dropped += c.recv(1) == b""
-                except BlockingIOError:
-                    pass
-                except OSError:
-                    dropped += 1
-        check(dropped == len(crowd), f"heads still unsent after 5 s are dropped: {dropped} of "
-              f"{len(crowd)} in {time.time() - start:.1f} s")
-        print(f"slowloris: /healthz in {took * 1000:.0f} ms under 300 half-sent requests; "
-              f"{dropped} of them dropped within {time.time() - start:.1f} s though trickling")
-    finally:
-        for c in crowd:
-            c.close()
-        check(d.stop() == 0, "slowloris daemon drains")
+                c.close()
 
 
 def masked(opcode, payload=b"", key=b"\x01\x02\x03\x04", mask=True):
@@ -309,8 +290,7 @@ def cpu_s(d):
 
 
 def test_ping_flood():
-    d = start_primd("ping-flood", "--model", MODEL)
-    try:
+    with start_primd("ping-flood", "--model", MODEL) as d:
         s, head = handshake(d.ws, source="127.0.0.2")
         check(status(head) == 101, f"flooder's handshake: {head[:40]}")
         # One ping a send, as a client pinging in a loop does: each a wake of the server.
@@ -371,48 +351,46 @@ def test_ping_flood():
         check(after == "answered", f"after a flood of messages the connection goes on: {after}")
         print(f"ping flood: {sent[0]} pings sent; the viewer got {frames} frames in 4 s; primd "
               f"took {cpu:.2f} s of CPU")
-    finally:
-        check(d.stop() == 0, "ping-flood daemon drains")
 
 
 def test_half_open():
-    d = start_primd("half-open", "--model", MODEL, "--max-connections-per-ip", "32")
-    held = []
-    try:
-        for _ in range(32):
-            held.append(socket.create_connection(("127.0.0.1", d.ws), timeout=5,
-                                                 source_address=("127.0.0.3", 0)))
-        time.sleep(0.3)
-        s, head = handshake(d.ws, source="127.0.0.3")
-        s.close()
-        check(status(head) == 429,
-              f"a 33rd connection from an address holding 32 half-open ones: 429, got {head[:40]}")
-        s, head = handshake(d.ws, source="127.0.0.4")
-        s.close()
-        check(status(head) == 101, f"another address meanwhile: 101, got {head[:40]}")
-        # Half-open connections are dropped when their handshake is overdue, and their count
-        # given back.
-        start, gone = time.time(), 0
-        for c in held:
-            c.settimeout(max(0.1, 15 - (time.time() - start)))
-            try:
-                got = c.recv(64)
-                gone += got == b"" or got.startswith(b"HTTP/1.1 408")
-            except socket.timeout:
-                pass
-            except OSError:
-                gone += 1
-        took = time.time() - start
-        check(gone == 32, f"half-open connections are dropped (408): {gone} of 32 in {took:.1f} s")
-        s, head = handshake(d.ws, source="127.0.0.3")
-        s.close()
-        check(status(head) == 101, f"the address may connect again: got {head[:40]}")
-        print(f"half-open: the 33rd refused with 429 before any handshake; the 32 dropped "
-              f"after {took:.1f} s")
-    finally:
-        for c in held:
-            c.close()
-        check(d.stop() == 0, "half-open daemon drains")
+    with start_primd("half-open", "--model", MODEL, "--max-connections-per-ip", "32") as d:
+        held = []
+        try:
+            for _ in range(32):
+                held.append(socket.create_connection(("127.0.0.1", d.ws), timeout=5,
+                                                     source_address=("127.0.0.3", 0)))
+            time.sleep(0.3)
+            s, head = handshake(d.ws, source="127.0.0.3")
+            s.close()
+            check(status(head) == 429, f"a 33rd connection from an address holding 32 half-open "
+                  f"ones: 429, got {head[:40]}")
+            s, head = handshake(d.ws, source="127.0.0.4")
+            s.close()
+            check(status(head) == 101, f"another address meanwhile: 101, got {head[:40]}")
+            # Half-open connections are dropped when their handshake is overdue, and their count
+            # given back.
+            start, gone = time.time(), 0
+            for c in held:
+                c.settimeout(max(0.1, 15 - (time.time() - start)))
+                try:
+                    got = c.recv(64)
+                    gone += got == b"" or got.startswith(b"HTTP/1.1 408")
+                except socket.timeout:
+                    pass
+                except OSError:
+                    gone += 1
+            took = time.time() - start
+            check(gone == 32,
+                  f"half-open connections are dropped (408): {gone} of 32 in {took:.1f} s")
+            s, head = handshake(d.ws, source="127.0.0.3")
+            s.close()
+            check(status(head) == 101, f"the address may connect again: got {head[:40]}")
+            print(f"half-open: the 33rd refused with 429 before any handshake; the 32 dropped "
+                  f"after {took:.1f} s")
+        finally:
+            for c in held:
+                c.close()
 
 
 def test_log():
@@ -423,8 +401,7 @@ def test_log():
           "libwebsockets' lines are in the log with --verbose")
     check(all(line.startswith("primd: ") for line in lines),
           f"every line is primd's: {[x for x in lines if not x.startswith('primd: ')][:2]}")
-    d = start_primd("log-flood", "--model", MODEL, "--token", "secret")
-    try:
+    with start_primd("log-flood", "--model", MODEL, "--token", "secret") as d:
         # 2,000 requests without the token: each a 401, a line each before.
         answered, start = 0, time.time()
         for _ in range(2000):
@@ -445,8 +422,6 @@ def test_log():
               f"the lines left out are counted: {len(logged)} lines, {said} left out")
         print(f"log: 2,000 unauthorized requests in {took:.1f} s gave {written} lines, saying "
               f"{said} more")
-    finally:
-        check(d.stop() == 0, "log-flood daemon drains")
 
 
 def close_code(s, seconds):
@@ -478,8 +453,7 @@ def close_code(s, seconds):
 
 
 def test_handshakes():
-    d = start_primd("handshakes", "--model", MODEL)
-    try:
+    with start_primd("handshakes", "--model", MODEL) as d:
         for size, want in ((6000, 101), (9000, 431)):
             s, head = handshake(d.ws, extra=b"Cookie: " + b"c" * size + b"\r\n")
             s.close()
@@ -508,8 +482,6 @@ def test_handshakes():
         check(codes["masked"] is None, f"masked frames leave the connection open: {codes}")
         print("handshakes: 6 kB of headers taken, 9 kB answered 431, a plain GET 400, an "
               "unmasked frame closed with 1002")
-    finally:
-        check(d.stop() == 0, "handshakes daemon drains")
 
 
 def main():

@@ -67,16 +67,13 @@ def main(primd, root, out_dir):
         check("node is not installed" in text and "apt-get install nodejs npm" in text,
               "%s does not say node is missing and how to install it" % where)
 
-    d = Daemon(primd, out_dir, "primd", "--model", os.path.join(root, "models", "default.json"),
-               "--web-root", out)
-    try:
+    with Daemon(primd, out_dir, "primd", "--model", os.path.join(root, "models", "default.json"),
+                "--web-root", out) as d:
         status, ctype, body = d.get("/")
         check(status == 200 and ctype.startswith("text/html"),
               "GET /: %d %s, expected 200 text/html" % (status, ctype))
         check(MARK in body and "npm ci --prefix web" in body,
               "GET / is not the stand-in page that says what to do")
-    finally:
-        check(d.stop() == 0, "primd did not exit 0 on SIGTERM")
     print("primd log:\n" + d.text())
     print("%d failures" % len(failures))
     return 1 if failures else 0
