@@ -364,66 +364,83 @@ check_mesh(const struct glb_file *g)
     free(w);
 }
 
+/* A test's file: NAME in a temporary folder of its own, both removed at the end. */
+struct scratch {
+    char dir[PRIM_TEST_PATH_MAX];
+    char path[PRIM_TEST_PATH_MAX + 64];
+};
+
+static void
+scratch_begin(struct scratch *s, const char *name)
+{
+    prim_test_temp_dir(s->dir, "gltf");
+    snprintf(s->path, sizeof(s->path), "%s/%s", s->dir, name);
+}
+
+static void
+scratch_end(struct scratch *s)
+{
+    remove(s->path);
+    ASSERT_EQ(rmdir(s->dir), 0);
+}
+
+/* clip saved to path and read back into g: its skeleton, and its animation named name. */
+static void
+save_and_check(const struct prim_clip *clip, const char *path, const char *name, struct glb_file *g)
+{
+    struct prim_error err = {0};
+    if (prim_clip_save_glb(clip, path, &err) != 0)
+        FAIL("%s: %s", err.path, err.text);
+    glb_read(path, g);
+    check_skeleton(g, clip);
+    check_animation(g, clip, name);
+}
+
 static void
 test_round_trip(void)
 {
-    char dir[PRIM_TEST_PATH_MAX];
-    prim_test_temp_dir(dir, "gltf");
+    struct scratch s;
+    scratch_begin(&s, "walk.glb");
+    char tmp[PRIM_TEST_PATH_MAX + 128];
+    snprintf(tmp, sizeof(tmp), "%s.tmp", s.path);
     const double rates[] = {30.0, 120.0, 29.97};
     for (size_t r = 0; r < PRIM_ARRAY_SIZE(rates); r++) {
-        char path[PRIM_TEST_PATH_MAX + 64], tmp[PRIM_TEST_PATH_MAX + 128];
-        snprintf(path, sizeof(path), "%s/walk.glb", dir);
-        snprintf(tmp, sizeof(tmp), "%s.tmp", path);
         struct prim_clip *clip = make_clip(r == 0 ? 1 : 50, rates[r]);
-        struct prim_error err = {0};
-        int rc = prim_clip_save_glb(clip, path, &err);
-        if (rc != 0)
-            FAIL("%s: %s", err.path, err.text);
-        ASSERT(access(tmp, F_OK) != 0);
         struct glb_file g;
-        glb_read(path, &g);
-        check_skeleton(&g, clip);
-        check_animation(&g, clip, "walk");
+        save_and_check(clip, s.path, "walk", &g);
+        ASSERT(access(tmp, F_OK) != 0);
         check_mesh(&g);
         glb_free(&g);
-        remove(path);
+        remove(s.path);
         prim_clip_free(clip);
     }
-    ASSERT_EQ(rmdir(dir), 0);
+    scratch_end(&s);
 }
 
 /* A skeleton with no bone long enough to draw: the skin stands alone, without a mesh. */
 static void
 test_no_mesh(void)
 {
-    char dir[PRIM_TEST_PATH_MAX];
-    prim_test_temp_dir(dir, "gltf");
-    char path[PRIM_TEST_PATH_MAX + 64];
-    snprintf(path, sizeof(path), "%s/Point.gLb", dir);
+    struct scratch s;
+    scratch_begin(&s, "Point.gLb");
     struct prim_clip *clip = make_clip(3, 60.0);
     memset(clip->offsets, 0, sizeof(clip->offsets));
     memset(clip->ends, 0, sizeof(clip->ends));
-    struct prim_error err = {0};
-    ASSERT_EQ(prim_clip_save_glb(clip, path, &err), 0);
     struct glb_file g;
-    glb_read(path, &g);
+    save_and_check(clip, s.path, "Point", &g);
     ASSERT_EQ(json_array_size(json_object_get(g.doc, "nodes")), PRIM_JOINT_COUNT);
     ASSERT(json_object_get(g.doc, "meshes") == NULL);
-    check_skeleton(&g, clip);
-    check_animation(&g, clip, "Point");
     glb_free(&g);
-    remove(path);
     prim_clip_free(clip);
-    ASSERT_EQ(rmdir(dir), 0);
+    scratch_end(&s);
 }
 
 static void
 test_rejections(void)
 {
-    char dir[PRIM_TEST_PATH_MAX];
-    prim_test_temp_dir(dir, "gltf");
-    char path[PRIM_TEST_PATH_MAX + 64];
-    snprintf(path, sizeof(path), "%s/bad.glb", dir);
+    struct scratch s;
+    scratch_begin(&s, "bad.glb");
+    const char *dir = s.dir, *path = s.path;
     struct prim_clip *clip = make_clip(10, 60.0);
     struct prim_error err = {0};
 
@@ -481,7 +498,7 @@ test_rejections(void)
     remove(inner);
     remove(blocked);
     prim_clip_free(clip);
-    ASSERT_EQ(rmdir(dir), 0);
+    scratch_end(&s);
 }
 
 int
