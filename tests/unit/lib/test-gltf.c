@@ -127,14 +127,17 @@ accessor(const struct glb_file *g, size_t i, size_t *count, int *n_comp, size_t 
     return g->bin + view_off + off;
 }
 
-/* Accessor i as floats (a new array of count * components). */
+/* Accessor i as floats (a new array of *count elements), each of n_comp components (its type:
+ * 1 a SCALAR, 3 a VEC3, 16 a MAT4). */
 static float *
-floats(const struct glb_file *g, size_t i, size_t *count, int *n_comp)
+floats(const struct glb_file *g, size_t i, int n_comp, size_t *count)
 {
     size_t size;
-    const unsigned char *p = accessor(g, i, count, n_comp, &size);
+    int got_comp;
+    const unsigned char *p = accessor(g, i, count, &got_comp, &size);
     ASSERT_EQ(size, 4);
-    size_t n = *count * (size_t)*n_comp;
+    ASSERT_EQ(got_comp, n_comp);
+    size_t n = *count * (size_t)n_comp;
     float *v = malloc(n * sizeof(*v));
     ASSERT(v != NULL);
     for (size_t k = 0; k < n; k++)
@@ -143,11 +146,11 @@ floats(const struct glb_file *g, size_t i, size_t *count, int *n_comp)
     json_t *acc = json_array_get(json_object_get(g->doc, "accessors"), i);
     json_t *min = json_object_get(acc, "min"), *max = json_object_get(acc, "max");
     if (min != NULL) {
-        for (int c = 0; c < *n_comp; c++) {
+        for (int c = 0; c < n_comp; c++) {
             float lo = INFINITY, hi = -INFINITY;
             for (size_t e = 0; e < *count; e++) {
-                lo = fminf(lo, v[e * (size_t)*n_comp + (size_t)c]);
-                hi = fmaxf(hi, v[e * (size_t)*n_comp + (size_t)c]);
+                lo = fminf(lo, v[e * (size_t)n_comp + (size_t)c]);
+                hi = fmaxf(hi, v[e * (size_t)n_comp + (size_t)c]);
             }
             ASSERT(json_real_value(json_array_get(min, (size_t)c)) == (double)lo);
             ASSERT(json_real_value(json_array_get(max, (size_t)c)) == (double)hi);
@@ -223,10 +226,8 @@ check_skeleton(const struct glb_file *g, const struct prim_clip *clip)
     for (int j = 0; j < PRIM_JOINT_COUNT; j++)
         ASSERT_EQ(json_integer_value(json_array_get(joints, (size_t)j)), j);
     size_t count;
-    int n_comp;
-    float *ibm = floats(g, get_size(skin, "inverseBindMatrices"), &count, &n_comp);
+    float *ibm = floats(g, get_size(skin, "inverseBindMatrices"), 16, &count);
     ASSERT_EQ(count, PRIM_JOINT_COUNT);
-    ASSERT_EQ(n_comp, 16);
     for (int j = 0; j < PRIM_JOINT_COUNT; j++) {
         const float *m = &ibm[16 * j]; /* column-major */
         for (int col = 0; col < 4; col++)
@@ -258,29 +259,27 @@ check_animation(const struct glb_file *g, const struct prim_clip *clip, const ch
         json_t *sampler = json_array_get(samplers, get_size(ch, "sampler"));
         ASSERT_STR_EQ(json_string_value(json_object_get(sampler, "interpolation")), "LINEAR");
         size_t count;
-        int n_comp;
-        float *t = floats(g, get_size(sampler, "input"), &count, &n_comp);
+        float *t = floats(g, get_size(sampler, "input"), 1, &count);
         ASSERT_EQ(count, n);
-        ASSERT_EQ(n_comp, 1);
         for (size_t f = 0; f < n; f++) {
             ASSERT_NEAR((double)t[f], (double)f / clip->fps, 1e-6 * (1.0 + (double)f / clip->fps));
             ASSERT(f == 0 || t[f] > t[f - 1]);
         }
         free(t);
-        float *v = floats(g, get_size(sampler, "output"), &count, &n_comp);
+        bool translation = strcmp(path, "translation") == 0;
+        if (!translation)
+            ASSERT_STR_EQ(path, "rotation");
+        float *v = floats(g, get_size(sampler, "output"), translation ? 3 : 4, &count);
         ASSERT_EQ(count, n);
-        if (strcmp(path, "translation") == 0) {
+        if (translation) {
             ASSERT_EQ(node, 0);
-            ASSERT_EQ(n_comp, 3);
             ASSERT(!moved);
             moved = true;
             for (size_t k = 0; k < 3 * n; k++)
                 ASSERT_NEAR((double)v[k], clip->root[k], 1e-6 * (1.0 + fabs(clip->root[k])));
         } else {
-            ASSERT_STR_EQ(path, "rotation");
             ASSERT(node >= 0 && node < PRIM_JOINT_COUNT && !rotated[node]);
             rotated[node] = true;
-            ASSERT_EQ(n_comp, 4);
             for (size_t f = 0; f < n; f++) {
                 double q[4], got[4];
                 memcpy(q, &clip->rot[(f * PRIM_JOINT_COUNT + (size_t)node) * 4], sizeof(q));
@@ -323,13 +322,12 @@ check_mesh(const struct glb_file *g)
     json_t *attrs = json_object_get(prim, "attributes");
     size_t nv, count, size;
     int n_comp;
-    float *pos = floats(g, get_size(attrs, "POSITION"), &nv, &n_comp);
-    ASSERT_EQ(n_comp, 3);
+    float *pos = floats(g, get_size(attrs, "POSITION"), 3, &nv);
     ASSERT(nv > 0 && nv % 8 == 0);
     const unsigned char *joints = accessor(g, get_size(attrs, "JOINTS_0"), &count, &n_comp, &size);
     ASSERT_EQ(count, nv);
     ASSERT_EQ(size, 1);
-    float *w = floats(g, get_size(attrs, "WEIGHTS_0"), &count, &n_comp);
+    float *w = floats(g, get_size(attrs, "WEIGHTS_0"), 4, &count);
     ASSERT_EQ(count, nv);
     for (size_t v = 0; v < nv; v++) {
         ASSERT(joints[4 * v] < PRIM_JOINT_COUNT);
