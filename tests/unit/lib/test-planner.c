@@ -126,17 +126,28 @@ test_sweep(void)
     }
 }
 
+/* The plan of a walk of walk_m under way, keeping `keep` cycles and adding `extra`: its
+ * actions in p, their count in *n; returns its gait cycles, whose lengths and the adaptive
+ * step's add up to the walk. */
+static size_t
+plan_cycles(const struct prim__runtime *rt, double walk_m, size_t keep, size_t extra,
+            struct prim__planned p[PRIM__PLAN_MAX], size_t *n)
+{
+    *n = prim__plan(rt, false, walk_m, 0.0, 1.0, keep, extra, p, PRIM__PLAN_MAX);
+    size_t cycles;
+    ASSERT_NEAR(cycles_and_sum(p, *n, &cycles), walk_m, 1e-9);
+    return cycles;
+}
+
 static void
 test_extra_cycle_and_cut(void)
 {
     struct prim__runtime rt;
     make_runtime(&rt);
     struct prim__planned p[PRIM__PLAN_MAX], q[PRIM__PLAN_MAX];
-    size_t n = prim__plan(&rt, false, 6.0, 0.0, 1.0, 0, 0, p, PRIM__PLAN_MAX);
-    size_t m = prim__plan(&rt, false, 6.0, 0.0, 1.0, 0, 1, q, PRIM__PLAN_MAX);
-    size_t cp, cq;
+    size_t n, m;
+    size_t cp = plan_cycles(&rt, 6.0, 0, 0, p, &n), cq = plan_cycles(&rt, 6.0, 0, 1, q, &m);
     ASSERT_EQ(m, n + 1);
-    ASSERT_NEAR(cycles_and_sum(q, m, &cq), cycles_and_sum(p, n, &cp), 1e-9);
     ASSERT_EQ(cq, cp + 1);
 
     struct prim__planned few[2];
@@ -154,15 +165,12 @@ test_replan_keeps_cycles(void)
     struct prim__runtime rt;
     make_runtime(&rt);
     struct prim__planned fresh[PRIM__PLAN_MAX], kept[PRIM__PLAN_MAX];
-    size_t n = prim__plan(&rt, false, 3.6, 0.0, 1.0, 0, 0, fresh, PRIM__PLAN_MAX);
-    size_t m = prim__plan(&rt, false, 3.6, 0.0, 1.0, 2, 0, kept, PRIM__PLAN_MAX);
-    size_t c_fresh, c_kept;
-    ASSERT_NEAR(cycles_and_sum(fresh, n, &c_fresh), cycles_and_sum(kept, m, &c_kept), 1e-9);
-    ASSERT_EQ(c_fresh, 3);
-    ASSERT_EQ(c_kept, 2);
+    size_t n, m;
+    ASSERT_EQ(plan_cycles(&rt, 3.6, 0, 0, fresh, &n), 3);
+    ASSERT_EQ(plan_cycles(&rt, 3.6, 2, 0, kept, &m), 2);
+    double longest = rt.range[PRIM__ACTION_STEP].length_hi_m;
     for (size_t i = 0; i + 2 < m; i++)
-        ASSERT(kept[i].length_m > 0.9 * rt.range[PRIM__ACTION_STEP].length_hi_m &&
-               kept[i].length_m <= rt.range[PRIM__ACTION_STEP].length_hi_m + 1e-9);
+        ASSERT(kept[i].length_m > 0.9 * longest && kept[i].length_m <= longest + 1e-9);
 }
 
 static void
