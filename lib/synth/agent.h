@@ -92,6 +92,7 @@ struct prim_agent {
      * spring from where and how fast it was moving, so without a jump in velocity. */
     double foot_shift[2][3];
     double foot_shift_rate[2][3];
+    double ankle_prev[2][2]; /* world (x, z) of each ankle as placed, the frame before */
 
     double approach_miss;   /* m: how much too far the calibrated reach would begin; the hips
                              * make it up over the adaptive step, the feet held */

@@ -25,6 +25,7 @@
  * and slid 9 to 22 cm along the floor in two shuffles. */
 #define START_SWING_SPEED_M_S 0.5
 #define SWING_CLEARANCE_M 0.012 /* a foot in swing stays this far above the floor */
+#define TOE_OFF_BAND_M 0.03     /* a foot let go this near the floor is still leaving it */
 #define LEG_REACH 0.995 /* a leg on the floor stretches no further than this of its length */
 #define SETTLE_S 0.2    /* s: the hips settle to where the feet say this fast */
 /* The data holds a foot from where more than this share of its instances has it down (fully
@@ -197,7 +198,21 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
         a->flat[f] = false;
         for (int k = 0; k < 3; k++)
             spring_to_rest(&fs[k], &rate[k], spring, fade, dt);
+        /* Near the floor, a foot let go does not move back on its way to the pose's swing:
+         * where the pose trails the place it stood at, the toe slid back as it left. */
+        int low = prim__body_lower_point(soles, f);
+        if (a->placed && a->root[1] + soles[low][1] < TOE_OFF_BAND_M) {
+            double ahead[2] = {sin(a->heading), cos(a->heading)};
+            double back = -(ahead[0] * (a->root[0] + ankle[0] + fs[0] - a->ankle_prev[f][0]) +
+                            ahead[1] * (a->root[2] + ankle[2] + fs[1] - a->ankle_prev[f][1]));
+            if (back > 0.0) {
+                fs[0] += back * ahead[0];
+                fs[1] += back * ahead[1];
+            }
+        }
     }
+    a->ankle_prev[f][0] = a->root[0] + ankle[0] + fs[0];
+    a->ankle_prev[f][1] = a->root[2] + ankle[2] + fs[1];
 }
 
 /*
