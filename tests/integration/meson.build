@@ -10,6 +10,9 @@ test('synth', find_program('synth.sh'),
 test_gait = executable('test-gait', 'test-gait.c', dependencies: [harness_dep, libprim_dep])
 test('gait', test_gait, suite: 'integration', env: test_env, timeout: 600)
 
+test_turns = executable('test-turns', 'test-turns.c', dependencies: [harness_dep, libprim_dep])
+test('turns', test_turns, suite: 'integration', env: test_env, timeout: 300)
+
 # Debian's own interpreter: the one python3-jsonschema and python3-websockets install into.
 debian_python = find_program('/usr/bin/python3', 'python3')
 
