@@ -114,7 +114,7 @@ eval(const struct prim_model *model, const char *path)
     return s;
 }
 
-/* Training takes of the shipped model that start on either foot and reach with either hand. */
+/* Takes that start on either foot and reach with either hand. */
 static const char *const takes[] = {
     "cmu-daz/12_01.bvh",                             /* right-foot cycles */
     "cmu-daz/12_02.bvh",                             /* left-foot cycles */
@@ -128,9 +128,10 @@ static const char *const takes[] = {
 static void
 test_mirror_same_q(void)
 {
-    struct prim_model *model = prim_test_shipped_model();
+    /* Any model: one the test trains on the ACCAD takes (32 samples an action). */
+    struct prim_model *model = prim_test_trained_model(32);
     double worst = 0.0;
-    fprintf(stderr, "   %-46s %7s %7s %7s %7s\n", "take (shipped model)", "Q", "mirror", "PCA",
+    fprintf(stderr, "   %-46s %7s %7s %7s %7s\n", "take (model trained here)", "Q", "mirror", "PCA",
             "mirror");
     for (size_t i = 0; i < sizeof(takes) / sizeof(takes[0]); i++) {
         char path[4096], out[PRIM_TEST_PATH_MAX + 64];
