@@ -300,8 +300,8 @@ prefetch_span(const void *p, size_t bytes)
 /*
  * after_next: the fields before slot. next: its current slot's rows up to the model's source
  * count (the slot's own count would be a miss on a line nobody has asked for yet). Reading
- * next->cur finds the line the call before asked for. One agent a call made it a miss: in
- * primd at 5,000 agents, 11 % of its samples stalled here, 5 % in two stages.
+ * next->cur finds the line the call before asked for. Fetched one agent a call, that read
+ * was a miss, which a second stage ahead halved (tests/bench/README.md).
  */
 void
 prim_agent_prefetch(const struct prim_agent *next, const struct prim_agent *after_next)
