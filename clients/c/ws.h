@@ -6,10 +6,10 @@
  * libwebsockets RAW connection.
  *
  * libprim-client does not use lws 4.1's own WebSocket client because that one walks every
- * payload byte through its state machine: primload, built on it, took 55 to 74 % of a core at
- * 50 sessions of 100 agents (two runs), on the same two cores as the primd it measured. Here a
- * payload is handed on in the pieces the socket delivered, and lws still connects, polls,
- * reads and writes.
+ * payload byte through its state machine: primload, built on it, took more than half a core
+ * from the primd it measured on the same machine (tests/bench/README.md). Here a payload is
+ * handed on in the pieces the socket delivered, and lws still connects, polls, reads and
+ * writes.
  *
  * What a server may send and this accepts: unmasked frames without RSV bits (no extension is
  * asked for), text and binary messages in one frame or fragmented, control frames of at most
