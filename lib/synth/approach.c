@@ -228,6 +228,10 @@ predict_distance(const struct prim_agent *a, const struct slot *s, const struct 
     ahead.predicting = true;
     ahead.prefilled = after;
     ahead.n_prefilled = n_after;
+    /* What the hips are to make up is what this prediction finds: the shift an earlier
+     * calibration left (the cycle before, when the adaptive step is calibrated on its own)
+     * would be counted twice. */
+    ahead.approach_miss = 0.0;
     /* From standing, the walk starts now, as prim_agent_step() starts it. */
     if (ahead.slot[ahead.cur].type == PRIM__AGENT_STAND)
         prim__agent_start_walk(&ahead);
