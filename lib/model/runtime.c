@@ -93,9 +93,18 @@ action_range(enum prim__action_type type, const struct prim__action_model *am,
      * shortest cycles (ACCAD's turn on the spot: 3.1 rad in 0.39 m). */
     r->turn_length_m[0] = HUGE_VAL;
     r->turn_length_m[1] = 0.0;
+    r->short_turn_side = 0;
     if (turns && r->turn_hi_rad > 0.0) {
         r->turn_length_m[0] = r->length_hi_m;
         r->turn_length_m[1] = -(r->length_hi_m - r->input_lo[0]) / r->turn_hi_rad;
+        double shortest = HUGE_VAL;
+        for (size_t i = 0; i < n; i++) {
+            double length = l->x[i * l->d_in], turn = l->x[i * l->d_in + 2];
+            if (fabs(turn) >= 0.5 * r->turn_hi_rad && length < shortest) {
+                shortest = length;
+                r->short_turn_side = turn > 0.0 ? 1 : -1;
+            }
+        }
     }
     free(v);
     return 0;

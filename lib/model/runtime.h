@@ -35,6 +35,9 @@ struct prim__action_range {
      * turns are its shortest cycles (runtime.c) */
     double turn_hi_rad, turn_typ_rad;
     double turn_length_m[2]; /* length = [0] + [1] |turn| */
+    /* START, STEP: the way the data's shortest sharp turn (at least half the largest) turns:
+     * 1 left, -1 right, 0 none; the other way, a short turning cycle is the mirror of one */
+    int short_turn_side;
     double input_lo[3], input_hi[3]; /* LWLR inputs' extremes in the data: maps are asked
                                       * within them, never extrapolated */
 };

@@ -111,7 +111,8 @@ struct prim_agent {
     double reach_height;             /* m: what the reach's and adaptive step's maps are asked */
     double aim_bias; /* m: further right the adaptive step aims, as the calibration found */
     bool left_hand;  /* the goal is reached with the left hand (the reach mirrored) */
-    /* The walk is the mirror image of the data's: one set off turning right (approach.c).
+    /* The walk is the mirror image of the data's: one set off turning the other way from the
+     * data's short sharp turns (approach.c).
      * Its start's hips face the other way round of the heading from the stand's, which the
      * heading makes up at once and start_turn (rad) takes back over the blend into it. */
     bool gait_mirrored;

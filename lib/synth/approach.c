@@ -105,16 +105,18 @@ prim__approach_replan(struct prim_agent *a)
     double end_heading = cur->type == PRIM__AGENT_STAND ? a->heading : a->heading0 + a->turn;
     if (cur->type == PRIM__AGENT_STAND) {
         /*
-         * A walk set off turning right is the mirror image of the data's: their starts that
-         * turn sharply in a short step all turn left (the right-turning ones are 0.7 to 1.1 m
-         * long), and asked for a short one to the right the start crossed the left foot over
-         * in front and took the hips 0.5 m wide of the turn. Its heading is the one that keeps
-         * the stand's hips where they face (prim__agent_start_walk).
+         * A walk set off turning the other way from the data's shortest sharply turning start
+         * is the mirror image of the data's. The shipped model's starts that turn sharply in
+         * a short step all turn left (0.39 m for 0.56 rad, 0.45 m for 0.80; the right-turning
+         * ones are 0.7 to 1.1 m long); asked for a short one to the right, the start crossed
+         * the left foot over in front and took the hips 0.5 m wide of the turn. Its heading is
+         * the one that keeps the stand's hips where they face (prim__agent_start_walk).
          */
         double stand_yaw = prim__slot_held_yaw(&a->stand);
         double facing = a->heading + stand_yaw;
-        a->gait_mirrored =
-            remainder(bearing(a, at, a->stance[1]) - facing, PRIM_TAU) < -PRIM__PLAN_AIM_RAD;
+        double turn_now = remainder(bearing(a, at, a->stance[1]) - facing, PRIM_TAU);
+        int side = a->rt->range[PRIM__ACTION_START].short_turn_side;
+        a->gait_mirrored = fabs(turn_now) > PRIM__PLAN_AIM_RAD && turn_now * side < 0.0;
         end_heading = facing + (a->gait_mirrored ? stand_yaw : -stand_yaw);
     }
     double turn = remainder(bearing(a, at, a->stance[1]) - end_heading, PRIM_TAU);
