@@ -199,7 +199,8 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
         for (int k = 0; k < 3; k++)
             spring_to_rest(&fs[k], &rate[k], spring, fade, dt);
         /* Near the floor, a foot let go does not move back on its way to the pose's swing:
-         * where the pose trails the place it stood at, the toe slid back as it left. */
+         * one springing back to a pose that trails it slid back along the floor (the heel,
+         * from strike to flat, at 30 Hz). */
         int low = prim__body_lower_point(soles, f);
         if (a->placed && a->root[1] + soles[low][1] < TOE_OFF_BAND_M) {
             double ahead[2] = {sin(a->heading), cos(a->heading)};
