@@ -440,11 +440,17 @@ sq_error(const double *a, const double *b, size_t n)
 
 /* ---- The step-wise model -------------------------------------------------------------- */
 
+/* The step-wise model's sources: the steps' and, learned from their residual, the adaptive
+ * steps'. */
+#define STEPWISE_SOURCES (STEP_SOURCES + ADAPT_SOURCES)
+_Static_assert(STEPWISE_SOURCES <= PRIM__RUNTIME_MAX_SOURCES,
+               "an agent evaluates at most PRIM__RUNTIME_MAX_SOURCES sources");
+
 struct stepwise {
-    size_t n_sources;                  /* 3, or 5 when there were adaptive steps */
-    double *sources;                   /* owned, n_sources x N */
-    double delays[PRIM__SIGNALS * 5];  /* [i * n_sources + j] */
-    double q_train_step;               /* Q of the steps' fit itself */
+    size_t n_sources; /* STEP_SOURCES, ADAPT_SOURCES more when there were adaptive steps */
+    double *sources;  /* owned, n_sources x N */
+    double delays[PRIM__SIGNALS * STEPWISE_SOURCES]; /* [i * n_sources + j] */
+    double q_train_step;                             /* Q of the steps' fit itself */
 };
 
 static uint64_t
@@ -478,7 +484,7 @@ refit_error(const struct stepwise *m, size_t k, const struct residual *res, size
     }
     double *weights = w ? w : prim__reallocarray2(NULL, n, PRIM__SIGNALS * k, sizeof(double));
     double *xhat = prim__reallocarray(NULL, n, len * sizeof(double));
-    double delays[PRIM__SIGNALS * 5];
+    double delays[PRIM__SIGNALS * STEPWISE_SOURCES];
     int rc = weights && xhat ? 0 : PRIM_ENOMEM;
     if (rc == 0) {
         delays_first(m, k, delays);
@@ -544,7 +550,7 @@ stepwise_fit(const struct trainer *tr, enum grouping g, size_t skip, struct budg
         rc = demix(tr, rs.r, rs.n, STEP_SOURCES, true, budget, seed_for(tr, 1 + skip + 100000 * g), &m1);
     if (rc != 0)
         goto out;
-    size_t total = adapts.n >= 1 ? STEP_SOURCES + ADAPT_SOURCES : STEP_SOURCES;
+    size_t total = adapts.n >= 1 ? STEPWISE_SOURCES : STEP_SOURCES;
     out->n_sources = total;
     out->q_train_step = m1.q;
     out->sources = prim__calloc2(total, tr->n, sizeof(double));
@@ -1431,7 +1437,7 @@ example_weights(struct trainer *tr, const struct stepwise *sw)
         size_t k = sources_for(sw, t->type), a = fig->n_example;
         struct selection one = {1, &i};
         struct residual res;
-        double w[PRIM__SIGNALS * 5], e;
+        double w[PRIM__SIGNALS * STEPWISE_SOURCES], e;
         rc = residual_of(tr, &one, &res);
         if (rc == 0)
             rc = refit_error(sw, k, &res, tr->n, w, &e);
