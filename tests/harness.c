@@ -290,9 +290,9 @@ prim_test_trained_model(size_t samples)
     return prim_model_ref(trained);
 }
 
-/* How a template for mkdtemp(3) and mkstemp(3) must end, as POSIX requires: six capital Xs,
- * which the call overwrites with the unique part of the name it makes. */
-#define MKSTEMP_TEMPLATE_END "XXXXXX"
+/* mkdtemp(3) and mkstemp(3) take a name whose last six characters are all 'X' (POSIX) and
+ * replace them with the part that makes the name unique. */
+#define UNIQUE_PART_LEN 6
 
 /* out: the pattern of a temporary name under $TMPDIR, for mkdtemp and mkstemp. */
 static void
@@ -301,9 +301,11 @@ temp_pattern(char out[PRIM_TEST_PATH_MAX], const char *name)
     const char *dir = getenv("TMPDIR");
     if (dir == NULL || dir[0] == '\0')
         dir = "/tmp";
-    if (snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-" MKSTEMP_TEMPLATE_END, dir, name) >=
-        PRIM_TEST_PATH_MAX)
+    int len = snprintf(out, PRIM_TEST_PATH_MAX, "%s/prim-test-%s-", dir, name);
+    if (len < 0 || len + UNIQUE_PART_LEN >= PRIM_TEST_PATH_MAX)
         FAIL("temporary path for %s too long under %s", name, dir);
+    memset(out + len, 'X', UNIQUE_PART_LEN);
+    out[len + UNIQUE_PART_LEN] = '\0';
 }
 
 void

@@ -17,22 +17,20 @@
 
 #define ARGC(a) ((int)(sizeof(a) / sizeof((a)[0])))
 
-static char tmp_paths[64][4096];
+static char tmp_paths[64][PRIM_TEST_PATH_MAX];
 static size_t n_tmp;
 
 /* A temporary file holding text; removed at exit. */
 static const char *
 write_tmp(const char *text)
 {
-    const char *dir = getenv("TMPDIR");
     ASSERT(n_tmp < 64);
     char *path = tmp_paths[n_tmp++];
-    snprintf(path, 4096, "%s/prim-config-XXXXXX", dir != NULL && dir[0] != '\0' ? dir : "/tmp");
-    int fd = mkstemp(path);
-    ASSERT(fd >= 0);
-    size_t len = strlen(text);
-    ASSERT(write(fd, text, len) == (ssize_t)len);
-    ASSERT(close(fd) == 0);
+    prim_test_temp_file(path, "config");
+    FILE *f = fopen(path, "w");
+    ASSERT(f != NULL);
+    ASSERT(fputs(text, f) >= 0);
+    ASSERT(fclose(f) == 0);
     return path;
 }
 
