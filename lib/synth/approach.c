@@ -102,24 +102,26 @@ prim__approach_replan(struct prim_agent *a)
                     a->root[2] + ahead * cos(a->heading)};
     double walk = walk_left(a, at);
     /* The turn left when this action ends, facing as it will then. */
-    double end_heading = cur->type == PRIM__AGENT_STAND ? a->heading : a->heading0 + a->turn;
+    double to_goal = bearing(a, at, a->stance[1]), end_heading;
     if (cur->type == PRIM__AGENT_STAND) {
         /*
          * A walk set off turning the other way from the data's shortest sharply turning start
-         * is the mirror image of the data's. The shipped model's starts that turn sharply in
-         * a short step all turn left (0.39 m for 0.56 rad, 0.45 m for 0.80; the right-turning
-         * ones are 0.7 to 1.1 m long); asked for a short one to the right, the start crossed
-         * the left foot over in front and took the hips 0.5 m wide of the turn. Its heading is
-         * the one that keeps the stand's hips where they face (prim__agent_start_walk).
+         * is the mirror image of the data's: asked for a short start that way, the map gave
+         * one that crossed a foot over in front and took the hips wide of the turn (the
+         * shipped model's short sharp starts all turn left; its right-turning ones are about
+         * twice as long). Its heading is the one that keeps the stand's hips where they face
+         * (prim__agent_start_walk).
          */
         double stand_yaw = prim__slot_held_yaw(&a->stand);
         double facing = a->heading + stand_yaw;
-        double turn_now = remainder(bearing(a, at, a->stance[1]) - facing, PRIM_TAU);
+        double turn_now = remainder(to_goal - facing, PRIM_TAU);
         int side = a->rt->range[PRIM__ACTION_START].short_turn_side;
         a->gait_mirrored = fabs(turn_now) > PRIM__PLAN_AIM_RAD && turn_now * side < 0.0;
         end_heading = facing + (a->gait_mirrored ? stand_yaw : -stand_yaw);
+    } else {
+        end_heading = a->heading0 + a->turn;
     }
-    double turn = remainder(bearing(a, at, a->stance[1]) - end_heading, PRIM_TAU);
+    double turn = remainder(to_goal - end_heading, PRIM_TAU);
     bool standing = cur->type == PRIM__AGENT_STAND || cur->type == PRIM__ACTION_REACH;
     if (cur->type == PRIM__ACTION_ADAPT) /* the reach has begun: it is the next action */
         walk = 0.0;

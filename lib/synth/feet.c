@@ -155,11 +155,11 @@ rotate_y(double out[3], double c, double s, const double v[3])
 /*
  * What the leg adds to foot f's pose this frame (foot_shift): with a point held, the turn
  * and the move that keep the held points where they were put down; else the return to the
- * pose's swing.
+ * pose's swing. ahead: the unit (x, z) of the heading.
  */
 static void
 hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
-          const double pos[PRIM_JOINT_COUNT * 3], const double point_w[4])
+          const double pos[PRIM_JOINT_COUNT * 3], const double point_w[4], const double ahead[2])
 {
     int heel = 2 * f, toe = heel + 1;
     const double *ankle = &pos[(f == 0 ? PRIM_JOINT_L_ANKLE : PRIM_JOINT_R_ANKLE) * 3];
@@ -203,7 +203,6 @@ hold_foot(struct prim_agent *a, int f, double dt, double soles[4][3],
          * from strike to flat, at 30 Hz). */
         int low = prim__body_lower_point(soles, f);
         if (a->placed && a->root[1] + soles[low][1] < TOE_OFF_BAND_M) {
-            double ahead[2] = {sin(a->heading), cos(a->heading)};
             double back = -(ahead[0] * (a->root[0] + ankle[0] + fs[0] - a->ankle_prev[f][0]) +
                             ahead[1] * (a->root[2] + ankle[2] + fs[1] - a->ankle_prev[f][1]));
             if (back > 0.0) {
@@ -410,7 +409,7 @@ prim__feet_place(struct prim_agent *a, double dt, double soles[4][3],
     else
         a->root[1] = on_floor;
     for (int f = 0; f < 2; f++)
-        hold_foot(a, f, dt, soles, pos, point_w);
+        hold_foot(a, f, dt, soles, pos, point_w, ahead);
     for (int p = 0; p < 4; p++) {
         if (point_w[p] == 0.0 || a->locked[p])
             continue;
