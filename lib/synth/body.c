@@ -33,6 +33,14 @@ const struct prim__body_part prim__body_legs = {
 
 _Static_assert(PRIM_JOINT_L_SHOULDER + 5 == PRIM_JOINT_R_WRIST, "the arms are six joints in a row");
 
+const struct prim__body_part prim__body_all_but_arms = {
+    2,
+    {{0, 3 * PRIM_JOINT_L_SHOULDER}, {3 * PRIM_JOINT_L_HIP, PRIM__SIGNALS - 3 * PRIM_JOINT_L_HIP}},
+    11,
+    {PRIM_JOINT_HIPS, PRIM_JOINT_SPINE, PRIM_JOINT_CHEST, PRIM_JOINT_NECK, PRIM_JOINT_HEAD,
+     PRIM_JOINT_L_HIP, PRIM_JOINT_L_KNEE, PRIM_JOINT_L_ANKLE, PRIM_JOINT_R_HIP, PRIM_JOINT_R_KNEE,
+     PRIM_JOINT_R_ANKLE}};
+
 const struct prim__body_part prim__body_arms = {1,
                                                 {{3 * PRIM_JOINT_L_SHOULDER, 3 * 6}},
                                                 6,

@@ -31,6 +31,7 @@ struct prim__body_part {
 extern const struct prim__body_part prim__body_whole; /* every signal and joint */
 extern const struct prim__body_part prim__body_legs;  /* the hips and the legs */
 extern const struct prim__body_part prim__body_arms;  /* both arms, closed under the mirror */
+extern const struct prim__body_part prim__body_all_but_arms; /* the hips, trunk, head and legs */
 
 /* The part's local rotations from its signals, the hips turned to heading psi_rad (as
  * prim__signals_to_pose does for the whole body). */

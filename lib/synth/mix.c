@@ -219,31 +219,37 @@ blend_now(const struct prim_agent *a, const struct prim__body_part *part, double
 }
 
 /*
- * The arms' signals across the start of an adaptive step, Eq. 2 over [-beta, ARMS_INTO_ADAPT)
- * instead of [-beta, beta): the adaptive step is where the arms begin the reach, and for a
- * high target (the shipped model has one such take) its arms start raised, up to 0.7 m from
- * where the walk swings them. Over Eq. 2's window the wrists flew there at up to 6.2 m/s
- * relative to the hips; the real walks and reaches peak at a median 1.7 m/s and at most 3.9.
- * The legs and the trunk keep beta, which the feet's contacts (data_contacts in feet.c)
- * follow. Replaces the arms in sig.
+ * Where the arms go into an adaptive step over Eq. 2's window stretched to [-beta,
+ * ARMS_INTO_ADAPT) instead of [-beta, beta): the adaptive step is where the arms begin the
+ * reach, and for a high target (the shipped model has one such take) its arms start raised,
+ * up to 0.7 m from where the walk swings them. Over Eq. 2's window the wrists flew there at
+ * up to 6.2 m/s relative to the hips; the real walks and reaches peak at a median 1.7 m/s and
+ * at most 3.9. The legs and the trunk keep beta, which the feet's contacts (data_contacts in
+ * feet.c) follow. Returns whether phi lies in that window, and the slots it blends with phi
+ * counted from the transition.
  */
-static void
-arms_into_adapt(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS])
+static bool
+arms_window(const struct prim_agent *a, double phi, const struct slot **from,
+            const struct slot **to, double *signed_phi)
 {
-    const struct slot *from, *to;
-    double signed_phi;
-    if (a->rising || !a->have_prev)
-        return;
+    if (a->rising)
+        return false;
     if (phi >= PRIM_TAU - PRIM__AGENT_BETA && a->next_committed) {
-        from = &a->slot[a->cur], to = &a->slot[a->next], signed_phi = phi - PRIM_TAU;
+        *from = &a->slot[a->cur], *to = &a->slot[a->next], *signed_phi = phi - PRIM_TAU;
     } else if (phi < ARMS_INTO_ADAPT) {
-        from = &a->slot[a->prev], to = &a->slot[a->cur], signed_phi = phi;
+        *from = &a->slot[a->prev], *to = &a->slot[a->cur], *signed_phi = phi;
     } else {
-        return;
+        return false;
     }
-    if (to->type != PRIM__ACTION_ADAPT)
-        return;
-    /* Eq. 2's alpha and sign rule, stretched over the longer window. */
+    return (*to)->type == PRIM__ACTION_ADAPT;
+}
+
+/* The arms' signals into sig over arms_window's window, by Eq. 2's alpha and sign rule
+ * stretched over it. */
+static void
+arms_into_adapt(const struct prim_agent *a, const struct slot *from, const struct slot *to,
+                double signed_phi, double phi, double sig[PRIM__SIGNALS])
+{
     double mid = 0.5 * (ARMS_INTO_ADAPT - PRIM__AGENT_BETA);
     double half = 0.5 * (ARMS_INTO_ADAPT + PRIM__AGENT_BETA);
     double alpha = 0.5 * (1.0 + sin(0.5 * PRIM_PI * (signed_phi - mid) / half));
@@ -260,15 +266,21 @@ arms_into_adapt(const struct prim_agent *a, double phi, double sig[PRIM__SIGNALS
 
 /*
  * The signals at phase phi of the current action, blended with its neighbours (Eq. 2),
- * from the network's state.
+ * from the network's state; the arms over their own window into an adaptive step, and only
+ * there.
  */
 void
 prim__mix_now(const struct prim_agent *a, const struct prim__body_part *part, double phi,
               double sig[PRIM__SIGNALS])
 {
-    blend_now(a, part, phi, sig);
-    if (part == &prim__body_whole)
-        arms_into_adapt(a, phi, sig);
+    const struct slot *from, *to;
+    double signed_phi;
+    if (part == &prim__body_whole && arms_window(a, phi, &from, &to, &signed_phi)) {
+        blend_now(a, &prim__body_all_but_arms, phi, sig);
+        arms_into_adapt(a, from, to, signed_phi, phi, sig);
+    } else {
+        blend_now(a, part, phi, sig);
+    }
 }
 
 /*
