@@ -192,8 +192,14 @@ enum load_phase primload_phase(const struct load *load);
 /* Ends the run with exit code code (the first failure's is kept), from any thread. */
 void primload_fail(struct load *load, int code);
 
-/* A total of the calling thread's own: one writer, so no read-modify-write is needed. */
-void primload_bump(_Atomic uint64_t *total, uint64_t n);
+/* A total of the calling thread's own: one writer, so no read-modify-write is needed (a
+ * frame's callback counts it). */
+static inline void
+primload_bump(_Atomic uint64_t *total, uint64_t n)
+{
+    atomic_store_explicit(total, atomic_load_explicit(total, memory_order_relaxed) + n,
+                          memory_order_relaxed);
+}
 
 /* Runs the load from the first connection to the last close, on opt.threads threads (the
  * calling one is thread 0); 0, or 1 if the threads' loops could not be made. The outcome of

@@ -62,13 +62,6 @@ primload_fail(struct load *load, int code)
     atomic_store_explicit(&load->phase, PHASE_DONE, memory_order_release);
 }
 
-void
-primload_bump(_Atomic uint64_t *total, uint64_t n)
-{
-    atomic_store_explicit(total, atomic_load_explicit(total, memory_order_relaxed) + n,
-                          memory_order_relaxed);
-}
-
 /* The threads' totals so far, from any thread. */
 static void
 load_totals(struct load *load, uint64_t *frames, uint64_t *gaps, uint64_t *goals, uint64_t *reached)
