@@ -197,35 +197,32 @@ prim_test_shipped_model(void)
 static const char *const trained_folders[] = {"accad-female1", "accad-male1"};
 #define TRAINED_LICENCE "CC BY 3.0; ACCAD, The Ohio State University"
 
-/* Adds the .bvh files of mocap/folder, sorted, to names (grown as needed); how many. */
+/* Adds the .bvh files of mocap/folder, sorted, as folder/NAME to names (grown as needed);
+ * how many (none without that folder). */
 static size_t
 add_takes(const char *mocap, const char *folder, char ***names, size_t *n, size_t *cap)
 {
-    char dir_path[PRIM_TEST_PATH_MAX];
-    snprintf(dir_path, sizeof(dir_path), "%s/%s", mocap, folder);
-    DIR *dir = opendir(dir_path);
-    if (dir == NULL)
+    if (!is_folder(mocap, folder))
         return 0;
+    char dir_path[PRIM_TEST_PATH_MAX];
+    prim_test_path(dir_path, sizeof(dir_path), mocap, folder, "");
+    char **files = prim_test_list_files(dir_path, ".bvh", PRIM_TEST_NAMES);
     size_t first = *n;
-    struct dirent *e;
-    while ((e = readdir(dir)) != NULL) {
-        if (e->d_name[0] == '.' || !prim_test_has_suffix(e->d_name, ".bvh"))
-            continue;
+    for (size_t i = 0; files[i] != NULL; i++) {
         if (*n == *cap) {
             *cap = *cap ? 2 * *cap : 64;
             *names = realloc(*names, *cap * sizeof(**names));
             if (*names == NULL)
                 FAIL("out of memory");
         }
-        size_t len = strlen(folder) + strlen(e->d_name) + 2;
+        size_t len = strlen(folder) + strlen(files[i]) + 2;
         char *name = malloc(len);
         if (name == NULL)
             FAIL("out of memory");
-        snprintf(name, len, "%s/%s", folder, e->d_name);
+        snprintf(name, len, "%s/%s", folder, files[i]);
         (*names)[(*n)++] = name;
     }
-    closedir(dir);
-    qsort(*names + first, *n - first, sizeof(**names), by_name);
+    prim_test_free_names(files);
     return *n - first;
 }
 
