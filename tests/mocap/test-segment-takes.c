@@ -6,11 +6,8 @@
  * as they say. A table of every take's segmentation goes to stderr for review. The
  * segmenter's synthetic cases are tests/unit/lib/test-segment.c.
  */
-#include <dirent.h>
 #include <stdio.h>
 #include <string.h>
-#include <strings.h>
-#include <sys/stat.h>
 
 #include "clip.h"
 #include "harness.h"
@@ -24,13 +21,6 @@ struct take_seg {
     struct prim_clip *clip;
     struct prim__segmentation seg;
 };
-
-static bool
-has_suffix(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), m = strlen(suffix);
-    return n >= m && strcasecmp(s + n - m, suffix) == 0;
-}
 
 static bool
 starts_with(const char *s, const char *prefix)
@@ -85,30 +75,26 @@ load_take(struct take_seg *t, const char *path, const char *asf, const char *nam
     prim_test_segment_ok(t->clip, &t->seg, name);
 }
 
+/* The BVH takes of mocap/folder, and its AMC takes with their actors' ASFs, into takes. */
 static size_t
 load_folder(const char *mocap, const char *folder, struct take_seg *takes, size_t at, size_t cap)
 {
-    char dir_path[4096];
-    snprintf(dir_path, sizeof(dir_path), "%s/%s", mocap, folder);
-    DIR *dir = opendir(dir_path);
-    ASSERT(dir != NULL);
-    struct dirent *e;
-    while ((e = readdir(dir)) != NULL) {
-        char path[4096 + 256], asf[4096 + 256];
-        const char *a = NULL;
-        snprintf(path, sizeof(path), "%s/%s", dir_path, e->d_name);
-        if (has_suffix(e->d_name, ".amc")) {
-            char actor[64] = "";
-            sscanf(e->d_name, "HDM_%63[^_]_", actor);
-            snprintf(asf, sizeof(asf), "%s/HDM_%s.asf", dir_path, actor);
-            a = asf;
-        } else if (!has_suffix(e->d_name, ".bvh")) {
-            continue;
+    char dir_path[PRIM_TEST_PATH_MAX];
+    prim_test_path(dir_path, sizeof(dir_path), mocap, folder, "");
+    static const char *const suffixes[] = {".bvh", ".amc"};
+    for (size_t k = 0; k < PRIM_ARRAY_SIZE(suffixes); k++) {
+        char **names = prim_test_list_files(dir_path, suffixes[k], PRIM_TEST_NAMES);
+        for (size_t i = 0; names[i] != NULL; i++) {
+            char path[PRIM_TEST_PATH_MAX + 256], asf[PRIM_TEST_PATH_MAX + 256];
+            bool amc = strcmp(suffixes[k], ".amc") == 0;
+            prim_test_path(path, sizeof(path), dir_path, names[i], "");
+            if (amc)
+                prim_test_asf_for(asf, sizeof(asf), dir_path, names[i]);
+            ASSERT(at < cap);
+            load_take(&takes[at++], path, amc ? asf : NULL, names[i]);
         }
-        ASSERT(at < cap);
-        load_take(&takes[at++], path, a, e->d_name);
+        prim_test_free_names(names);
     }
-    closedir(dir);
     return at;
 }
 
