@@ -8,11 +8,9 @@
  * synthetic cases are tests/unit/lib/test-acclaim.c.
  */
 #include <stdbool.h>
-#include <time.h>
 
 #include "harness.h"
 #include "take-check.h"
-#include "kinematics.h"
 #include "private.h"
 #include "take.h"
 
@@ -167,13 +165,8 @@ hdm_row(const char *file)
 static struct prim_take *
 load_hdm(const char *dir, const char *file)
 {
-    char asf[4096], amc[4096], actor[16] = "";
-    /* HDM_<actor>_<class>_<take>_120.amc uses HDM_<actor>.asf. */
-    if (sscanf(file, "HDM_%15[^_]_", actor) != 1)
-        FAIL("%s: no actor code in the name", file);
-    char stem[64];
-    snprintf(stem, sizeof(stem), "HDM_%s", actor);
-    prim_test_path(asf, sizeof(asf), dir, stem, ".asf");
+    char asf[4096], amc[4096];
+    prim_test_asf_for(asf, sizeof(asf), dir, file);
     prim_test_path(amc, sizeof(amc), dir, file, "");
     struct prim_take *take = NULL;
     struct prim_error err = {0};
@@ -181,6 +174,15 @@ load_hdm(const char *dir, const char *file)
     if (rc != 0)
         FAIL("%s: %s (%s:%ld: %s)", file, prim_strerror(rc), err.path, err.line, err.text);
     return take;
+}
+
+/* What measure() found of a take of the README's table, all[] in the table's order. */
+static const struct measures *
+measured(const struct measures *all, const char *file)
+{
+    const struct hdm_row *row = hdm_row(file);
+    ASSERT(row != NULL);
+    return &all[row - hdm_rows];
 }
 
 static int
@@ -198,8 +200,8 @@ test_hdm05(void)
         return PRIM_TEST_SKIP;
     }
     size_t checked = 0;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    struct measures all[PRIM_ARRAY_SIZE(hdm_rows)];
+    double t0 = prim_test_seconds();
     for (size_t i = 0; i < n; i++) {
         const char *file = files[i];
         struct prim_take *take = load_hdm(dir, file);
@@ -216,6 +218,7 @@ test_hdm05(void)
         ASSERT_EQ(take->n_frames, row->frames);
         struct measures m;
         measure(take, &m);
+        all[row - hdm_rows] = m;
         double cm = row->extreme > 0 ? m.rhand_max_cm : m.rhand_min_cm;
         double at = row->extreme > 0 ? m.rhand_max_s : m.rhand_min_s;
         fprintf(stderr,
@@ -230,51 +233,28 @@ test_hdm05(void)
         checked++;
         prim_take_free(take);
     }
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    fprintf(stderr, "  %zu takes loaded and measured in %.2f s\n", n,
-            (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    fprintf(stderr, "  %zu takes loaded and measured in %.2f s\n", n, prim_test_seconds() - t0);
     ASSERT_EQ(checked, PRIM_ARRAY_SIZE(hdm_rows));
 
     /*
      * The brief's physical checks, in the README's words. bd grabHighR 001: the right hand
      * (end of rhand) peaks at about 165 cm near 1.54 s while the left hand stays low and the
      * head is at bd's standing 162 cm; bk reaches higher (185 cm); a floor deposit brings the
-     * right hand within 10 cm of the floor while the head drops well below standing.
+     * right hand within 10 cm of the floor while the head drops well below standing. The
+     * right hand's heights and times are the table's, held above to a centimetre and 20 ms;
+     * here the rest of the body.
      */
-    struct measures m;
-    struct prim_take *take = load_hdm(dir, "HDM_bd_grabHighR_001_120.amc");
-    measure(take, &m);
-    ASSERT_NEAR(m.rhand_max_cm, 165.0, 3.0);
-    ASSERT_NEAR(m.rhand_max_s, 1.54, 0.05);
-    ASSERT(m.lhand_max_cm < 100.0);
-    ASSERT_NEAR(m.head_median_cm, 162.0, 3.0);
-    ASSERT_NEAR(m.root_median_cm, 96.5, 2.0);
-    prim_take_free(take);
-
-    take = load_hdm(dir, "HDM_bd_grabHighR_003_120.amc");
-    measure(take, &m);
-    ASSERT_NEAR(m.head_median_cm, 162.0, 3.0);
-    ASSERT(m.rhand_max_cm > m.head_median_cm - 3.0);
-    prim_take_free(take);
-
-    take = load_hdm(dir, "HDM_bk_grabHighR_005_120.amc");
-    measure(take, &m);
-    ASSERT_NEAR(m.rhand_max_cm, 185.0, 3.0);
-    ASSERT_NEAR(m.head_median_cm, 183.0, 3.0);
-    ASSERT_NEAR(m.root_median_cm, 114.0, 3.0);
-    prim_take_free(take);
-
-    take = load_hdm(dir, "HDM_dg_depositFloorR_015_120.amc");
-    measure(take, &m);
-    ASSERT(m.rhand_min_cm >= -1.0 && m.rhand_min_cm < 10.0);
-    ASSERT(m.head_median_cm < 150.0);
-    prim_take_free(take);
-
-    take = load_hdm(dir, "HDM_bd_depositFloorR_001_120.amc");
-    measure(take, &m);
-    ASSERT(m.rhand_min_cm < 10.0);
-    ASSERT_NEAR(m.rhand_min_s, 1.35, 0.05);
-    prim_take_free(take);
+    const struct measures *m = measured(all, "HDM_bd_grabHighR_001_120.amc");
+    ASSERT(m->lhand_max_cm < 100.0);
+    ASSERT_NEAR(m->head_median_cm, 162.0, 3.0);
+    ASSERT_NEAR(m->root_median_cm, 96.5, 2.0);
+    m = measured(all, "HDM_bd_grabHighR_003_120.amc");
+    ASSERT_NEAR(m->head_median_cm, 162.0, 3.0);
+    m = measured(all, "HDM_bk_grabHighR_005_120.amc");
+    ASSERT_NEAR(m->head_median_cm, 183.0, 3.0);
+    ASSERT_NEAR(m->root_median_cm, 114.0, 3.0);
+    m = measured(all, "HDM_dg_depositFloorR_015_120.amc");
+    ASSERT(m->head_median_cm < 150.0);
 
     prim_test_free_names(files);
     return 0;
