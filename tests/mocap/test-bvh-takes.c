@@ -6,7 +6,6 @@
  * proportions by forward kinematics in every frame. Exits 77 (skipped) without the takes;
  * the parser's synthetic cases are tests/unit/lib/test-bvh.c.
  */
-#include <errno.h>
 #include <stdbool.h>
 #include <sys/stat.h>
 
@@ -134,14 +133,9 @@ check_real_take(const char *path, bool accad)
     return as_expected;
 }
 
-static bool
-test_real_takes(void)
+static void
+test_real_takes(const char *root)
 {
-    const char *root = prim_test_mocap_dir();
-    if (root == NULL) {
-        fprintf(stderr, "   no mocap folder (set PRIM_MOCAP): real takes skipped\n");
-        return false;
-    }
     const char *folders[] = {"accad-female1", "accad-male1", "cmu-daz"};
     size_t wrong_rest = 0;
     for (size_t i = 0; i < PRIM_ARRAY_SIZE(folders); i++) {
@@ -170,12 +164,13 @@ test_real_takes(void)
      */
     if (wrong_rest > 0)
         FAIL("%zu takes: rest frame handled wrongly by prim__take_drop_rest_frame()", wrong_rest);
-    return true;
 }
 
 int
 main(void)
 {
+    const char *root = prim_test_mocap_dir_or_skip();
     fprintf(stderr, "-- test_real_takes\n");
-    return test_real_takes() ? 0 : PRIM_TEST_SKIP;
+    test_real_takes(root);
+    return 0;
 }
