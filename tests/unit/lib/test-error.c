@@ -55,12 +55,6 @@ realloc(void *p, size_t size)
     return fails() ? NULL : __libc_realloc(p, size);
 }
 
-/* Which allocation of a call fails, and how the call went. */
-struct attempt {
-    int rc;
-    size_t allocations; /* the call made, up to the one that failed */
-};
-
 typedef int (*call_fn)(void *ctx, struct prim_error *err);
 
 /*
@@ -139,7 +133,8 @@ load_model(void *ctx, struct prim_error *err)
 static void
 test_take_and_clip(void)
 {
-    snprintf(take_path, sizeof(take_path), "%s/valid/bvh/accad-male-offset.bvh", PRIM_TEST_DATA);
+    prim_test_path(take_path, sizeof(take_path), PRIM_TEST_DATA, "valid/bvh/accad-male-offset",
+                   ".bvh");
     ASSERT(fail_each_allocation("prim_take_load", load_take, NULL, 1) > 0);
     struct prim_take *take = NULL;
     struct prim_clip *clip = NULL;
@@ -156,7 +151,7 @@ static void
 test_model(void)
 {
     char path[PRIM_TEST_PATH_MAX];
-    snprintf(path, sizeof(path), "%s/models/default.json", PRIM_SOURCE_ROOT);
+    prim_test_path(path, sizeof(path), PRIM_SOURCE_ROOT, "models/default", ".json");
     ASSERT(fail_each_allocation("prim_model_load", load_model, path, 997) > 0);
 }
 #endif
