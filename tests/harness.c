@@ -13,6 +13,7 @@
 
 #include "harness.h"
 #include "prim.h"
+#include "private.h"
 
 const char *
 prim_test_mocap_dir(void)
@@ -171,6 +172,20 @@ prim_test_path(char *out, size_t size, const char *dir, const char *stem, const 
     int n = snprintf(out, size, "%s/%s%s", dir, stem, ext);
     if (n < 0 || (size_t)n >= size)
         FAIL("path too long: %s/%s%s", dir, stem, ext);
+}
+
+char *
+prim_test_read_file(const char *path, size_t *len)
+{
+    char *text = NULL;
+    size_t n = 0;
+    struct prim_error err = {0};
+    int rc = prim__file_read(path, &text, &n, &err);
+    if (rc != 0)
+        FAIL("cannot read %s: %s (%s)", path, err.text, prim_strerror(rc));
+    if (len != NULL)
+        *len = n;
+    return text;
 }
 
 void

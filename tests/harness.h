@@ -94,6 +94,11 @@ size_t prim_test_each_case(const char *sub, const char *suffix,
 /* dir/stem followed by ext into out, which must hold it (FAILs otherwise). */
 void prim_test_path(char *out, size_t size, const char *dir, const char *stem, const char *ext);
 
+/* The whole file at path in a new NUL-terminated buffer (the caller's, free() it), its length
+ * without the NUL in *len when len is not NULL. A file that cannot be read FAILs the test,
+ * saying which and why. */
+char *prim_test_read_file(const char *path, size_t *len);
+
 /* The ASF of an HDM05 AMC take in dir: HDM_<actor>_... uses dir/HDM_<actor>.asf. */
 void prim_test_asf_for(char *out, size_t size, const char *dir, const char *amc);
 

@@ -22,17 +22,6 @@
 
 /* ---- small helpers -------------------------------------------------------------------- */
 
-static char *
-read_text(const char *path)
-{
-    char *text = NULL;
-    size_t len = 0;
-    struct prim_error err;
-    if (prim__file_read(path, &text, &len, &err) != 0)
-        FAIL("cannot read %s: %s", path, err.text);
-    return text;
-}
-
 static bool
 ends_with(const char *s, const char *suffix)
 {
@@ -76,7 +65,7 @@ load_pair(const char *dir, const char *stem)
 static void
 check_facts(const struct prim_take *take, const char *path)
 {
-    char *text = read_text(path);
+    char *text = prim_test_read_file(path, NULL);
     char *save = NULL;
     size_t nj = take->n_joints;
     double *pos = malloc(nj * 3 * sizeof(double)), *end = malloc(nj * 3 * sizeof(double));
@@ -168,7 +157,7 @@ check_invalid_case(const char *dir, const char *stem, void *ctx)
     prim_test_path(path, sizeof(path), dir, stem, ".err");
     prim_test_path(asf, sizeof(asf), dir, stem, ".asf");
     prim_test_path(amc, sizeof(amc), dir, stem, ".amc");
-    char *text = read_text(path);
+    char *text = prim_test_read_file(path, NULL);
     char *save = NULL;
     const char *status = strtok_r(text, "\n", &save);
     const char *line = strtok_r(NULL, "\n", &save);

@@ -78,14 +78,6 @@ make_model(void)
     return m;
 }
 
-static char *
-slurp(const char *path, size_t *len)
-{
-    char *text;
-    ASSERT_EQ(prim__file_read(path, &text, len, NULL), 0);
-    return text;
-}
-
 /* make_model(), saved to a new temporary file whose name saved_model() writes into path. */
 static struct prim_model *
 saved_model(char path[PRIM_TEST_PATH_MAX])
@@ -141,7 +133,7 @@ test_round_trip(void)
     snprintf(again, sizeof(again), "%s.2", path);
     ASSERT_EQ(prim_model_save(back, again, &err), 0);
     size_t la, lb;
-    char *a = slurp(path, &la), *b = slurp(again, &lb);
+    char *a = prim_test_read_file(path, &la), *b = prim_test_read_file(again, &lb);
     ASSERT_EQ(la, lb);
     ASSERT(memcmp(a, b, la) == 0);
 
@@ -184,7 +176,7 @@ test_bad_files(void)
     char path[PRIM_TEST_PATH_MAX];
     prim_model_unref(saved_model(path));
     size_t len;
-    char *text = slurp(path, &len);
+    char *text = prim_test_read_file(path, &len);
     struct prim_error err;
     const struct {
         const char *from, *to;
@@ -263,7 +255,7 @@ test_model_without_heels(void)
     struct prim_model *m = saved_model(path);
     struct prim_error err = {0};
     size_t len;
-    char *text = slurp(path, &len);
+    char *text = prim_test_read_file(path, &len);
     /* Every "heel" and "contact": [...] member gone, with the comma before it, as in the
      * files before. */
     static const char *const members[] = {"\"heel\"", "\"contact\""};

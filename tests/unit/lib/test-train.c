@@ -52,16 +52,6 @@ save(struct prim_clip *clip, const char *name)
         FAIL("%s: %s", err.path, err.text);
 }
 
-static char *
-read_file(const char *path, size_t *len)
-{
-    char *text;
-    struct prim_error err;
-    if (prim__file_read(path, &text, len, &err) != 0)
-        FAIL("%s: %s", path, err.text);
-    return text;
-}
-
 /* ---- the takes ------------------------------------------------------------------------ */
 
 /* Two walks of other strides and cadences, so that the steps' lengths and durations spread as
@@ -470,7 +460,7 @@ test_train(void)
     check_model(loaded, &e);
     ASSERT_EQ(prim_model_save(loaded, again, &err), 0);
     size_t len_a, len_b;
-    char *a = read_file(first, &len_a), *b = read_file(again, &len_b);
+    char *a = prim_test_read_file(first, &len_a), *b = prim_test_read_file(again, &len_b);
     ASSERT(len_a == len_b && memcmp(a, b, len_a) == 0);
     free(b);
     prim_model_unref(loaded);
@@ -482,7 +472,7 @@ test_train(void)
     m = NULL;
     ASSERT_EQ(prim_train(&opt, &m, NULL, &err), 0);
     ASSERT_EQ(prim_model_save(m, again, &err), 0);
-    b = read_file(again, &len_b);
+    b = prim_test_read_file(again, &len_b);
     if (!(len_a == len_b && memcmp(a, b, len_a) == 0))
         FAIL("trained twice with the same options: %zu and %zu bytes that differ", len_a, len_b);
     free(a);
