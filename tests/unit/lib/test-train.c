@@ -33,22 +33,16 @@
 
 static char dir[PRIM_TEST_PATH_MAX];
 
-/* dir/name, in static storage (one of four, in turn). */
-static const char *
-path_in_dir(const char *name)
-{
-    static char paths[4][PRIM_TEST_PATH_MAX + 64];
-    static int next;
-    char *p = paths[next++ % 4];
-    snprintf(p, sizeof(paths[0]), "%s/%s", dir, name);
-    return p;
-}
+/* Room for dir/NAME, NAME a file the test writes. */
+#define FILE_PATH_MAX (PRIM_TEST_PATH_MAX + 64)
 
 static void
 save(struct prim_clip *clip, const char *name)
 {
     struct prim_error err;
-    if (prim_clip_save_bvh(clip, path_in_dir(name), &err) != 0)
+    char path[FILE_PATH_MAX];
+    prim_test_path(path, sizeof(path), dir, name, "");
+    if (prim_clip_save_bvh(clip, path, &err) != 0)
         FAIL("%s: %s", err.path, err.text);
 }
 
@@ -68,7 +62,7 @@ static const struct {
 #define N_SYNTHETIC PRIM_ARRAY_SIZE(synthetic)
 
 static struct prim_clip *clips[N_SYNTHETIC];
-static char take_paths[N_SYNTHETIC][PRIM_TEST_PATH_MAX + 64];
+static char take_paths[N_SYNTHETIC][FILE_PATH_MAX];
 static struct prim_train_take takes[N_SYNTHETIC];
 
 static void
@@ -80,7 +74,7 @@ write_takes(void)
                                         synthetic[i].period_s, NULL)
                        : prim_test_walk_stop_reach(synthetic[i].fps, NULL);
         save(clips[i], synthetic[i].file);
-        snprintf(take_paths[i], sizeof(take_paths[i]), "%s", path_in_dir(synthetic[i].file));
+        prim_test_path(take_paths[i], sizeof(take_paths[i]), dir, synthetic[i].file, "");
         takes[i] = (struct prim_train_take){take_paths[i], NULL, synthetic[i].file,
                                             synthetic[i].actor, "made by tests/walker.c"};
     }
@@ -96,7 +90,9 @@ write_takes(void)
     c = prim_test_walk(30.0, 1.9, 1.0, 1.0, NULL);
     save(c, "one-cycle.bvh");
     prim_clip_free(c);
-    FILE *f = fopen(path_in_dir("broken.bvh"), "w");
+    char broken[FILE_PATH_MAX];
+    prim_test_path(broken, sizeof(broken), dir, "broken.bvh", "");
+    FILE *f = fopen(broken, "w");
     ASSERT(f != NULL);
     fputs("HIERARCHY\nROOT hips\n{\n\tOFFSET 0 0 oops\n", f);
     ASSERT(fclose(f) == 0);
@@ -241,9 +237,9 @@ test_bad_takes(void)
         t[i] = takes[0];
 
     /* A file that is not there: its own error, naming it. */
-    char missing[PRIM_TEST_PATH_MAX + 64], missing2[PRIM_TEST_PATH_MAX + 64];
-    snprintf(missing, sizeof(missing), "%s", path_in_dir("missing.bvh"));
-    snprintf(missing2, sizeof(missing2), "%s", path_in_dir("missing-too.bvh"));
+    char missing[FILE_PATH_MAX], missing2[FILE_PATH_MAX];
+    prim_test_path(missing, sizeof(missing), dir, "missing.bvh", "");
+    prim_test_path(missing2, sizeof(missing2), dir, "missing-too.bvh", "");
     t[1].path = missing;
     opt.n_takes = 2;
     ASSERT_EQ(train_fails(&opt, &err), PRIM_EIO);
@@ -261,18 +257,23 @@ test_bad_takes(void)
     t[16] = takes[0];
 
     /* A take that is not BVH: the parser's error, its file and line. */
-    t[1].path = path_in_dir("broken.bvh");
+    char broken[FILE_PATH_MAX];
+    prim_test_path(broken, sizeof(broken), dir, "broken.bvh", "");
+    t[1].path = broken;
     opt.n_takes = 2;
     ASSERT_EQ(train_fails(&opt, &err), PRIM_EFORMAT);
     ASSERT_STR_EQ(err.path, t[1].path);
     ASSERT_EQ(err.line, 4);
 
     /* Nothing to learn from, or too little: how many gait cycles there were. */
-    t[0].path = path_in_dir("stand.bvh");
+    char stand[FILE_PATH_MAX], one_cycle[FILE_PATH_MAX];
+    prim_test_path(stand, sizeof(stand), dir, "stand.bvh", "");
+    prim_test_path(one_cycle, sizeof(one_cycle), dir, "one-cycle.bvh", "");
+    t[0].path = stand;
     opt.n_takes = 1;
     ASSERT_EQ(train_fails(&opt, &err), PRIM_ERANGE);
     ASSERT_STR_EQ(err.text, "expected normal steps from at least two gait cycles, found 0");
-    t[0].path = path_in_dir("one-cycle.bvh");
+    t[0].path = one_cycle;
     ASSERT_EQ(train_fails(&opt, &err), PRIM_ERANGE);
     ASSERT_STR_EQ(err.text, "expected normal steps from at least two gait cycles, found 1");
 }
@@ -452,7 +453,9 @@ test_train(void)
     prim_free(report);
 
     /* Saved, it loads; the model loaded is the model trained, saved again to the same bytes. */
-    const char *first = path_in_dir("model.json"), *again = path_in_dir("again.json");
+    char first[FILE_PATH_MAX], again[FILE_PATH_MAX];
+    prim_test_path(first, sizeof(first), dir, "model.json", "");
+    prim_test_path(again, sizeof(again), dir, "again.json", "");
     if (prim_model_save(m, first, &err) != 0)
         FAIL("%s: %s", err.path, err.text);
     if (prim_model_load(first, &loaded, &err) != 0)
@@ -491,8 +494,11 @@ main(void)
     RUN(test_bad_takes);
     RUN(test_train);
     static const char *const written[] = {"stand.bvh", "one-cycle.bvh", "broken.bvh"};
-    for (size_t i = 0; i < PRIM_ARRAY_SIZE(written); i++)
-        remove(path_in_dir(written[i]));
+    for (size_t i = 0; i < PRIM_ARRAY_SIZE(written); i++) {
+        char path[FILE_PATH_MAX];
+        prim_test_path(path, sizeof(path), dir, written[i], "");
+        remove(path);
+    }
     for (size_t i = 0; i < N_SYNTHETIC; i++) {
         remove(take_paths[i]);
         prim_clip_free(clips[i]);
