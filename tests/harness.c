@@ -281,11 +281,11 @@ prim_test_trained_model(size_t samples)
         snprintf(actor, sizeof(strings[i].actor), "accad-%.*s", (int)strcspn(file, "_"), file);
         takes[i] = (struct prim_train_take){path, NULL, names[i], actor, TRAINED_LICENCE};
     }
-    struct prim_train_options opt = {.size = sizeof(opt),
-                                     .takes = takes,
-                                     .n_takes = n,
-                                     .samples = samples,
-                                     .arguments = "(a test's own model)"};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
+    opt.takes = takes;
+    opt.n_takes = n;
+    opt.samples = samples;
+    opt.arguments = "(a test's own model)";
     struct prim_error err = {0};
     double t0 = prim_test_seconds();
     int rc = prim_train(&opt, &trained, NULL, &err);

@@ -188,8 +188,10 @@ static void
 test_bad_options(void)
 {
     struct prim_error err;
-    struct prim_train_options opt = {
-        .size = sizeof(opt), .takes = takes, .n_takes = N_SYNTHETIC, .samples = SAMPLES};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
+    opt.takes = takes;
+    opt.n_takes = N_SYNTHETIC;
+    opt.samples = SAMPLES;
     ASSERT_EQ(train_fails(NULL, &err), PRIM_EINVAL);
     ASSERT_STR_EQ(err.text, "expected at least one take to train on");
     struct prim_train_options none = opt;
@@ -232,7 +234,9 @@ test_bad_takes(void)
 {
     struct prim_error err;
     struct prim_train_take t[17];
-    struct prim_train_options opt = {.size = sizeof(opt), .takes = t, .samples = SAMPLES};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
+    opt.takes = t;
+    opt.samples = SAMPLES;
     for (size_t i = 0; i < PRIM_ARRAY_SIZE(t); i++)
         t[i] = takes[0];
 
@@ -431,14 +435,14 @@ test_train(void)
 {
     struct expected e;
     expect(&e);
-    struct prim_train_options opt = {.size = sizeof(opt),
-                                     .takes = takes,
-                                     .n_takes = N_SYNTHETIC,
-                                     .samples = SAMPLES,
-                                     .seed = 7,
-                                     .arguments = "--the \"test\"",
-                                     .progress = on_progress,
-                                     .progress_ctx = &calls};
+    struct prim_train_options opt = PRIM_TRAIN_OPTIONS_INIT;
+    opt.takes = takes;
+    opt.n_takes = N_SYNTHETIC;
+    opt.samples = SAMPLES;
+    opt.seed = 7;
+    opt.arguments = "--the \"test\"";
+    opt.progress = on_progress;
+    opt.progress_ctx = &calls;
     struct prim_model *m = NULL, *loaded = NULL;
     char *report = NULL;
     struct prim_error err = {0};
