@@ -23,9 +23,8 @@ harness_dep = declare_dependency(link_with: harness, include_directories: includ
 # tests/unit/clients/ and tests/unit/tools/ hold the daemon's, the client library's and the
 # tools'. They read what is in the tree (tests/data, cases made in memory or written to
 # $TMPDIR, like train's synthetic takes; the parsers' and the segmenter's cases on the real
-# takes are tests/mocap/'s), but for runtime, which trains a model of its own on the ACCAD takes
-# (prim_test_trained_model()) and is skipped without them, and agent and quality, which still
-# load models/default.json.
+# takes are tests/mocap/'s), but for runtime, agent and quality, which train a model of their
+# own on the ACCAD takes (prim_test_trained_model()) and are skipped without them.
 unit_tests = [
   'acclaim',
   'cholesky',
@@ -52,9 +51,10 @@ unit_tests = [
   'train',
 ]
 
-# Those that train a model first (runtime its own fixture, train its synthetic takes, twice):
-# they start first, and have the time training takes under the sanitizers.
-unit_training = {'runtime': 600, 'train': 600}
+# Those that train a model first (runtime, agent and quality on the ACCAD takes, train on its
+# synthetic takes, twice): they start first, and have the time training takes under the
+# sanitizers.
+unit_training = {'runtime': 600, 'agent': 600, 'quality': 600, 'train': 600}
 
 foreach name : unit_tests
   exe = executable('test-' + name, 'unit/lib/test-' + name + '.c',
