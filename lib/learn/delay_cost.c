@@ -35,8 +35,9 @@ delay_cost_parts(const struct prim__delay_cost *o, double tau, double num[3], do
         if (m == 0) {
             prim__spectral_trig_eval(o->d, o->vr, o->vi, nb, c1, s1, NULL, NULL, g);
         } else {
-            /* g and the alphas four at a time (o->il, pack), the first four writing the
-             * table; a last group's spare lanes go to a scratch result. */
+            /* g and the alphas four at a time (o->il, packed by delay_search.c's static
+             * pack), the first four writing the table; a last group's spare lanes go to a
+             * scratch result. */
             double spare[4][3];
             for (size_t p0 = 0; p0 <= m; p0 += 4) {
                 double *out[4];
@@ -78,8 +79,8 @@ delay_cost_parts(const struct prim__delay_cost *o, double tau, double num[3], do
      * alpha_q, gamma_q and their derivatives. */
     double *al = o->work, *ga = al + 3 * m, *tc = ga + 3 * m, *ts = tc + o->d->n + 1;
     prim__spectral_trig_eval(o->d, o->kr, o->ki, o->d->n + 1, c1, s1, tc, ts, num);
-    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, pack;
-     * spare lanes as above). */
+    /* alpha_0, gamma_0, alpha_1, ... four at a time from the table (o->il, packed by
+     * delay_search.c's static pack; spare lanes as above). */
     double spare[4][3];
     for (size_t p0 = 0; p0 < 2 * m; p0 += 4) {
         double *out[4];

@@ -201,7 +201,7 @@ out:
     return status;
 }
 
-/* Random unit sources for restart r. */
+/* Random unit sources, drawn from a generator seeded with seed. */
 static void
 random_start(struct prim__fit *f, uint64_t seed)
 {

@@ -71,7 +71,7 @@ struct prim__fit {
     size_t *idx;               /* 2 J */
     bool *used;                /* J */
     double *V, *E;             /* n */
-    double *ep;                /* 2 max(I J, R I J for free): exp(i theta tau) */
+    double *ep;                /* 2 (I J, or J for free): exp(i theta tau) */
     double *cur;               /* 2 (I J or J) */
     double *Nh;                /* free: 2 (nh + 2) J J normal matrices */
     double *bh;                /* free: 2 (nh + 2) J right-hand sides */

@@ -38,7 +38,7 @@ curves_dump(const struct prim__curve c[PRIM__METHODS])
     return o;
 }
 
-/* How one grouping's curves were held out (train.c, quality_curves). */
+/* How one grouping's curves were held out (train.c, curve_folds_of and curve_fold). */
 static json_t *
 curve_plan_dump(const struct prim__curve_plan *p, const char *group)
 {

@@ -4,11 +4,12 @@
  * sections 2.2, 2.3 and 2.5), composed from the numeric modules below it:
  *
  *   takes -> clips (retarget.c) -> actions (segment.c) -> trials: 51 signals x N samples
- *   (signals.c) -> per trial, means m and s0 weights by least squares (demix.c) -> the
- *   step-wise regression: 3 periodic sources with shared delays from the normal steps,
- *   2 more from the residual of the adaptive steps, weights re-fitted for every other
- *   action (demix.c) -> SVR maps from oscillator state to each source (svr.c) -> LWLR maps
- *   from step parameters to each action type's means and weights (lwlr.c) -> the model.
+ *   (signals.c) -> per trial, means m and the s0 weights that close each signal into a
+ *   period (nonperiodic.c) -> the step-wise regression: 3 periodic sources with shared
+ *   delays from the normal steps, 2 more from the residual of the adaptive steps (demix.c),
+ *   weights re-fitted for every other action (refit.c) -> SVR maps from oscillator state to
+ *   each source (svr.c) -> LWLR maps from step parameters to each action type's means and
+ *   weights (lwlr.c) -> the model.
  *
  * Quality is measured on data the fit has not seen: the Fig. 4 curves (PCA, unconstrained and
  * constrained anechoic demixing at 1..8 sources) over folds of whole actors and, separately,
