@@ -94,9 +94,8 @@ fit_restart(struct prim__fit *f, const struct prim__demix_options *opt, int rest
         if (f->shared) {
             /* Delays first (they need only the Grams) with the weights the sources step
              * needs; the cost is that of the new sources with those weights. */
-            double c0;
             bool global = it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0;
-            if ((status = prim__shared_fit_delays(f, global, global, &c0)) ||
+            if ((status = prim__shared_fit_delays(f, global, global)) ||
                 (status = prim__shared_fit_sources(f)))
                 return status;
             prim__fit_over_relax(f);

@@ -18,8 +18,8 @@
 
 /*
  * The weights step of signal i, implicitly: Y_i = G^-1 B and P_i = G^-1 (B A^T) G^-1 from
- * the delayed sources A and B = C_i A (rows C_i a_j), and the signal's cost C_i's trace minus
- * <Y_i, A>. Returns 0 or PRIM_ENUMERIC.
+ * the delayed sources A and B = C_i A (rows C_i a_j), and (cost not NULL) the signal's cost
+ * C_i's trace minus <Y_i, A>. Returns 0 or PRIM_ENUMERIC.
  */
 static int
 signal_weights(struct prim__fit *f, size_t i, const double *A, const double *B, double *cost)
@@ -48,10 +48,12 @@ signal_weights(struct prim__fit *f, size_t i, const double *A, const double *B, 
             P[j * J + k] = P[k * J + j] = v;
         }
     }
-    double fit = 0.0;
-    for (size_t j = 0; j < J; j++)
-        fit += prim__linalg_dot(Y + j * n, A + j * n, n);
-    *cost = f->Ci[i] - fit;
+    if (cost) {
+        double fit = 0.0;
+        for (size_t j = 0; j < J; j++)
+            fit += prim__linalg_dot(Y + j * n, A + j * n, n);
+        *cost = f->Ci[i] - fit;
+    }
     return 0;
 }
 
@@ -180,17 +182,14 @@ prim__shared_fit_sources(struct prim__fit *f)
 }
 
 int
-prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign, double *cost)
+prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign)
 {
-    double total = 0.0, *A = f->A, *CA = f->B;
+    double *A = f->A, *CA = f->B;
     for (size_t i = 0; i < f->I; i++) {
-        double c;
         int status = prim__delay_search_unit(f, i, A, CA, grid, reassign, false);
-        if (status || (status = signal_weights(f, i, A, CA, &c)))
+        if (status || (status = signal_weights(f, i, A, CA, NULL)))
             return status;
-        total += c;
     }
-    *cost = total > 0.0 ? total : 0.0;
     return 0;
 }
 

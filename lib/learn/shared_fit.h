@@ -28,10 +28,10 @@ int prim__shared_fit_sources(struct prim__fit *f);
 
 /*
  * The delays step of shared delays, signal by signal (prim__delay_search_unit), each
- * signal's followed by its weights step (Y, P); the cost. Needs only the Grams, the sources
+ * signal's followed by its weights step (Y, P). Needs only the Grams, the sources
  * and the delays. Returns 0 or PRIM_ENUMERIC.
  */
-int prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign, double *cost);
+int prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign);
 
 /*
  * The weights for shared delays, weights[(r I + i) J + j], by least squares per signal,
