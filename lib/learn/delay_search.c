@@ -9,10 +9,10 @@
  * trigonometric polynomials (cross-spectra and the quadratic form u^T C u), evaluated exactly
  * on the n integer lags by FFT (n a power of two, else a direct DFT) and refined below one
  * sample by safeguarded Newton steps (delay_cost.h); the best candidate is taken only if it
- * gains. With grid set the lag grid is searched; with reassign the unit's delays are first
- * re-assigned greedily from scratch (the source and delay that explain most, then the one
- * adding most, ...) and kept if they explain more; with neither they are only refined around
- * the current ones. Both fits take the same steps; where they differ (what a search against
+ * gains. With global set the unit's delays are first re-assigned greedily from scratch (the
+ * source and delay that explain most, then the one adding most, ...) and kept if they explain
+ * more, and then the lag grid is searched; without it they are only refined around the
+ * current ones. Both fits take the same steps; where they differ (what a search against
  * the other sources needs, which candidates are refined below a sample) the fit says.
  */
 #include <float.h>
@@ -321,8 +321,8 @@ greedy_reassign(struct prim__fit *f, const struct unit *u, double *A, double *CA
 }
 
 int
-prim__delay_search_unit(struct prim__fit *f, size_t unit, double *A, double *CA, bool grid,
-                        bool reassign, bool thorough)
+prim__delay_search_unit(struct prim__fit *f, size_t unit, double *A, double *CA, bool global,
+                        bool thorough)
 {
     size_t n = f->n, J = f->J;
     size_t *others = f->idx + J;
@@ -334,12 +334,12 @@ prim__delay_search_unit(struct prim__fit *f, size_t unit, double *A, double *CA,
             /* kappa = u^T C u of each source, and its lag grid, for every search below. */
             double *kr = f->kr + k * (n + 1), *ki = f->ki + k * (n + 1);
             prim__spectral_quad(&f->d, u.C, f->S + k * n, kr, ki);
-            if (grid || reassign)
+            if (global)
                 prim__spectral_lag_grid(&f->d, kr, ki, n + 1, f->kgrid + k * n);
         }
     }
     int status;
-    if (reassign && J > 1) {
+    if (global && J > 1) {
         for (size_t first = thorough ? 0 : J; first <= J; first++)
             if ((status = greedy_reassign(f, &u, A, CA, first)))
                 return status;
@@ -349,7 +349,7 @@ prim__delay_search_unit(struct prim__fit *f, size_t unit, double *A, double *CA,
             others[q] = q < j ? q : q + 1;
         double *tau = f->tau + u.k0 + j, t, fb, fc;
         bool ready = false;
-        status = delay_search(f, &u, A, CA, j, others, J - 1, *tau, grid, true, false, &ready, &t,
+        status = delay_search(f, &u, A, CA, j, others, J - 1, *tau, global, true, false, &ready, &t,
                               &fb, &fc);
         if (status)
             return status;

@@ -94,8 +94,7 @@ fit_restart(struct prim__fit *f, const struct prim__demix_options *opt, int rest
         if (f->shared) {
             /* Delays first (they need only the Grams) with the weights the sources step
              * needs; the cost is that of the new sources with those weights. */
-            bool global = it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0;
-            if ((status = prim__shared_fit_delays(f, global, global)) ||
+            if ((status = prim__shared_fit_delays(f, prim__fit_global_iteration(it))) ||
                 (status = prim__shared_fit_sources(f)))
                 return status;
             prim__fit_over_relax(f);
@@ -106,8 +105,7 @@ fit_restart(struct prim__fit *f, const struct prim__demix_options *opt, int rest
                 return status;
             prim__fit_over_relax(f);
             prim__fit_normalize(f);
-            if ((status = prim__free_fit_delays(
-                     f, it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0, false)) ||
+            if ((status = prim__free_fit_delays(f, prim__fit_global_iteration(it), false)) ||
                 (status = prim__free_fit_weights(f, &c)))
                 return status;
         }

@@ -21,6 +21,13 @@
 #define PRIM__FIT_GRID_FIRST 5
 #define PRIM__FIT_GRID_EVERY 10
 
+/* Whether iteration it (1, 2, ...) of a fit takes the global moves. */
+static inline bool
+prim__fit_global_iteration(int it)
+{
+    return it <= PRIM__FIT_GRID_FIRST || it % PRIM__FIT_GRID_EVERY == 0;
+}
+
 struct prim__fit {
     size_t R, I, n, J;
     bool shared;

@@ -137,7 +137,7 @@ int
 prim__free_fit_delays(struct prim__fit *f, bool global, bool thorough)
 {
     for (size_t row = 0; row < f->R * f->I; row++) {
-        int status = prim__delay_search_unit(f, row, f->A, NULL, global, global, thorough);
+        int status = prim__delay_search_unit(f, row, f->A, NULL, global, thorough);
         if (status)
             return status;
     }

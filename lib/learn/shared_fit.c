@@ -182,11 +182,11 @@ prim__shared_fit_sources(struct prim__fit *f)
 }
 
 int
-prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign)
+prim__shared_fit_delays(struct prim__fit *f, bool global)
 {
     double *A = f->A, *CA = f->B;
     for (size_t i = 0; i < f->I; i++) {
-        int status = prim__delay_search_unit(f, i, A, CA, grid, reassign, false);
+        int status = prim__delay_search_unit(f, i, A, CA, global, false);
         if (status || (status = signal_weights(f, i, A, CA, NULL)))
             return status;
     }

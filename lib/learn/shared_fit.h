@@ -27,11 +27,11 @@ double prim__shared_fit_cost(struct prim__fit *f);
 int prim__shared_fit_sources(struct prim__fit *f);
 
 /*
- * The delays step of shared delays, signal by signal (prim__delay_search_unit), each
- * signal's followed by its weights step (Y, P). Needs only the Grams, the sources
+ * The delays step of shared delays, signal by signal (prim__delay_search_unit; global as
+ * there), each signal's followed by its weights step (Y, P). Needs only the Grams, the sources
  * and the delays. Returns 0 or PRIM_ENUMERIC.
  */
-int prim__shared_fit_delays(struct prim__fit *f, bool grid, bool reassign);
+int prim__shared_fit_delays(struct prim__fit *f, bool global);
 
 /*
  * The weights for shared delays, weights[(r I + i) J + j], by least squares per signal,
