@@ -245,34 +245,28 @@ prim__fit_rotate_slot(struct prim__fit *f, const double *z, size_t k, double *ou
 }
 
 /*
- * A (J x n) <- the sources delayed by the fit's delays k0 .. k0 + J - 1, four at a time
+ * The sources delayed by unit u's delays k0 .. k0 + J - 1 (k0 = u J), four at a time
  * (prim__spectral_rotate4_by; a last group of two or three has its spare lanes written to
  * f->spare).
  */
-static void
-delayed(struct prim__fit *f, size_t k0, double *A)
+void
+prim__fit_delayed(struct prim__fit *f, size_t u, double *A)
 {
-    size_t n = f->n, J = f->J, j = 0;
+    size_t n = f->n, J = f->J, k0 = u * J, j = 0;
     for (; j + 2 <= J; j += 4) {
         const double *z[4];
         struct prim__spectral_rot r[4];
         double *out[4];
-        for (size_t u = 0; u < 4; u++) {
-            size_t q = j + u < J ? j + u : J - 1;
-            z[u] = f->S + q * n;
-            slot_rot(f, k0 + q, &r[u]);
-            out[u] = j + u < J ? A + q * n : f->spare + u * n;
+        for (size_t lane = 0; lane < 4; lane++) {
+            size_t q = j + lane < J ? j + lane : J - 1;
+            z[lane] = f->S + q * n;
+            slot_rot(f, k0 + q, &r[lane]);
+            out[lane] = j + lane < J ? A + q * n : f->spare + lane * n;
         }
         prim__spectral_rotate4_by(&f->d, z, r, out);
     }
     for (; j < J; j++)
         prim__fit_rotate_slot(f, f->S + j * n, k0 + j, A + j * n);
-}
-
-void
-prim__fit_delayed(struct prim__fit *f, size_t u, double *A)
-{
-    delayed(f, u * f->J, A);
 }
 
 int
