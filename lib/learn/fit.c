@@ -57,14 +57,13 @@ prim__fit_init(struct prim__fit *f, size_t R, size_t I, size_t n, size_t J, bool
     f->n = n;
     f->J = J;
     f->shared = shared;
-    size_t rows, rn, taus, ijn, nn, inn = 0, ep;
+    size_t rows, rn, rij, ijn, nn, inn = 0, ep;
     if (!mul_size(R, I, &rows) || !mul_size(rows, n, &rn) || !mul_size(I * J, n, &ijn) ||
-        !mul_size(n, n, &nn) || !mul_size(rows, J, &taus))
+        !mul_size(n, n, &nn) || !mul_size(rows, J, &rij))
         return PRIM_ENOMEM;
     if (shared && !mul_size(I, nn, &inn))
         return PRIM_ENOMEM;
-    if (shared)
-        taus = I * J;
+    size_t taus = prim__fit_tau_count(f); /* at most rij: no overflow */
     ep = shared ? I * J : J;
     size_t nh = (n - 1) / 2, jj = J * J, m2 = 4 * jj;
     size_t sizes[] = {
