@@ -178,7 +178,7 @@ deflation_start(struct prim__fit *f, int max_it, double tol)
                 double *C = g.C + i * n * n, *a = g.A;
                 const double *y = g.Y + i * n;
                 double p = g.P[i];
-                prim__spectral_rotate(&g.d, g.S, g.tau[i], a);
+                prim__fit_delayed(&g, i, a);
                 for (size_t u = 0; u < n; u++)
                     for (size_t v = 0; v < n; v++)
                         C[u * n + v] += p * a[u] * a[v] - y[u] * a[v] - a[u] * y[v];
@@ -187,7 +187,7 @@ deflation_start(struct prim__fit *f, int max_it, double tol)
         } else {
             for (size_t row = 0; row < rows; row++) {
                 double *x = g.xs + row * n;
-                prim__spectral_rotate(&g.d, g.S, g.tau[row], g.A);
+                prim__fit_delayed(&g, row, g.A);
                 prim__linalg_axpy(-g.w[row], g.A, x, n);
                 g.xx[row] = prim__linalg_dot(x, x, n);
             }
@@ -299,7 +299,7 @@ whitened_start(struct prim__fit *f, int max_it, double tol, uint64_t seed)
         /* P' = P - q q^T, q the unit projection of the delayed source on P's subspace. */
         for (size_t i = 0; i < I; i++) {
             double *P = g.C + i * n * n, *a = g.A, *q = g.E;
-            prim__spectral_rotate(&g.d, g.S, g.tau[i], a);
+            prim__fit_delayed(&g, i, a);
             prim__linalg_sym_mul(n, P, a, q);
             double nq = sqrt(prim__linalg_dot(q, q, n));
             if (!(nq > 1e-12))
