@@ -15,7 +15,7 @@
 #include "spectral.h"
 
 /* prim__demix_shift and prim__demix_reconstruct allocate nothing: up to this many samples
- * their scratch is on the stack (about 10 KiB), beyond it they use the interpolation kernel. */
+ * their scratch is on the stack (about 14 KiB), beyond it they use the interpolation kernel. */
 #define STACK_N 256
 
 /*
@@ -41,16 +41,20 @@ shift_kernel_add(const double *s, size_t n, double tau, double w, double *out)
     }
 }
 
-/* out = s delayed by tau, n <= STACK_N, through the spectrum (direct DFT, stack scratch). */
+/* out = s delayed by tau, n <= STACK_N, through the spectrum (direct DFT, stack scratch): d's
+ * for n samples (prim__spectral_init), or with d NULL one made here. */
 static void
-shift_spectral(const double *s, size_t n, double tau, double *out)
+shift_spectral(const struct prim__spectral *d, const double *s, size_t n, double tau, double *out)
 {
     double cs[2 * STACK_N], z[STACK_N];
-    struct prim__spectral d;
-    prim__spectral_init(&d, n, cs);
-    prim__spectral_forward(&d, s, z);
-    prim__spectral_rotate(&d, z, tau, z);
-    prim__spectral_inverse(&d, z, out);
+    struct prim__spectral own;
+    if (!d) {
+        prim__spectral_init(&own, n, cs);
+        d = &own;
+    }
+    prim__spectral_forward(d, s, z);
+    prim__spectral_rotate(d, z, tau, z);
+    prim__spectral_inverse(d, z, out);
 }
 
 /* out (+)= w s delayed by the integer t: a rotation. */
@@ -84,10 +88,10 @@ integer_delay(double tau, size_t n, long *t)
     return true;
 }
 
-void
-prim__demix_shift(const double *s, size_t n, double tau, double *out)
+/* out = s delayed by tau; d as for shift_spectral. */
+static void
+shift(const struct prim__spectral *d, const double *s, size_t n, double tau, double *out)
 {
-    assert(s && out && n >= 1);
     long t;
     if (integer_delay(tau, n, &t)) {
         /* Exactly a rotation: the Nyquist harmonic's cos(pi tau) is +-1. */
@@ -95,23 +99,31 @@ prim__demix_shift(const double *s, size_t n, double tau, double *out)
         return;
     }
     if (n <= STACK_N) {
-        shift_spectral(s, n, tau, out);
+        shift_spectral(d, s, n, tau, out);
         return;
     }
     memset(out, 0, n * sizeof(*out));
     shift_kernel_add(s, n, tau, 1.0, out);
 }
 
-/* out += w s delayed by tau. */
+void
+prim__demix_shift(const double *s, size_t n, double tau, double *out)
+{
+    assert(s && out && n >= 1);
+    shift(NULL, s, n, tau, out);
+}
+
+/* out += w s delayed by tau; d as for shift_spectral. */
 static void
-shift_add(const double *s, size_t n, double tau, double w, double *out)
+shift_add(const struct prim__spectral *d, const double *s, size_t n, double tau, double w,
+          double *out)
 {
     long t;
     if (integer_delay(tau, n, &t)) {
         rotate_samples(s, n, t, w, true, out);
     } else if (n <= STACK_N) {
         double tmp[STACK_N];
-        shift_spectral(s, n, tau, tmp);
+        shift_spectral(d, s, n, tau, tmp);
         prim__linalg_axpy(w, tmp, out, n);
     } else {
         shift_kernel_add(s, n, tau, w, out);
@@ -126,13 +138,19 @@ prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples, siz
     size_t R = n_trials, I = n_signals, n = n_samples, J = n_sources;
     assert(sources && delays && weights && xhat && n >= 1);
     memset(xhat, 0, R * I * n * sizeof(*xhat));
-    double tmp[STACK_N];
+    /* The DFT's table once for every shift through the spectrum. */
+    double tmp[STACK_N], cs[2 * STACK_N];
+    struct prim__spectral d, *dp = NULL;
+    if (n <= STACK_N) {
+        prim__spectral_init(&d, n, cs);
+        dp = &d;
+    }
     for (size_t i = 0; i < I; i++) {
         for (size_t j = 0; j < J; j++) {
             const double *s = sources + j * n;
             if (shared_delays && n <= STACK_N) {
                 /* One shift serves every trial. */
-                prim__demix_shift(s, n, delays[i * J + j], tmp);
+                shift(dp, s, n, delays[i * J + j], tmp);
                 for (size_t r = 0; r < R; r++)
                     prim__linalg_axpy(weights[(r * I + i) * J + j], tmp, xhat + (r * I + i) * n, n);
                 continue;
@@ -140,7 +158,7 @@ prim__demix_reconstruct(size_t n_trials, size_t n_signals, size_t n_samples, siz
             for (size_t r = 0; r < R; r++) {
                 size_t row = r * I + i;
                 double tau = shared_delays ? delays[i * J + j] : delays[row * J + j];
-                shift_add(s, n, tau, weights[row * J + j], xhat + row * n);
+                shift_add(dp, s, n, tau, weights[row * J + j], xhat + row * n);
             }
         }
     }
