@@ -82,12 +82,15 @@ prim__free_fit_sources(struct prim__fit *f)
             }
         }
         if (f->d.even) {
+            /* e_j = cos(pi tau_j), real, in e1 (done with above). */
             double *N = Nh + 2 * (nh + 1) * jj, *b = bh + 2 * (nh + 1) * J;
+            for (size_t j = 0; j < J; j++)
+                e1[j] = cos(PRIM_PI * tau[j]);
             for (size_t j = 0; j < J; j++) {
-                double cj = w[j] * cos(PRIM_PI * tau[j]);
+                double cj = w[j] * e1[j];
                 b[2 * j] += cj * x[n - 1];
                 for (size_t k = 0; k < J; k++)
-                    N[2 * (j * J + k)] += cj * w[k] * cos(PRIM_PI * tau[k]);
+                    N[2 * (j * J + k)] += cj * w[k] * e1[k];
             }
         }
     }

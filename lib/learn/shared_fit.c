@@ -161,16 +161,19 @@ prim__shared_fit_sources(struct prim__fit *f)
     }
 
     if (f->d.even) {
-        /* The Nyquist harmonic: e_ij = cos(pi tau_ij), real. */
+        /* The Nyquist harmonic: e_ij = cos(pi tau_ij), real, in ep (done with above). */
+        double *e = f->ep;
+        for (size_t ij = 0; ij < I * J; ij++)
+            e[ij] = cos(PRIM_PI * f->tau[ij]);
         memset(G, 0, J * J * sizeof(*G));
         memset(rhs, 0, J * sizeof(*rhs));
         for (size_t i = 0; i < I; i++) {
-            const double *P = f->P + i * J * J;
+            const double *P = f->P + i * J * J, *ei = e + i * J;
             for (size_t j = 0; j < J; j++) {
-                double cj = cos(PRIM_PI * f->tau[i * J + j]);
+                double cj = ei[j];
                 rhs[j] += cj * f->Y[(i * J + j) * n + n - 1];
                 for (size_t k = 0; k < J; k++)
-                    G[j * J + k] += P[j * J + k] * cj * cos(PRIM_PI * f->tau[i * J + k]);
+                    G[j * J + k] += P[j * J + k] * cj * ei[k];
             }
         }
         if ((status = prim__fit_solve_normal(f, J)))
