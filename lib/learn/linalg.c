@@ -114,7 +114,7 @@ void
 prim__linalg_sym_mul(size_t m, const double *a, const double *x, double *y)
 {
     for (size_t r = 0; r < m; r++)
-        y[r] = prim__linalg_dot(a + r * m, x, m);
+        y[r] = prim__linalg_dot_kernel(a + r * m, x, m);
 }
 
 void
@@ -124,7 +124,8 @@ prim__linalg_gram(const double *a, const double *b, const size_t *rows, size_t m
     for (size_t q = 0; q < m; q++) {
         const double *aq = a + (rows ? rows[q] : q) * n;
         for (size_t r = 0; r <= q; r++)
-            G[q * m + r] = G[r * m + q] = prim__linalg_dot(aq, b + (rows ? rows[r] : r) * n, n);
+            G[q * m + r] = G[r * m + q] =
+                prim__linalg_dot_kernel(aq, b + (rows ? rows[r] : r) * n, n);
     }
 }
 
