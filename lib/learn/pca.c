@@ -30,9 +30,8 @@ prim__pca_fit(const double *x, size_t rows, size_t n, size_t k, double *componen
         return PRIM_EINVAL;
     if (n > SIZE_MAX / rows)
         return PRIM_ENOMEM;
-    for (size_t e = 0; e < rows * n; e++)
-        if (!isfinite(x[e]))
-            return PRIM_ENUMERIC;
+    if (!prim__all_finite(x, rows * n))
+        return PRIM_ENUMERIC;
 
     int status = 0;
     double *a = prim__calloc2(rows, n, sizeof(*a));
