@@ -30,8 +30,9 @@ rotl64(uint64_t x, int k)
     return (x << k) | (x >> (64 - k));
 }
 
-uint64_t
-prim__random_next(struct prim__random *g)
+/* The next 64 random bits. */
+static uint64_t
+xoshiro_next(struct prim__random *g)
 {
     uint64_t *s = g->s;
     uint64_t result = rotl64(s[1] * 5, 7) * 9;
@@ -48,7 +49,7 @@ prim__random_next(struct prim__random *g)
 double
 prim__random_uniform(struct prim__random *g)
 {
-    return (double)(prim__random_next(g) >> 11) * 0x1.0p-53;
+    return (double)(xoshiro_next(g) >> 11) * 0x1.0p-53;
 }
 
 double

@@ -35,9 +35,6 @@ struct prim__random {
 
 void prim__random_seed(struct prim__random *g, uint64_t seed);
 
-/* The next 64 random bits. */
-uint64_t prim__random_next(struct prim__random *g);
-
 /* Uniform in [0, 1): the top 53 bits of the next output. */
 double prim__random_uniform(struct prim__random *g);
 
