@@ -519,7 +519,7 @@ poke(struct primd_worker *w)
     pthread_mutex_unlock(&w->lock);
 }
 
-/* Until monotonic time until_s (INFINITY: for ever) or a poke, whichever comes first. */
+/* Until monotonic time until_s (HUGE_VAL: for ever) or a poke, whichever comes first. */
 static void
 worker_sleep(struct primd_worker *w, double until_s)
 {
@@ -583,7 +583,7 @@ worker_main(void *arg)
         if (stopping)
             break;
 
-        double now = primd_now(), next = INFINITY;
+        double now = primd_now(), next = HUGE_VAL;
         bool wake = false, unwatched = false;
         for (size_t i = 0; i < n_mine; i++) {
             struct primd_session *ss = mine[i];

@@ -139,7 +139,7 @@ prim_test_actor_pose(struct prim_clip *c, size_t f, double root_z,
 double
 prim_test_right_hand_top(const struct prim_clip *c, size_t *frame)
 {
-    double best = -INFINITY;
+    double best = -HUGE_VAL;
     for (size_t f = 0; f < c->n_frames; f++) {
         double p[PRIM_JOINT_COUNT][3], world[4], e[3];
         ASSERT_EQ(prim_clip_positions(c, f, p), 0);
@@ -204,14 +204,14 @@ prim_test_walk_stop_reach(double fps, struct prim_test_stop_reach *times)
     double z_stop = 0.0;
     for (int k = 0; k < plan[0].n; k++)
         if (fabs(plan[0].land[k] - t_stop) < 1e-9) {
-            plan[0].lift[k] = INFINITY;
+            plan[0].lift[k] = HUGE_VAL;
             plan[0].n = k + 1;
             z_stop = plan[0].z[k];
         }
     for (int k = 0; k < plan[1].n; k++)
         if (plan[1].land[k] > t_stop) {
             plan[1].land[k] = t_close;
-            plan[1].lift[k] = INFINITY;
+            plan[1].lift[k] = HUGE_VAL;
             plan[1].z[k] = z_stop;
             plan[1].n = k + 1;
             break;

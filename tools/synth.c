@@ -516,7 +516,7 @@ write_metrics(const struct synth_run *run, const struct prim_clip *clip, double 
                                                  "length_m", run->planned[i].length_m, "duration_s",
                                                  run->planned[i].duration_s));
 
-    double final_m = NAN, hand_m = NAN, reach_s = NAN;
+    double final_m = (double)NAN, hand_m = (double)NAN, reach_s = (double)NAN;
     size_t hand_frame = 0;
     json_t *start_rot = json_null();
     if (reach < n_acts) {
@@ -533,7 +533,7 @@ write_metrics(const struct synth_run *run, const struct prim_clip *clip, double 
             for (int k = 0; k < 3 && len > SYNTH_PALM_M; k++)
                 palm[h][k] *= SYNTH_PALM_M / len;
         }
-        hand_m = INFINITY;
+        hand_m = HUGE_VAL;
         for (size_t i = r->first; i < r->end; i++) {
             for (int h = 0; h < 2; h++) {
                 double w[3];
@@ -650,8 +650,8 @@ prim_tool_synth(int argc, char **argv)
     if (rc != 0)
         return rc;
     struct synth_run run = {0};
-    run.reach_miss_m = NAN;
-    run.stance_m = NAN;
+    run.reach_miss_m = (double)NAN;
+    run.stance_m = (double)NAN;
     struct prim_error err = {0};
     rc = prim_model_load(a.model, &run.model, &err);
     if (rc != 0)

@@ -404,7 +404,7 @@ floor_track(struct seg *s)
     size_t n = s->n, r = frames_of(s, FLOOR_WIN_S);
     double *low = s->tmp, *env = s->tmp + n;
     for (size_t f = 0; f < n; f++) {
-        double m = INFINITY;
+        double m = HUGE_VAL;
         for (int foot = 0; foot < 2; foot++)
             m = fmin(m, fmin(series(s, ANKLE(foot), 1)[f], series(s, TOE(foot), 1)[f]));
         low[f] = m;

@@ -90,7 +90,7 @@ prim__slot_hold(const struct prim_agent *a, const struct slot *from, double phi,
 double
 prim__slot_held_yaw(const struct slot *held)
 {
-    double v[3] = {held->mean[0], held->mean[1], held->mean[2]}, q[4];
+    double v[3] = {(double)held->mean[0], (double)held->mean[1], (double)held->mean[2]}, q[4];
     prim__quat_from_expmap(q, v);
     return prim__heading(q);
 }

@@ -46,7 +46,7 @@ walk_from_spawn(const double goal[3])
     struct prim_error err;
     ASSERT_EQ(prim_agent_new(model, NULL, &agent), 0);
     ASSERT_EQ(prim_agent_set_goal(agent, goal, &err), 0);
-    struct walk w = {.first_lifted = -1, .off_rad = NAN};
+    struct walk w = {.first_lifted = -1, .off_rad = (double)NAN};
     struct prim_pose p;
     double prev[2] = {0.0, 0.0};
     int actions = 0, reached = 0;

@@ -33,7 +33,7 @@ static void
 print_row(const struct take_seg *t)
 {
     const struct prim__segmentation *s = &t->seg;
-    double lmin = INFINITY, lmax = 0.0, dmin = INFINITY, dmax = 0.0;
+    double lmin = HUGE_VAL, lmax = 0.0, dmin = HUGE_VAL, dmax = 0.0;
     char reaches[160] = "";
     for (size_t i = 0; i < s->n_actions; i++) {
         const struct prim__action *a = &s->actions[i];

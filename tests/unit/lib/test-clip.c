@@ -82,13 +82,13 @@ test_bad_input(void)
     ASSERT_EQ(prim_clip_new(1, 20000.0, &offsets[0][0], &ends[0][0], &clip), PRIM_EINVAL);
     double bad[PRIM_JOINT_COUNT][3];
     memcpy(bad, offsets, sizeof(bad));
-    bad[5][1] = NAN;
+    bad[5][1] = (double)NAN;
     ASSERT_EQ(prim_clip_new(1, 60.0, &bad[0][0], &ends[0][0], &clip), PRIM_EINVAL);
     ASSERT(clip == NULL);
     ASSERT_EQ(prim_clip_new(1, 60.0, &offsets[0][0], &ends[0][0], &clip), 0);
     double root[3] = {0.0, 0.0, 0.0}, rot[PRIM_JOINT_COUNT][4] = {{0}};
     ASSERT_EQ(prim_clip_set_pose(clip, 1, root, &rot[0][0]), PRIM_EINVAL);
-    rot[3][2] = INFINITY;
+    rot[3][2] = HUGE_VAL;
     ASSERT_EQ(prim_clip_set_pose(clip, 0, root, &rot[0][0]), PRIM_EINVAL);
     double p[3];
     ASSERT_EQ(prim_clip_point(clip, 0, PRIM_JOINT_COUNT, root, p), PRIM_EINVAL);

@@ -455,7 +455,7 @@ test_rejections(void)
 
     double *q = &clip->rot[(3 * PRIM_JOINT_COUNT + PRIM_JOINT_R_ELBOW) * 4];
     double saved = q[2];
-    q[2] = NAN;
+    q[2] = (double)NAN;
     ASSERT_EQ(prim_clip_save_glb(clip, path, &err), PRIM_ENUMERIC);
     ASSERT(strstr(err.text, "rotation of joint r_elbow at frame 3") != NULL);
     q[2] = saved;
@@ -465,11 +465,11 @@ test_rejections(void)
     ASSERT_EQ(prim_clip_save_glb(clip, path, &err), PRIM_ENUMERIC);
     ASSERT(strstr(err.text, "found length 0") != NULL);
     memcpy(q, keep, sizeof(keep));
-    clip->root[7 * 3 + 1] = INFINITY;
+    clip->root[7 * 3 + 1] = HUGE_VAL;
     ASSERT_EQ(prim_clip_save_glb(clip, path, &err), PRIM_ENUMERIC);
     ASSERT(strstr(err.text, "root position within 100000 m, found none at frame 7") != NULL);
     clip->root[7 * 3 + 1] = 1.0;
-    clip->offsets[PRIM_JOINT_L_KNEE][0] = NAN;
+    clip->offsets[PRIM_JOINT_L_KNEE][0] = (double)NAN;
     ASSERT_EQ(prim_clip_save_glb(clip, path, &err), PRIM_ENUMERIC);
     ASSERT(strstr(err.text, "joint l_knee") != NULL);
     clip->offsets[PRIM_JOINT_L_KNEE][0] = 0.0;

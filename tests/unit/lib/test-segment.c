@@ -53,7 +53,7 @@ test_walk_cadence(void)
             const struct prim__action *a = &seg.actions[i];
             /* the nearest designed strike of this foot to each end */
             for (int end = 0; end < 2; end++) {
-                double t = (double)(end ? a->last : a->first) / fps, best = INFINITY;
+                double t = (double)(end ? a->last : a->first) / fps, best = HUGE_VAL;
                 for (int k = 0; k < plan[a->foot].n; k++)
                     if (fabs(plan[a->foot].land[k] - t) < fabs(best))
                         best = plan[a->foot].land[k] - t;
@@ -118,8 +118,8 @@ test_standing_reach(void)
     double fps = 60.0, t_end = 5.0;
     size_t n = (size_t)(t_end * fps) + 1;
     struct prim_clip *c = prim_test_actor_new(n, fps);
-    struct prim_test_foot_plan plan[2] = {{.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}},
-                                          {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}}};
+    struct prim_test_foot_plan plan[2] = {{.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}},
+                                          {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}}};
     for (size_t f = 0; f < n; f++) {
         double t = (double)f / fps;
         double arm = t > 1.0 && t < 3.0 ? 0.5 * (1.0 - cos(PRIM_PI * (t - 1.0))) : 0.0;
@@ -148,8 +148,8 @@ static void
 test_uncuttable(void)
 {
     struct prim_test_foot_plan still[2] = {
-        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}},
-        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}}};
+        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}},
+        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}}};
     struct prim__segmentation seg;
     /* standing still */
     struct prim_clip *c = prim_test_actor_new(240, 60.0);

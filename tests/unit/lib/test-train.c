@@ -80,8 +80,8 @@ write_takes(void)
     }
     /* Standing still, and a walk of one gait cycle: nothing, and too little, to learn. */
     struct prim_test_foot_plan still[2] = {
-        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}},
-        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {INFINITY}}};
+        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}},
+        {.n = 1, .z = {0.0}, .land = {-1.0}, .lift = {HUGE_VAL}}};
     struct prim_clip *c = prim_test_actor_new(120, 30.0);
     for (size_t f = 0; f < 120; f++)
         prim_test_actor_pose(c, f, 0.0, still, 0.0);
