@@ -184,6 +184,17 @@ train_fails(const struct prim_train_options *opt, struct prim_error *err)
     return rc;
 }
 
+/* Training on opt's first n_takes fails with status, naming path (NULL: no check of it). */
+static void
+expect_failure(struct prim_train_options *opt, size_t n_takes, int status, const char *path,
+               struct prim_error *err)
+{
+    opt->n_takes = n_takes;
+    ASSERT_EQ(train_fails(opt, err), status);
+    if (path != NULL)
+        ASSERT_STR_EQ(err->path, path);
+}
+
 static void
 test_bad_options(void)
 {
@@ -245,28 +256,21 @@ test_bad_takes(void)
     prim_test_path(missing, sizeof(missing), dir, "missing.bvh", "");
     prim_test_path(missing2, sizeof(missing2), dir, "missing-too.bvh", "");
     t[1].path = missing;
-    opt.n_takes = 2;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_EIO);
-    ASSERT_STR_EQ(err.path, missing);
+    expect_failure(&opt, 2, PRIM_EIO, missing, &err);
     /* Of two, the first in the order given, whichever thread read it. */
     t[0].path = missing2;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_EIO);
-    ASSERT_STR_EQ(err.path, missing2);
+    expect_failure(&opt, 2, PRIM_EIO, missing2, &err);
     t[0] = t[1] = takes[0];
     /* The last of 17, in the second batch of the import. */
     t[16].path = missing;
-    opt.n_takes = 17;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_EIO);
-    ASSERT_STR_EQ(err.path, missing);
+    expect_failure(&opt, 17, PRIM_EIO, missing, &err);
     t[16] = takes[0];
 
     /* A take that is not BVH: the parser's error, its file and line. */
     char broken[FILE_PATH_MAX];
     prim_test_path(broken, sizeof(broken), dir, "broken.bvh", "");
     t[1].path = broken;
-    opt.n_takes = 2;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_EFORMAT);
-    ASSERT_STR_EQ(err.path, t[1].path);
+    expect_failure(&opt, 2, PRIM_EFORMAT, broken, &err);
     ASSERT_EQ(err.line, 4);
 
     /* Nothing to learn from, or too little: how many gait cycles there were. */
@@ -274,11 +278,10 @@ test_bad_takes(void)
     prim_test_path(stand, sizeof(stand), dir, "stand.bvh", "");
     prim_test_path(one_cycle, sizeof(one_cycle), dir, "one-cycle.bvh", "");
     t[0].path = stand;
-    opt.n_takes = 1;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_ERANGE);
+    expect_failure(&opt, 1, PRIM_ERANGE, NULL, &err);
     ASSERT_STR_EQ(err.text, "expected normal steps from at least two gait cycles, found 0");
     t[0].path = one_cycle;
-    ASSERT_EQ(train_fails(&opt, &err), PRIM_ERANGE);
+    expect_failure(&opt, 1, PRIM_ERANGE, NULL, &err);
     ASSERT_STR_EQ(err.text, "expected normal steps from at least two gait cycles, found 1");
 }
 
